@@ -1,0 +1,49 @@
+# derg: Distributed Explicit Reference Governor for a Crazyflie swarm in a confined room.
+cmake_minimum_required(VERSION 3.25)
+project(derg VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DERG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DERG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DERG_BUILD_BENCH "Build the Google Benchmark programs (not run by ctest)" ON)
+option(DERG_BUILD_GUI "Build the GL renderer, the EGL headless path and the GLFW/ImGui app" ON)
+
+if(DERG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings for our own code (targets add them through derg_warnings).
+add_library(derg_warnings INTERFACE)
+target_compile_options(derg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+add_subdirectory(core)
+if(DERG_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(teleop)
+add_subdirectory(app)
+
+if(DERG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DERG_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,49 @@
+// Primary (pre-stabilising) controller: Lee–Leok–McClamroch SE(3) geometric controller without
+// integral term, as in the Crazyflie firmware's controller_lee.c (erg-theory.md §4.2).
+//
+//   F_d = g e₃ + K_p (v_ref − p) − K_d ṗ                 (acceleration, per unit mass, m/s²)
+//   T   = m F_d · R e₃,      z_d = F_d / ‖F_d‖,  yaw ψ_d
+//   e_R = ½ vee(R_dᵀ R − Rᵀ R_d),   e_ω = ω
+//   τ   = −K_R e_R − K_ω e_ω + ω × Jω
+//   motor thrusts = unmix(T, τ), saturated to [f_min, f_max]
+//
+// With a fast attitude loop the translational error e = p − v_ref follows ë = −k_p e − k_d ė,
+// the model the governor assumes (erg-theory.md §3.2, §4.3).
+#pragma once
+
+#include "core/common/types.h"
+#include "core/model/crazyflie_params.h"
+#include "core/model/quadrotor.h"
+
+#include <string>
+
+namespace derg::control {
+
+struct LeeGains {
+  // Position gains per unit mass (s^-2) and velocity gains per unit mass (s^-1).
+  // Defaults 7 / 4 (a published Lee variant for the Crazyflie, erg-theory.md §4.2):
+  // damping ratio 4 / (2√7) = 0.76. Valid kp in (0, 100], kd in (0, 50].
+  double kp_xy = 7.0;
+  double kp_z = 7.0;
+  double kd_xy = 4.0;
+  double kd_z = 4.0;
+  // Attitude gains, N m/rad and N m s/rad, chosen for a roll/pitch natural frequency of about
+  // 25 rad/s with damping 0.8 on the Crazyflie's inertia (ω_n² J, 2 ζ ω_n J), yaw about 12 rad/s:
+  // about ten times faster than the translational loop, so ë ≈ −k_p e − k_d ė holds closely.
+  Vec3 kR{0.0104, 0.0104, 0.0042};
+  Vec3 kw{0.00066, 0.00066, 0.00056};
+  double yaw = 0.0;  // desired yaw, rad
+  std::string validate() const;
+};
+
+struct ControlOutput {
+  Vec4 f_cmd = Vec4::Zero();  // motor thrust commands after saturation, N
+  double thrust = 0.0;        // total thrust before saturation, N
+  bool saturated = false;     // some motor was clamped
+};
+
+// One controller evaluation for a set-point v_ref (position, world, m) with zero feed-forward.
+ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g,
+                          const model::QuadState& s, const Vec3& v_ref);
+
+}  // namespace derg::control

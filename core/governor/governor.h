@@ -1,0 +1,64 @@
+// The per-agent Explicit Reference Governor (erg-theory.md §1, §11): the interface the
+// simulation calls. One shared, read-only Model (configuration and everything precomputed from
+// it, e.g. Lyapunov matrices) and one small State per agent.
+//
+//   v ← v + Ts · Δ · ρ,     Δ = max(0, min_j Δ_j)      (§1, §11)
+#pragma once
+
+#include "core/common/types.h"
+#include "core/control/lee_controller.h"
+#include "core/governor/governor_config.h"
+#include "core/model/crazyflie_params.h"
+#include "core/model/quadrotor.h"
+#include "core/world/room.h"
+
+#include <memory>
+#include <span>
+#include <string>
+
+namespace derg::governor {
+
+// What an agent broadcasts each governor step (erg-theory.md §6, §7).
+struct Message {
+  int sender = -1;           // agent index
+  double stamp = -1.0;       // simulation time the message was made, s (< 0: never received)
+  Vec3 v = Vec3::Zero();     // applied reference, m
+  Vec3 p = Vec3::Zero();     // measured position, m
+  Vec3 p0 = Vec3::Zero();    // tube axis start, m (sphere protocol: = v)
+  Vec3 p1 = Vec3::Zero();    // tube axis end, m (sphere protocol: = v)
+  double radius = 0.0;       // sphere radius S or adaptive tube radius S⊥, m
+};
+
+// Read-only model shared by all agents: config plus precomputed quantities.
+class Model;
+struct ModelDeleter { void operator()(Model*) const; };
+using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
+
+// Builds the model. Returns null and sets `error` when the configuration is invalid.
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
+                    const model::CrazyflieParams& prm, const control::LeeGains& gains,
+                    double agent_radius, std::string& error);
+
+struct State {
+  Vec3 v = Vec3::Zero();  // applied reference, m
+  Message last_msg;       // what this agent broadcast last
+  bool started = false;   // v initialised to the measured position
+};
+
+// Starts the governor at the measured position (erg-theory.md §11 item 5).
+void reset(const Model& m, State& st, const Vec3& p0);
+
+// Everything one update needs from this agent.
+struct Input {
+  int id = 0;                    // agent index
+  double t = 0.0;                // simulation time, s
+  double Ts = 0.002;             // governor period, s
+  const model::QuadState* x = nullptr;  // measured state (possibly noisy)
+  Vec3 r = Vec3::Zero();         // operator target, m
+  std::span<const Message> inbox;  // latest message of each neighbour in range (stamps say age)
+};
+
+// One governor step: updates st.v and st.last_msg; fills diag if not null.
+void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
+
+}  // namespace derg::governor

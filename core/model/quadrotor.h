@@ -1,0 +1,43 @@
+// Rigid-body quadrotor dynamics with an X-configuration mixer (erg-theory.md §4.1).
+//
+//   ṗ = v;  m v̇ = −m g e₃ + T R e₃;  q̇ = ½ q ⊗ (0, ω);  J ω̇ = −ω × Jω + τ;  ḟ = (f_cmd − f)/τ_m
+//   T  = f₁+f₂+f₃+f₄
+//   τx = (l/√2)(−f₁ − f₂ + f₃ + f₄),  τy = (l/√2)(−f₁ + f₂ + f₃ − f₄),  τz = c_τ(−f₁ + f₂ − f₃ + f₄)
+//
+// Motor numbering as in the Crazyflie firmware's X layout: 1 front-right, 2 back-right,
+// 3 back-left, 4 front-left (x forward, y left); 1 and 3 spin one way, 2 and 4 the other.
+#pragma once
+
+#include "core/common/types.h"
+#include "core/model/crazyflie_params.h"
+
+namespace derg::model {
+
+struct QuadState {
+  Vec3 p = Vec3::Zero();      // position of the centre of mass in world, m
+  Vec3 v = Vec3::Zero();      // velocity in world, m/s
+  Quat q = Quat::Identity();  // attitude, body to world, order (w, x, y, z); kept unit
+  Vec3 w = Vec3::Zero();      // body angular rates, rad/s
+  Vec4 f = Vec4::Zero();      // actual thrust of motors 1..4, N (equals the command when motor_tau = 0)
+  bool landed = false;        // resting on the floor: held there until thrust exceeds weight
+};
+
+// Total thrust and body torques (T in N, τ in N m) from four motor thrusts.
+struct Wrench {
+  double thrust = 0.0;         // N, along body z
+  Vec3 torque = Vec3::Zero();  // body frame, N m
+};
+
+Wrench mix(const CrazyflieParams& prm, const Vec4& f);
+// Inverse mixer: motor thrusts realising (T, τ), each clamped to [f_min, f_max].
+// Returns true when no motor had to be clamped.
+bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f);
+
+// Advances the state by dt with one classical RK4 step, motor commands held constant over the
+// step (zero-order hold). The quaternion is renormalised after the step. floor_z is the height
+// of the floor's surface (centre of mass of a landed drone is there): a drone below it with a
+// net downward force is held landed.
+void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z,
+              QuadState& s);
+
+}  // namespace derg::model

@@ -1,0 +1,47 @@
+// An abstract list of primitives to draw, built from a step record; no graphics library.
+// ui/ has the OpenGL 3.3 renderer that draws it into any framebuffer (window or offscreen).
+// Coordinates are world metres; colours are linear RGBA in [0, 1].
+#pragma once
+
+#include "core/common/types.h"
+
+#include <string>
+#include <vector>
+
+namespace derg::scene {
+
+struct Color {
+  float r = 1, g = 1, b = 1, a = 1;
+};
+
+struct Sphere { Vec3 c; double radius; Color color; bool wire = false; };
+struct Capsule { Vec3 a, b; double radius; Color color; bool wire = false; };  // segment a-b, swept sphere
+struct Ellipsoid { Vec3 c; Mat3 axes; Color color; bool wire = false; };       // columns = semi-axes, m
+struct Cylinder { Vec3 base; double radius, height; Color color; };           // vertical
+struct Box { Vec3 min, max; Color color; bool wire = true; };
+struct Line { Vec3 a, b; Color color; float width = 1.0f; };
+struct Arrow { Vec3 from, to; Color color; };
+struct Label { Vec3 at; std::string text; Color color; };  // world-anchored text
+// A drone: body at p with attitude q (w, x, y, z), arm length and rotor radius, m.
+struct Drone { Vec3 p; Quat q; double arm; double rotor_radius; Color color; int id; };
+// Screen-space 2-D overlay (HUD): rectangles and text in pixels from the top-left corner.
+struct Rect2D { float x, y, w, h; Color color; };
+struct Text2D { float x, y; std::string text; Color color; };
+
+struct DrawList {
+  std::vector<Sphere> spheres;
+  std::vector<Capsule> capsules;
+  std::vector<Ellipsoid> ellipsoids;
+  std::vector<Cylinder> cylinders;
+  std::vector<Box> boxes;
+  std::vector<Line> lines;
+  std::vector<Arrow> arrows;
+  std::vector<Label> labels;
+  std::vector<Drone> drones;
+  std::vector<Rect2D> rects;
+  std::vector<Text2D> texts;
+  Color background{0.08f, 0.09f, 0.11f, 1.0f};
+  void clear() { *this = DrawList{}; }
+};
+
+}  // namespace derg::scene

@@ -1,0 +1,120 @@
+// The swarm simulation: fixed-step loop decoupled from wall time, two-phase per step
+// (architecture.md "One step, as data"):
+//   phase 1, agents in parallel, reading only the previous step's snapshot:
+//       measured state (optionally noisy) + target + inbox -> governor -> applied reference v
+//   exchange: each agent's message -> channel (range, delay, loss) -> neighbours' inboxes
+//   phase 2, agents in parallel: controller(x, v) -> motor thrusts -> RK4 physics substeps
+// Results are bit-identical for a given seed whatever the number of OpenMP threads.
+#pragma once
+
+#include "core/common/types.h"
+#include "core/control/lee_controller.h"
+#include "core/governor/governor.h"
+#include "core/model/crazyflie_params.h"
+#include "core/model/quadrotor.h"
+#include "core/sim/step_record.h"
+#include "core/world/neighbor_grid.h"
+#include "core/world/room.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace derg::sim {
+
+struct ChannelConfig {
+  double range = 1e9;     // broadcast range, m (centre to centre); valid > 0
+  double delay = 0.0;     // latency, s, rounded to whole governor steps; valid [0, 1]
+  double loss = 0.0;      // probability that one message to one receiver is lost; valid [0, 1)
+  double timeout = 0.1;   // a neighbour's message older than this is stale, s; valid > 0
+};
+
+struct NoiseConfig {
+  double position_std = 0.0;  // measurement noise on position, m (1σ, per axis); valid [0, 0.1]
+  double velocity_std = 0.0;  // measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
+};
+
+struct AgentSetup {
+  Vec3 p0 = Vec3::Zero();  // initial position, m
+  double yaw0 = 0.0;       // initial yaw, rad
+  bool landed = false;     // starts resting on the floor (p0.z is then ignored)
+  std::string name;        // e.g. a crazyflies.yaml robot name
+  model::CrazyflieParams params;  // per-agent vehicle parameters
+};
+
+struct SimConfig {
+  world::World world;                    // room and obstacles
+  std::vector<AgentSetup> agents;        // one per drone
+  control::LeeGains gains;               // primary controller gains (all agents)
+  governor::GovernorConfig governor;     // governor settings (all agents)
+  bool use_governor = true;              // false: direct mode, applied reference = target
+  double agent_radius = 0.1;             // R_agent: collision radius, m (centres closer than 2R collide)
+  double physics_rate = 1000.0;          // Hz, ≥ 1000, an integer multiple of control_rate
+  double control_rate = 500.0;           // controller and governor rate, Hz (Ts = 1/rate)
+  std::uint64_t seed = 1;                // seeds noise and channel loss
+  NoiseConfig noise;
+  ChannelConfig channel;
+  // Returns an empty string when valid, else a message naming the field.
+  std::string validate() const;
+};
+
+class Simulation {
+ public:
+  // Throws std::invalid_argument with a message naming the bad field when cfg is invalid.
+  explicit Simulation(SimConfig cfg);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // Sets the operator target of one agent (m, world). Non-finite targets are rejected (false).
+  bool set_target(int agent, const Vec3& r);
+  // Advances one control period (1/control_rate s): governor, exchange, control, physics.
+  void step();
+  // Advances until time() ≥ t_end.
+  void run_until(double t_end);
+  // Restores the initial state (time 0, initial positions, targets at the initial positions).
+  void reset();
+
+  void set_use_governor(bool on) { cfg_.use_governor = on; }
+  // Replaces the governor configuration at run time (e.g. DSM type); returns an error message
+  // or empty. Agents' applied references are kept.
+  std::string set_governor_config(const governor::GovernorConfig& g);
+
+  double time() const { return static_cast<double>(step_count_) * dt_control_; }
+  std::uint64_t step_count() const { return step_count_; }
+  int num_agents() const { return static_cast<int>(states_.size()); }
+  const SimConfig& config() const { return cfg_; }
+  const std::vector<model::QuadState>& states() const { return states_; }
+  const std::vector<Vec3>& targets() const { return targets_; }
+  const std::vector<governor::State>& governor_states() const { return gov_; }
+  // The record of the last completed step (empty before the first step).
+  const StepRecord& record() const { return record_; }
+  // Total violations (pairs or agents) recorded since the start.
+  std::uint64_t violation_count() const { return violations_total_; }
+
+ private:
+  void phase_governor();
+  void exchange();
+  void phase_physics();
+  void detect_violations(double t, bool final_substep);
+  SimConfig cfg_;
+  double dt_control_ = 0.002, dt_physics_ = 0.001;
+  int substeps_ = 2;
+  std::uint64_t step_count_ = 0;
+  governor::ModelPtr gov_model_;
+  std::vector<model::QuadState> states_;
+  std::vector<model::QuadState> measured_;
+  std::vector<Vec3> targets_;
+  std::vector<governor::State> gov_;
+  std::vector<governor::Diagnostics> diag_;
+  std::vector<control::ControlOutput> ctrl_;
+  // Channel: history of broadcast messages (ring of delay+1 steps) and per-receiver inboxes.
+  std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
+  std::vector<std::vector<governor::Message>> inbox_;  // per receiver: latest of each neighbour
+  std::vector<Vec3> positions_;                         // scratch for the grid
+  world::NeighborGrid grid_;
+  StepRecord record_;
+  std::uint64_t violations_total_ = 0;
+};
+
+}  // namespace derg::sim

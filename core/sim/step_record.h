@@ -1,0 +1,47 @@
+// One plain-data record per control step: what the UI, the logger, replay and tests consume.
+// SI units; world frame.
+#pragma once
+
+#include "core/common/types.h"
+#include "core/governor/governor_config.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace derg::sim {
+
+struct AgentRecord {
+  Vec3 p = Vec3::Zero();      // position, m
+  Vec3 vel = Vec3::Zero();    // velocity, m/s
+  Quat q = Quat::Identity();  // attitude body→world, (w, x, y, z)
+  Vec3 w = Vec3::Zero();      // body rates, rad/s
+  Vec3 v = Vec3::Zero();      // applied reference, m
+  Vec3 r = Vec3::Zero();      // operator target, m
+  Vec4 f = Vec4::Zero();      // motor thrusts, N (actual, after saturation and lag)
+  Vec4 f_cmd = Vec4::Zero();  // motor thrust commands, N (after saturation)
+  double thrust_cmd = 0.0;    // total thrust asked by the controller before saturation, N
+  bool saturated = false;     // some motor command was clamped this step
+  bool landed = false;        // resting on the floor
+  double nearest = 1e9;       // smallest centre distance to another agent over this step's substeps, m
+  int nearest_id = -1;        // that agent (-1: none within range of the search)
+  double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m
+  bool violation = false;     // collided or left the room during this step
+  governor::Diagnostics gov;  // governor diagnostics (zero in direct mode)
+};
+
+struct Violation {
+  double t = 0.0;     // time of the physics substep, s
+  int a = -1, b = -1; // agents (b = -1: agent a outside the room or inside an obstacle)
+  double distance = 0.0;  // centre distance (pair) or clearance (room), m
+};
+
+struct StepRecord {
+  double t = 0.0;                     // time at the end of the step, s
+  std::uint64_t step = 0;             // index of the step
+  std::vector<AgentRecord> agents;
+  std::vector<Violation> violations;  // detected during this step's physics substeps
+  double min_separation = 1e9;        // smallest centre distance of any pair this step, m
+  double min_clearance = 1e9;         // smallest body clearance to room/obstacles this step, m
+};
+
+}  // namespace derg::sim
