@@ -1,0 +1,13 @@
+# The derg executable: main.cpp dispatches to app/cmd_*.cpp.
+file(GLOB DERG_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(derg ${DERG_APP_SOURCES})
+target_link_libraries(derg PRIVATE derg::core derg_warnings)
+foreach(lib derg::scenario derg::teleop derg::render derg::gui)
+  if(TARGET ${lib})
+    target_link_libraries(derg PRIVATE ${lib})
+    string(REPLACE "derg::" "" short ${lib})
+    string(TOUPPER ${short} up)
+    target_compile_definitions(derg PRIVATE DERG_HAVE_${up}=1)
+  endif()
+endforeach()
+install(TARGETS derg RUNTIME DESTINATION bin)

@@ -1,0 +1,13 @@
+// derg bench: placeholder until its issue lands.
+#include "app/commands.h"
+
+#include <cstdio>
+
+namespace derg::app {
+
+int cmd_bench(int, char**) {
+  std::fprintf(stderr, "derg bench: not available in this build yet\n");
+  return 2;
+}
+
+}  // namespace derg::app

@@ -1,0 +1,13 @@
+// derg validate: placeholder until its issue lands.
+#include "app/commands.h"
+
+#include <cstdio>
+
+namespace derg::app {
+
+int cmd_validate(int, char**) {
+  std::fprintf(stderr, "derg validate: not available in this build yet\n");
+  return 2;
+}
+
+}  // namespace derg::app
