@@ -37,4 +37,6 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   }
 }
 
+double interaction_radius(const Model&) { return 2.0; }
+
 }  // namespace derg::governor

@@ -61,4 +61,9 @@ struct Input {
 // One governor step: updates st.v and st.last_msg; fills diag if not null.
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
 
+// Centre-to-centre distance between two agents' positions beyond which neither can affect the
+// other's update (largest interaction distance, m). The simulation delivers messages only from
+// agents within min(channel range, this) and sizes its neighbour grid by it.
+double interaction_radius(const Model& m);
+
 }  // namespace derg::governor
