@@ -27,6 +27,10 @@ target_compile_options(derg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unu
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(yaml-cpp REQUIRED)
+# Debian's yaml-cpp 0.7 exports a plain `yaml-cpp` target; give it the namespaced name.
+if(NOT TARGET yaml-cpp::yaml-cpp)
+  add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
+endif()
 find_package(Threads REQUIRED)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

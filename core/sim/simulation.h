@@ -75,7 +75,8 @@ class Simulation {
   // Restores the initial state (time 0, initial positions, targets at the initial positions).
   void reset();
 
-  void set_use_governor(bool on) { cfg_.use_governor = on; }
+  // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
+  void set_use_governor(bool on);
   // Replaces the governor configuration at run time (e.g. DSM type); returns an error message
   // or empty. Agents' applied references are kept.
   std::string set_governor_config(const governor::GovernorConfig& g);
@@ -97,6 +98,7 @@ class Simulation {
   void exchange();
   void phase_physics();
   void detect_violations(double t, bool final_substep);
+  void deliver(std::uint64_t sent_step, bool initial);
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
@@ -112,6 +114,7 @@ class Simulation {
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<governor::Message>> inbox_;  // per receiver: latest of each neighbour
   std::vector<Vec3> positions_;                         // scratch for the grid
+  std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
   world::NeighborGrid grid_;
   StepRecord record_;
   std::uint64_t violations_total_ = 0;

@@ -26,6 +26,7 @@ struct AgentRecord {
   int nearest_id = -1;        // that agent (-1: none within range of the search)
   double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m
   bool violation = false;     // collided or left the room during this step
+  double gov_seconds = 0.0;   // wall time of this agent's governor update, s (not deterministic)
   governor::Diagnostics gov;  // governor diagnostics (zero in direct mode)
 };
 

@@ -33,6 +33,7 @@ class NeighborGrid {
   std::vector<int> start_;   // bucket -> first index in order_ (size buckets+1)
   std::vector<int> order_;   // point indices sorted by bucket, then by index
   std::vector<std::uint64_t> bucket_;  // bucket of each point
+  std::vector<int> fill_;              // scratch for the counting sort
 };
 
 template <class Fn>

@@ -1,0 +1,1 @@
+target_sources(derg_core PRIVATE lee_controller.cpp)

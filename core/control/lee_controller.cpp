@@ -1,0 +1,66 @@
+// Lee SE(3) geometric controller without integral term (erg-theory.md §4.2).
+#include "core/control/lee_controller.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace derg::control {
+
+std::string LeeGains::validate() const {
+  std::ostringstream os;
+  auto check = [&](const char* name, double x, double hi) {
+    if (!(std::isfinite(x) && x > 0.0 && x <= hi)) {
+      if (os.tellp() > 0) os << "; ";
+      os << name << " = " << x << " is outside (0, " << hi << "]";
+    }
+  };
+  check("kp_xy", kp_xy, 100.0);
+  check("kp_z", kp_z, 100.0);
+  check("kd_xy", kd_xy, 50.0);
+  check("kd_z", kd_z, 50.0);
+  for (int i = 0; i < 3; ++i) {
+    check("kR", kR[i], 1.0);
+    check("kw", kw[i], 1.0);
+  }
+  if (!std::isfinite(yaw)) {
+    if (os.tellp() > 0) os << "; ";
+    os << "yaw is not finite";
+  }
+  return os.str();
+}
+
+ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g,
+                          const model::QuadState& s, const Vec3& v_ref) {
+  // Desired acceleration F_d = g e₃ + K_p (v_ref − p) − K_d ṗ  (per unit mass)
+  const Vec3 e = s.p - v_ref;
+  const Vec3 Fd(-g.kp_xy * e.x() - g.kd_xy * s.v.x(), -g.kp_xy * e.y() - g.kd_xy * s.v.y(),
+                prm.gravity - g.kp_z * e.z() - g.kd_z * s.v.z());
+  const Mat3 R = s.q.toRotationMatrix();
+  const double thrust = prm.mass * Fd.dot(R.col(2));
+
+  // Desired attitude: body z along F_d, heading ψ_d.
+  const double n = Fd.norm();
+  const Vec3 zd = n > 1e-9 ? Vec3(Fd / n) : Vec3::UnitZ();
+  const Vec3 xc(std::cos(g.yaw), std::sin(g.yaw), 0.0);
+  Vec3 yd = zd.cross(xc);
+  const double ny = yd.norm();
+  yd = ny > 1e-9 ? Vec3(yd / ny) : Vec3::UnitY();
+  const Vec3 xd = yd.cross(zd);
+  Mat3 Rd;
+  Rd << xd, yd, zd;
+
+  // e_R = ½ vee(R_dᵀ R − Rᵀ R_d),  e_ω = ω (ω_d = 0)
+  const Mat3 E = 0.5 * (Rd.transpose() * R - R.transpose() * Rd);
+  const Vec3 eR(E(2, 1), E(0, 2), E(1, 0));
+  const Vec3 Jw = prm.inertia.cwiseProduct(s.w);
+  model::Wrench wr;
+  wr.thrust = std::max(thrust, 0.0);
+  wr.torque = -g.kR.cwiseProduct(eR) - g.kw.cwiseProduct(s.w) + s.w.cross(Jw);
+
+  ControlOutput out;
+  out.thrust = thrust;
+  out.saturated = !model::unmix(prm, wr, out.f_cmd);
+  return out;
+}
+
+}  // namespace derg::control

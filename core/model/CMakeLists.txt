@@ -1,0 +1,1 @@
+target_sources(derg_core PRIVATE crazyflie_params.cpp quadrotor.cpp)

@@ -1,0 +1,123 @@
+// Rigid-body quadrotor dynamics, X mixer and RK4 integration (erg-theory.md §4.1).
+#include "core/model/quadrotor.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace derg::model {
+
+namespace {
+
+// Time derivative of the integrated state (p, v, q, ω, f).
+struct Deriv {
+  Vec3 dp, dv;
+  Vec4 dq;  // (w, x, y, z)
+  Vec3 dw;
+  Vec4 df;
+};
+
+// Integrated part of the state as plain vectors (q as (w, x, y, z), not necessarily unit).
+struct Y {
+  Vec3 p, v;
+  Vec4 q;
+  Vec3 w;
+  Vec4 f;
+};
+
+Y axpy(const Y& y, double h, const Deriv& d) {
+  return Y{y.p + h * d.dp, y.v + h * d.dv, y.q + h * d.dq, y.w + h * d.dw, y.f + h * d.df};
+}
+
+Deriv derivative(const CrazyflieParams& prm, const Vec4& f_cmd, const Y& y) {
+  Deriv d;
+  // Motor thrust actually produced: the lagged state, or the command directly.
+  const bool lag = prm.motor_tau > 0.0;
+  const Vec4& f = lag ? y.f : f_cmd;
+  const Wrench wr = mix(prm, f);
+  // Rotation from the (possibly slightly non-unit) quaternion; normalised inside the step.
+  const Quat q(y.q[0], y.q[1], y.q[2], y.q[3]);
+  const Mat3 R = q.normalized().toRotationMatrix();
+  d.dp = y.v;
+  d.dv = (wr.thrust / prm.mass) * R.col(2) - Vec3(0.0, 0.0, prm.gravity);
+  // q̇ = ½ q ⊗ (0, ω)
+  const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
+  const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
+  d.dq = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz,
+                    qw * wx + qy * wz - qz * wy,
+                    qw * wy - qx * wz + qz * wx,
+                    qw * wz + qx * wy - qy * wx);
+  // J ω̇ = −ω × Jω + τ (principal axes)
+  const Vec3 Jw = prm.inertia.cwiseProduct(y.w);
+  d.dw = (wr.torque - y.w.cross(Jw)).cwiseQuotient(prm.inertia);
+  d.df = lag ? Vec4((f_cmd - y.f) / prm.motor_tau) : Vec4::Zero();
+  return d;
+}
+
+}  // namespace
+
+Wrench mix(const CrazyflieParams& prm, const Vec4& f) {
+  const double a = prm.arm_length / std::sqrt(2.0);
+  Wrench w;
+  w.thrust = f.sum();
+  w.torque = Vec3(a * (-f[0] - f[1] + f[2] + f[3]),
+                  a * (-f[0] + f[1] + f[2] - f[3]),
+                  prm.thrust_to_torque * (-f[0] + f[1] - f[2] + f[3]));
+  return w;
+}
+
+bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f) {
+  const double a = prm.arm_length / std::sqrt(2.0);
+  const double t = wr.thrust / 4.0;
+  const double x = wr.torque.x() / (4.0 * a);
+  const double y = wr.torque.y() / (4.0 * a);
+  const double z = wr.torque.z() / (4.0 * prm.thrust_to_torque);
+  f = Vec4(t - x - y - z, t - x + y + z, t + x + y - z, t + x - y + z);
+  bool ok = true;
+  for (int i = 0; i < 4; ++i) {
+    const double c = std::clamp(f[i], prm.f_min, prm.f_max);
+    ok &= (c == f[i]);
+    f[i] = c;
+  }
+  return ok;
+}
+
+void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z,
+              QuadState& s) {
+  const Y y0{s.p, s.v, Vec4(s.q.w(), s.q.x(), s.q.y(), s.q.z()), s.w, s.f};
+  // Landed: stay put until the thrust exceeds the weight (no contact dynamics beyond that).
+  if (s.landed) {
+    const double thrust = (prm.motor_tau > 0.0 ? s.f : f_cmd).sum();
+    if (thrust <= prm.mass * prm.gravity) {
+      if (prm.motor_tau > 0.0) s.f += (f_cmd - s.f) * (1.0 - std::exp(-dt / prm.motor_tau));
+      else s.f = f_cmd;
+      s.v.setZero();
+      s.w.setZero();
+      return;
+    }
+    s.landed = false;
+  }
+  const Deriv k1 = derivative(prm, f_cmd, y0);
+  const Deriv k2 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k1));
+  const Deriv k3 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k2));
+  const Deriv k4 = derivative(prm, f_cmd, axpy(y0, dt, k3));
+  const double h6 = dt / 6.0;
+  s.p = y0.p + h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
+  s.v = y0.v + h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
+  const Vec4 q = y0.q + h6 * (k1.dq + 2.0 * k2.dq + 2.0 * k3.dq + k4.dq);
+  s.q = Quat(q[0], q[1], q[2], q[3]).normalized();
+  s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
+  s.f = prm.motor_tau > 0.0 ? Vec4(y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df)) : f_cmd;
+  // Touch-down: the centre of mass cannot go below the floor surface.
+  if (s.p.z() < floor_z) {
+    s.p.z() = floor_z;
+    s.v.setZero();
+    s.w.setZero();
+    // Level the drone, keeping its yaw.
+    const double yaw = std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()),
+                                  1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
+    s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+    s.landed = true;
+  }
+}
+
+}  // namespace derg::model

@@ -1,0 +1,1 @@
+target_sources(derg_core PRIVATE simulation.cpp sim_config.cpp)

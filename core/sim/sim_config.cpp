@@ -1,0 +1,79 @@
+#include "core/sim/simulation.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace derg::sim {
+
+std::string SimConfig::validate() const {
+  std::ostringstream os;
+  auto fail = [&](const std::string& s) {
+    if (os.tellp() > 0) os << "; ";
+    os << s;
+  };
+  auto range = [&](const char* name, double x, double lo, double hi, bool lo_open) {
+    if (!(std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi)) {
+      std::ostringstream m;
+      m << name << " = " << x << " is outside " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+      fail(m.str());
+    }
+  };
+  if (const std::string e = world.room.validate(); !e.empty()) fail(e);
+  for (std::size_t k = 0; k < world.cylinders.size(); ++k) {
+    const auto& c = world.cylinders[k];
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !(c.radius > 0.0) || !std::isfinite(c.radius))
+      fail("obstacle " + std::to_string(k) + " has a non-finite position or a radius that is not > 0");
+  }
+  range("agent_radius", agent_radius, 0.0, 1.0, true);
+  range("physics_rate", physics_rate, 1000.0, 100000.0, false);
+  range("control_rate", control_rate, 10.0, 10000.0, false);
+  if (std::isfinite(physics_rate) && std::isfinite(control_rate) && control_rate > 0) {
+    const double ratio = physics_rate / control_rate;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
+      fail("physics_rate must be a whole multiple of control_rate (got " +
+           std::to_string(physics_rate) + " / " + std::to_string(control_rate) + ")");
+  }
+  range("noise.position_std", noise.position_std, 0.0, 0.1, false);
+  range("noise.velocity_std", noise.velocity_std, 0.0, 1.0, false);
+  range("channel.range", channel.range, 0.0, 1e9, true);
+  range("channel.delay", channel.delay, 0.0, 1.0, false);
+  range("channel.loss", channel.loss, 0.0, 0.999, false);
+  range("channel.timeout", channel.timeout, 0.0, 10.0, true);
+  if (const std::string e = gains.validate(); !e.empty()) fail("controller: " + e);
+  if (agents.empty()) fail("there must be at least one agent");
+  if (agents.size() > 100000) fail("at most 100000 agents are supported");
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const AgentSetup& a = agents[i];
+    const std::string who = "agent " + std::to_string(i) + (a.name.empty() ? "" : " (" + a.name + ")");
+    if (const std::string e = a.params.validate(); !e.empty()) {
+      fail(who + ": " + e);
+      continue;
+    }
+    if (!a.p0.allFinite() || !std::isfinite(a.yaw0)) {
+      fail(who + ": initial position or yaw is not finite");
+      continue;
+    }
+    // Landed agents sit on the floor; the floor itself does not count against them.
+    Vec3 p = a.p0;
+    if (a.landed) p.z() = world.room.min.z() + agent_radius;
+    if (world.clearance(p, agent_radius) < 0.0)
+      fail(who + ": starts inside a wall or an obstacle (its body of radius " +
+           std::to_string(agent_radius) + " m must fit in the room)");
+  }
+  // Overlaps: O(N²) is fine here (validation runs once, N ≤ 100000 is rejected above).
+  if (agents.size() <= 20000) {
+    for (std::size_t i = 0; i < agents.size() && os.tellp() < 4000; ++i)
+      for (std::size_t j = i + 1; j < agents.size(); ++j) {
+        Vec3 pi = agents[i].p0, pj = agents[j].p0;
+        if (agents[i].landed) pi.z() = world.room.min.z();
+        if (agents[j].landed) pj.z() = world.room.min.z();
+        if ((pi - pj).norm() < 2.0 * agent_radius)
+          fail("agents " + std::to_string(i) + " and " + std::to_string(j) + " start overlapping (" +
+               std::to_string((pi - pj).norm()) + " m apart, need ≥ 2 agent_radius = " +
+               std::to_string(2.0 * agent_radius) + " m)");
+      }
+  }
+  return os.str();
+}
+
+}  // namespace derg::sim

@@ -1,0 +1,308 @@
+// The swarm simulation's fixed-step loop (architecture.md "One step, as data").
+#include "core/sim/simulation.h"
+
+#include "core/common/rng.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace derg::sim {
+
+namespace {
+
+// Stream identifiers for the counter-based random numbers.
+constexpr std::uint64_t kNoiseStream = 0x6E6F697365ull;  // "noise"
+constexpr std::uint64_t kLossStream = 0x6C6F7373ull;     // "loss"
+
+// Neighbour radius used for the nearest-agent metric in step records, m.
+constexpr double kNearestRadius = 1.0;
+
+Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
+
+}  // namespace
+
+Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
+  if (const std::string e = cfg_.validate(); !e.empty()) throw std::invalid_argument(e);
+  dt_control_ = 1.0 / cfg_.control_rate;
+  substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
+  dt_physics_ = dt_control_ / substeps_;
+  std::string err;
+  gov_model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params,
+                                    cfg_.gains, cfg_.agent_radius, err);
+  if (!gov_model_) throw std::invalid_argument("governor: " + err);
+  reset();
+}
+
+Simulation::~Simulation() = default;
+
+std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
+  std::string err;
+  governor::ModelPtr m =
+      governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err);
+  if (!m) return err;
+  gov_model_ = std::move(m);
+  cfg_.governor = g;
+  return {};
+}
+
+void Simulation::reset() {
+  const std::size_t n = cfg_.agents.size();
+  const double floor_z = cfg_.world.room.min.z();
+  states_.assign(n, model::QuadState{});
+  targets_.resize(n);
+  gov_.assign(n, governor::State{});
+  diag_.assign(n, governor::Diagnostics{});
+  ctrl_.assign(n, control::ControlOutput{});
+  floor_cleared_.assign(n, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const AgentSetup& a = cfg_.agents[i];
+    model::QuadState& s = states_[i];
+    s.p = a.p0;
+    s.q = yaw_quat(a.yaw0);
+    if (a.landed) {
+      s.p.z() = floor_z;
+      s.landed = true;
+      floor_cleared_[i] = 0;
+    } else {
+      s.f = Vec4::Constant(a.params.hover_thrust_per_motor());
+    }
+    targets_[i] = s.p;
+    governor::reset(*gov_model_, gov_[i], s.p);
+  }
+  measured_ = states_;
+  // The channel: a ring of delay + 1 steps of broadcasts, and one inbox per receiver.
+  const int delay_steps = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
+  sent_.assign(static_cast<std::size_t>(delay_steps) + 1, std::vector<governor::Message>(n));
+  inbox_.assign(n, {});
+  positions_.resize(n);
+  step_count_ = 0;
+  violations_total_ = 0;
+  record_ = StepRecord{};
+  record_.agents.resize(n);
+  // Seed every inbox with the initial references, as if all agents had broadcast at t = 0.
+  for (std::size_t i = 0; i < n; ++i) {
+    governor::Message& m = gov_[i].last_msg;
+    m.sender = static_cast<int>(i);
+    m.stamp = 0.0;
+    m.v = m.p = m.p0 = m.p1 = gov_[i].v;
+  }
+  if (cfg_.use_governor) deliver(0, /*initial=*/true);
+}
+
+void Simulation::set_use_governor(bool on) {
+  if (on && !cfg_.use_governor) {
+    // Switching the governor on mid-flight: restart every reference at the agent's position.
+    for (int i = 0; i < num_agents(); ++i) {
+      governor::reset(*gov_model_, gov_[i], states_[i].p);
+      governor::Message& m = gov_[i].last_msg;
+      m.sender = i;
+      m.stamp = time();
+      m.v = m.p = m.p0 = m.p1 = gov_[i].v;
+    }
+    for (auto& box : inbox_) box.clear();
+    cfg_.use_governor = true;
+    deliver(step_count_, /*initial=*/true);
+  }
+  cfg_.use_governor = on;
+}
+
+bool Simulation::set_target(int agent, const Vec3& r) {
+  if (agent < 0 || agent >= num_agents() || !r.allFinite()) return false;
+  targets_[agent] = r;
+  return true;
+}
+
+void Simulation::run_until(double t_end) {
+  while (time() < t_end - 1e-12) step();
+}
+
+void Simulation::step() {
+  const int n = num_agents();
+  // Measured state: the true state plus optional Gaussian noise on position and velocity.
+  const bool noisy = cfg_.noise.position_std > 0.0 || cfg_.noise.velocity_std > 0.0;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    measured_[i] = states_[i];
+    if (!noisy) continue;
+    for (int a = 0; a < 3; ++a) {
+      const std::uint64_t base = hash_u64(cfg_.seed, kNoiseStream, static_cast<std::uint64_t>(i), step_count_);
+      const double np = standard_normal(hash_u64(base, 2 * a), hash_u64(base, 2 * a + 1));
+      const double nv = standard_normal(hash_u64(base, 2 * a + 6), hash_u64(base, 2 * a + 7));
+      measured_[i].p[a] += cfg_.noise.position_std * np;
+      measured_[i].v[a] += cfg_.noise.velocity_std * nv;
+    }
+  }
+  phase_governor();
+  if (cfg_.use_governor) exchange();
+  phase_physics();
+  ++step_count_;
+}
+
+void Simulation::phase_governor() {
+  const int n = num_agents();
+  const double t = time();
+  const bool on = cfg_.use_governor;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    AgentRecord& rec = record_.agents[i];
+    if (!on) {
+      // Direct mode: the applied reference is the target.
+      gov_[i].v = targets_[i];
+      diag_[i] = governor::Diagnostics{};
+      diag_[i].v = diag_[i].r = targets_[i];
+      rec.gov_seconds = 0.0;
+      continue;
+    }
+    governor::Input in;
+    in.id = i;
+    in.t = t;
+    in.Ts = dt_control_;
+    in.x = &measured_[i];
+    in.r = targets_[i];
+    in.inbox = inbox_[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    governor::update(*gov_model_, gov_[i], in, &diag_[i]);
+    rec.gov_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+}
+
+void Simulation::exchange() {
+  const std::size_t slots = sent_.size();
+  const std::size_t k = static_cast<std::size_t>(step_count_);
+  // Broadcast this step's messages into the ring.
+  std::vector<governor::Message>& now = sent_[k % slots];
+  for (int i = 0; i < num_agents(); ++i) now[i] = gov_[i].last_msg;
+  // Deliver the messages sent delay steps ago (visible to the governors from the next step).
+  if (k + 1 >= slots) deliver(k + 1 - slots, false);
+}
+
+void Simulation::deliver(std::uint64_t sent_step, bool initial) {
+  const int n = num_agents();
+  const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
+  const double radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_));
+  const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
+  const double t_now = time();
+  for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
+  grid_.build(positions_, radius);
+  const double loss = cfg_.channel.loss;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    std::vector<governor::Message>& box = inbox_[i];
+    grid_.for_each_within(i, radius, [&](int j) {
+      const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
+      if (m.sender < 0) return;
+      if (!initial && loss > 0.0 &&
+          u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
+        return;
+      // Keep only the newest message of each neighbour (queue of one).
+      auto it = std::find_if(box.begin(), box.end(), [&](const governor::Message& o) { return o.sender == j; });
+      if (it == box.end()) box.push_back(m);
+      else if (m.stamp >= it->stamp) *it = m;
+    });
+    // Forget neighbours not heard from for a long time; order by sender for determinism.
+    box.erase(std::remove_if(box.begin(), box.end(),
+                             [&](const governor::Message& o) { return t_now - o.stamp > expire; }),
+              box.end());
+    std::sort(box.begin(), box.end(),
+              [](const governor::Message& a, const governor::Message& b) { return a.sender < b.sender; });
+  }
+}
+
+void Simulation::phase_physics() {
+  const int n = num_agents();
+  const double floor_z = cfg_.world.room.min.z();
+  // Controller at the control rate, from the measured state.
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i)
+    ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], gov_[i].v);
+  record_.violations.clear();
+  record_.min_separation = 1e9;
+  record_.min_clearance = 1e9;
+  for (int i = 0; i < n; ++i) {
+    record_.agents[i].nearest = 1e9;
+    record_.agents[i].nearest_id = -1;
+    record_.agents[i].wall_clearance = 1e9;
+    record_.agents[i].violation = false;
+  }
+  for (int s = 0; s < substeps_; ++s) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i)
+      model::rk4_step(cfg_.agents[i].params, ctrl_[i].f_cmd, dt_physics_, floor_z, states_[i]);
+    detect_violations(time() + (s + 1) * dt_physics_, s + 1 == substeps_);
+  }
+  // Fill the step record (each agent writes its own entry).
+  record_.t = time() + dt_control_;
+  record_.step = step_count_;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    AgentRecord& rec = record_.agents[i];
+    const model::QuadState& x = states_[i];
+    rec.p = x.p;
+    rec.vel = x.v;
+    rec.q = x.q;
+    rec.w = x.w;
+    rec.v = gov_[i].v;
+    rec.r = targets_[i];
+    rec.f = x.f;
+    rec.f_cmd = ctrl_[i].f_cmd;
+    rec.thrust_cmd = ctrl_[i].thrust;
+    rec.saturated = ctrl_[i].saturated;
+    rec.landed = x.landed;
+    rec.gov = diag_[i];
+  }
+  violations_total_ += record_.violations.size();
+  for (int i = 0; i < n; ++i) {
+    record_.min_separation = std::min(record_.min_separation, record_.agents[i].nearest);
+    record_.min_clearance = std::min(record_.min_clearance, record_.agents[i].wall_clearance);
+  }
+}
+
+void Simulation::detect_violations(double t, bool final_substep) {
+  const int n = num_agents();
+  const double R = cfg_.agent_radius;
+  const double floor_z = cfg_.world.room.min.z();
+  // Body clearance to the room and obstacles. The floor does not count while an agent is
+  // landed or still taking off (its body has not yet cleared the floor once).
+  for (int i = 0; i < n; ++i) {
+    const model::QuadState& x = states_[i];
+    if (x.landed) floor_cleared_[i] = 0;
+    else if (x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
+    double c;
+    if (floor_cleared_[i]) {
+      c = cfg_.world.clearance(x.p, R);
+    } else {
+      Vec3 lifted = x.p;
+      lifted.z() = std::max(x.p.z(), floor_z + R);
+      c = cfg_.world.clearance(lifted, R);
+    }
+    AgentRecord& rec = record_.agents[i];
+    rec.wall_clearance = std::min(rec.wall_clearance, c);
+    if (c < 0.0) {
+      rec.violation = true;
+      record_.violations.push_back(Violation{t, i, -1, c});
+    }
+  }
+  // Pairs closer than 2R (every substep), nearest neighbour within kNearestRadius (last substep).
+  const double radius = final_substep ? std::max(kNearestRadius, 2.0 * R) : 2.0 * R;
+  for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
+  grid_.build(positions_, radius);
+  for (int i = 0; i < n; ++i) {
+    AgentRecord& rec = record_.agents[i];
+    grid_.for_each_within(i, radius, [&](int j) {
+      const double d = (positions_[j] - positions_[i]).norm();
+      if (d < rec.nearest || (d == rec.nearest && j < rec.nearest_id)) {
+        rec.nearest = d;
+        rec.nearest_id = j;
+      }
+      if (j > i && d < 2.0 * R) {
+        rec.violation = true;
+        record_.agents[j].violation = true;
+        record_.violations.push_back(Violation{t, i, j, d});
+      }
+    });
+  }
+}
+
+}  // namespace derg::sim
