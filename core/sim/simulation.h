@@ -88,6 +88,8 @@ class Simulation {
   const std::vector<model::QuadState>& states() const { return states_; }
   const std::vector<Vec3>& targets() const { return targets_; }
   const std::vector<governor::State>& governor_states() const { return gov_; }
+  // Latest message received by `agent` from each neighbour (sorted by sender).
+  const std::vector<governor::Message>& inbox(int agent) const { return inbox_[agent]; }
   // The record of the last completed step (empty before the first step).
   const StepRecord& record() const { return record_; }
   // Total violations (pairs or agents) recorded since the start.

@@ -1,0 +1,266 @@
+// Swarm simulation: determinism (seed, thread count), motor limits, violation detection, channel.
+#include "core/sim/simulation.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace derg;
+
+namespace {
+
+sim::SimConfig four_in_a_room(bool governor) {
+  sim::SimConfig c;
+  c.use_governor = governor;
+  const Vec3 p[4] = {{-1.0, -1.0, 1.0}, {1.0, -1.0, 1.0}, {1.0, 1.0, 1.0}, {-1.0, 1.0, 1.0}};
+  for (const Vec3& x : p) {
+    sim::AgentSetup a;
+    a.p0 = x;
+    c.agents.push_back(a);
+  }
+  return c;
+}
+
+// Bytes of every agent's state, for bit-for-bit comparison.
+std::vector<unsigned char> snapshot(const sim::Simulation& s) {
+  std::vector<unsigned char> out;
+  auto put = [&](const double* d, int n) {
+    const auto* b = reinterpret_cast<const unsigned char*>(d);
+    out.insert(out.end(), b, b + n * sizeof(double));
+  };
+  for (const auto& x : s.states()) {
+    put(x.p.data(), 3);
+    put(x.v.data(), 3);
+    put(x.q.coeffs().data(), 4);
+    put(x.w.data(), 3);
+    put(x.f.data(), 4);
+  }
+  for (const auto& g : s.governor_states()) put(g.v.data(), 3);
+  return out;
+}
+
+std::vector<unsigned char> run_noisy(int threads, std::uint64_t seed) {
+  omp_set_num_threads(threads);
+  sim::SimConfig c = four_in_a_room(true);
+  for (int i = 0; i < 12; ++i) {  // 16 agents in all, on a grid
+    sim::AgentSetup a;
+    a.p0 = Vec3(-1.5 + 0.75 * (i % 4), -0.4 + 0.4 * (i / 4), 1.6);
+    c.agents.push_back(a);
+  }
+  c.seed = seed;
+  c.noise.position_std = 0.002;
+  c.noise.velocity_std = 0.01;
+  c.channel.loss = 0.2;
+  c.channel.delay = 0.004;
+  sim::Simulation s(c);
+  for (int i = 0; i < s.num_agents(); ++i) s.set_target(i, -s.states()[i].p + Vec3(0, 0, 2.0));
+  s.run_until(1.0);
+  omp_set_num_threads(2);
+  return snapshot(s);
+}
+
+}  // namespace
+
+TEST(Simulation, SameSeedGivesBitIdenticalRuns) {
+  const auto a = run_noisy(2, 42), b = run_noisy(2, 42);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size()));
+  const auto c = run_noisy(2, 43);
+  EXPECT_NE(0, std::memcmp(a.data(), c.data(), a.size())) << "the seed must matter when there is noise";
+}
+
+TEST(Simulation, OneAndTwoThreadsGiveBitIdenticalRuns) {
+  const auto a = run_noisy(1, 7), b = run_noisy(2, 7);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size()));
+}
+
+TEST(Simulation, TimeAdvancesByFixedStepsWhateverTheWallClock) {
+  sim::Simulation s(four_in_a_room(true));
+  for (int k = 0; k < 1000; ++k) s.step();
+  EXPECT_EQ(s.step_count(), 1000u);
+  EXPECT_DOUBLE_EQ(s.time(), 2.0);
+  EXPECT_DOUBLE_EQ(s.record().t, 2.0);
+}
+
+TEST(Simulation, MotorCommandsNeverLeaveTheirLimitsInDirectMode) {
+  sim::SimConfig c = four_in_a_room(false);
+  c.agents[0].params.motor_tau = 0.015;
+  sim::Simulation s(c);
+  // Far, fast targets: 2 m jumps that saturate the motors.
+  s.set_target(0, Vec3(1.0, 1.0, 1.5));
+  s.set_target(1, Vec3(-1.0, 1.0, 0.5));
+  s.set_target(2, Vec3(-1.0, -1.0, 1.8));
+  s.set_target(3, Vec3(1.0, -1.0, 0.6));
+  bool saturated_once = false;
+  for (int k = 0; k < 1500; ++k) {
+    s.step();
+    for (int i = 0; i < s.num_agents(); ++i) {
+      const auto& a = s.record().agents[i];
+      const auto& prm = c.agents[i].params;
+      for (int m = 0; m < 4; ++m) {
+        ASSERT_GE(a.f_cmd[m], prm.f_min);
+        ASSERT_LE(a.f_cmd[m], prm.f_max);
+        ASSERT_GE(a.f[m], prm.f_min - 1e-12);
+        ASSERT_LE(a.f[m], prm.f_max + 1e-12);
+      }
+      saturated_once |= a.saturated;
+    }
+  }
+  EXPECT_TRUE(saturated_once) << "the test must actually push the motors to their limits";
+}
+
+TEST(Simulation, DirectModeHeadOnSwapCollidesAndIsRecorded) {
+  sim::SimConfig c;
+  c.use_governor = false;
+  sim::AgentSetup a;
+  a.p0 = Vec3(-1.0, 0.0, 1.0);
+  c.agents.push_back(a);
+  a.p0 = Vec3(1.0, 0.0, 1.0);
+  c.agents.push_back(a);
+  sim::Simulation s(c);
+  s.set_target(0, Vec3(1.0, 0.0, 1.0));
+  s.set_target(1, Vec3(-1.0, 0.0, 1.0));
+  bool seen = false;
+  double min_sep = 1e9;
+  for (int k = 0; k < 2000 && !seen; ++k) {
+    s.step();
+    min_sep = std::min(min_sep, s.record().min_separation);
+    for (const auto& v : s.record().violations) {
+      if (v.b >= 0) {
+        EXPECT_EQ(v.a, 0);
+        EXPECT_EQ(v.b, 1);
+        EXPECT_LT(v.distance, 2.0 * c.agent_radius);
+        seen = true;
+      }
+    }
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_LT(min_sep, 2.0 * c.agent_radius);
+  EXPECT_GT(s.violation_count(), 0u);
+  EXPECT_TRUE(s.record().agents[0].violation || seen);
+}
+
+TEST(Simulation, DirectModeTargetBeyondTheWallIsRecordedAsAViolation) {
+  sim::SimConfig c = four_in_a_room(false);
+  sim::Simulation s(c);
+  s.set_target(0, Vec3(-2.5, -1.0, 1.0));  // 0.5 m beyond the −x wall
+  bool seen = false;
+  for (int k = 0; k < 1500; ++k) {
+    s.step();
+    for (const auto& v : s.record().violations) seen |= (v.a == 0 && v.b == -1 && v.distance < 0.0);
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_LT(s.record().agents[0].wall_clearance, 0.0);
+}
+
+TEST(Simulation, HoveringIsNoViolationAndRecordsDistances) {
+  sim::Simulation s(four_in_a_room(true));
+  s.run_until(1.0);
+  EXPECT_EQ(s.violation_count(), 0u);
+  // Agents 2 m apart: beyond the 1 m nearest-neighbour radius.
+  EXPECT_GE(s.record().agents[0].nearest, 1.0);
+  EXPECT_NEAR(s.record().agents[0].wall_clearance, 1.0 - 0.1, 1e-6);  // 1 m from the floor minus R
+}
+
+TEST(Simulation, LandedAgentsStayDownThenTakeOffWithoutAFloorViolation) {
+  sim::SimConfig c = four_in_a_room(false);
+  for (auto& a : c.agents) a.landed = true;
+  sim::Simulation s(c);
+  s.run_until(0.5);
+  for (const auto& x : s.states()) {
+    EXPECT_TRUE(x.landed);
+    EXPECT_DOUBLE_EQ(x.p.z(), 0.0);
+  }
+  for (int i = 0; i < 4; ++i) s.set_target(i, s.states()[i].p + Vec3(0, 0, 0.8));
+  s.run_until(6.0);
+  for (const auto& x : s.states()) {
+    EXPECT_FALSE(x.landed);
+    EXPECT_NEAR(x.p.z(), 0.8, 0.01);
+  }
+  EXPECT_EQ(s.violation_count(), 0u);
+}
+
+TEST(Simulation, SixtySecondsWithNoiseStayFinite) {
+  sim::SimConfig c = four_in_a_room(true);
+  c.noise.position_std = 0.005;
+  c.noise.velocity_std = 0.02;
+  sim::Simulation s(c);
+  for (int k = 0; k < 30000; ++k) {
+    if (k % 2500 == 0)
+      for (int i = 0; i < 4; ++i) s.set_target(i, s.states()[(i + 1) % 4].p);
+    s.step();
+  }
+  for (const auto& x : s.states()) {
+    ASSERT_TRUE(x.p.allFinite() && x.v.allFinite() && x.w.allFinite() && x.q.coeffs().allFinite());
+    EXPECT_NEAR(x.q.norm(), 1.0, 1e-9);
+  }
+}
+
+TEST(Simulation, RejectsNonFiniteTargets) {
+  sim::Simulation s(four_in_a_room(true));
+  EXPECT_FALSE(s.set_target(0, Vec3(std::nan(""), 0, 1)));
+  EXPECT_FALSE(s.set_target(9, Vec3(0, 0, 1)));
+  EXPECT_TRUE(s.set_target(0, Vec3(0, 0, 1)));
+}
+
+TEST(Simulation, InvalidConfigurationThrowsNamingTheField) {
+  sim::SimConfig c = four_in_a_room(true);
+  c.physics_rate = 750.0;
+  try {
+    sim::Simulation s(c);
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("physics_rate"), std::string::npos) << e.what();
+  }
+  c = four_in_a_room(true);
+  c.agents[1].p0 = c.agents[0].p0 + Vec3(0.05, 0, 0);
+  EXPECT_THROW(sim::Simulation{c}, std::invalid_argument);
+  c = four_in_a_room(true);
+  c.agents[2].p0 = Vec3(2.5, 0, 1);
+  try {
+    sim::Simulation s(c);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("agent 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
+  sim::SimConfig c = four_in_a_room(true);
+  for (auto& a : c.agents) a.p0 *= 0.35;  // a 0.7 m square, well inside any interaction radius
+  for (auto& a : c.agents) a.p0.z() = 1.0;
+  c.channel.delay = 0.01;  // 5 governor steps
+  {
+    sim::Simulation s(c);
+    s.run_until(0.1);  // 50 steps
+    // After step k (0-based, last = 49) receivers hold the messages made at step k − 5.
+    ASSERT_EQ(s.inbox(0).size(), 3u);
+    for (const auto& m : s.inbox(0)) EXPECT_NEAR(m.stamp, 44 * 0.002, 1e-12);
+  }
+  c.channel.delay = 0.0;
+  c.channel.range = 0.8;  // neighbours along the sides (0.7 m) but not across the diagonal (0.99 m)
+  {
+    sim::Simulation s(c);
+    s.run_until(0.1);
+    ASSERT_EQ(s.inbox(0).size(), 2u);
+    EXPECT_EQ(s.inbox(0)[0].sender, 1);
+    EXPECT_EQ(s.inbox(0)[1].sender, 3);
+    for (const auto& m : s.inbox(0)) EXPECT_NEAR(m.stamp, 49 * 0.002, 1e-12);
+  }
+  c.channel.range = 1e9;
+  c.channel.loss = 0.5;
+  {
+    sim::Simulation s(c);
+    int stale = 0, fresh = 0;
+    for (int k = 0; k < 200; ++k) {
+      s.step();
+      for (const auto& m : s.inbox(0)) (m.stamp < s.time() - 0.0021 ? stale : fresh)++;
+    }
+    // Half the messages lost: about half of the inbox entries are older than one step.
+    EXPECT_GT(stale, 200);
+    EXPECT_GT(fresh, 200);
+  }
+}
