@@ -30,8 +30,9 @@ DERG_PACKAGES=(
   libeigen3-dev libyaml-cpp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # GUI: Dear ImGui (with its GLFW and OpenGL3 backends), stb, GLFW, GL/EGL headers
-  libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgles-dev
+  # GUI: Dear ImGui (with its GLFW and OpenGL3 backends), stb, GLFW, GL/EGL headers and the
+  # GLVND libraries CMake's FindOpenGL looks for (libOpenGL.so comes with libopengl-dev)
+  libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgles-dev libopengl-dev libglvnd-dev
   # Mesa drivers: software rasteriser (llvmpipe) for GLX and EGL, surfaceless EGL
   libgl1-mesa-dri libglx-mesa0 libegl-mesa0
   # virtual display for GUI tests, video export
