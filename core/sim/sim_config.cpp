@@ -60,18 +60,28 @@ std::string SimConfig::validate() const {
       fail(who + ": starts inside a wall or an obstacle (its body of radius " +
            std::to_string(agent_radius) + " m must fit in the room)");
   }
-  // Overlaps: O(N²) is fine here (validation runs once, N ≤ 100000 is rejected above).
-  if (agents.size() <= 20000) {
-    for (std::size_t i = 0; i < agents.size() && os.tellp() < 4000; ++i)
-      for (std::size_t j = i + 1; j < agents.size(); ++j) {
-        Vec3 pi = agents[i].p0, pj = agents[j].p0;
-        if (agents[i].landed) pi.z() = world.room.min.z();
-        if (agents[j].landed) pj.z() = world.room.min.z();
-        if ((pi - pj).norm() < 2.0 * agent_radius)
-          fail("agents " + std::to_string(i) + " and " + std::to_string(j) + " start overlapping (" +
-               std::to_string((pi - pj).norm()) + " m apart, need ≥ 2 agent_radius = " +
-               std::to_string(2.0 * agent_radius) + " m)");
+  // Overlaps, found with the neighbour grid (O(N)); landed agents count at floor height.
+  if (os.tellp() == 0) {
+    std::vector<Vec3> p0(agents.size());
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      p0[i] = agents[i].p0;
+      if (agents[i].landed) p0[i].z() = world.room.min.z();
+    }
+    world::NeighborGrid grid;
+    grid.build(p0, 2.0 * agent_radius);
+    std::vector<int> nb;
+    int reported = 0;
+    for (std::size_t i = 0; i < agents.size() && reported < 5; ++i) {
+      grid.query(static_cast<int>(i), 2.0 * agent_radius, nb);
+      for (int j : nb) {
+        const double d = (p0[i] - p0[j]).norm();
+        if (j <= static_cast<int>(i) || d >= 2.0 * agent_radius) continue;
+        fail("agents " + std::to_string(i) + " and " + std::to_string(j) + " start overlapping (" +
+             std::to_string(d) + " m apart, need ≥ 2 agent_radius = " +
+             std::to_string(2.0 * agent_radius) + " m)");
+        ++reported;
       }
+    }
   }
   return os.str();
 }

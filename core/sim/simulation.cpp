@@ -17,7 +17,10 @@ constexpr std::uint64_t kNoiseStream = 0x6E6F697365ull;  // "noise"
 constexpr std::uint64_t kLossStream = 0x6C6F7373ull;     // "loss"
 
 // Neighbour radius used for the nearest-agent metric in step records, m.
-constexpr double kNearestRadius = 1.0;
+constexpr double kNearestRadius = 0.5;
+
+// Below this many agents the loops run on one thread (a parallel region costs more than it saves).
+constexpr int kParallelMin = 32;
 
 Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
 
@@ -56,6 +59,7 @@ void Simulation::reset() {
   diag_.assign(n, governor::Diagnostics{});
   ctrl_.assign(n, control::ControlOutput{});
   floor_cleared_.assign(n, 1);
+  pair_flag_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const AgentSetup& a = cfg_.agents[i];
     model::QuadState& s = states_[i];
@@ -89,6 +93,7 @@ void Simulation::reset() {
     m.v = m.p = m.p0 = m.p1 = gov_[i].v;
   }
   if (cfg_.use_governor) deliver(0, /*initial=*/true);
+  refresh_pairs(0.0, false);
 }
 
 void Simulation::set_use_governor(bool on) {
@@ -122,7 +127,7 @@ void Simulation::step() {
   const int n = num_agents();
   // Measured state: the true state plus optional Gaussian noise on position and velocity.
   const bool noisy = cfg_.noise.position_std > 0.0 || cfg_.noise.velocity_std > 0.0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     measured_[i] = states_[i];
     if (!noisy) continue;
@@ -144,7 +149,9 @@ void Simulation::phase_governor() {
   const int n = num_agents();
   const double t = time();
   const bool on = cfg_.use_governor;
-#pragma omp parallel for schedule(static)
+  // The trajectory DSM costs tens of µs per agent: worth two threads even for a few agents.
+  const int par_min = cfg_.governor.dsm == governor::DsmType::Trajectory ? 1 : kParallelMin;
+#pragma omp parallel for schedule(static) if (n > par_min)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     if (!on) {
@@ -187,7 +194,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
   grid_.build(positions_, radius);
   const double loss = cfg_.channel.loss;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     std::vector<governor::Message>& box = inbox_[i];
     grid_.for_each_within(i, radius, [&](int j) {
@@ -214,7 +221,7 @@ void Simulation::phase_physics() {
   const int n = num_agents();
   const double floor_z = cfg_.world.room.min.z();
   // Controller at the control rate, from the measured state.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i)
     ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], gov_[i].v);
   record_.violations.clear();
@@ -227,7 +234,7 @@ void Simulation::phase_physics() {
     record_.agents[i].violation = false;
   }
   for (int s = 0; s < substeps_; ++s) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
     for (int i = 0; i < n; ++i)
       model::rk4_step(cfg_.agents[i].params, ctrl_[i].f_cmd, dt_physics_, floor_z, states_[i]);
     detect_violations(time() + (s + 1) * dt_physics_, s + 1 == substeps_);
@@ -235,7 +242,7 @@ void Simulation::phase_physics() {
   // Fill the step record (each agent writes its own entry).
   record_.t = time() + dt_control_;
   record_.step = step_count_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     const model::QuadState& x = states_[i];
@@ -265,43 +272,89 @@ void Simulation::detect_violations(double t, bool final_substep) {
   const double floor_z = cfg_.world.room.min.z();
   // Body clearance to the room and obstacles. The floor does not count while an agent is
   // landed or still taking off (its body has not yet cleared the floor once).
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const model::QuadState& x = states_[i];
     if (x.landed) floor_cleared_[i] = 0;
     else if (x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
-    double c;
-    if (floor_cleared_[i]) {
-      c = cfg_.world.clearance(x.p, R);
-    } else {
-      Vec3 lifted = x.p;
-      lifted.z() = std::max(x.p.z(), floor_z + R);
-      c = cfg_.world.clearance(lifted, R);
-    }
+    Vec3 p = x.p;
+    if (!floor_cleared_[i]) p.z() = std::max(x.p.z(), floor_z + R);
+    const double c = cfg_.world.clearance(p, R);
     AgentRecord& rec = record_.agents[i];
     rec.wall_clearance = std::min(rec.wall_clearance, c);
-    if (c < 0.0) {
-      rec.violation = true;
-      record_.violations.push_back(Violation{t, i, -1, c});
-    }
+    pair_flag_[i] = c < 0.0;
   }
-  // Pairs closer than 2R (every substep), nearest neighbour within kNearestRadius (last substep).
-  const double radius = final_substep ? std::max(kNearestRadius, 2.0 * R) : 2.0 * R;
+  for (int i = 0; i < n; ++i)
+    if (pair_flag_[i]) {
+      record_.agents[i].violation = true;
+      record_.violations.push_back(Violation{t, i, -1, record_.agents[i].wall_clearance});
+    }
+  // Pairs closer than 2R. Between step ends only the candidate pairs can collide (those found
+  // within 2R + the largest closing distance of one step); at the step's end a full grid search.
+  if (!final_substep) {
+    for (const auto& [i, j] : candidates_) {
+      const double d = (states_[j].p - states_[i].p).norm();
+      if (d < 2.0 * R) {
+        record_.agents[i].violation = record_.agents[j].violation = true;
+        record_.violations.push_back(Violation{t, i, j, d});
+      }
+      for (const auto& [a, b] : {std::pair{i, j}, std::pair{j, i}}) {
+        AgentRecord& rec = record_.agents[a];
+        if (d < rec.nearest) {
+          rec.nearest = d;
+          rec.nearest_id = b;
+        }
+      }
+    }
+    return;
+  }
+  refresh_pairs(t, true);
+}
+
+void Simulation::refresh_pairs(double t, bool record_violations) {
+  const int n = num_agents();
+  const double R = cfg_.agent_radius;
+  // Largest distance two agents can close in one control step: each moves at most
+  // ‖v‖ dt + ½ a_max dt² with a_max = 4 f_max / m + g.
+  double v_max = 0.0, a_max = 0.0;
+  for (int i = 0; i < n; ++i) {
+    v_max = std::max(v_max, states_[i].v.norm());
+    const auto& prm = cfg_.agents[i].params;
+    a_max = std::max(a_max, 4.0 * prm.f_max / prm.mass + prm.gravity);
+  }
+  const double dt = dt_control_;
+  const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
+  const double radius = std::max(kNearestRadius, reach);
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
   grid_.build(positions_, radius);
+  // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
+    bool close = false;
     grid_.for_each_within(i, radius, [&](int j) {
       const double d = (positions_[j] - positions_[i]).norm();
       if (d < rec.nearest || (d == rec.nearest && j < rec.nearest_id)) {
         rec.nearest = d;
         rec.nearest_id = j;
       }
-      if (j > i && d < 2.0 * R) {
-        rec.violation = true;
-        record_.agents[j].violation = true;
+      close |= (j > i && d < reach);
+    });
+    pair_flag_[i] = close;
+  }
+  candidates_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (!pair_flag_[i]) continue;
+    grid_.query(i, reach, scratch_);
+    for (int j : scratch_) {
+      if (j <= i) continue;
+      candidates_.emplace_back(i, j);
+      const double d = (positions_[j] - positions_[i]).norm();
+      if (record_violations && d < 2.0 * R) {
+        record_.agents[i].violation = record_.agents[j].violation = true;
         record_.violations.push_back(Violation{t, i, j, d});
       }
-    });
+    }
   }
 }
 

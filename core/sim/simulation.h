@@ -101,6 +101,7 @@ class Simulation {
   void phase_physics();
   void detect_violations(double t, bool final_substep);
   void deliver(std::uint64_t sent_step, bool initial);
+  void refresh_pairs(double t, bool record_violations);
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
@@ -116,6 +117,9 @@ class Simulation {
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<governor::Message>> inbox_;  // per receiver: latest of each neighbour
   std::vector<Vec3> positions_;                         // scratch for the grid
+  std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
+  std::vector<int> scratch_;
+  std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
   world::NeighborGrid grid_;
   StepRecord record_;

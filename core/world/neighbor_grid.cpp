@@ -31,15 +31,23 @@ void NeighborGrid::build(const std::vector<Vec3>& points, double cell) {
   start_.assign(buckets + 1, 0);
   bucket_.resize(n);
   order_.resize(n);
+  cell_of_.resize(n);
+  sorted_cell_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& p = points[i];
-    const std::uint64_t b = bucket_of(coord(p.x()), coord(p.y()), coord(p.z()));
+    const Cell c{coord(p.x()), coord(p.y()), coord(p.z())};
+    const std::uint64_t b = bucket_of(c.x, c.y, c.z);
+    cell_of_[i] = c;
     bucket_[i] = b;
     ++start_[b + 1];
   }
   for (std::size_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
   fill_.assign(start_.begin(), start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order_[fill_[bucket_[i]]++] = static_cast<int>(i);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int s = fill_[bucket_[i]]++;
+    order_[s] = static_cast<int>(i);
+    sorted_cell_[s] = cell_of_[i];
+  }
 }
 
 void NeighborGrid::query(int i, double radius, std::vector<int>& out) const {

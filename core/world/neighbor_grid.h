@@ -25,6 +25,10 @@ class NeighborGrid {
   int size() const { return static_cast<int>(pts_ ? pts_->size() : 0); }
 
  private:
+  struct Cell {
+    std::int64_t x, y, z;
+    bool operator==(const Cell&) const = default;
+  };
   std::uint64_t bucket_of(std::int64_t cx, std::int64_t cy, std::int64_t cz) const;
   std::int64_t coord(double x) const;
   const std::vector<Vec3>* pts_ = nullptr;
@@ -34,6 +38,8 @@ class NeighborGrid {
   std::vector<int> order_;   // point indices sorted by bucket, then by index
   std::vector<std::uint64_t> bucket_;  // bucket of each point
   std::vector<int> fill_;              // scratch for the counting sort
+  std::vector<Cell> cell_of_;          // cell of each point
+  std::vector<Cell> sorted_cell_;      // cell of each entry of order_
 };
 
 template <class Fn>
@@ -41,18 +47,15 @@ void NeighborGrid::for_each_within(int i, double radius, Fn&& fn) const {
   const Vec3& pi = (*pts_)[i];
   const std::int64_t cx = coord(pi.x()), cy = coord(pi.y()), cz = coord(pi.z());
   const double r2 = radius * radius;
-  // Buckets of the 27 cells may repeat (hash collisions): visit each bucket once.
-  std::uint64_t seen[27];
-  int nseen = 0;
   for (std::int64_t dx = -1; dx <= 1; ++dx)
     for (std::int64_t dy = -1; dy <= 1; ++dy)
       for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        const std::uint64_t b = bucket_of(cx + dx, cy + dy, cz + dz);
-        bool dup = false;
-        for (int k = 0; k < nseen; ++k) dup |= (seen[k] == b);
-        if (dup) continue;
-        seen[nseen++] = b;
+        const Cell c{cx + dx, cy + dy, cz + dz};
+        const std::uint64_t b = bucket_of(c.x, c.y, c.z);
+        // A bucket may hold points of other cells (hash collisions): keep this cell's only, so
+        // that no point is visited twice.
         for (int s = start_[b]; s < start_[b + 1]; ++s) {
+          if (!(sorted_cell_[s] == c)) continue;
           const int j = order_[s];
           if (j == i) continue;
           if (((*pts_)[j] - pi).squaredNorm() <= r2) fn(j);
