@@ -1,1 +1,7 @@
-target_sources(derg_core PRIVATE governor.cpp)
+target_sources(derg_core PRIVATE
+  governor.cpp
+  nav_field.cpp
+  dsm_lyapunov.cpp
+  optimal_p.cpp
+  dsm_trajectory.cpp
+  tube_geometry.cpp)

@@ -1,42 +1,497 @@
-// Placeholder governor used only until the governor work lands: attraction field at speed
-// kappa, Δ = kappa. Replaced wholesale by the D-ERG implementation.
+// The per-agent D-ERG update (erg-theory.md §1, §11): v ← v + Ts · Δ · ρ, Δ = max(0, min_j Δ_j).
+//
+// [SECTION] 1 make_model: validation and precomputation (thrust interval §4.4, Lyapunov P §3.2/3.3)
+// [SECTION] 2 update: target clamp, DSM terms (Lyapunov §3.1–3.3 or trajectory §3.5),
+//             neighbours (spheres §6, tubes §7, staleness §6.3), navigation field (§2), step.
 #include "core/governor/governor.h"
+
+#include "core/governor/governor_model.h"
+#include "core/governor/nav_field.h"
+#include "core/governor/optimal_p.h"
+#include "core/governor/tube_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
 
 namespace derg::governor {
 
-class Model {
- public:
-  GovernorConfig cfg;
-};
-
 void ModelDeleter::operator()(Model* m) const { delete m; }
 
-ModelPtr make_model(const GovernorConfig& cfg, const world::World&, const model::CrazyflieParams&,
-                    const control::LeeGains&, double, std::string& error) {
+// ---------------------------------------------------------------------------------------------
+// [SECTION] 1 make_model
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// Appends "name = value is outside range" when !ok.
+struct Checker {
+  std::ostringstream os;
+  void need(bool ok, const char* name, double value, const char* range) {
+    if (ok) return;
+    if (os.tellp() > 0) os << "; ";
+    os << "governor." << name << " = " << value << " is outside " << range;
+  }
+  void fail(const std::string& msg) {
+    if (os.tellp() > 0) os << "; ";
+    os << msg;
+  }
+  std::string str() const { return os.str(); }
+};
+
+bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
+bool in_open_lo(double x, double lo, double hi) { return std::isfinite(x) && x > lo && x <= hi; }
+
+}  // namespace
+
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
+                    const model::CrazyflieParams& prm, const control::LeeGains& gains,
+                    double agent_radius, std::string& error) {
   error.clear();
-  ModelPtr m(new Model);
-  m->cfg = cfg;
-  return m;
+  Checker ck;
+  const GovernorConfig& c = cfg;
+  ck.need(static_cast<int>(c.dsm) <= 2, "dsm", static_cast<int>(c.dsm), "{lyapunov, optimal_lyapunov, trajectory}");
+  ck.need(static_cast<int>(c.protocol) <= 1, "protocol", static_cast<int>(c.protocol), "{spheres, tubes}");
+  ck.need(in_open_lo(c.kappa, 0.0, 10.0), "kappa", c.kappa, "(0, 10]");
+  ck.need(in(c.rho_max, 1.0, 10.0), "rho_max", c.rho_max, "[1, 10]");
+  ck.need(in_open_lo(c.dsm_length, 0.0, 10.0), "dsm_length", c.dsm_length, "(0, 10]");
+  ck.need(std::isfinite(c.epsilon) && c.epsilon > 0.0 && c.epsilon < 1.0, "epsilon", c.epsilon, "(0, 1)");
+  ck.need(in_open_lo(c.eta, 0.0, 1.0), "eta", c.eta, "(0, 1]");
+  ck.need(in_open_lo(c.delta_w, 0.0, 5.0) && c.delta_w < c.zeta_w, "delta_w", c.delta_w, "(0, zeta_w)");
+  ck.need(in_open_lo(c.zeta_w, 0.0, 5.0), "zeta_w", c.zeta_w, "(delta_w, 5]");
+  ck.need(in_open_lo(c.delta_o, 0.0, 5.0) && c.delta_o < c.zeta_o, "delta_o", c.delta_o, "(0, zeta_o)");
+  ck.need(in_open_lo(c.zeta_o, 0.0, 5.0), "zeta_o", c.zeta_o, "(delta_o, 5]");
+  ck.need(in(c.alpha_o, 0.0, 1.0), "alpha_o", c.alpha_o, "[0, 1]");
+  ck.need(in_open_lo(c.delta_a, 0.0, 5.0) && c.delta_a < c.zeta_a, "delta_a", c.delta_a, "(0, zeta_a)");
+  ck.need(in_open_lo(c.zeta_a, 0.0, 5.0), "zeta_a", c.zeta_a, "(delta_a, 5]");
+  ck.need(in(c.alpha_a, 0.0, 1.0), "alpha_a", c.alpha_a, "[0, 1]");
+  ck.need(in_open_lo(c.sphere_radius, 0.0, 2.0), "sphere_radius", c.sphere_radius, "(0, 2]");
+  ck.need(in_open_lo(c.tube_radius_max, 0.0, 2.0), "tube_radius_max", c.tube_radius_max, "(0, 2]");
+  ck.need(in(c.agent_z_scale, 1.0, 10.0), "agent_z_scale", c.agent_z_scale, "[1, 10]");
+  ck.need(in(c.pred_horizon, 0.05, 10.0), "pred_horizon", c.pred_horizon, "[0.05, 10]");
+  ck.need(in(c.pred_dt, 0.0005, 0.05), "pred_dt", c.pred_dt, "[0.0005, 0.05]");
+  if (in(c.pred_horizon, 0.05, 10.0) && in(c.pred_dt, 0.0005, 0.05) && c.pred_horizon / c.pred_dt > 2000.0 + 1e-9)
+    ck.fail("governor.pred_horizon / governor.pred_dt = " + std::to_string(c.pred_horizon / c.pred_dt) +
+            " steps exceeds 2000");
+  ck.need(in_open_lo(c.neighbour_timeout, 0.0, 100.0), "neighbour_timeout", c.neighbour_timeout, "(0, 100]");
+  ck.need(in(c.neighbour_growth, 1.0, 10.0), "neighbour_growth", c.neighbour_growth, "[1, 10]");
+  const double kd_min = std::min(gains.kd_xy, gains.kd_z);
+  ck.need(std::isfinite(c.lyap_decay) && c.lyap_decay >= 0.0 && c.lyap_decay < 2.0 * kd_min, "lyap_decay",
+          c.lyap_decay, "[0, 2·min(kd_xy, kd_z))");
+  ck.need(std::isfinite(agent_radius) && agent_radius > 0.0 && agent_radius <= 2.0, "agent_radius (R_a)",
+          agent_radius, "(0, 2]");
+  const double span = prm.f_max - prm.f_min;
+  ck.need(std::isfinite(c.motor_torque_reserve) && c.motor_torque_reserve >= 0.0 && c.motor_torque_reserve < 0.5 * span,
+          "motor_torque_reserve", c.motor_torque_reserve, "[0, (f_max − f_min)/2)");
+  if (const std::string e = prm.validate(); !e.empty()) ck.fail("vehicle parameters: " + e);
+  if (const std::string e = gains.validate(); !e.empty()) ck.fail("controller gains: " + e);
+  if (const std::string e = world.room.validate(); !e.empty()) ck.fail("room: " + e);
+  if (!ck.str().empty()) {
+    error = ck.str();
+    return nullptr;
+  }
+
+  ModelPtr mp(new Model);
+  Model& m = *mp;
+  m.cfg = cfg;
+  m.world = world;
+  m.prm = prm;
+  m.gains = gains;
+  m.Ra = agent_radius;
+  m.planes = world.room.planes();
+  m.floor_z = world.room.min.z();
+  m.kp = Vec3(gains.kp_xy, gains.kp_xy, gains.kp_z);
+  m.kd = Vec3(gains.kd_xy, gains.kd_xy, gains.kd_z);
+
+  // §4.4: four motor limits with torque headroom Δf give the total-thrust interval.
+  const double weight = prm.mass * prm.gravity;
+  m.T_min = 4.0 * (prm.f_min + c.motor_torque_reserve);
+  m.T_max = 4.0 * (prm.f_max - c.motor_torque_reserve);
+  if (!(m.T_min < weight && weight < m.T_max)) {
+    std::ostringstream os;
+    os << "governor.motor_torque_reserve = " << c.motor_torque_reserve << " leaves the thrust interval [" << m.T_min
+       << ", " << m.T_max << "] N, which does not contain the weight " << weight << " N";
+    error = os.str();
+    return nullptr;
+  }
+  // §3.2 thrust rows: ‖K_p e + K_d ė‖ ≤ min(T_max − mg, mg − T_min)/m keeps T in [T_min, T_max].
+  m.a_max = std::min(m.T_max - weight, weight - m.T_min) / prm.mass;
+
+  // §3.2 traditional P, or §3.3 optimally aligned P (also the terminal set of the trajectory DSM).
+  if (c.dsm == DsmType::Lyapunov) {
+    const Eigen::Matrix2d Pxy = traditional_p(gains.kp_xy, gains.kd_xy, c.epsilon);
+    const Eigen::Matrix2d Pz = traditional_p(gains.kp_z, gains.kd_z, c.epsilon);
+    m.thrust_fam.set(Pxy, Pz);
+    m.pos_fam.set(Pxy, Pz);
+  } else {
+    const OptimalP txy = optimal_p(gains.kp_xy, gains.kd_xy, {gains.kp_xy, gains.kd_xy}, c.lyap_decay);
+    const OptimalP tz = optimal_p(gains.kp_z, gains.kd_z, {gains.kp_z, gains.kd_z}, c.lyap_decay);
+    const OptimalP pxy = optimal_p(gains.kp_xy, gains.kd_xy, {1.0, 0.0}, c.lyap_decay);
+    const OptimalP pz = optimal_p(gains.kp_z, gains.kd_z, {1.0, 0.0}, c.lyap_decay);
+    if (!(txy.ok && tz.ok && pxy.ok && pz.ok)) {
+      error = "governor.lyap_decay = " + std::to_string(c.lyap_decay) +
+              ": no optimally aligned Lyapunov matrix exists for these gains (decrease lyap_decay)";
+      return nullptr;
+    }
+    m.thrust_fam.set(txy.P, tz.P);
+    m.pos_fam.set(pxy.P, pz.P);
+  }
+  m.gamma_T = gamma_thrust(m.thrust_fam, m.kp, m.kd, m.a_max);
+  m.gamma_S = gamma_ball(m.pos_fam, c.sphere_radius);
+  m.gamma_tube = gamma_ball(m.pos_fam, c.tube_radius_max);
+
+  // §11 item 11: targets are clamped into the room shrunk by R_a + δ_w.
+  const Vec3 shrink = Vec3::Constant(agent_radius + c.delta_w);
+  m.r_lo = world.room.min + shrink;
+  m.r_hi = world.room.max - shrink;
+  if ((m.r_lo.array() > m.r_hi.array()).any()) {
+    error = "room is smaller than 2·(agent_radius + governor.delta_w) along some axis";
+    return nullptr;
+  }
+  m.u_max = c.kappa * c.rho_max;
+  m.metric = c.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / c.agent_z_scale);
+
+  // Interaction radius: two agents interact when their objects (sphere or tube) come within
+  // 2R_a + s_i + s_j + ζ_a + inflation; a position lies within `ext` of every point of its
+  // own object. The axis [v, p] of a trajectory tube is bounded by the at-rest thrust jump
+  // a_max/k_p plus the tracking lag (k_d/k_p)·u_max, and may overshoot by as much again.
+  const double kp_min = m.kp.minCoeff(), lag = (m.kd.cwiseQuotient(m.kp)).maxCoeff() * m.u_max;
+  double rad, ext;
+  if (c.protocol == Protocol::Spheres) {
+    rad = c.sphere_radius;
+    ext = 2.0 * c.sphere_radius;
+  } else if (c.dsm == DsmType::Trajectory) {
+    rad = c.tube_radius_max;
+    ext = 2.0 * (m.a_max / kp_min + lag) + c.tube_radius_max;
+  } else {
+    rad = c.tube_radius_max;
+    ext = 2.0 * c.tube_radius_max;
+  }
+  const double infl = c.neighbour_growth * m.u_max * (c.neighbour_timeout + 0.05);
+  m.interaction = 1.2 * (2.0 * agent_radius + 2.0 * rad + c.zeta_a + infl + 2.0 * ext) + 0.2;
+
+  // §3.5 prediction setup (pointers into this heap-allocated model).
+  m.pred.prm = &m.prm;
+  m.pred.gains = &m.gains;
+  m.pred.world = &m.world;
+  m.pred.planes = m.planes;
+  m.pred.agent_radius = agent_radius;
+  m.pred.dt = c.pred_dt;
+  m.pred.steps = std::max(1, static_cast<int>(std::lround(c.pred_horizon / c.pred_dt)));
+  m.pred.T_min = m.T_min;
+  m.pred.T_max = m.T_max;
+  return mp;
 }
 
-void reset(const Model&, State& st, const Vec3& p0) {
+double interaction_radius(const Model& m) { return m.interaction; }
+
+void reset(const Model& m, State& st, const Vec3& p0) {
   st.v = p0;
   st.started = true;
+  st.last_msg.v = st.last_msg.p = st.last_msg.p0 = st.last_msg.p1 = p0;
+  st.last_msg.radius = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : 0.0;
 }
+
+// ---------------------------------------------------------------------------------------------
+// [SECTION] 2 update
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// §11 item 11 clamp, plus a radial push out of cylinders (so attraction never pulls into one).
+Vec3 clamp_target(const Model& m, const Vec3& r_in) {
+  Vec3 r = r_in.cwiseMax(m.r_lo).cwiseMin(m.r_hi);
+  for (const world::Cylinder& cyl : m.world.cylinders) {
+    const double need = cyl.radius + m.Ra + m.cfg.delta_o;
+    const Vec3 d(r.x() - cyl.x, r.y() - cyl.y, 0.0);
+    const double n = d.norm();
+    if (n >= need) continue;
+    const Vec3 u = n > 1e-9 ? Vec3(d / n) : Vec3::UnitX();
+    r.x() = cyl.x + need * u.x();
+    r.y() = cyl.y + need * u.y();
+  }
+  return r.cwiseMax(m.r_lo).cwiseMin(m.r_hi);
+}
+
+// Index of the smallest entry.
+template <std::size_t N>
+int argmin(const std::array<double, N>& a) {
+  int k = 0;
+  for (int i = 1; i < static_cast<int>(N); ++i)
+    if (a[i] < a[k]) k = i;
+  return k;
+}
+
+}  // namespace
 
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
-  const Vec3 d = in.r - st.v;
-  const Vec3 rho = d / std::max(d.norm(), 0.05);
-  st.v += in.Ts * m.cfg.kappa * rho;
-  st.last_msg = Message{in.id, in.t, st.v, in.x->p, st.v, st.v, 0.0};
-  if (diag) {
-    diag->delta = m.cfg.kappa;
-    diag->rho = rho;
-    diag->v = st.v;
-    diag->r = in.r;
+  const GovernorConfig& c = m.cfg;
+  const model::QuadState& x = *in.x;
+  if (!st.started) reset(m, st, x.p);
+  const Vec3 v = st.v;
+  const Vec3 r = clamp_target(m, in.r);
+  const double kappa = c.kappa, ell = c.dsm_length;
+  const bool tubes = c.protocol == Protocol::Tubes;
+  const bool traj = c.dsm == DsmType::Trajectory;
+
+  std::array<double, kDsmCount> dsm;
+  dsm.fill(kDsmInactive);
+  std::array<double, 6> dsm_planes;
+  dsm_planes.fill(kDsmInactive);
+
+  // Error state of the translational loop (§3.2): e = p − v, ė = ṗ.
+  const Vec3 e = x.p - v, ed = x.v;
+  const double V_T = m.thrust_fam.value(e, ed);  // thrust-aligned Lyapunov value
+  const double V_P = m.pos_fam.value(e, ed);     // position-aligned Lyapunov value
+
+  // Take-off (§11 item 5): while the body has not cleared the floor (p_z < floor + R_a), or the
+  // reference itself is below that height, the floor DSM term is ignored; the floor repulsion of
+  // the field (slack < δ_w ⇒ magnitude > 1, projection removes any downward part) lifts v.
+  const bool floor_ignored_lyap = x.p.z() < m.floor_z + m.Ra || v.z() < m.floor_z + m.Ra;
+  bool floor_ignored = floor_ignored_lyap;
+
+  // Own object for the exchange: segment [own0, own1] with radius own_rad.
+  Vec3 own0 = v, own1 = v;
+  double own_rad = c.sphere_radius;
+  PredictionResult pr;
+  const PredictionResult* prp = nullptr;
+
+  if (!traj) {
+    // §3.1/§3.2: Δ_T = κ (Γ_T − V_T)/Γ_T.
+    dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
+    // Walls (§3.2 wall row) as distance margins: κ (slack − max_{V≤V_P} (−n·e))/ℓ; it has the
+    // same sign as Γ_w − V_P (a monotone reparametrisation) and is in m/s like the others.
+    for (int w = 0; w < 6; ++w) {
+      if (w == 4 && floor_ignored) continue;
+      const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+      dsm_planes[w] = kappa * (slack - m.pos_fam.reach_dir(V_P, m.planes[w].n)) / ell;
+    }
+    // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
+    for (const world::Cylinder& cyl : m.world.cylinders) {
+      Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
+      const double dist = u.norm();
+      u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
+      const double slack = dist - cyl.radius - m.Ra;
+      dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], kappa * (slack - m.pos_fam.reach_dir(V_P, u)) / ell);
+    }
+    // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
+    if (!tubes) {
+      dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
+    } else {
+      dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
+      own_rad = m.pos_fam.reach_ball(V_P);  // the future positions stay in this ball around v
+    }
+  } else {
+    // §3.5: predict the nonlinear closed loop with v frozen, then normalised minima.
+    predict_closed_loop(m.pred, x, v, pr);
+    prp = &pr;
+    floor_ignored = pr.floor_ignored;
+    dsm[kDsmThrust] = kappa * pr.thrust_margin;
+    for (int w = 0; w < 6; ++w)
+      if (pr.plane_slack[w] < 1e8) dsm_planes[w] = kappa * pr.plane_slack[w] / ell;
+    if (!m.world.cylinders.empty()) dsm[kDsmObstacles] = kappa * pr.obstacle_slack / ell;
+    // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
+    const Vec3 eT = pr.terminal.p - v, edT = pr.terminal.v;
+    const double VT_T = m.thrust_fam.value(eT, edT), VT_P = m.pos_fam.value(eT, edT);
+    double term = (m.gamma_T - VT_T) / m.gamma_T;
+    for (int w = 0; w < 6; ++w) {
+      if (w == 4 && pr.floor_ignored) continue;
+      const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+      term = std::min(term, (slack - m.pos_fam.reach_dir(VT_P, m.planes[w].n)) / ell);
+    }
+    for (const world::Cylinder& cyl : m.world.cylinders) {
+      Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
+      const double dist = u.norm();
+      u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
+      term = std::min(term, (dist - cyl.radius - m.Ra - m.pos_fam.reach_dir(VT_P, u)) / ell);
+    }
+    const double reachT = m.pos_fam.reach_ball(VT_P);
+    if (!tubes) {
+      term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
+      // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S.
+      dsm[kDsmOwnSet] = kappa * (c.sphere_radius - pr.ball_max) / c.sphere_radius;
+    } else {
+      // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
+      // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
+      pr.tube.inflate_to(reachT);
+      own0 = pr.tube.p0();
+      own1 = pr.tube.p1();
+      own_rad = pr.tube.radius();
+      dsm[kDsmOwnSet] = kappa * (c.tube_radius_max - own_rad) / c.tube_radius_max;
+    }
+    dsm[kDsmTerminal] = kappa * term;
+  }
+  {
+    const int w = argmin(dsm_planes);
+    dsm[kDsmWalls] = dsm_planes[w];
+  }
+
+  // ---- navigation field (§2) ----
+  std::array<Vec3, kNfCount> nf;
+  for (Vec3& t : nf) t.setZero();
+  nf[kNfAttraction] = nf_attraction(r, v, c.eta);
+  // Circulation is scaled by the attraction's magnitude so that it vanishes at the target
+  // (no steady offset of v from r) [I]; away from r the magnitude is the constant α (§2.3).
+  const double circ_scale = nf[kNfAttraction].norm();
+  std::array<Vec3, kMaxProjection> normals;
+  int n_norm = 0;
+  auto add_normal = [&](const Vec3& n) {
+    if (n_norm < kMaxProjection) normals[n_norm++] = n;
+  };
+  // Walls, floor, ceiling (§2.2), slack measured from the agent's surface.
+  for (int w = 0; w < 6; ++w) {
+    const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+    nf[kNfWalls] += nf_ramp(slack, c.zeta_w, c.delta_w) * m.planes[w].n;
+    if (slack <= c.delta_w) add_normal(m.planes[w].n);
+  }
+  // Vertical cylinders (§2.3): radial repulsion and circulation.
+  for (const world::Cylinder& cyl : m.world.cylinders) {
+    Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
+    const double dist = u.norm();
+    u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
+    const double slack = dist - cyl.radius - m.Ra;
+    nf[kNfObstacles] += nf_ramp(slack, c.zeta_o, c.delta_o) * u;
+    if (slack <= c.zeta_o) nf[kNfObstacleCirc] += c.alpha_o * circ_scale * nf_circulation_dir(u);
+    if (slack <= c.delta_o) add_normal(u);
+  }
+
+  // ---- neighbours (§2.4, §6, §7) ----
+  const Vec3 W = m.metric;
+  const Vec3 a0 = W.cwiseProduct(own0), a1 = W.cwiseProduct(own1);
+  int n_nb = 0, n_stale = 0, worst_nb = -1;
+  double min_slack = 1e9;
+  for (const Message& msg : in.inbox) {
+    if (msg.sender == in.id || msg.sender < 0 || msg.stamp < 0.0) continue;
+    ++n_nb;
+    const double age = std::max(0.0, in.t - msg.stamp);
+    const bool stale = age > c.neighbour_timeout;
+    n_stale += stale;
+    // §6.3: since its stamp the neighbour's reference moved by ≤ u_max·age (and moves once more
+    // during this step); a tube may also grow, bounded by neighbour_growth × that.
+    double s_ij, infl;
+    Vec3 b0, b1;
+    if (!tubes) {
+      s_ij = 2.0 * c.sphere_radius;
+      infl = m.u_max * (age + in.Ts);
+      b0 = b1 = W.cwiseProduct(msg.v);
+    } else {
+      s_ij = own_rad + std::max(0.0, msg.radius);
+      infl = c.neighbour_growth * m.u_max * (age + in.Ts);
+      b0 = W.cwiseProduct(msg.p0);
+      b1 = W.cwiseProduct(msg.p1);
+    }
+    const SegmentPair sp = closest_segments(a0, a1, b0, b1);
+    const Vec3 wd = sp.qb - sp.qa;  // towards the neighbour, in the metric space
+    const double g = sp.dist - 2.0 * m.Ra - s_ij - infl;
+    if (g < min_slack) {
+      min_slack = g;
+      worst_nb = msg.sender;
+    }
+    if (g > c.zeta_a) continue;
+    // Direction away from the neighbour: −W·wd (gradient of the metric distance); coincident
+    // objects get a deterministic direction by agent id (§11 item 3).
+    Vec3 n = -W.cwiseProduct(wd);
+    const double nn = n.norm();
+    if (sp.dist > 1e-6 && nn > 1e-9) n /= nn;
+    else n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
+    nf[kNfAgents] += nf_ramp(g, c.zeta_a, c.delta_a) * n;
+    nf[kNfAgentCirc] += c.alpha_a * circ_scale * nf_circulation_dir(n);
+    if (g <= c.delta_a) add_normal(n);
+    // §7 step 5: pairwise tube DSM (the tubes must not overlap).
+    if (tubes) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
+    // §6.3: a stale neighbour this close freezes v (its motion is no longer bounded by data).
+    if (stale) dsm[kDsmStale] = 0.0;
+  }
+
+  // Total field, δ-boundary projection (§2.5), cap.
+  Vec3 rho = Vec3::Zero();
+  for (const Vec3& t : nf) rho += t;
+  const bool projected = nf_project(rho, normals.data(), n_norm);
+  const double rn = rho.norm();
+  const bool capped = rn > c.rho_max;
+  if (capped) rho *= c.rho_max / rn;
+
+  // Δ = max(0, min_j Δ_j) (§1, §11 item 4): a negative margin freezes v, never reverses it.
+  const int active = argmin(dsm);
+  const double delta = std::max(0.0, dsm[active]);
+  const Vec3 v_new = v + in.Ts * delta * rho;
+  st.v = v_new;
+
+  // Message (§6, §7): the sphere or tube this agent occupies, stamped now.
+  Message& out = st.last_msg;
+  out.sender = in.id;
+  out.stamp = in.t;
+  out.v = v_new;
+  out.p = x.p;
+  if (!tubes) {
+    out.p0 = out.p1 = v_new;
+    out.radius = c.sphere_radius;
+  } else if (!traj) {
+    out.p0 = out.p1 = v_new;
+    out.radius = m.pos_fam.reach_ball(m.pos_fam.value(x.p - v_new, ed));
+  } else {
+    out.p0 = own0;
+    out.p1 = own1;
+    out.radius = own_rad;
+  }
+
+  if (!diag) return;
+  Diagnostics& d = *diag;
+  d.dsm = dsm;
+  d.dsm_planes = dsm_planes;
+  d.active = dsm[active] < kDsmInactive ? active : -1;
+  d.active_plane = argmin(dsm_planes);
+  if (dsm_planes[d.active_plane] >= kDsmInactive) d.active_plane = -1;
+  d.active_neighbour = worst_nb;
+  d.delta = delta;
+  d.nf = nf;
+  d.rho = rho;
+  d.projected = projected;
+  d.n_projection = n_norm;
+  d.rho_capped = capped;
+  d.v = v_new;
+  d.r = in.r;
+  d.r_clamped = r;
+  d.tube_p0 = out.p0;
+  d.tube_p1 = out.p1;
+  d.tube_radius = out.radius;
+  d.n_neighbours = n_nb;
+  d.n_stale = n_stale;
+  d.min_agent_slack = min_slack;
+  d.floor_ignored = floor_ignored;
+  // Phase-plane inset (§3.2): the thrust set along the commanded acceleration error, a wall set
+  // along its inward normal, otherwise the own ball along the error.
+  const LyapFamily* fam = &m.pos_fam;
+  Vec3 dir;
+  if (d.active == kDsmThrust) {
+    const Vec3 a = m.kp.cwiseProduct(e) + m.kd.cwiseProduct(ed);
+    dir = a.norm() > 1e-9 ? Vec3(a.normalized()) : Vec3::UnitZ();
+    fam = &m.thrust_fam;
+    d.phase_term = kDsmThrust;
+    d.V = V_T;
+    d.Gamma = m.gamma_T;
+  } else if (d.active == kDsmWalls && d.active_plane >= 0) {
+    const world::Plane& pl = m.planes[d.active_plane];
+    dir = -pl.n;
+    d.phase_term = kDsmWalls;
+    d.V = V_P;
+    d.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
+  } else {
+    dir = e.norm() > 1e-9 ? Vec3(e.normalized()) : Vec3::UnitX();
+    d.phase_term = kDsmOwnSet;
+    d.V = V_P;
+    d.Gamma = tubes ? m.gamma_tube : m.gamma_S;
+  }
+  d.phase_dir = dir;
+  d.phase_e = e.dot(dir);
+  d.phase_edot = ed.dot(dir);
+  const Eigen::Matrix2d Pd = fam->along(dir);
+  d.phase_P = {Pd(0, 0), Pd(0, 1), Pd(1, 0), Pd(1, 1)};
+  d.n_pred = 0;
+  if (prp) {
+    d.n_pred = std::min(prp->n_pts, kPredDiagPoints);
+    for (int k = 0; k < d.n_pred; ++k) d.pred[k] = prp->pts[k];
   }
 }
-
-double interaction_radius(const Model&) { return 2.0; }
 
 }  // namespace derg::governor

@@ -1,0 +1,33 @@
+// Navigation field ρ(r, v) terms (erg-theory.md §2).
+#pragma once
+
+#include "core/common/types.h"
+
+namespace derg::governor {
+
+// §2.1: (r − v)/max(‖r − v‖, η): unit norm outside the η ball, linear (r − v)/η inside.
+Vec3 nf_attraction(const Vec3& r, const Vec3& v, double eta);
+
+// §2.2 ramp: max((ζ − slack)/(ζ − δ), 0): 0 beyond ζ, 1 at slack δ, > 1 inside the δ layer.
+inline double nf_ramp(double slack, double zeta, double delta) {
+  const double m = (zeta - slack) / (zeta - delta);
+  return m > 0.0 ? m : 0.0;
+}
+
+// §2.3/§2.4 circulation direction: the unit vector u (pointing away from the obstacle or
+// neighbour) rotated by +90° about z, i.e. (−u_y, u_x, 0)/‖u_xy‖: every agent turns the same
+// way (counter-clockwise seen from above) around every obstacle and neighbour (roundabout).
+// Returns zero when u has no horizontal part.
+Vec3 nf_circulation_dir(const Vec3& u);
+
+// Up to this many half-spaces take part in the δ-boundary projection.
+inline constexpr int kMaxProjection = 64;
+
+// §2.5 generalised to several active constraints at once: returns the ρ' closest to ρ found by
+// cyclic projection onto the half-spaces {ρ·n_k ≥ 0} (n_k unit normals of the constraints whose
+// slack is inside their δ layer, pointing into free space). If the cycles do not reach a point
+// of the cone (conflicting constraints) ρ' = 0, which keeps every δ layer forward invariant.
+// Returns true if ρ was changed.
+bool nf_project(Vec3& rho, const Vec3* normals, int n);
+
+}  // namespace derg::governor

@@ -1,0 +1,1 @@
+derg_add_test(test_governor_units test_governor_units.cpp TIMEOUT 120)

@@ -1,0 +1,481 @@
+// Unit tests of the governor's pieces: navigation field (§2), Lyapunov thresholds (§3.2),
+// optimal P (§3.3), segment geometry (§7), and single update() properties (§11).
+#include "core/common/rng.h"
+#include "core/governor/dsm_lyapunov.h"
+#include "core/governor/governor.h"
+#include "core/governor/governor_model.h"
+#include "core/governor/nav_field.h"
+#include "core/governor/optimal_p.h"
+#include "core/governor/tube_geometry.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace derg;
+using namespace derg::governor;
+
+namespace {
+
+double urand(std::uint64_t& k, double lo, double hi) { return lo + (hi - lo) * u01(hash_u64(12345, k++)); }
+Vec3 vrand(std::uint64_t& k, double lo, double hi) { return Vec3(urand(k, lo, hi), urand(k, lo, hi), urand(k, lo, hi)); }
+
+}  // namespace
+
+// ---------------------------------------------------------------- navigation field (§2)
+
+TEST(NavField, AttractionUnitAwayAndLinearInsideEta) {
+  const double eta = 0.04;
+  std::uint64_t k = 1;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 v = vrand(k, -2, 2), dir = vrand(k, -1, 1).normalized();
+    const double dist = urand(k, 0.0, 3.0);
+    const Vec3 r = v + dist * dir;
+    const Vec3 a = nf_attraction(r, v, eta);
+    if (dist > eta) EXPECT_NEAR(a.norm(), 1.0, 1e-12);
+    else EXPECT_LT((a - (r - v) / eta).norm(), 1e-12);
+    EXPECT_GT(a.dot(dir), -1e-12);
+  }
+  EXPECT_EQ(nf_attraction(Vec3(1, 2, 3), Vec3(1, 2, 3), eta), Vec3::Zero());  // v = r: no NaN
+}
+
+TEST(NavField, RepulsionRampIsOneAtDeltaZeroBeyondZeta) {
+  const double zeta = 0.4, delta = 0.04;
+  EXPECT_NEAR(nf_ramp(delta, zeta, delta), 1.0, 1e-15);
+  EXPECT_EQ(nf_ramp(zeta, zeta, delta), 0.0);
+  EXPECT_EQ(nf_ramp(1.0, zeta, delta), 0.0);
+  EXPECT_GT(nf_ramp(0.0, zeta, delta), 1.0);
+  EXPECT_NEAR(nf_ramp(0.5 * (zeta + delta), zeta, delta), 0.5, 1e-12);  // linear in between
+}
+
+TEST(NavField, CirculationIsTangentAndCounterClockwise) {
+  const Vec3 u = Vec3(1, 0, 0.3);
+  const Vec3 t = nf_circulation_dir(u);
+  EXPECT_NEAR(t.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(t.dot(Vec3(u.x(), u.y(), 0)), 0.0, 1e-12);
+  EXPECT_GT(Vec3(u.x(), u.y(), 0).cross(t).z(), 0.0);  // counter-clockwise about +z
+  EXPECT_EQ(nf_circulation_dir(Vec3(0, 0, 1)), Vec3::Zero());
+}
+
+TEST(NavField, ProjectionRemovesInwardComponent) {
+  // One constraint: the inward component is removed, the tangential kept.
+  Vec3 rho(-0.7, 0.5, 0.1);
+  const Vec3 n(1, 0, 0);
+  EXPECT_TRUE(nf_project(rho, &n, 1));
+  EXPECT_NEAR(rho.x(), 0.0, 1e-12);
+  EXPECT_NEAR(rho.y(), 0.5, 1e-12);
+  // Already pointing outward: unchanged.
+  Vec3 ok(0.3, 0.2, 0);
+  EXPECT_FALSE(nf_project(ok, &n, 1));
+  EXPECT_EQ(ok, Vec3(0.3, 0.2, 0));
+  // Two constraints (corner): result satisfies both.
+  std::uint64_t k = 7;
+  for (int i = 0; i < 500; ++i) {
+    Vec3 nn[3] = {vrand(k, -1, 1).normalized(), vrand(k, -1, 1).normalized(), vrand(k, -1, 1).normalized()};
+    Vec3 r = vrand(k, -2, 2);
+    nf_project(r, nn, 3);
+    for (const Vec3& q : nn) EXPECT_GE(r.dot(q), -1e-9);
+  }
+  // Opposite constraints (squeezed): only motion in the common tangent plane survives.
+  Vec3 s(0.4, 0.3, 0.0);
+  const Vec3 opp[2] = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
+  nf_project(s, opp, 2);
+  EXPECT_NEAR(s.x(), 0.0, 1e-9);
+}
+
+// ---------------------------------------------------------------- Lyapunov thresholds (§3.2)
+
+TEST(Lyapunov, WorkedCheckNumbersOfSection3_2) {
+  // k_p=7, k_d=4, ε=0.5, m=0.033, T_max=0.48 N ⇒ (T_max−mg)/m = 4.735, Γ_T = 0.697, Γ_a(0.2) = 0.220.
+  const double kp = 7, kd = 4, eps = 0.5, mass = 0.033, Tmax = 0.48;
+  const double a = (Tmax - mass * 9.81) / mass;
+  EXPECT_NEAR(a, 4.735, 5e-4);
+  LyapFamily f;
+  const Eigen::Matrix2d P = traditional_p(kp, kd, eps);
+  f.set(P, P);
+  const Vec3 KP = Vec3::Constant(kp), KD = Vec3::Constant(kd);
+  const double gT = gamma_thrust(f, KP, KD, a);
+  EXPECT_NEAR(gT, 0.697, 5e-4);
+  // Closed form of the table: ½ a² (k_p + ε(1−ε)k_d²)/(k_p² + k_d²(k_p + εk_d² − 2εk_p)).
+  const double closed = 0.5 * a * a * (kp + eps * (1 - eps) * kd * kd) / (kp * kp + kd * kd * (kp + eps * kd * kd - 2 * eps * kp));
+  EXPECT_NEAR(gT, closed, 1e-12);
+  EXPECT_NEAR(gamma_ball(f, 0.2), 0.220, 5e-4);
+  EXPECT_NEAR(gamma_ball(f, 0.2), 0.5 * (kp + eps * (1 - eps) * kd * kd) * 0.04, 1e-12);
+  // At rest the thrust set allows a jump of √(Γ_T/P₁₁) = 0.30 m; the ideal is a/k_p = 0.68 m.
+  EXPECT_NEAR(std::sqrt(gT / P(0, 0)), 0.30, 5e-3);
+  EXPECT_NEAR(a / kp, 0.68, 5e-3);
+}
+
+// Brute force: the maximum of the constrained quantity over the boundary V = Γ equals the bound.
+TEST(Lyapunov, ClosedFormGammaMatchesBruteForceMaximum) {
+  const Vec3 KP(7, 7, 9), KD(4, 4, 5);  // different z gains: per-axis P
+  for (int type = 0; type < 2; ++type) {
+    LyapFamily f;
+    if (type == 0) f.set(traditional_p(7, 4, 0.5), traditional_p(9, 5, 0.5));
+    else f.set(optimal_p(7, 4, {7, 4}, 0.5).P, optimal_p(9, 5, {9, 5}, 0.5).P);
+    const double a_max = 7.0, gT = gamma_thrust(f, KP, KD, a_max);
+    const Vec3 n = Vec3(0.3, -0.5, 0.8).normalized();
+    const double slack = 0.25, gP = gamma_plane(f, n, slack);
+    double best_a = 0.0, best_n = 0.0;
+    std::uint64_t k = 99 + type;
+    Eigen::Matrix<double, 6, 6> P6 = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int ax = 0; ax < 3; ++ax) P6.block<2, 2>(2 * ax, 2 * ax) = f.P[ax];
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(P6);
+    const Eigen::Matrix<double, 6, 6> L = llt.matrixL();
+    for (int i = 0; i < 400000; ++i) {
+      // Random point on the unit sphere mapped onto the ellipsoid xᵀP x = Γ: x = L⁻ᵀ y.
+      Eigen::Matrix<double, 6, 1> y;
+      for (int j = 0; j < 6; ++j) y[j] = standard_normal(hash_u64(5, k), hash_u64(6, k)), ++k;
+      y.normalize();
+      const Eigen::Matrix<double, 6, 1> x = L.transpose().triangularView<Eigen::Upper>().solve(y);
+      Vec3 e, ed;
+      for (int ax = 0; ax < 3; ++ax) e[ax] = x[2 * ax], ed[ax] = x[2 * ax + 1];
+      ASSERT_NEAR(f.value(e, ed), 1.0, 1e-9);
+      best_a = std::max(best_a, std::sqrt(gT) * (KP.cwiseProduct(e) + KD.cwiseProduct(ed)).norm());
+      best_n = std::max(best_n, -std::sqrt(gP) * n.dot(e));
+    }
+    EXPECT_LE(best_a, a_max * (1 + 1e-9));
+    EXPECT_GT(best_a, a_max * 0.97);  // the bound is attained (up to sampling)
+    EXPECT_LE(best_n, slack * (1 + 1e-9));
+    EXPECT_GT(best_n, slack * 0.97);
+    EXPECT_NEAR(f.reach_dir(gP, n), slack, 1e-12);
+  }
+}
+
+// ---------------------------------------------------------------- optimal P (§3.3)
+
+TEST(OptimalP, ReproducesDocFiguresOfMeritForKp3Kd2) {
+  const Eigen::Vector2d w(3, 2);
+  // Traditional P, ε = 0.5: 21.25 (thrust), 1.25 (ball).
+  EXPECT_NEAR(p_merit(traditional_p(3, 2, 0.5), w), 21.25, 1e-9);
+  EXPECT_NEAR(p_merit(traditional_p(3, 2, 0.5), {1, 0}), 1.25, 1e-9);
+  // The code's offline matrix (§3.3): 9.42, and it is a Lyapunov matrix.
+  Eigen::Matrix2d Pc;
+  Pc << 0.7248, 0.4240, 0.4240, 0.3510;
+  EXPECT_NEAR(p_merit(Pc, w), 9.42, 0.01);
+  EXPECT_LT(lyapunov_residual(3, 2, Pc, 0.0), 0.0);
+  // Our optimum approaches the infimum k_p² = 9 as μ → 0, is below the code's P for small μ,
+  // and is a strict Lyapunov matrix with decay μ.
+  for (double mu : {1e-4, 0.01, 0.1, 0.5, 1.0}) {
+    const OptimalP o = optimal_p(3, 2, w, mu);
+    ASSERT_TRUE(o.ok) << mu;
+    EXPECT_GE(o.merit, 9.0 - 1e-9);
+    EXPECT_LE(o.merit, 21.25);
+    EXPECT_NEAR(o.P(0, 0), 1.0, 1e-15);
+    EXPECT_LT(lyapunov_residual(3, 2, o.P, 0.0), 0.0) << mu;
+    EXPECT_LE(lyapunov_residual(3, 2, o.P, mu), 1e-9) << mu;
+    EXPECT_NEAR(p_merit(o.P, w), o.merit, 1e-9);
+    std::printf("kp=3 kd=2 mu=%.4g: thrust merit %.4f (traditional 21.25), P = [1 %.4f; %.4f %.4f]\n", mu, o.merit,
+                o.P(0, 1), o.P(0, 1), o.P(1, 1));
+  }
+  EXPECT_LT(optimal_p(3, 2, w, 1e-4).merit, 9.05);
+  EXPECT_LT(optimal_p(3, 2, w, 0.01).merit, 9.42);
+  const OptimalP ball = optimal_p(3, 2, {1, 0}, 1e-3);
+  EXPECT_LT(ball.merit, 1.03);  // infimum 1, traditional 1.25, code 1.0225
+  EXPECT_GE(ball.merit, 1.0 - 1e-12);
+}
+
+// Brute force over a grid of P = [[1,b],[b,c]]: no feasible grid point beats the optimum.
+TEST(OptimalP, NoGridPointBeatsTheOptimum) {
+  for (const auto& kg : {std::pair{7.0, 4.0}, std::pair{3.0, 2.0}, std::pair{9.0, 7.0}}) {
+    const double kp = kg.first, kd = kg.second, mu = 0.5;
+    for (const Eigen::Vector2d& w : {Eigen::Vector2d(kp, kd), Eigen::Vector2d(1, 0)}) {
+      const OptimalP o = optimal_p(kp, kd, w, mu);
+      ASSERT_TRUE(o.ok);
+      double best = 1e300;
+      for (int i = 0; i <= 600; ++i)
+        for (int j = 0; j <= 600; ++j) {
+          const double b = -1.0 + 3.0 * i / 600.0, c = 1e-3 + 3.0 * j / 600.0;
+          if (c <= b * b) continue;
+          Eigen::Matrix2d P;
+          P << 1, b, b, c;
+          if (lyapunov_residual(kp, kd, P, mu) > 0.0) continue;
+          best = std::min(best, p_merit(P, w));
+        }
+      EXPECT_LE(o.merit, best + 1e-9) << kp << " " << kd;
+      EXPECT_GT(o.merit, best - 0.02 * best) << kp << " " << kd;  // grid is near the optimum
+    }
+  }
+}
+
+TEST(OptimalP, CrazyflieGainsGiveLargerAtRestMargin) {
+  // k_p = 7, k_d = 4: at-rest allowed error (√(Γ/P₁₁) for unit margin) larger than traditional.
+  const Eigen::Vector2d w(7, 4);
+  const double trad = p_merit(traditional_p(7, 4, 0.5), w);
+  const OptimalP o = optimal_p(7, 4, w, 0.5);
+  ASSERT_TRUE(o.ok);
+  std::printf("kp=7 kd=4 mu=0.5: thrust merit %.3f vs traditional %.3f (infimum 49): at-rest jump x%.2f\n", o.merit,
+              trad, std::sqrt(trad / o.merit));
+  EXPECT_LT(o.merit, 0.5 * trad);
+  EXPECT_LT(o.merit, 60.0);
+}
+
+// ---------------------------------------------------------------- segment geometry (§7)
+
+TEST(Tubes, SegmentDistanceMatchesBruteForce) {
+  std::uint64_t k = 3;
+  for (int i = 0; i < 3000; ++i) {
+    Vec3 a0 = vrand(k, -1, 1), a1 = vrand(k, -1, 1), b0 = vrand(k, -1, 1), b1 = vrand(k, -1, 1);
+    const int kind = i % 6;
+    if (kind == 1) a1 = a0;                                       // point vs segment
+    if (kind == 2) b1 = b0;                                       // segment vs point
+    if (kind == 3) a1 = a0, b1 = b0;                              // two points
+    if (kind == 4) b1 = b0 + (a1 - a0) * urand(k, -2, 2);         // parallel
+    if (kind == 5) b0 = a0 + 0.5 * (a1 - a0), b1 = a0 + 2.0 * (a1 - a0);  // collinear overlapping
+    const SegmentPair sp = closest_segments(a0, a1, b0, b1);
+    double best = 1e9;
+    for (int s = 0; s <= 400; ++s) {
+      const Vec3 p = a0 + (s / 400.0) * (a1 - a0);
+      Vec3 q;
+      closest_on_segment(b0, b1, p, &q);
+      best = std::min(best, (p - q).norm());
+    }
+    EXPECT_LE(sp.dist, best + 1e-9) << i;
+    EXPECT_GT(sp.dist, best - 2e-3 * (a1 - a0).norm() - 1e-9) << i;
+    EXPECT_NEAR((sp.qb - sp.qa).norm(), sp.dist, 1e-12);
+    EXPECT_GE(sp.s, 0.0); EXPECT_LE(sp.s, 1.0); EXPECT_GE(sp.t, 0.0); EXPECT_LE(sp.t, 1.0);
+  }
+}
+
+TEST(Tubes, TubeContainsEveryPoint) {
+  std::uint64_t k = 11;
+  for (int i = 0; i < 100; ++i) {
+    const Vec3 v = vrand(k, -1, 1), p = (i % 5 == 0) ? v : vrand(k, -1, 1);
+    TubeBuilder tb;
+    tb.start(v, p);
+    std::vector<Vec3> pts;
+    for (int j = 0; j < 50; ++j) pts.push_back(vrand(k, -1.5, 1.5)), tb.add(pts.back());
+    for (const Vec3& x : pts) {
+      Vec3 q;
+      closest_on_segment(tb.p0(), tb.p1(), x, &q);
+      EXPECT_LE((x - q).norm(), tb.radius() + 1e-12);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- update() (§1, §11)
+
+namespace {
+
+struct Fixture {
+  world::World world;
+  model::CrazyflieParams prm;
+  control::LeeGains gains;
+  ModelPtr make(GovernorConfig c) {
+    std::string err;
+    ModelPtr m = make_model(c, world, prm, gains, 0.1, err);
+    EXPECT_TRUE(m) << err;
+    return m;
+  }
+};
+
+model::QuadState hover(const Vec3& p) {
+  model::QuadState s;
+  s.p = p;
+  s.f = Vec4::Constant(0.029 * 9.81 / 4);
+  return s;
+}
+
+GovernorConfig cfg_of(int dsm, int proto) {
+  GovernorConfig c;
+  c.dsm = static_cast<DsmType>(dsm);
+  c.protocol = static_cast<Protocol>(proto);
+  return c;
+}
+
+}  // namespace
+
+TEST(Update, ValidationNamesTheField) {
+  Fixture f;
+  std::string err;
+  GovernorConfig c;
+  c.delta_w = 0.5;  // > zeta_w
+  EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
+  EXPECT_NE(err.find("delta_w"), std::string::npos) << err;
+  c = GovernorConfig{};
+  c.kappa = -1;
+  EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
+  EXPECT_NE(err.find("kappa"), std::string::npos) << err;
+  c = GovernorConfig{};
+  c.motor_torque_reserve = 0.073;  // T_min = 0.292 N > weight 0.284 N
+  EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
+  EXPECT_NE(err.find("motor_torque_reserve"), std::string::npos) << err;
+  c = GovernorConfig{};
+  c.pred_horizon = 10;
+  c.pred_dt = 0.001;
+  EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
+  EXPECT_NE(err.find("pred_horizon"), std::string::npos) << err;
+  c = GovernorConfig{};
+  c.lyap_decay = 100;
+  EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
+  EXPECT_NE(err.find("lyap_decay"), std::string::npos) << err;
+}
+
+TEST(Update, StartsAtPositionMovesTowardTargetAndStaysFiniteAtTarget) {
+  Fixture f;
+  for (int dsm = 0; dsm < 3; ++dsm)
+    for (int proto = 0; proto < 2; ++proto) {
+      ModelPtr m = f.make(cfg_of(dsm, proto));
+      State st;
+      const model::QuadState x = hover(Vec3(0, 0, 1));
+      Input in;
+      in.x = &x;
+      in.r = Vec3(1, 0, 1);
+      Diagnostics d;
+      update(*m, st, in, &d);
+      EXPECT_TRUE(st.started);
+      EXPECT_GT(st.v.x(), 0.0);                       // moved toward r from the start position
+      EXPECT_LT((st.v - Vec3(0, 0, 1)).norm(), 0.01);  // by at most Ts·κ·ρ_max
+      EXPECT_GT(d.delta, 0.0);
+      EXPECT_EQ(st.last_msg.sender, 0);
+      // v = r exactly: no NaN, no motion.
+      State s2;
+      reset(*m, s2, Vec3(0, 0, 1));
+      in.r = Vec3(0, 0, 1);
+      update(*m, s2, in, &d);
+      EXPECT_TRUE(s2.v.allFinite());
+      EXPECT_LT((s2.v - Vec3(0, 0, 1)).norm(), 1e-12);
+    }
+}
+
+TEST(Update, NegativeMarginFreezesReferenceNeverReverses) {
+  Fixture f;
+  for (int dsm = 0; dsm < 3; ++dsm) {
+    ModelPtr m = f.make(cfg_of(dsm, 1));
+    State st;
+    reset(*m, st, Vec3(0, 0, 1));
+    model::QuadState x = hover(Vec3(0, 0, 1));
+    x.v = Vec3(8, 0, 0);  // far outside every certified set
+    Input in;
+    in.x = &x;
+    in.r = Vec3(-1, 0, 1);
+    Diagnostics d;
+    update(*m, st, in, &d);
+    EXPECT_LT(d.dsm[d.active], 0.0);
+    EXPECT_EQ(d.delta, 0.0);
+    EXPECT_EQ(st.v, Vec3(0, 0, 1));
+  }
+}
+
+TEST(Update, TargetClampedIntoRoomMinusMargin) {
+  Fixture f;
+  ModelPtr m = f.make(GovernorConfig{});
+  State st;
+  const model::QuadState x = hover(Vec3(0, 0, 1));
+  Input in;
+  in.x = &x;
+  in.r = Vec3(5, -7, 9);
+  Diagnostics d;
+  update(*m, st, in, &d);
+  const double marg = 0.1 + GovernorConfig{}.delta_w;
+  EXPECT_NEAR(d.r_clamped.x(), 2.0 - marg, 1e-12);
+  EXPECT_NEAR(d.r_clamped.y(), -2.0 + marg, 1e-12);
+  EXPECT_NEAR(d.r_clamped.z(), 2.5 - marg, 1e-12);
+}
+
+TEST(Update, CoincidentNeighboursSeparateDeterministically) {
+  Fixture f;
+  for (int proto = 0; proto < 2; ++proto) {
+    ModelPtr m = f.make(cfg_of(1, proto));
+    const model::QuadState x = hover(Vec3(0, 0, 1));
+    State s0, s1;
+    reset(*m, s0, x.p);
+    reset(*m, s1, x.p);
+    Message m0 = s0.last_msg, m1 = s1.last_msg;
+    m0.sender = 0, m1.sender = 1, m0.stamp = m1.stamp = 0.0;
+    Input in;
+    in.x = &x;
+    in.r = x.p;
+    in.t = 0.002;
+    in.id = 0;
+    in.inbox = std::span<const Message>(&m1, 1);
+    update(*m, s0, in, nullptr);
+    in.id = 1;
+    in.inbox = std::span<const Message>(&m0, 1);
+    update(*m, s1, in, nullptr);
+    EXPECT_TRUE(s0.v.allFinite() && s1.v.allFinite());
+    if (proto == 0) {
+      EXPECT_LT(s0.v.x(), 0.0);  // spheres: opposite, deterministic directions
+      EXPECT_GT(s1.v.x(), 0.0);
+    } else {
+      EXPECT_EQ(s0.v, x.p);  // tubes overlap: the pair DSM is negative, both references freeze
+      EXPECT_EQ(s1.v, x.p);
+    }
+  }
+}
+
+TEST(Update, LandedAgentTakesOff) {
+  Fixture f;
+  for (int dsm = 0; dsm < 3; ++dsm)
+    for (int proto = 0; proto < 2; ++proto) {
+      ModelPtr m = f.make(cfg_of(dsm, proto));
+      State st;
+      model::QuadState x;
+      x.p = Vec3(0.5, 0.5, 0.0);
+      x.landed = true;
+      reset(*m, st, x.p);
+      Input in;
+      in.x = &x;
+      in.r = Vec3(0.5, 0.5, 1.0);
+      Diagnostics d;
+      for (int i = 0; i < 20; ++i) update(*m, st, in, &d);
+      EXPECT_TRUE(d.floor_ignored);
+      EXPECT_GT(st.v.z(), 0.02) << dsm << proto;  // the reference rises although the body is on the floor
+      EXPECT_GT(d.nf[kNfWalls].z(), 1.0);       // floor repulsion inside the δ layer
+    }
+}
+
+TEST(Update, StaleNearbyNeighbourFreezes) {
+  Fixture f;
+  GovernorConfig c = cfg_of(1, 0);
+  c.neighbour_timeout = 0.1;
+  ModelPtr m = f.make(c);
+  const model::QuadState x = hover(Vec3(0, 0, 1));
+  State st;
+  reset(*m, st, x.p);
+  Message nb;
+  nb.sender = 1;
+  nb.v = nb.p0 = nb.p1 = nb.p = Vec3(0.9, 0, 1);
+  nb.radius = c.sphere_radius;
+  Input in;
+  in.x = &x;
+  in.r = Vec3(-1, 0, 1);
+  in.inbox = std::span<const Message>(&nb, 1);
+  Diagnostics d;
+  nb.stamp = 0.0;
+  in.t = 0.05;  // fresh
+  update(*m, st, in, &d);
+  EXPECT_GT(d.delta, 0.0);
+  EXPECT_EQ(d.n_stale, 0);
+  reset(*m, st, x.p);
+  in.t = 0.2;  // older than the timeout and within the influence region
+  update(*m, st, in, &d);
+  EXPECT_EQ(d.n_stale, 1);
+  EXPECT_EQ(d.dsm[kDsmStale], 0.0);
+  EXPECT_EQ(d.delta, 0.0);
+  EXPECT_EQ(st.v, x.p);
+}
+
+TEST(Update, DelayInflatesTheSeparation) {
+  Fixture f;
+  ModelPtr m = f.make(cfg_of(1, 0));
+  const model::QuadState x = hover(Vec3(0, 0, 1));
+  State st;
+  reset(*m, st, x.p);
+  Message nb;
+  nb.sender = 1;
+  nb.v = nb.p0 = nb.p1 = nb.p = Vec3(1.0, 0, 1);
+  nb.stamp = 0.0;
+  Input in;
+  in.x = &x;
+  in.r = x.p;
+  in.inbox = std::span<const Message>(&nb, 1);
+  Diagnostics d0, d1;
+  in.t = 0.002;
+  update(*m, st, in, &d0);
+  reset(*m, st, x.p);
+  in.t = 0.052;
+  update(*m, st, in, &d1);
+  EXPECT_NEAR(d0.min_agent_slack - d1.min_agent_slack, m->u_max * 0.05, 1e-9);
+}
