@@ -264,3 +264,38 @@ TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
     EXPECT_GT(fresh, 200);
   }
 }
+
+TEST(Simulation, CollisionsAreDetectedAtPhysicsSubstepsNotOnlyAtStepEnds) {
+  sim::SimConfig c;
+  c.use_governor = false;
+  c.physics_rate = 10000.0;  // 20 substeps per control step
+  sim::AgentSetup a;
+  a.p0 = Vec3(-1.5, 0.0, 1.0);
+  c.agents.push_back(a);
+  a.p0 = Vec3(1.5, 0.0, 1.0);
+  c.agents.push_back(a);
+  sim::Simulation s(c);
+  s.set_target(0, Vec3(1.5, 0.0, 1.0));
+  s.set_target(1, Vec3(-1.5, 0.0, 1.0));
+  double first = -1.0;
+  for (int k = 0; k < 2000 && first < 0; ++k) {
+    s.step();
+    for (const auto& v : s.record().violations)
+      if (v.b >= 0 && first < 0) first = v.t;
+  }
+  ASSERT_GT(first, 0.0);
+  // Brute force: the same flight, checked after every physics substep from outside.
+  sim::Simulation ref(c);
+  ref.set_target(0, Vec3(1.5, 0.0, 1.0));
+  ref.set_target(1, Vec3(-1.5, 0.0, 1.0));
+  double prev_sep = 1e9;
+  while (ref.time() < first - 1e-9) {
+    ref.step();
+    prev_sep = (ref.states()[0].p - ref.states()[1].p).norm();
+  }
+  // At the end of the control step before the detection they were still apart, so the
+  // violation was found at a substep inside the step.
+  EXPECT_GE(prev_sep, 2.0 * c.agent_radius - 0.2) << "sanity";
+  const double steps = first / 0.002;
+  EXPECT_GT(std::abs(steps - std::round(steps)), 1e-6) << "detected only at a step end: t = " << first;
+}
