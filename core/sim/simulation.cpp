@@ -22,12 +22,28 @@ constexpr double kNearestRadius = 0.5;
 // Below this many agents the loops run on one thread (a parallel region costs more than it saves).
 constexpr int kParallelMin = 32;
 
+// Calls fn(j) for every agent j != i within radius of agent i: through the grid, or with the
+// naive O(N²) loop (benchmarks compare the two).
+template <class Fn>
+void for_each_neighbour(bool brute, const world::NeighborGrid& grid, const std::vector<Vec3>& pts,
+                        int i, double radius, Fn&& fn) {
+  if (!brute) {
+    grid.for_each_within(i, radius, fn);
+    return;
+  }
+  const double r2 = radius * radius;
+  const int n = static_cast<int>(pts.size());
+  for (int j = 0; j < n; ++j)
+    if (j != i && (pts[j] - pts[i]).squaredNorm() <= r2) fn(j);
+}
+
 Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
 
 }  // namespace
 
 Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
   if (const std::string e = cfg_.validate(); !e.empty()) throw std::invalid_argument(e);
+  cfg_.governor.neighbour_timeout = cfg_.channel.timeout;
   dt_control_ = 1.0 / cfg_.control_rate;
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_control_ / substeps_;
@@ -40,8 +56,10 @@ Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
 
 Simulation::~Simulation() = default;
 
-std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
+std::string Simulation::set_governor_config(const governor::GovernorConfig& g_in) {
   std::string err;
+  governor::GovernorConfig g = g_in;
+  g.neighbour_timeout = cfg_.channel.timeout;
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err);
   if (!m) return err;
@@ -197,7 +215,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     std::vector<governor::Message>& box = inbox_[i];
-    grid_.for_each_within(i, radius, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
       const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
       if (m.sender < 0) return;
       if (!initial && loss > 0.0 &&
@@ -332,7 +350,7 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     bool close = false;
-    grid_.for_each_within(i, radius, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
       const double d = (positions_[j] - positions_[i]).norm();
       if (d < rec.nearest || (d == rec.nearest && j < rec.nearest_id)) {
         rec.nearest = d;

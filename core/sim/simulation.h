@@ -53,7 +53,9 @@ struct SimConfig {
   double control_rate = 500.0;           // controller and governor rate, Hz (Ts = 1/rate)
   std::uint64_t seed = 1;                // seeds noise and channel loss
   NoiseConfig noise;
-  ChannelConfig channel;
+  ChannelConfig channel;  // its timeout also sets governor.neighbour_timeout (one source of truth)
+  // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
+  bool brute_force_neighbours = false;
   // Returns an empty string when valid, else a message naming the field.
   std::string validate() const;
 };
