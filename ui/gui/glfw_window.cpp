@@ -1,0 +1,206 @@
+#include "ui/gui/glfw_window.h"
+
+#include "ui/render/gl_common.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+namespace derg::gui {
+
+namespace {
+
+std::string g_glfw_error;  // last GLFW error message (GLFW reports through a C callback)
+
+void on_error(int code, const char* msg) {
+  g_glfw_error = "GLFW error " + std::to_string(code) + ": " + (msg ? msg : "");
+}
+
+// Input gathered by the callbacks between two frames.
+struct Collector {
+  teleop::InputEvents ev;
+  double cursor_x = -1, cursor_y = -1;  // screen coordinates
+};
+
+Collector* collector(GLFWwindow* w) { return static_cast<Collector*>(glfwGetWindowUserPointer(w)); }
+
+void on_key(GLFWwindow* w, int key, int, int action, int) {
+  Collector* c = collector(w);
+  if (key < 0 || key >= teleop::kKeyCount) return;
+  if (action == GLFW_PRESS || action == GLFW_REPEAT) {
+    c->ev.presses.push_back({key, action == GLFW_REPEAT});
+    c->ev.keys_down.set(static_cast<std::size_t>(key));
+  } else if (action == GLFW_RELEASE) {
+    c->ev.keys_down.reset(static_cast<std::size_t>(key));
+  }
+}
+
+void on_char(GLFWwindow* w, unsigned int cp) { collector(w)->ev.chars.push_back(cp); }
+
+void on_button(GLFWwindow* w, int button, int action, int) {
+  if (button < 0 || button >= teleop::kMouseButtonCount) return;
+  collector(w)->ev.mouse_down[static_cast<std::size_t>(button)] = action == GLFW_PRESS;
+}
+
+void on_scroll(GLFWwindow* w, double, double dy) { collector(w)->ev.wheel += dy; }
+
+void on_cursor(GLFWwindow* w, double x, double y) {
+  collector(w)->cursor_x = x;
+  collector(w)->cursor_y = y;
+}
+
+void on_leave(GLFWwindow* w, int entered) {
+  if (!entered) collector(w)->cursor_x = collector(w)->cursor_y = -1;
+}
+
+// The first connected joystick with a gamepad mapping.
+void poll_gamepad(teleop::GamepadState& pad) {
+  pad = teleop::GamepadState{};
+  for (int j = GLFW_JOYSTICK_1; j <= GLFW_JOYSTICK_LAST; ++j) {
+    if (!glfwJoystickIsGamepad(j)) continue;
+    GLFWgamepadstate st;
+    if (!glfwGetGamepadState(j, &st)) continue;
+    pad.present = true;
+    const char* n = glfwGetGamepadName(j);
+    pad.name = n ? n : "gamepad";
+    for (int k = 0; k < 6; ++k) pad.axes[static_cast<std::size_t>(k)] = st.axes[k];
+    for (int k = 0; k < 15; ++k) pad.buttons[static_cast<std::size_t>(k)] = st.buttons[k];
+    return;
+  }
+}
+
+}  // namespace
+
+bool display_available() {
+  const char* x = std::getenv("DISPLAY");
+  const char* wl = std::getenv("WAYLAND_DISPLAY");
+  if (!((x && *x) || (wl && *wl))) return false;
+  glfwSetErrorCallback(on_error);
+  if (!glfwInit()) return false;
+  glfwTerminate();
+  return true;
+}
+
+int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::string& error) {
+  glfwSetErrorCallback(on_error);
+  if (!glfwInit()) {
+    error = "cannot initialise GLFW (no display?): " + g_glfw_error;
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, std::max(0, win.samples));
+  glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
+  GLFWwindow* w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
+  if (!w) {
+    error = "cannot open a window with OpenGL 3.3: " + g_glfw_error;
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(w);
+  glfwSwapInterval(win.vsync ? 1 : 0);
+
+  GuiOptions app_opt = app_opt_in;
+  float sx = 1.0f, sy = 1.0f;
+  glfwGetWindowContentScale(w, &sx, &sy);
+  if (app_opt.ui_scale == 1.0 && sx > 1.0f) app_opt.ui_scale = sx;  // HiDPI
+
+  int code = 0;
+  {
+    GuiApp app;
+    if (!app.init(app_opt, error)) {
+      glfwDestroyWindow(w);
+      glfwTerminate();
+      return 1;
+    }
+    Collector col;
+    glfwSetWindowUserPointer(w, &col);
+    glfwSetKeyCallback(w, on_key);
+    glfwSetCharCallback(w, on_char);
+    glfwSetMouseButtonCallback(w, on_button);
+    glfwSetScrollCallback(w, on_scroll);
+    glfwSetCursorPosCallback(w, on_cursor);
+    glfwSetCursorEnterCallback(w, on_leave);
+
+    bool told_no_pad = false;
+    auto last = std::chrono::steady_clock::now();
+    std::vector<double> frame_ms;
+    long frames = 0;
+    bool idle = false;
+    while (!glfwWindowShouldClose(w)) {
+      // An iconified window waits for events instead of spinning; a paused, idle app waits a
+      // little (input wakes it).
+      if (glfwGetWindowAttrib(w, GLFW_ICONIFIED)) {
+        glfwWaitEvents();
+        last = std::chrono::steady_clock::now();
+        continue;
+      }
+      if (idle) glfwWaitEventsTimeout(0.1);
+      else glfwPollEvents();
+
+      teleop::InputEvents& ev = col.ev;
+      const auto now = std::chrono::steady_clock::now();
+      ev.dt = std::chrono::duration<double>(now - last).count();
+      last = now;
+      int fw = 0, fh = 0, ww = 0, wh = 0;
+      glfwGetFramebufferSize(w, &fw, &fh);
+      glfwGetWindowSize(w, &ww, &wh);
+      if (fw <= 0 || fh <= 0) continue;
+      // Cursor in framebuffer pixels (HiDPI: framebuffer larger than the window).
+      const double kx = ww > 0 ? static_cast<double>(fw) / ww : 1.0;
+      const double ky = wh > 0 ? static_cast<double>(fh) / wh : 1.0;
+      ev.mouse_x = col.cursor_x >= 0 ? col.cursor_x * kx : -1.0;
+      ev.mouse_y = col.cursor_y >= 0 ? col.cursor_y * ky : -1.0;
+      ev.shift = ev.down(teleop::kKeyLeftShift) || ev.down(teleop::kKeyRightShift);
+      ev.ctrl = ev.down(teleop::kKeyLeftControl) || ev.down(teleop::kKeyRightControl);
+      ev.alt = ev.down(teleop::kKeyLeftAlt) || ev.down(teleop::kKeyRightAlt);
+      ev.super = ev.down(teleop::kKeyLeftSuper) || ev.down(teleop::kKeyRightSuper);
+      poll_gamepad(ev.pad);
+      if (!ev.pad.present && !told_no_pad) {
+        std::fprintf(stderr, "derg gui: no gamepad found; mouse and keyboard work (F1 lists the controls)\n");
+        told_no_pad = true;
+      }
+      if (ev.pad.present) told_no_pad = false;
+
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, fw, fh);
+      const FrameResult r = app.frame(ev, fw, fh);
+      glfwSwapBuffers(w);
+      frame_ms.push_back(app.times().frame_ms);
+      ++frames;
+      idle = r.idle;
+      // Edges of this frame are consumed; held state stays.
+      ev.presses.clear();
+      ev.chars.clear();
+      ev.wheel = 0.0;
+      if (r.quit) {
+        code = r.exit_code;
+        break;
+      }
+      if (win.max_frames >= 0 && frames >= win.max_frames) break;
+    }
+    if (win.print_frame_times && !frame_ms.empty()) {
+      // Skip the first frames (shader compilation, first uploads).
+      std::vector<double> v(frame_ms.begin() + std::min<std::size_t>(10, frame_ms.size() - 1), frame_ms.end());
+      std::sort(v.begin(), v.end());
+      double sum = 0;
+      for (double x : v) sum += x;
+      std::printf("frames %zu  mean %.2f ms  median %.2f ms  p95 %.2f ms  max %.2f ms  (%d drones)\n", v.size(),
+                  sum / static_cast<double>(v.size()), v[v.size() / 2], v[v.size() * 95 / 100], v.back(),
+                  app.simulation().num_agents());
+    }
+    app.shutdown();
+  }
+  glfwDestroyWindow(w);
+  glfwTerminate();
+  return code;
+}
+
+}  // namespace derg::gui

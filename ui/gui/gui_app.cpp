@@ -1,0 +1,855 @@
+// GuiApp: see gui_app.h. Panels are in gui_panels.cpp, lessons in lessons.cpp.
+#include "ui/gui/gui_app.h"
+
+#include "core/scenario/inputs.h"
+#include "core/scenario/loader.h"
+#include "ui/gui/lessons.h"
+#include "ui/render/egl_context.h"
+#include "ui/render/gl_common.h"
+#include "ui/render/gl_renderer.h"
+#include "ui/render/png_writer.h"
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <imgui_internal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace derg::gui {
+
+using teleop::InputEvents;
+
+// [SECTION] setup
+
+GuiApp::GuiApp() = default;
+
+GuiApp::~GuiApp() {
+  stop_video();
+  if (imgui_) {
+    ImGui::SetCurrentContext(imgui_);
+    if (imgui_backend_) ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext(imgui_);
+  }
+}
+
+std::string GuiApp::config_path(const char* file) const {
+  const std::string dir = opt_.config_dir.empty() ? default_config_dir() : opt_.config_dir;
+  return dir.empty() ? std::string() : dir + "/" + file;
+}
+
+bool GuiApp::init(const GuiOptions& opt, std::string& error) {
+  opt_ = opt;
+  const double ui = std::clamp(opt_.ui_scale, 0.5, 4.0);
+
+  // Settings first: they choose layers, panels, speed and the gamepad mapping.
+  if (opt_.persist) {
+    std::string e;
+    if (!settings_.load(config_path("gui.yaml"), e)) notice_ = e + " (defaults used)";
+    ini_path_ = config_path("imgui.ini");
+    if (!ini_path_.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(std::filesystem::path(ini_path_).parent_path(), ec);
+    }
+  }
+
+  // ImGui with the OpenGL3 backend only: input comes from InputEvents (feed_imgui), so the
+  // same code runs in a GLFW window and offscreen. Gamepad navigation stays off: the gamepad
+  // flies the drones.
+  IMGUI_CHECKVERSION();
+  imgui_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = opt_.persist && !ini_path_.empty() ? ini_path_.c_str() : nullptr;
+  io.ConfigFlags &= ~(ImGuiConfigFlags_NavEnableGamepad | ImGuiConfigFlags_NavEnableKeyboard);
+  io.BackendPlatformName = "derg";
+  io.KeyMap[ImGuiKey_Tab] = teleop::kKeyTab;
+  io.KeyMap[ImGuiKey_LeftArrow] = teleop::kKeyLeft;
+  io.KeyMap[ImGuiKey_RightArrow] = teleop::kKeyRight;
+  io.KeyMap[ImGuiKey_UpArrow] = teleop::kKeyUp;
+  io.KeyMap[ImGuiKey_DownArrow] = teleop::kKeyDown;
+  io.KeyMap[ImGuiKey_PageUp] = teleop::kKeyPageUp;
+  io.KeyMap[ImGuiKey_PageDown] = teleop::kKeyPageDown;
+  io.KeyMap[ImGuiKey_Home] = teleop::kKeyHome;
+  io.KeyMap[ImGuiKey_End] = teleop::kKeyEnd;
+  io.KeyMap[ImGuiKey_Insert] = teleop::kKeyInsert;
+  io.KeyMap[ImGuiKey_Delete] = teleop::kKeyDelete;
+  io.KeyMap[ImGuiKey_Backspace] = teleop::kKeyBackspace;
+  io.KeyMap[ImGuiKey_Space] = teleop::kKeySpace;
+  io.KeyMap[ImGuiKey_Enter] = teleop::kKeyEnter;
+  io.KeyMap[ImGuiKey_Escape] = teleop::kKeyEscape;
+  io.KeyMap[ImGuiKey_KeyPadEnter] = teleop::kKeyKpEnter;
+  io.KeyMap[ImGuiKey_A] = teleop::kKeyA;
+  io.KeyMap[ImGuiKey_C] = teleop::kKeyC;
+  io.KeyMap[ImGuiKey_V] = teleop::kKeyV;
+  io.KeyMap[ImGuiKey_X] = teleop::kKeyX;
+  io.KeyMap[ImGuiKey_Y] = teleop::kKeyY;
+  io.KeyMap[ImGuiKey_Z] = teleop::kKeyZ;
+  ImGui::StyleColorsDark();
+  ImGuiStyle& style = ImGui::GetStyle();
+  style.WindowRounding = 4.0f;
+  style.FrameRounding = 3.0f;
+  style.Colors[ImGuiCol_WindowBg].w = 0.88f;
+  style.ScaleAllSizes(static_cast<float>(ui));
+  io.FontGlobalScale = static_cast<float>(ui);
+  if (!ImGui_ImplOpenGL3_Init("#version 330")) {
+    error = "the ImGui OpenGL3 backend failed to initialise (needs OpenGL 3.3)";
+    return false;
+  }
+  imgui_backend_ = true;
+
+  // The shared 3-D renderer.
+  renderer_ = std::make_unique<ui::GlRenderer>();
+  if (!renderer_->init(error)) {
+    error = "3-D renderer: " + error;
+    return false;
+  }
+
+  // Gamepad mapping: command line, settings, assets/gamepad.yaml, built-in defaults.
+  std::string mapping = opt_.gamepad_mapping.empty() ? settings_.gamepad_mapping : opt_.gamepad_mapping;
+  if (mapping.empty()) {
+    const std::string a = find_asset("gamepad.yaml");
+    if (!a.empty()) mapping = a;
+  }
+  if (!mapping.empty()) {
+    teleop::GamepadMapping m;
+    std::string e;
+    if (teleop::load_gamepad_mapping(mapping, m, e)) operator_.set_mapping(m);
+    else notice_ = e + " (built-in gamepad mapping used)";
+  }
+
+  // Event script (test hook).
+  if (!opt_.script.empty()) {
+    if (!teleop::load_event_script(opt_.script, script_, error)) return false;
+    have_script_ = true;
+  }
+
+  // Scenario.
+  if (!open_scenario(opt_.scenario, error)) return false;
+  if (opt_.lesson >= 0 && !open_lesson(opt_.lesson, error)) return false;
+  std::snprintf(path_buf_, sizeof path_buf_, "%s",
+                opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
+  std::snprintf(inputs_buf_, sizeof inputs_buf_, "inputs.csv");
+  std::snprintf(shot_buf_, sizeof shot_buf_, "derg-screenshot.png");
+  std::snprintf(video_buf_, sizeof video_buf_, "derg-video.mp4");
+  last_frame_time_ = std::chrono::steady_clock::now();
+  return true;
+}
+
+void GuiApp::shutdown() {
+  stop_video();
+  if (opt_.persist) {
+    settings_.cam_yaw = camera_.yaw;
+    settings_.cam_pitch = camera_.pitch;
+    settings_.cam_distance = camera_.distance;
+    std::string e;
+    const std::string p = config_path("gui.yaml");
+    if (!p.empty()) settings_.save(p, e);
+    if (imgui_ && !ini_path_.empty()) {
+      ImGui::SetCurrentContext(imgui_);
+      ImGui::SaveIniSettingsToDisk(ini_path_.c_str());
+    }
+  }
+}
+
+bool GuiApp::open_scenario(const std::string& path, std::string& error) {
+  scenario::LoadError le;
+  scenario::Scenario sc = path.empty() ? scenario::load_default_scenario(le) : scenario::load_scenario(path, le);
+  if (!le.ok()) {
+    error = le.str();
+    return false;
+  }
+  std::unique_ptr<sim::Simulation> s;
+  try {
+    s = std::make_unique<sim::Simulation>(sc.sim);
+  } catch (const std::exception& e) {
+    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + e.what();
+    return false;
+  }
+  scenario_ = std::move(sc);
+  sim_ = std::move(s);
+  scenario_path_ = path;
+  lesson_ = -1;
+  lesson_text_.clear();
+  if (!path.empty()) settings_.last_scenario = path;
+  after_load();
+  return true;
+}
+
+bool GuiApp::open_lesson(int index, std::string& error) {
+  const auto& ls = lessons();
+  if (index < 0 || index >= static_cast<int>(ls.size())) {
+    error = "no lesson " + std::to_string(index);
+    return false;
+  }
+  const std::string file =
+      *ls[index].file ? find_asset(std::string("scenarios/lessons/") + ls[index].file) : std::string();
+  if (*ls[index].file && file.empty()) {
+    error = std::string("lesson scenario assets/scenarios/lessons/") + ls[index].file + " not found";
+    return false;
+  }
+  if (!open_scenario(file, error)) return false;
+  lesson_ = index;
+  lesson_text_ = ls[index].text;
+  settings_.show_lesson = true;
+  if (ls[index].governor_off) sim_->set_use_governor(false);
+  return true;
+}
+
+void GuiApp::after_load() {
+  recorded_.clear();
+  script_queue_ = scenario::CommandQueue(scenario_.script);
+  selection_.clear();
+  if (sim_->num_agents() > 0) selection_ = {0};
+  estop_ = false;
+  accum_ = 0.0;
+  violations_seen_ = 0;
+  min_sep_seen_ = min_clear_seen_ = 1e9;
+  hist_.clear();
+  hist_dsm_.assign(static_cast<std::size_t>(sim_->num_agents()), {});
+  next_sample_t_ = 0.0;
+  phase_trail_.clear();
+  builder_.reset();
+  camera_framed_ = false;
+}
+
+void GuiApp::reset() {
+  sim_->reset();
+  const auto cmds = std::move(recorded_);
+  after_load();
+  (void)cmds;
+  notice_ = "reset: time 0, recording restarted";
+  notice_time_ = 3.0;
+}
+
+void GuiApp::select(std::vector<int> agents) {
+  std::sort(agents.begin(), agents.end());
+  agents.erase(std::unique(agents.begin(), agents.end()), agents.end());
+  agents.erase(std::remove_if(agents.begin(), agents.end(),
+                              [&](int a) { return a < 0 || a >= sim_->num_agents(); }),
+               agents.end());
+  selection_ = std::move(agents);
+}
+
+bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
+  scenario::InputRecorder rec;
+  if (!rec.open(path, error)) return false;
+  for (const auto& c : recorded_)
+    if (!rec.record(c, error)) return false;
+  return rec.close(error);
+}
+
+bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
+  // The scenario is written as its source text with the governor section replaced by the
+  // settings chosen in the GUI (DSM type, protocol, κ, on/off).
+  std::string text;
+  if (scenario_path_.empty()) {
+    text = std::string(scenario::default_scenario_text());
+  } else {
+    std::ifstream f(scenario_path_);
+    if (!f) {
+      error = scenario_path_ + ": cannot read the scenario to save it";
+      return false;
+    }
+    std::stringstream ss;
+    ss << f.rdbuf();
+    text = ss.str();
+  }
+  const auto& g = sim_->config().governor;
+  std::ostringstream gov;
+  gov << "governor:\n  enabled: " << (sim_->config().use_governor ? "true" : "false") << "\n  dsm: "
+      << governor::kDsmTypeNames[static_cast<int>(g.dsm)] << "\n  protocol: "
+      << governor::kProtocolNames[static_cast<int>(g.protocol)] << "\n  kappa: " << g.kappa << "\n";
+  // Replace the top-level `governor:` block (up to the next top-level key) or append one.
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  bool in_gov = false, replaced = false;
+  while (std::getline(in, line)) {
+    const bool top = !line.empty() && line[0] != ' ' && line[0] != '#' && line[0] != '\t';
+    if (top && line.rfind("governor:", 0) == 0) {
+      out << gov.str();
+      in_gov = true;
+      replaced = true;
+      continue;
+    }
+    if (in_gov && top) in_gov = false;
+    if (!in_gov) out << line << "\n";
+  }
+  if (!replaced) out << "\n" << gov.str();
+  // Check that what is written loads.
+  scenario::LoadError le;
+  scenario::load_scenario_from_string(out.str(), path, le,
+                                      std::filesystem::path(scenario_path_).parent_path().string());
+  if (!le.ok()) {
+    error = "the saved scenario would not load: " + le.str();
+    return false;
+  }
+  std::ofstream f(path);
+  if (!f) {
+    error = path + ": cannot write the scenario";
+    return false;
+  }
+  f << out.str();
+  return static_cast<bool>(f);
+}
+
+const ImDrawData* GuiApp::draw_data() const {
+  ImGui::SetCurrentContext(imgui_);
+  return ImGui::GetDrawData();
+}
+
+bool GuiApp::panel_rect(const char* window_name, float& x, float& y, float& w, float& h) const {
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiWindow* win = ImGui::FindWindowByName(window_name);
+  if (!win) return false;
+  x = win->Pos.x;
+  y = win->Pos.y;
+  w = win->Size.x;
+  h = win->Size.y;
+  return win->WasActive || win->Active;
+}
+
+// [SECTION] input
+
+void GuiApp::apply_script(InputEvents& ev, int w, int h) {
+  using K = teleop::ScriptAction::Kind;
+  InputEvents& s = script_state_;
+  s.presses.clear();
+  s.wheel = 0.0;
+  s.chars.clear();
+  // Keys pressed with `key` last frame are released now.
+  for (int k = 0; k < teleop::kKeyCount; ++k)
+    if (s.keys_down.test(static_cast<std::size_t>(k)) && k >= 0 && held_keys_.count(k) == 0)
+      s.keys_down.reset(static_cast<std::size_t>(k));
+  while (script_pos_ < script_.actions.size() && script_.actions[script_pos_].frame <= frame_) {
+    const auto& a = script_.actions[script_pos_++];
+    switch (a.kind) {
+      case K::Move: s.mouse_x = a.x; s.mouse_y = a.y; break;
+      case K::MoveWorld: {
+        scene::Vec2 px;
+        if (camera_.project(a.world, w, h, px)) {
+          s.mouse_x = px.x();
+          s.mouse_y = px.y();
+        }
+        break;
+      }
+      case K::Down: s.mouse_down[static_cast<std::size_t>(a.button)] = true; break;
+      case K::Up: s.mouse_down[static_cast<std::size_t>(a.button)] = false; break;
+      case K::Key:
+        s.presses.push_back({a.key, false});
+        s.keys_down.set(static_cast<std::size_t>(a.key));
+        break;
+      case K::Hold:
+        s.presses.push_back({a.key, false});
+        s.keys_down.set(static_cast<std::size_t>(a.key));
+        held_keys_.insert(a.key);
+        break;
+      case K::Release:
+        s.keys_down.reset(static_cast<std::size_t>(a.key));
+        held_keys_.erase(a.key);
+        break;
+      case K::Shift: s.shift = a.on; break;
+      case K::Ctrl: s.ctrl = a.on; break;
+      case K::Wheel: s.wheel += a.amount; break;
+      case K::Screenshot: pending_shots_.push_back(a.path); break;
+      case K::Quit: quit_after_frame_ = true; break;
+    }
+  }
+  // The script replaces mouse and keyboard; the real gamepad and close button still count.
+  ev.mouse_x = s.mouse_x;
+  ev.mouse_y = s.mouse_y;
+  ev.mouse_down = s.mouse_down;
+  ev.wheel = s.wheel;
+  ev.keys_down = s.keys_down;
+  ev.presses = s.presses;
+  ev.chars.clear();
+  ev.shift = s.shift;
+  ev.ctrl = s.ctrl;
+  ev.alt = ev.super = false;
+}
+
+void GuiApp::feed_imgui(const InputEvents& ev, int w, int h, double dt) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
+  io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
+  io.DeltaTime = static_cast<float>(std::max(dt, 1e-4));
+  io.MousePos = ev.mouse_x >= 0 ? ImVec2(static_cast<float>(ev.mouse_x), static_cast<float>(ev.mouse_y))
+                                : ImVec2(-FLT_MAX, -FLT_MAX);
+  for (int b = 0; b < teleop::kMouseButtonCount; ++b) io.MouseDown[b] = ev.mouse_down[static_cast<std::size_t>(b)];
+  io.MouseWheel = static_cast<float>(ev.wheel);
+  io.KeyShift = ev.shift;
+  io.KeyCtrl = ev.ctrl;
+  io.KeyAlt = ev.alt;
+  io.KeySuper = ev.super;
+  for (int k = 0; k < teleop::kKeyCount && k < 512; ++k) io.KeysDown[k] = ev.keys_down.test(static_cast<std::size_t>(k));
+  // A press and release inside one frame still reaches ImGui as a press.
+  for (const auto& p : ev.presses)
+    if (p.key >= 0 && p.key < 512) io.KeysDown[p.key] = true;
+  for (unsigned c : ev.chars) io.AddInputCharacter(c);
+}
+
+void GuiApp::global_keys(const InputEvents& ev) {
+  using namespace teleop;
+  if (ev.ctrl) {
+    if (ev.pressed(kKeyP)) screenshot_request_ = shot_buf_;
+    if (ev.pressed(kKeyA)) {
+      std::vector<int> all(static_cast<std::size_t>(sim_->num_agents()));
+      for (int i = 0; i < sim_->num_agents(); ++i) all[static_cast<std::size_t>(i)] = i;
+      select(all);
+    }
+    return;
+  }
+  if (ev.pressed(kKeySpace)) paused_ = !paused_;
+  if (ev.pressed(kKeyRight) || (ev.presses.size() && ev.presses.back().key == kKeyRight && ev.presses.back().repeat)) {
+    paused_ = true;
+    ++step_requests_;
+  }
+  if (ev.pressed(kKeyEqual) || ev.pressed(kKeyKpAdd)) settings_.speed = std::min(16.0, settings_.speed * 2.0);
+  if (ev.pressed(kKeyMinus) || ev.pressed(kKeyKpSubtract)) settings_.speed = std::max(1.0 / 16.0, settings_.speed / 2.0);
+  if (ev.pressed(kKeyF1)) settings_.show_help = !settings_.show_help;
+  if (ev.pressed(kKeyBackspace)) reset();
+  if (ev.pressed(kKeyG)) {
+    sim_->set_use_governor(!sim_->config().use_governor);
+    notice_ = sim_->config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets";
+    notice_time_ = 4.0;
+  }
+  if (ev.pressed(kKeyEscape)) select({});
+  if (ev.pressed(kKeyF9)) {
+    if (video_) stop_video();
+    else {
+      std::string e;
+      if (!start_video(video_buf_, fb_w_, fb_h_, e)) {
+        notice_ = e;
+        notice_time_ = 5.0;
+      }
+    }
+  }
+  if (ev.pressed(kKey1)) set_camera_preset(1, fb_w_, fb_h_);
+  if (ev.pressed(kKey2)) set_camera_preset(2, fb_w_, fb_h_);
+  if (ev.pressed(kKey3)) set_camera_preset(3, fb_w_, fb_h_);
+  if (ev.pressed(kKey0)) set_camera_preset(0, fb_w_, fb_h_);
+}
+
+void GuiApp::set_camera_preset(int which, int w, int h) {
+  const auto& room = sim_->config().world.room;
+  const Vec3 c = room.centre();
+  const double extent = room.size().maxCoeff();
+  const double aspect = h > 0 ? static_cast<double>(w) / h : 1.6;
+  switch (which) {
+    case 1: camera_ = scene::Camera::top(c, extent); break;
+    case 2: camera_ = scene::Camera::front(c, extent); break;
+    case 3: camera_ = scene::Camera::side(c, extent); break;
+    default: camera_ = scene::SceneBuilder::default_camera(sim_->config(), aspect); break;
+  }
+}
+
+void GuiApp::camera_control(const InputEvents& ev, bool wheel_used, int w, int h) {
+  const bool free = !ImGui::GetIO().WantCaptureMouse;
+  const double dx = last_mx_ >= 0 ? ev.mouse_x - last_mx_ : 0.0;
+  const double dy = last_my_ >= 0 ? ev.mouse_y - last_my_ : 0.0;
+  const bool right = ev.mouse_down[teleop::kMouseRight];
+  const bool middle = ev.mouse_down[teleop::kMouseMiddle];
+  // A camera drag starts only outside the panels but continues over them.
+  if (!right) orbiting_ = false;
+  if (!middle && !right) panning_ = false;
+  if (free && right && !orbiting_ && !panning_) (ev.shift ? panning_ : orbiting_) = true;
+  if (free && middle && !panning_) panning_ = true;
+  if (orbiting_) {
+    camera_.yaw -= 0.006 * dx;
+    camera_.pitch = std::clamp(camera_.pitch + 0.006 * dy, -1.55, 1.55);
+  } else if (panning_) {
+    // Pan in the view plane, scaled so the point under the cursor follows it.
+    const Vec3 fwd = (camera_.target - camera_.eye()).normalized();
+    Vec3 rgt = fwd.cross(Vec3::UnitZ());
+    if (rgt.norm() < 1e-6) rgt = Vec3(std::sin(camera_.yaw), -std::cos(camera_.yaw), 0.0);
+    rgt.normalize();
+    const Vec3 up = rgt.cross(fwd).normalized();
+    const double k = 2.0 * camera_.distance * std::tan(0.5 * camera_.fov_y) / std::max(1, h);
+    camera_.target += k * (-dx * rgt + dy * up);
+  }
+  if (free && !wheel_used && ev.wheel != 0.0)
+    camera_.distance = std::clamp(camera_.distance * std::pow(0.88, ev.wheel), 0.3, 150.0);
+  (void)w;
+  last_mx_ = ev.mouse_x;
+  last_my_ = ev.mouse_y;
+}
+
+// [SECTION] teleop
+
+void GuiApp::set_target(int agent, const Vec3& r) {
+  // Script commands due now are applied first, as the headless runner applies the script
+  // before the recorded inputs of the same step: the replay then sees the same order.
+  if (play_script_) script_queue_.apply_due(*sim_);
+  if (sim_->set_target(agent, r)) recorded_.push_back({sim_->time(), agent, r});
+}
+
+void GuiApp::take_off_all() {
+  const double z = sim_->config().world.room.min.z() + operator_.mapping().take_off_height;
+  for (int i = 0; i < sim_->num_agents(); ++i) {
+    const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
+    set_target(i, Vec3(p.x(), p.y(), z));
+  }
+  notice_ = "take off: all drones to " + std::to_string(z).substr(0, 4) + " m";
+  notice_time_ = 3.0;
+}
+
+void GuiApp::land_all() {
+  const double z = sim_->config().world.room.min.z() + operator_.mapping().land_height;
+  for (int i = 0; i < sim_->num_agents(); ++i) {
+    const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
+    set_target(i, Vec3(p.x(), p.y(), z));
+  }
+  notice_ = "land: all targets on the floor (the governor keeps them above it)";
+  notice_time_ = 3.0;
+}
+
+void GuiApp::emergency_stop() {
+  // Stop: every target is set to the drone's current applied reference, so each holds where
+  // its governor already is; teleop stays locked until released.
+  estop_ = true;
+  const auto& g = sim_->governor_states();
+  for (int i = 0; i < sim_->num_agents(); ++i) {
+    const Vec3 v = g[static_cast<std::size_t>(i)].started ? g[static_cast<std::size_t>(i)].v
+                                                           : sim_->states()[static_cast<std::size_t>(i)].p;
+    set_target(i, v);
+  }
+  notice_ = "EMERGENCY STOP: all drones hold; teleop locked (press the stop control twice again or click Release)";
+  notice_time_ = 6.0;
+}
+
+void GuiApp::teleop_frame(const InputEvents& ev, int w, int h) {
+  const int n = sim_->num_agents();
+  std::vector<Vec3> bodies(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) bodies[static_cast<std::size_t>(i)] = sim_->states()[static_cast<std::size_t>(i)].p;
+  const std::vector<Vec3>& targets = sim_->targets();
+  const auto& room = sim_->config().world.room;
+
+  teleop::MouseTeleop::View view;
+  view.cam = &camera_;
+  view.width = w;
+  view.height = h;
+  view.bodies = bodies;
+  view.targets = targets;
+  view.body_radius = std::max(0.08, 1.2 * sim_->config().agent_radius);
+  view.target_radius = 0.07;
+  view.bound_min = room.min - Vec3::Constant(1.5);
+  view.bound_max = room.max + Vec3::Constant(1.5);
+  view.mouse_free = !ImGui::GetIO().WantCaptureMouse;
+  const teleop::MouseTeleop::Output out = mouse_.update(ev, view, selection_);
+  if (!estop_)
+    for (const auto& [a, r] : out.targets) set_target(a, r);
+
+  intent_ = operator_.update(ev, !ImGui::GetIO().WantCaptureKeyboard);
+  // Next / previous drone.
+  if ((intent_.next_drone || intent_.previous_drone) && n > 0) {
+    const int cur = selection_.empty() ? (intent_.next_drone ? -1 : 0) : selection_.front();
+    const int nx = intent_.next_drone ? (cur + 1) % n : (cur - 1 + n) % n;
+    selection_ = {nx};
+  }
+  if (intent_.emergency_stop) {
+    if (estop_) {
+      estop_ = false;
+      notice_ = "emergency stop released";
+      notice_time_ = 3.0;
+    } else {
+      emergency_stop();
+    }
+  }
+  if (!estop_) {
+    if (intent_.take_off) take_off_all();
+    if (intent_.land) land_all();
+    // Velocity command, camera-relative, moves every selected target.
+    if ((intent_.forward != 0.0 || intent_.right != 0.0 || intent_.up != 0.0) && !selection_.empty()) {
+      Vec3 fwd = camera_.target - camera_.eye();
+      fwd.z() = 0.0;
+      if (fwd.norm() < 1e-6) fwd = Vec3(std::cos(camera_.yaw), std::sin(camera_.yaw), 0.0);
+      fwd.normalize();
+      const Vec3 rgt(fwd.y(), -fwd.x(), 0.0);
+      const Vec3 vel = intent_.forward * fwd + intent_.right * rgt + intent_.up * Vec3::UnitZ();
+      for (int a : selection_) {
+        Vec3 r = targets[static_cast<std::size_t>(a)] + vel * ev.dt;
+        r = r.cwiseMax(view.bound_min).cwiseMin(view.bound_max);
+        set_target(a, r);
+      }
+    }
+  }
+  wheel_used_ = out.wheel_used;
+}
+
+// [SECTION] stepping
+
+void GuiApp::step_sim(double wall_dt) {
+  const double dt_c = 1.0 / sim_->config().control_rate;
+  const auto t0 = std::chrono::steady_clock::now();
+  int steps = 0;
+  auto one = [&]() {
+    if (play_script_) script_queue_.apply_due(*sim_);
+    sim_->step();
+    ++steps;
+    const sim::StepRecord& rec = sim_->record();
+    violations_seen_ += rec.violations.size();
+    min_sep_seen_ = std::min(min_sep_seen_, rec.min_separation);
+    min_clear_seen_ = std::min(min_clear_seen_, rec.min_clearance);
+    builder_.observe(rec);
+    if (rec.t + 1e-12 >= next_sample_t_) {
+      sample_history();
+      next_sample_t_ = rec.t + history_dt_;
+    }
+  };
+  const double sim_before = sim_->time();
+  if (paused_) {
+    accum_ = 0.0;
+    for (; step_requests_ > 0; --step_requests_) one();
+  } else {
+    step_requests_ = 0;
+    accum_ += wall_dt * settings_.speed;
+    // Never spend more than ~40 ms of a frame on physics: the UI stays responsive and the
+    // real-time factor shows how far behind the simulation falls.
+    while (accum_ >= dt_c) {
+      one();
+      accum_ -= dt_c;
+      if ((steps & 7) == 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 0.04) {
+        accum_ = std::min(accum_, dt_c);
+        break;
+      }
+    }
+  }
+  // Real-time factor over the last ~0.5 s of wall time.
+  rtf_sim_ += sim_->time() - sim_before;
+  rtf_wall_ += wall_dt;
+  if (rtf_wall_ >= 0.5) {
+    rtf_ = rtf_sim_ / rtf_wall_;
+    rtf_sim_ = rtf_wall_ = 0.0;
+  }
+}
+
+void GuiApp::sample_history() {
+  const sim::StepRecord& rec = sim_->record();
+  const double two_r = 2.0 * sim_->config().agent_radius;
+  hist_.push_back({rec.t, rec.min_separation - two_r, rec.min_clearance});
+  const std::size_t keep = static_cast<std::size_t>(settings_.plot_seconds / history_dt_) + 1;
+  while (hist_.size() > keep) hist_.pop_front();
+  if (hist_dsm_.size() != rec.agents.size()) hist_dsm_.assign(rec.agents.size(), {});
+  for (std::size_t i = 0; i < rec.agents.size(); ++i) {
+    std::array<float, governor::kDsmCount + 1> s{};
+    for (int k = 0; k < governor::kDsmCount; ++k) s[static_cast<std::size_t>(k)] = static_cast<float>(rec.agents[i].gov.dsm[static_cast<std::size_t>(k)]);
+    s[governor::kDsmCount] = static_cast<float>(rec.agents[i].gov.delta);
+    auto& h = hist_dsm_[i];
+    h.push_back(s);
+    while (h.size() > keep) h.pop_front();
+  }
+  // Phase-plane trail of the selected drone.
+  const int a = selection_.empty() ? -1 : selection_.front();
+  if (a != phase_trail_agent_) {
+    phase_trail_.clear();
+    phase_trail_agent_ = a;
+  }
+  if (a >= 0 && a < static_cast<int>(rec.agents.size())) {
+    const auto& g = rec.agents[static_cast<std::size_t>(a)].gov;
+    phase_trail_.push_back({static_cast<float>(g.phase_e), static_cast<float>(g.phase_edot)});
+    while (phase_trail_.size() > 100) phase_trail_.pop_front();
+  }
+}
+
+// [SECTION] drawing
+
+void GuiApp::build_scene(int w, int h) {
+  scene::SceneOptions& o = builder_.options;
+  o.layers = settings_.layers;
+  o.selected = selection_.empty() ? -1 : selection_.front();
+  o.field_agent = o.selected >= 0 ? o.selected : 0;
+  o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0;
+  o.title = scenario_.name;
+  builder_.build(*sim_, w, h, list_);
+  // GUI overlays: selection rings, hover ring, the grabbed target's height guide.
+  const double ring = std::max(0.12, 1.6 * sim_->config().agent_radius);
+  for (int a : selection_) {
+    const Vec3 p = sim_->states()[static_cast<std::size_t>(a)].p;
+    list_.spheres.push_back({p, ring, {1.0f, 1.0f, 1.0f, 1.0f}, true});
+    list_.spheres.push_back({sim_->targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
+  }
+  if (mouse_.hover() >= 0 && !mouse_.dragging()) {
+    const Vec3 p = sim_->states()[static_cast<std::size_t>(mouse_.hover())].p;
+    list_.spheres.push_back({p, ring * 1.15, {0.6f, 0.9f, 1.0f, 1.0f}, true});
+  }
+  if (mouse_.dragging()) {
+    const Vec3 a = mouse_.drag_anchor();
+    const double floor = sim_->config().world.room.min.z();
+    list_.lines.push_back({a, Vec3(a.x(), a.y(), floor), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+    // A cross on the drag plane under the cursor.
+    const double s = 0.15;
+    list_.lines.push_back({a - Vec3(s, 0, 0), a + Vec3(s, 0, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+    list_.lines.push_back({a - Vec3(0, s, 0), a + Vec3(0, s, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+  }
+}
+
+bool GuiApp::screenshot(const std::string& path, std::string& error) {
+  if (fb_w_ <= 0 || fb_h_ <= 0) {
+    error = "nothing drawn yet";
+    return false;
+  }
+  pixels_.resize(static_cast<std::size_t>(fb_w_) * fb_h_ * 3);
+  // Reads the framebuffer this frame drew into (window back buffer or offscreen FBO); the
+  // helper flips GL's bottom-up rows.
+  GLint draw_fbo = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
+  if (draw_fbo == 0) glReadBuffer(GL_BACK);
+  ui::read_framebuffer_rgb(fb_w_, fb_h_, pixels_.data());
+  return ui::write_png(path, fb_w_, fb_h_, pixels_.data(), error);
+}
+
+bool GuiApp::start_video(const std::string& path, int w, int h, std::string& error) {
+  if (video_) return true;
+  if (w <= 0 || h <= 0) {
+    error = "video: no frame size yet";
+    return false;
+  }
+  // Raw RGB frames go to an ffmpeg child through a pipe; nothing is buffered here.
+  const int ew = w & ~1, eh = h & ~1;  // yuv420p needs even sizes
+  char cmd[1024];
+  std::snprintf(cmd, sizeof cmd,
+                "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s %dx%d -r 30 -i - "
+                "-vf crop=%d:%d:0:0 -c:v libx264 -preset veryfast -pix_fmt yuv420p '%s'",
+                w, h, ew, eh, path.c_str());
+  std::signal(SIGPIPE, SIG_IGN);
+  video_ = popen(cmd, "w");
+  if (!video_) {
+    error = "video: cannot start ffmpeg (is it installed?)";
+    return false;
+  }
+  video_path_ = path;
+  video_w_ = w;
+  video_h_ = h;
+  notice_ = "recording video to " + path + " (F9 stops)";
+  notice_time_ = 3.0;
+  return true;
+}
+
+void GuiApp::stop_video() {
+  if (!video_) return;
+  const int rc = pclose(video_);
+  video_ = nullptr;
+  notice_ = rc == 0 ? "video written to " + video_path_ : "ffmpeg failed writing " + video_path_;
+  notice_time_ = 5.0;
+}
+
+void GuiApp::write_video_frame(int w, int h) {
+  if (!video_) return;
+  if (w != video_w_ || h != video_h_) {
+    stop_video();
+    notice_ = "video stopped: the window size changed";
+    return;
+  }
+  pixels_.resize(static_cast<std::size_t>(w) * h * 3);
+  GLint draw_fbo = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
+  if (draw_fbo == 0) glReadBuffer(GL_BACK);
+  ui::read_framebuffer_rgb(w, h, pixels_.data());
+  if (std::fwrite(pixels_.data(), 1, pixels_.size(), video_) != pixels_.size()) {
+    stop_video();
+    notice_ = "video stopped: ffmpeg stopped reading";
+  }
+}
+
+FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  FrameResult res;
+  ImGui::SetCurrentContext(imgui_);
+  fb_w = std::max(fb_w, 1);
+  fb_h = std::max(fb_h, 1);
+  if (!camera_framed_) {
+    set_camera_preset(0, fb_w, fb_h);
+    if (settings_.cam_distance > 0.0 && frame_ == 0 && opt_.persist) {
+      camera_.yaw = settings_.cam_yaw;
+      camera_.pitch = settings_.cam_pitch;
+    }
+    camera_framed_ = true;
+  }
+  fb_w_ = fb_w;
+  fb_h_ = fb_h;
+
+  // Input: the script (if any) replaces mouse and keys; then ImGui sees everything.
+  InputEvents ev = ev_in;
+  last_pad_ = ev.pad;
+  if (have_script_) apply_script(ev, fb_w, fb_h);
+  const double dt = have_script_ && script_.fixed_dt > 0.0 ? script_.fixed_dt : std::clamp(ev.dt, 0.0, 0.25);
+  ev.dt = dt;
+  feed_imgui(ev, fb_w, fb_h, dt);
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui::NewFrame();
+
+  // Keys and teleop, unless ImGui wants them (text fields, dragging a panel).
+  if (!ImGui::GetIO().WantCaptureKeyboard) global_keys(ev);
+  wheel_used_ = false;
+  teleop_frame(ev, fb_w, fb_h);
+  camera_control(ev, wheel_used_, fb_w, fb_h);
+
+  // Simulation.
+  const auto t1 = clock::now();
+  step_sim(dt);
+  const auto t2 = clock::now();
+
+  // 3-D scene into the bound framebuffer.
+  build_scene(fb_w, fb_h);
+  renderer_->render(list_, camera_, fb_w, fb_h);
+  const auto t3 = clock::now();
+
+  // Panels over it.
+  draw_panels(fb_w, fb_h);
+  ImGui::Render();
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  const auto t4 = clock::now();
+
+  // Captures of the finished frame.
+  for (const std::string& p : pending_shots_) {
+    std::string e;
+    if (!screenshot(p, e)) {
+      notice_ = e;
+      res.exit_code = 1;
+    }
+  }
+  pending_shots_.clear();
+  if (!screenshot_request_.empty()) {
+    std::string e;
+    std::string path = screenshot_request_;
+    if (path == "derg-screenshot.png") {
+      char buf[64];
+      const std::time_t now = std::time(nullptr);
+      std::strftime(buf, sizeof buf, "derg-%Y%m%d-%H%M%S.png", std::localtime(&now));
+      path = buf;
+    }
+    notice_ = screenshot(path, e) ? "screenshot saved to " + path : e;
+    notice_time_ = 4.0;
+    screenshot_request_.clear();
+  }
+  write_video_frame(fb_w, fb_h);
+
+  notice_time_ = std::max(0.0, notice_time_ - dt);
+  ++frame_;
+  if (quit_after_frame_ || ev.close_requested) res.quit = true;
+  if (have_script_ && script_pos_ >= script_.actions.size() && script_.last_frame() < frame_ && !res.quit) {
+    // A script without `quit` leaves the app running for the user.
+  }
+  res.idle = paused_ && !mouse_.dragging() && step_requests_ == 0 && !video_ && !have_script_;
+
+  const auto t5 = clock::now();
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  times_.frame_ms = ms(t0, t5);
+  times_.sim_ms = ms(t1, t2);
+  times_.scene_ms = ms(t2, t3);
+  times_.ui_ms = ms(t3, t4);
+  times_.avg_frame_ms = frame_ == 1 ? times_.frame_ms : 0.95 * times_.avg_frame_ms + 0.05 * times_.frame_ms;
+  return res;
+}
+
+}  // namespace derg::gui

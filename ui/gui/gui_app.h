@@ -1,0 +1,231 @@
+// The interactive teleoperation app, independent of the window system: one call to frame()
+// takes the frame's plain input events and the framebuffer size, runs teleop, steps the
+// simulation with a fixed-step accumulator, draws the 3-D room through the shared renderer and
+// the ImGui panels over it into the currently bound framebuffer. glfw_window.cpp runs it in a
+// GLFW window; the tests run it in an EGL offscreen framebuffer (tests/gui/).
+//
+// [SECTION] index (gui_app.cpp)
+//   setup         init, scenarios, lessons, settings
+//   input         ImGui IO from InputEvents, global keys, camera control, scripts
+//   teleop        mouse drag, gamepad/keyboard intent, take off / land / stop, recording
+//   stepping      fixed-step accumulator, pause / single step / speed, history for plots
+//   drawing       scene + overlays, ImGui panels (gui_panels.cpp), screenshot and video
+#pragma once
+
+#include "core/governor/governor_config.h"
+#include "core/scenario/inputs.h"
+#include "core/scenario/scenario.h"
+#include "core/scene/camera.h"
+#include "core/scene/draw_list.h"
+#include "core/scene/scene_builder.h"
+#include "core/sim/simulation.h"
+#include "teleop/event_script.h"
+#include "teleop/gamepad_mapping.h"
+#include "teleop/input_events.h"
+#include "teleop/mouse_teleop.h"
+#include "ui/gui/gui_settings.h"
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+struct ImGuiContext;
+struct ImDrawData;
+
+namespace derg::ui {
+class GlRenderer;
+}
+
+namespace derg::gui {
+
+struct GuiOptions {
+  std::string scenario;         // scenario file; empty: the embedded default
+  std::string script;           // event script (teleop/event_script.h); empty: none
+  std::string config_dir;       // settings + imgui.ini; empty: $XDG_CONFIG_HOME/derg or ~/.config/derg
+  bool persist = true;          // read and write the settings and imgui.ini
+  std::string gamepad_mapping;  // mapping file; empty: settings, else assets/gamepad.yaml, else built-in
+  double ui_scale = 1.0;        // HiDPI content scale, [0.5, 4]
+  int lesson = -1;              // open this lesson (0-based) instead of the scenario; −1: none
+};
+
+// What the window loop should do after a frame.
+struct FrameResult {
+  bool quit = false;         // the script or the user asked to quit
+  int exit_code = 0;         // for quit
+  bool idle = false;         // nothing changes without input (paused, no drag): may wait for events
+};
+
+// Rolling per-frame timing, ms.
+struct FrameTimes {
+  double frame_ms = 0.0;   // whole frame() call (CPU side, before buffer swap)
+  double sim_ms = 0.0;     // simulation stepping
+  double scene_ms = 0.0;   // scene building + 3-D render submission
+  double ui_ms = 0.0;      // ImGui build + render
+  double avg_frame_ms = 0.0;  // exponential average of frame_ms
+};
+
+class GuiApp {
+ public:
+  GuiApp();
+  ~GuiApp();
+  GuiApp(const GuiApp&) = delete;
+  GuiApp& operator=(const GuiApp&) = delete;
+
+  // Creates the ImGui context, the OpenGL3 ImGui backend and the 3-D renderer (a GL 3.3 context
+  // must be current) and loads the scenario. false + message on error.
+  bool init(const GuiOptions& opt, std::string& error);
+  // One frame into the bound framebuffer (fb_w × fb_h px).
+  FrameResult frame(const teleop::InputEvents& ev, int fb_w, int fb_h);
+  // Saves settings and imgui.ini, stops any video, releases GL objects (context still current).
+  void shutdown();
+
+  // [SECTION] operations, also used by the tests and the menu
+  bool open_scenario(const std::string& path, std::string& error);  // empty: embedded default
+  bool open_lesson(int index, std::string& error);
+  bool save_scenario(const std::string& path, std::string& error) const;
+  bool save_inputs(const std::string& path, std::string& error) const;
+  void reset();
+  void set_target(int agent, const Vec3& r);  // what teleop calls: sets and records
+  bool screenshot(const std::string& path, std::string& error);  // of the last drawn frame
+
+  // [SECTION] state for tests and the window adapter
+  sim::Simulation& simulation() { return *sim_; }
+  const sim::Simulation& simulation() const { return *sim_; }
+  const scenario::Scenario& scenario() const { return scenario_; }
+  const std::vector<scenario::TargetCommand>& recorded_inputs() const { return recorded_; }
+  const std::vector<int>& selection() const { return selection_; }
+  void select(std::vector<int> agents);
+  scene::Camera& camera() { return camera_; }
+  Settings& settings() { return settings_; }
+  const FrameTimes& times() const { return times_; }
+  bool paused() const { return paused_; }
+  void set_paused(bool p) { paused_ = p; }
+  double speed() const { return settings_.speed; }
+  double real_time_factor() const { return rtf_; }
+  long frame_index() const { return frame_; }
+  // ImGui's draw data of the last frame (valid until the next frame()).
+  const ImDrawData* draw_data() const;
+  // Pixel rectangle of a panel window drawn last frame (false if not drawn).
+  bool panel_rect(const char* window_name, float& x, float& y, float& w, float& h) const;
+  std::uint64_t violations_seen() const { return violations_seen_; }
+  double min_separation_seen() const { return min_sep_seen_; }
+  double min_clearance_seen() const { return min_clear_seen_; }
+  const std::string& notice() const { return notice_; }
+  const teleop::GamepadMapping& gamepad_mapping() const { return operator_.mapping(); }
+
+  // Plot history: one sample per `history_dt` of simulated time.
+  struct Sample {
+    double t = 0;                                   // s
+    double min_sep = 0;                             // smallest pair distance minus 2R, m
+    double min_clear = 0;                           // smallest wall clearance, m
+  };
+
+ private:
+  friend struct Panels;
+  // input
+  void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
+  void apply_script(teleop::InputEvents& ev, int w, int h);
+  void global_keys(const teleop::InputEvents& ev);
+  void camera_control(const teleop::InputEvents& ev, bool wheel_used, int w, int h);
+  // teleop
+  void teleop_frame(const teleop::InputEvents& ev, int w, int h);
+  void take_off_all();
+  void land_all();
+  void emergency_stop();
+  // stepping
+  void step_sim(double wall_dt);
+  void sample_history();
+  void after_load();
+  // drawing
+  void build_scene(int w, int h);
+  void draw_panels(int w, int h);
+  void write_video_frame(int w, int h);
+  bool start_video(const std::string& path, int w, int h, std::string& error);
+  void stop_video();
+  void set_camera_preset(int which, int w, int h);
+  std::string config_path(const char* file) const;
+
+  GuiOptions opt_;
+  Settings settings_;
+  std::string ini_path_;
+  ImGuiContext* imgui_ = nullptr;
+  bool imgui_backend_ = false;
+  std::unique_ptr<ui::GlRenderer> renderer_;
+
+  scenario::Scenario scenario_;
+  std::unique_ptr<sim::Simulation> sim_;
+  int lesson_ = -1;                 // open lesson, −1: none
+  std::string scenario_path_;       // where the scenario came from ("" embedded / lesson)
+
+  scene::Camera camera_;
+  bool camera_framed_ = false;
+  scene::DrawList list_;
+  scene::SceneBuilder builder_;     // scene options and trails
+  double last_mx_ = -1, last_my_ = -1;  // cursor last frame, px
+  bool orbiting_ = false, panning_ = false;
+  std::deque<std::array<float, 2>> phase_trail_;  // recent (e, ė) of the selected drone
+  int phase_trail_agent_ = -1;
+
+  teleop::MouseTeleop mouse_;
+  teleop::OperatorInput operator_;
+  teleop::Intent intent_;
+  std::vector<int> selection_;
+  bool estop_ = false;              // emergency stop: targets held, teleop locked
+  std::vector<scenario::TargetCommand> recorded_;  // every set_target of the session, with sim time
+  scenario::CommandQueue script_queue_;  // the scenario's target script, applied as time passes
+  bool play_script_ = true;         // apply the scenario's target script
+  governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
+  teleop::GamepadState last_pad_;   // gamepad seen last frame (status bar)
+  bool wheel_used_ = false;         // the wheel moved a target this frame (no zoom)
+
+  // stepping
+  bool paused_ = false;
+  int step_requests_ = 0;           // single steps asked while paused
+  double accum_ = 0.0;              // s of sim time owed to real time
+  double rtf_ = 1.0;                // measured real-time factor
+  double rtf_sim_ = 0.0, rtf_wall_ = 0.0;
+  std::uint64_t violations_seen_ = 0;
+  double min_sep_seen_ = 1e9, min_clear_seen_ = 1e9;
+
+  // history for plots (ring of the last settings_.plot_seconds)
+  double history_dt_ = 0.02;        // s between samples
+  double next_sample_t_ = 0.0;
+  std::deque<Sample> hist_;
+  std::vector<std::deque<std::array<float, governor::kDsmCount + 1>>> hist_dsm_;  // per agent: terms + Δ
+
+  // script (test hook)
+  teleop::EventScript script_;
+  bool have_script_ = false;
+  std::size_t script_pos_ = 0;
+  teleop::InputEvents script_state_;
+  std::set<int> held_keys_;         // keys the script holds down
+  std::vector<std::string> pending_shots_;
+  bool quit_after_frame_ = false;
+
+  // capture
+  std::string screenshot_request_;
+  FILE* video_ = nullptr;
+  std::string video_path_;
+  int video_w_ = 0, video_h_ = 0;
+  std::vector<unsigned char> pixels_;
+
+  // UI transient state
+  std::string notice_;              // one-line status shown at the bottom
+  double notice_time_ = 0.0;        // s left to show it
+  char path_buf_[512] = {};
+  char inputs_buf_[512] = {};
+  char shot_buf_[512] = {};
+  char video_buf_[512] = {};
+  std::string lesson_text_;
+  long frame_ = 0;
+  FrameTimes times_;
+  int fb_w_ = 0, fb_h_ = 0;
+  std::chrono::steady_clock::time_point last_frame_time_{};
+};
+
+}  // namespace derg::gui
