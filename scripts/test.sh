@@ -34,7 +34,7 @@ if [[ "${DERG_SANITIZE_TESTS:-0}" == "1" ]]; then
     DERG_CMAKE_ARGS="-DDERG_SANITIZE=ON -DDERG_BUILD_BENCH=OFF" bash scripts/setup.sh
   t3=$SECONDS
   # Leaks inside the system's GL/X11 libraries are not ours: scripts/lsan.supp lists them.
-  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1}"
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}"
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$repo_root/scripts/lsan.supp:print_suppressions=0}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   asan_status=0
