@@ -1,0 +1,416 @@
+#include "core/scenario/runner.h"
+
+#include "core/sim/simulation.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+namespace derg::scenario {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Name of a DSM term for CSV columns (governor::kDsmNames, spaces as underscores).
+std::string dsm_name(int k) {
+  std::string s = governor::kDsmNames[static_cast<std::size_t>(k)];
+  for (char& c : s)
+    if (c == ' ') c = '_';
+  return s;
+}
+
+void num(std::string& s, double x) {
+  char buf[40];
+  auto r = std::to_chars(buf, buf + sizeof buf, x);
+  s.append(buf, r.ptr);
+}
+
+// A file written under a temporary name and renamed into place by commit(); removed otherwise.
+class AtomicFile {
+ public:
+  bool open(const fs::path& final_path, std::string& error) {
+    final_ = final_path;
+    tmp_ = final_path;
+    tmp_ += ".part";
+    f_ = std::fopen(tmp_.c_str(), "wb");
+    if (!f_) error = "cannot create '" + tmp_.string() + "'";
+    return f_ != nullptr;
+  }
+  bool write(const std::string& s) {
+    return f_ && std::fwrite(s.data(), 1, s.size(), f_) == s.size();
+  }
+  bool commit(std::string& error) {
+    if (!f_) return false;
+    const bool ok = std::fflush(f_) == 0 && std::fclose(f_) == 0;
+    f_ = nullptr;
+    std::error_code ec;
+    if (ok) fs::rename(tmp_, final_, ec);
+    if (!ok || ec) {
+      error = "cannot write '" + final_.string() + "'";
+      fs::remove(tmp_, ec);
+      return false;
+    }
+    return true;
+  }
+  ~AtomicFile() {
+    if (f_) {
+      std::fclose(f_);
+      std::error_code ec;
+      fs::remove(tmp_, ec);
+    }
+  }
+
+ private:
+  std::FILE* f_ = nullptr;
+  fs::path final_, tmp_;
+};
+
+// Per-agent settling tracker: from a target change, the last step end at which ‖p − r‖ > tol.
+struct SettleTrack {
+  bool active = false;
+  Vec3 r = Vec3::Zero();
+  double t_change = 0.0;
+  double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
+  bool inside = false;         // inside at the latest step
+};
+
+void close_settle(SettleTrack& st, AgentSummary& a) {
+  if (!st.active) return;
+  Settle s;
+  s.t_change = st.t_change;
+  s.target = st.r;
+  if (st.inside) s.time = st.last_outside < 0.0 ? 0.0 : st.last_outside - st.t_change;
+  a.settles.push_back(s);
+  st.active = false;
+}
+
+void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
+  num(s, t);
+  s += ',';
+  s += std::to_string(i);
+  auto v3 = [&](const Vec3& v) {
+    for (int k = 0; k < 3; ++k) {
+      s += ',';
+      num(s, v[k]);
+    }
+  };
+  v3(a.p);
+  // Quaternion in (w, x, y, z) order.
+  const double q[4] = {a.q.w(), a.q.x(), a.q.y(), a.q.z()};
+  for (double x : q) {
+    s += ',';
+    num(s, x);
+  }
+  v3(a.vel);
+  v3(a.v);
+  v3(a.r);
+  for (int k = 0; k < governor::kDsmCount; ++k) {
+    s += ',';
+    num(s, a.gov.dsm[static_cast<std::size_t>(k)]);
+  }
+  s += ',';
+  s += a.gov.active >= 0 ? dsm_name(a.gov.active) : std::string("none");
+  s += ',';
+  num(s, a.gov.delta);
+  for (int k = 0; k < 4; ++k) {
+    s += ',';
+    num(s, a.f[k]);
+  }
+  // nearest_m is empty when no agent was within the simulation's nearest-neighbour search radius.
+  s += ',';
+  if (a.nearest_id >= 0) num(s, a.nearest);
+  s += ',';
+  s += std::to_string(a.nearest_id);
+  s += ',';
+  num(s, a.wall_clearance);
+  s += a.landed ? ",1" : ",0";
+  s += a.saturated ? ",1" : ",0";
+  s += a.violation ? ",1\n" : ",0\n";
+}
+
+std::string json_str(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += static_cast<char>(c);
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += static_cast<char>(c);
+    }
+  }
+  return o + "\"";
+}
+
+std::string json_num(double x) {
+  if (!std::isfinite(x)) return "null";
+  std::string s;
+  num(s, x);
+  return s;
+}
+
+// Separation as JSON: null when no pair came within the nearest-neighbour search radius.
+std::string sep_json(double d) { return d >= 1e8 ? std::string("null") : json_num(d); }
+
+}  // namespace
+
+std::string log_csv_header() {
+  std::string h = "t_s,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,vref_x_m,vref_y_m,vref_z_m,"
+                  "r_x_m,r_y_m,r_z_m";
+  for (int k = 0; k < governor::kDsmCount; ++k) h += ",dsm_" + dsm_name(k);
+  h += ",dsm_active,delta_mps,f1_N,f2_N,f3_N,f4_N,nearest_m,nearest_agent,wall_clearance_m,landed,"
+       "saturated,violation\n";
+  return h;
+}
+
+bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, std::string& error) {
+  out = RunSummary{};
+  std::unique_ptr<sim::Simulation> simp;
+  try {
+    simp = std::make_unique<sim::Simulation>(sc.sim);
+  } catch (const std::exception& ex) {
+    error = std::string("cannot start the simulation: ") + ex.what();
+    return false;
+  }
+  sim::Simulation& sim = *simp;
+  const int n = sim.num_agents();
+  const double rate = sc.sim.control_rate;
+  const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
+  const auto decim = static_cast<std::uint64_t>(
+      std::max(1L, std::lround(rate / std::max(sc.outputs.log_rate, 1e-9))));
+
+  // Outputs: temporary files, renamed at the end.
+  AtomicFile log_file;
+  const bool write_files = !opts.out_dir.empty();
+  const bool write_log = write_files && sc.outputs.log_csv;
+  if (write_files) {
+    std::error_code ec;
+    fs::create_directories(opts.out_dir, ec);
+    if (ec) {
+      error = "cannot create output folder '" + opts.out_dir + "': " + ec.message();
+      return false;
+    }
+    if (write_log && !log_file.open(fs::path(opts.out_dir) / "log.csv", error)) return false;
+    if (write_log) log_file.write(log_csv_header());
+  }
+  InputRecorder rec;
+  if (!opts.record_inputs.empty() && !rec.open(opts.record_inputs, error)) return false;
+
+  CommandQueue script(opts.use_script ? sc.script : std::vector<TargetCommand>{});
+  CommandQueue inputs(opts.inputs);
+
+  out.scenario = sc.name;
+  out.source = sc.source;
+  out.agents = n;
+  out.settle_tolerance = sc.outputs.settle_tolerance;
+  out.per_agent.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) out.per_agent[i].name = sc.sim.agents[i].name;
+  std::vector<SettleTrack> settle(static_cast<std::size_t>(n));
+  std::vector<double> gov_sum(static_cast<std::size_t>(n), 0.0);
+  std::vector<Vec3> prev_r = sim.targets();  // targets before any command
+  const double tol = sc.outputs.settle_tolerance;
+
+  // Frames at t = k / fps.
+  std::uint64_t next_frame = 0;
+  auto frames_due = [&](double t) {
+    while (opts.on_frame && opts.frame_fps > 0.0 &&
+           static_cast<double>(next_frame) / opts.frame_fps <= t + 1e-9) {
+      if (!opts.on_frame(sim, error)) return false;
+      ++next_frame;
+    }
+    return true;
+  };
+  if (!frames_due(0.0)) return false;
+
+  std::string buf;
+  buf.reserve(1 << 20);
+  double step_sum = 0.0, gov_step_sum = 0.0, gov_all_sum = 0.0;
+  int last_progress = -1;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    // Commands due at this step's start (script first, then recorded inputs).
+    out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rec.is_open() ? &rec : nullptr));
+    out.commands_applied += static_cast<std::uint64_t>(inputs.apply_due(sim, rec.is_open() ? &rec : nullptr));
+    const double t_start = sim.time();
+    const auto s0 = std::chrono::steady_clock::now();
+    sim.step();
+    const double st = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    step_sum += st;
+    out.step_time_max = std::max(out.step_time_max, st);
+
+    // Metrics from this step's record.
+    const sim::StepRecord& r = sim.record();
+    out.violations += r.violations.size();
+    out.min_separation = std::min(out.min_separation, r.min_separation);
+    out.min_clearance = std::min(out.min_clearance, r.min_clearance);
+    for (const sim::Violation& v : r.violations) {
+      if (v.a >= 0 && v.a < n) ++out.per_agent[v.a].violations;
+      if (v.b >= 0 && v.b < n) ++out.per_agent[v.b].violations;
+    }
+    double gov_step = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const sim::AgentRecord& a = r.agents[static_cast<std::size_t>(i)];
+      AgentSummary& as = out.per_agent[static_cast<std::size_t>(i)];
+      as.min_separation = std::min(as.min_separation, a.nearest);
+      as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
+      gov_sum[i] += a.gov_seconds;
+      as.gov_time_max = std::max(as.gov_time_max, a.gov_seconds);
+      gov_step += a.gov_seconds;
+      // Settling: a target change opens a new interval.
+      SettleTrack& tr = settle[static_cast<std::size_t>(i)];
+      if (a.r != prev_r[static_cast<std::size_t>(i)]) {
+        prev_r[static_cast<std::size_t>(i)] = a.r;
+        close_settle(tr, as);
+        tr.active = true;
+        tr.r = a.r;
+        tr.t_change = t_start;
+        tr.last_outside = -1.0;
+      }
+      if (tr.active) {
+        tr.inside = (a.p - tr.r).norm() <= tol;
+        if (!tr.inside) tr.last_outside = r.t;
+      }
+    }
+    gov_step_sum += gov_step;
+    gov_all_sum += gov_step;
+    out.gov_step_max = std::max(out.gov_step_max, gov_step);
+
+    // Log rows.
+    if (write_log && (k + 1) % decim == 0) {
+      for (int i = 0; i < n; ++i) append_row(buf, r.agents[static_cast<std::size_t>(i)], r.t, i);
+      out.log_rows += static_cast<std::uint64_t>(n);
+      if (buf.size() > (1u << 20)) {
+        if (!log_file.write(buf)) {
+          error = "write to log.csv failed";
+          return false;
+        }
+        buf.clear();
+      }
+    }
+    if (!frames_due(sim.time())) return false;
+    if (opts.progress) {
+      const int p = static_cast<int>(200.0 * static_cast<double>(k + 1) / static_cast<double>(steps));
+      if (p != last_progress) {
+        last_progress = p;
+        opts.progress(static_cast<double>(k + 1) / static_cast<double>(steps));
+      }
+    }
+  }
+  out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out.steps = steps;
+  out.sim_time = sim.time();
+  out.real_time_factor = out.wall_time > 0.0 ? out.sim_time / out.wall_time : 0.0;
+  if (steps > 0) {
+    out.step_time_mean = step_sum / static_cast<double>(steps);
+    out.gov_step_mean = gov_step_sum / static_cast<double>(steps);
+    if (n > 0) out.gov_time_mean = gov_all_sum / (static_cast<double>(steps) * n);
+  }
+  for (int i = 0; i < n; ++i) {
+    AgentSummary& as = out.per_agent[static_cast<std::size_t>(i)];
+    if (steps > 0) as.gov_time_mean = gov_sum[i] / static_cast<double>(steps);
+    out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
+    close_settle(settle[static_cast<std::size_t>(i)], as);
+  }
+
+  // Commit the outputs.
+  if (!rec.close(error)) return false;
+  if (write_log) {
+    if (!log_file.write(buf) || !log_file.commit(error)) {
+      if (error.empty()) error = "write to log.csv failed";
+      return false;
+    }
+  }
+  if (write_files) {
+    AtomicFile js;
+    if (!js.open(fs::path(opts.out_dir) / "summary.json", error)) return false;
+    if (!js.write(summary_json(out)) || !js.commit(error)) {
+      if (error.empty()) error = "write to summary.json failed";
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string summary_json(const RunSummary& s) {
+  std::string o = "{\n";
+  auto kv = [&](const char* k, const std::string& v, bool comma = true) {
+    o += "  \"";
+    o += k;
+    o += "\": ";
+    o += v;
+    o += comma ? ",\n" : "\n";
+  };
+  kv("scenario", json_str(s.scenario));
+  kv("source", json_str(s.source));
+  kv("agents", std::to_string(s.agents));
+  kv("steps", std::to_string(s.steps));
+  kv("sim_time_s", json_num(s.sim_time));
+  kv("violations", std::to_string(s.violations));
+  kv("min_separation_m", sep_json(s.min_separation));
+  kv("min_wall_clearance_m", json_num(s.min_clearance));
+  kv("settle_tolerance_m", json_num(s.settle_tolerance));
+  kv("commands_applied", std::to_string(s.commands_applied));
+  kv("log_rows", std::to_string(s.log_rows));
+  kv("wall_time_s", json_num(s.wall_time));
+  kv("real_time_factor", json_num(s.real_time_factor));
+  kv("step_time_mean_s", json_num(s.step_time_mean));
+  kv("step_time_max_s", json_num(s.step_time_max));
+  kv("governor_time_mean_s", json_num(s.gov_time_mean));
+  kv("governor_time_max_s", json_num(s.gov_time_max));
+  kv("governor_step_time_mean_s", json_num(s.gov_step_mean));
+  kv("governor_step_time_max_s", json_num(s.gov_step_max));
+  o += "  \"per_agent\": [\n";
+  for (std::size_t i = 0; i < s.per_agent.size(); ++i) {
+    const AgentSummary& a = s.per_agent[i];
+    o += "    {\"agent\": " + std::to_string(i) + ", \"name\": " + json_str(a.name) +
+         ", \"violations\": " + std::to_string(a.violations) +
+         ", \"min_separation_m\": " + sep_json(a.min_separation) +
+         ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) +
+         ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
+         ", \"governor_time_max_s\": " + json_num(a.gov_time_max) + ", \"settling\": [";
+    for (std::size_t k = 0; k < a.settles.size(); ++k) {
+      const Settle& st = a.settles[k];
+      o += std::string(k ? ", " : "") + "{\"t_change_s\": " + json_num(st.t_change) + ", \"target_m\": [" +
+           json_num(st.target.x()) + ", " + json_num(st.target.y()) + ", " + json_num(st.target.z()) +
+           "], \"settling_time_s\": " + (st.time ? json_num(*st.time) : std::string("null")) + "}";
+    }
+    o += std::string("]}") + (i + 1 < s.per_agent.size() ? ",\n" : "\n");
+  }
+  o += "  ]\n}\n";
+  return o;
+}
+
+std::string summary_text(const RunSummary& s) {
+  char buf[1024];
+  int settled = 0, changes = 0;
+  double worst = 0.0;
+  for (const AgentSummary& a : s.per_agent)
+    for (const Settle& st : a.settles) {
+      ++changes;
+      if (st.time) {
+        ++settled;
+        worst = std::max(worst, *st.time);
+      }
+    }
+  std::snprintf(buf, sizeof buf,
+                "scenario %s: %d agents, %.2f s simulated in %.2f s wall (real-time factor %.1fx)\n"
+                "  violations: %llu   min separation: %.3f m   min wall clearance: %.3f m\n"
+                "  target changes settled within %.3f m: %d of %d (slowest %.2f s)\n"
+                "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
+                s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
+                static_cast<unsigned long long>(s.violations), s.min_separation, s.min_clearance,
+                s.settle_tolerance, settled, changes, worst, s.gov_time_mean * 1e6,
+                s.gov_time_max * 1e6, s.step_time_mean * 1e3);
+  return buf;
+}
+
+}  // namespace derg::scenario

@@ -1,0 +1,24 @@
+# Scenario loader, crazyflies.yaml import, inputs/replay, runner outputs, fuzzing, shipped scenarios.
+if(TARGET derg::scenario)
+  derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp
+                LIBS derg::scenario TIMEOUT 120)
+  derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
+  derg_add_test(test_scenario_shipped test_shipped.cpp LIBS derg::scenario LABELS scenario TIMEOUT 300)
+  # The command line: validate and run through the derg executable.
+  if(TARGET derg)
+    add_test(NAME cli_validate_shipped
+             COMMAND derg validate ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml
+                     ${PROJECT_SOURCE_DIR}/assets/scenarios/crazyswarm_lab.yaml)
+    add_test(NAME cli_validate_rejects_bad
+             COMMAND derg validate ${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml)
+    set_tests_properties(cli_validate_rejects_bad PROPERTIES WILL_FAIL TRUE)
+    add_test(NAME cli_run_default
+             COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-default --duration 3 --quiet
+                     --fail-on-violation)
+    add_test(NAME cli_run_invalid_writes_nothing
+             COMMAND ${CMAKE_COMMAND} -DDERG=$<TARGET_FILE:derg>
+                     -DSCENARIO=${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-invalid
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_invalid.cmake)
+  endif()
+endif()

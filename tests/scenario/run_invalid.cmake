@@ -1,0 +1,12 @@
+# derg run on an invalid scenario: exit code 2, an error naming file:line:column, no output folder.
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${DERG} run ${SCENARIO} --out ${OUT} RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2)
+  message(FATAL_ERROR "expected exit code 2, got ${rc}")
+endif()
+if(NOT err MATCHES "unknown_field.yaml:[0-9]+:[0-9]+: governor.kapa: unknown field")
+  message(FATAL_ERROR "unexpected message: ${err}")
+endif()
+if(EXISTS ${OUT})
+  message(FATAL_ERROR "output folder ${OUT} was created for an invalid scenario")
+endif()
