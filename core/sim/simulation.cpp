@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace derg::sim {
@@ -214,24 +215,41 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const double loss = cfg_.channel.loss;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
-    std::vector<governor::Message>& box = inbox_[i];
+    // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):
+    // the newest message of each neighbour is kept (a queue of one), O(k log k) for k neighbours.
+    thread_local std::vector<int> heard;
+    thread_local std::vector<governor::Message> merged;
+    heard.clear();
     for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
       const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
       if (m.sender < 0) return;
       if (!initial && loss > 0.0 &&
           u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
         return;
-      // Keep only the newest message of each neighbour (queue of one).
-      auto it = std::find_if(box.begin(), box.end(), [&](const governor::Message& o) { return o.sender == j; });
-      if (it == box.end()) box.push_back(m);
-      else if (m.stamp >= it->stamp) *it = m;
+      heard.push_back(j);
     });
-    // Forget neighbours not heard from for a long time; order by sender for determinism.
-    box.erase(std::remove_if(box.begin(), box.end(),
-                             [&](const governor::Message& o) { return t_now - o.stamp > expire; }),
-              box.end());
-    std::sort(box.begin(), box.end(),
-              [](const governor::Message& a, const governor::Message& b) { return a.sender < b.sender; });
+    std::sort(heard.begin(), heard.end());
+    std::vector<governor::Message>& box = inbox_[i];
+    merged.clear();
+    std::size_t a = 0, h = 0;
+    while (a < box.size() || h < heard.size()) {
+      const int sa = a < box.size() ? box[a].sender : INT32_MAX;
+      const int sh = h < heard.size() ? heard[h] : INT32_MAX;
+      if (sh < sa) {
+        merged.push_back(initial ? gov_[sh].last_msg : msgs[sh]);
+        ++h;
+      } else if (sa < sh) {
+        // Not heard this step: keep the old message unless it is too old to matter.
+        if (t_now - box[a].stamp <= expire) merged.push_back(box[a]);
+        ++a;
+      } else {
+        const governor::Message& m = initial ? gov_[sh].last_msg : msgs[sh];
+        merged.push_back(m.stamp >= box[a].stamp ? m : box[a]);
+        ++a;
+        ++h;
+      }
+    }
+    box.swap(merged);
   }
 }
 
