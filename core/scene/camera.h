@@ -28,6 +28,11 @@ struct Camera {
   static Camera top(const Vec3& centre, double extent);    // looking down −z
   static Camera front(const Vec3& centre, double extent);  // looking along +y
   static Camera side(const Vec3& centre, double extent);   // looking along −x
+  // Camera at (yaw, pitch) aimed at the centre of the box [lo, hi], as close as possible with
+  // every corner inside the image of aspect w/h, keeping `margin` (fraction of the half-size,
+  // [0, 0.9]) free at the border. The default view of the room.
+  static Camera framing(const Vec3& lo, const Vec3& hi, double aspect, double yaw = -0.6,
+                        double pitch = 0.55, double margin = 0.06);
 };
 
 }  // namespace derg::scene

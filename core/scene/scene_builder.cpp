@@ -1,0 +1,415 @@
+// Scene builder: simulation state -> abstract draw list (see scene_builder.h).
+//
+// [SECTION] index
+//   colours          palette, margin ramp
+//   trails           ring buffers of recent positions
+//   world            floor, grid, room edges, obstacles
+//   agents           drones, shadows, r, v, links, safety sets, prediction
+//   field and graph  navigation-field slice, communication lines
+//   hud              time, mode, DSM bars
+#include "core/scene/scene_builder.h"
+
+#include "core/governor/governor_config.h"
+#include "core/world/neighbor_grid.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+namespace derg::scene {
+
+// [SECTION] colours
+
+Color agent_color(int i) {
+  static constexpr std::array<Color, 10> kPalette{{
+      {0.26f, 0.55f, 1.00f, 1.0f},   // blue
+      {1.00f, 0.58f, 0.12f, 1.0f},   // orange
+      {0.72f, 0.40f, 0.98f, 1.0f},   // violet
+      {0.10f, 0.85f, 0.88f, 1.0f},   // cyan
+      {0.98f, 0.42f, 0.78f, 1.0f},   // pink
+      {0.95f, 0.90f, 0.85f, 1.0f},   // ivory
+      {0.35f, 0.75f, 0.62f, 1.0f},   // teal
+      {0.80f, 0.62f, 0.35f, 1.0f},   // tan
+      {0.55f, 0.65f, 1.00f, 1.0f},   // periwinkle
+      {0.88f, 0.74f, 0.98f, 1.0f},   // lilac
+  }};
+  return kPalette[static_cast<std::size_t>(i < 0 ? 0 : i) % kPalette.size()];
+}
+
+Color margin_color(double m) {
+  const float t = static_cast<float>(std::clamp(std::isfinite(m) ? m : 0.0, 0.0, 1.0));
+  // Red (0) -> yellow (0.5) -> green (1).
+  if (t < 0.5f) return {0.95f, 0.15f + 0.70f * (2.0f * t), 0.12f, 1.0f};
+  const float u = 2.0f * (t - 0.5f);
+  return {0.95f - 0.75f * u, 0.85f, 0.12f + 0.13f * u, 1.0f};
+}
+
+double agent_margin(const sim::SimConfig& cfg, const sim::AgentRecord& a) {
+  if (a.violation) return 0.0;
+  if (!cfg.use_governor) {
+    // Direct mode: no DSM; use the gap to the nearest agent over one agent radius.
+    const double gap = a.nearest - 2.0 * cfg.agent_radius;
+    return std::clamp(gap / std::max(cfg.agent_radius, 1e-6), 0.0, 1.0);
+  }
+  const double k = cfg.governor.kappa > 0 ? cfg.governor.kappa : 1.0;
+  return std::clamp(a.gov.delta / k, 0.0, 1.0);
+}
+
+// [SECTION] trails
+
+TrailHistory::TrailHistory(int capacity, double min_step)
+    : capacity_(std::max(2, capacity)), min_step_(std::max(0.0, min_step)) {}
+
+void TrailHistory::clear() { rings_.clear(); }
+
+void TrailHistory::push(const sim::StepRecord& rec) {
+  if (rings_.size() != rec.agents.size()) {
+    rings_.assign(rec.agents.size(), Ring{});
+    for (Ring& r : rings_) r.p.resize(static_cast<std::size_t>(capacity_));
+  }
+  for (std::size_t i = 0; i < rec.agents.size(); ++i) {
+    Ring& r = rings_[i];
+    const Vec3& p = rec.agents[i].p;
+    if (!p.allFinite()) continue;
+    if (r.count > 0) {
+      const Vec3& last = r.p[static_cast<std::size_t>((r.head + capacity_ - 1) % capacity_)];
+      if ((p - last).norm() < min_step_) continue;
+    }
+    r.p[static_cast<std::size_t>(r.head)] = p;
+    r.head = (r.head + 1) % capacity_;
+    r.count = std::min(r.count + 1, capacity_);
+  }
+}
+
+void TrailHistory::points(int i, std::vector<Vec3>& out) const {
+  out.clear();
+  if (i < 0 || i >= agents()) return;
+  const Ring& r = rings_[static_cast<std::size_t>(i)];
+  for (int k = 0; k < r.count; ++k)
+    out.push_back(r.p[static_cast<std::size_t>((r.head - r.count + k + 2 * capacity_) % capacity_)]);
+}
+
+// [SECTION] helpers
+
+namespace {
+
+Color with_alpha(Color c, float a) {
+  c.a = a;
+  return c;
+}
+
+Color mix(const Color& a, const Color& b, float t) {
+  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t};
+}
+
+std::string agent_name(const sim::SimConfig& cfg, int i) {
+  if (i < static_cast<int>(cfg.agents.size()) && !cfg.agents[static_cast<std::size_t>(i)].name.empty())
+    return cfg.agents[static_cast<std::size_t>(i)].name;
+  return "#" + std::to_string(i);
+}
+
+std::string fmt(const char* f, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+constexpr Color kText{0.92f, 0.93f, 0.95f, 1.0f};
+constexpr Color kDim{0.62f, 0.65f, 0.70f, 1.0f};
+
+// [SECTION] world
+
+void add_world(const sim::SimConfig& cfg, const Layers& L, DrawList& out) {
+  const world::Room& room = cfg.world.room;
+  const Vec3 lo = room.min, hi = room.max;
+  if (L.floor_grid) {
+    out.boxes.push_back({Vec3(lo.x(), lo.y(), lo.z() - 0.02), Vec3(hi.x(), hi.y(), lo.z()),
+                         {0.15f, 0.16f, 0.18f, 1.0f}, false});
+    const double step = 0.5, z = lo.z() + 0.002;
+    const Color grid{0.30f, 0.32f, 0.36f, 1.0f};
+    for (double x = std::ceil(lo.x() / step) * step; x <= hi.x() + 1e-9; x += step)
+      out.lines.push_back({Vec3(x, lo.y(), z), Vec3(x, hi.y(), z), grid, 1.0f});
+    for (double y = std::ceil(lo.y() / step) * step; y <= hi.y() + 1e-9; y += step)
+      out.lines.push_back({Vec3(lo.x(), y, z), Vec3(hi.x(), y, z), grid, 1.0f});
+  }
+  if (L.room) {
+    out.boxes.push_back({lo, hi, {0.55f, 0.62f, 0.74f, 1.0f}, true});
+    // Axis triad at the min corner: x (muted red), y (muted green), z (muted blue), 0.3 m.
+    const Vec3 o(lo.x(), lo.y(), lo.z() + 0.004);
+    out.lines.push_back({o, o + Vec3(0.3, 0, 0), {0.85f, 0.35f, 0.35f, 1.0f}, 3.0f});
+    out.lines.push_back({o, o + Vec3(0, 0.3, 0), {0.35f, 0.80f, 0.40f, 1.0f}, 3.0f});
+    out.lines.push_back({o, o + Vec3(0, 0, 0.3), {0.40f, 0.55f, 0.95f, 1.0f}, 3.0f});
+  }
+  if (L.obstacles)
+    for (const auto& c : cfg.world.cylinders)
+      out.cylinders.push_back({Vec3(c.x, c.y, lo.z()), c.radius, hi.z() - lo.z(), {0.50f, 0.52f, 0.58f, 0.85f}});
+}
+
+// [SECTION] agents
+
+void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const TrailHistory& trails,
+                const SceneOptions& o, DrawList& out) {
+  const Layers& L = o.layers;
+  const int n = static_cast<int>(rec.agents.size());
+  const double floor_z = cfg.world.room.min.z();
+  const bool tubes = cfg.use_governor && cfg.governor.protocol == governor::Protocol::Tubes;
+  std::vector<Vec3> pts;
+  for (int i = 0; i < n; ++i) {
+    const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(i)];
+    const Color col = agent_color(i);
+    const bool sel = (i == o.selected);
+    const model::CrazyflieParams prm =
+        i < static_cast<int>(cfg.agents.size()) ? cfg.agents[static_cast<std::size_t>(i)].params : model::CrazyflieParams{};
+    const double s = std::clamp(o.drone_scale, 0.5, 10.0);
+    const double arm = prm.arm_length * s;
+    const double rotor = std::max(prm.body_radius - prm.arm_length, 0.4 * prm.arm_length) * s;
+
+    if (L.drones) {
+      out.drones.push_back({a.p, a.q, arm, rotor, col, i});
+      // Floor shadow: a dark disc that shrinks with height (depth cue).
+      const double h = std::max(0.0, a.p.z() - floor_z);
+      const double rs = (arm + rotor) * (1.0 + 0.15 * h);
+      out.cylinders.push_back({Vec3(a.p.x(), a.p.y(), floor_z + 0.001), rs, 0.002,
+                               {0.0f, 0.0f, 0.0f, static_cast<float>(0.45 / (1.0 + 0.6 * h))}});
+    }
+    if (L.trails) {
+      trails.points(i, pts);
+      for (std::size_t k = 1; k < pts.size(); ++k) {
+        const float age = static_cast<float>(k) / static_cast<float>(pts.size());
+        out.lines.push_back({pts[k - 1], pts[k], with_alpha(col, 0.08f + 0.6f * age), 2.0f});
+      }
+    }
+    if (L.targets) {
+      out.spheres.push_back({a.r, 0.045, col, true});
+      out.lines.push_back({a.r, Vec3(a.r.x(), a.r.y(), floor_z + 0.003), with_alpha(col, 0.35f), 1.0f});
+      const double c = 0.05;  // floor cross under the target
+      out.lines.push_back({Vec3(a.r.x() - c, a.r.y(), floor_z + 0.003), Vec3(a.r.x() + c, a.r.y(), floor_z + 0.003), with_alpha(col, 0.6f), 1.5f});
+      out.lines.push_back({Vec3(a.r.x(), a.r.y() - c, floor_z + 0.003), Vec3(a.r.x(), a.r.y() + c, floor_z + 0.003), with_alpha(col, 0.6f), 1.5f});
+    }
+    if (L.references) {
+      out.spheres.push_back({a.v, 0.022, mix(col, Color{1, 1, 1, 1}, 0.45f), false});
+      out.lines.push_back({a.p, a.v, {0.9f, 0.9f, 0.92f, 0.7f}, sel ? 3.0f : 1.5f});
+      out.lines.push_back({a.v, a.r, with_alpha(col, 0.55f), sel ? 2.5f : 1.0f});
+    }
+    if (L.safety) {
+      const double m = agent_margin(cfg, a);
+      const Color sc = a.violation ? Color{1.0f, 0.08f, 0.06f, 1.0f} : margin_color(m);
+      const float alpha = a.violation ? 0.40f : 0.20f;
+      if (!cfg.use_governor) {
+        out.spheres.push_back({a.p, cfg.agent_radius, with_alpha(sc, alpha), false});
+      } else if (tubes && a.gov.tube_radius > 0.0) {
+        out.capsules.push_back({a.gov.tube_p0, a.gov.tube_p1, a.gov.tube_radius, with_alpha(sc, alpha), false});
+      } else {
+        const double S = a.gov.tube_radius > 0.0 ? a.gov.tube_radius : cfg.governor.sphere_radius;
+        out.spheres.push_back({a.v, S, with_alpha(sc, alpha), false});
+      }
+    }
+    if (L.prediction && a.gov.n_pred > 1) {
+      const int np = std::min(a.gov.n_pred, governor::kPredDiagPoints);
+      for (int k = 1; k < np; ++k)
+        out.lines.push_back({a.gov.pred[static_cast<std::size_t>(k - 1)], a.gov.pred[static_cast<std::size_t>(k)],
+                             with_alpha(mix(col, Color{1, 1, 1, 1}, 0.3f), 0.8f), 1.5f});
+    }
+    if (L.labels || sel)
+      out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + 0.04), agent_name(cfg, i), sel ? kText : kDim, 1.5f});
+  }
+}
+
+// [SECTION] field and graph
+
+void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, DrawList& out) {
+  const int n = static_cast<int>(rec.agents.size());
+  if (o.field_agent < 0 || o.field_agent >= n) return;
+  const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(o.field_agent)];
+  const double len1 = std::clamp(o.field_arrow, 1e-3, 1.0);
+  const Color base{0.55f, 0.85f, 1.0f, 1.0f};
+  if (!o.field) {
+    // Only the recorded field at the agent's own reference.
+    if (a.gov.rho.norm() > 1e-6)
+      out.arrows.push_back({a.v, a.v + len1 * a.gov.rho, base, 0.008});
+    return;
+  }
+  const world::Room& room = cfg.world.room;
+  const double z = std::isfinite(o.field_z) ? o.field_z : a.v.z();
+  const double h = std::clamp(o.field_spacing, 0.05, 2.0);
+  const double cap = 0.9 * h;  // longest arrow, so neighbours never overlap
+  for (double x = room.min.x() + 0.5 * h; x < room.max.x(); x += h)
+    for (double y = room.min.y() + 0.5 * h; y < room.max.y(); y += h) {
+      const Vec3 v(x, y, z);
+      Vec3 rho;
+      if (!o.field(o.field_agent, v, rho) || !rho.allFinite()) continue;
+      const double mag = rho.norm();
+      if (mag < 1e-6) continue;
+      const double len = std::min(len1 * mag, cap);
+      // Brighter and warmer where the field is stronger than the unit attraction.
+      const float t = static_cast<float>(std::clamp(mag - 1.0, 0.0, 1.0));
+      out.arrows.push_back({v - 0.5 * len * rho / mag, v + 0.5 * len * rho / mag,
+                            mix(base, Color{1.0f, 0.85f, 0.45f, 1.0f}, t), 0.006});
+    }
+}
+
+void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, DrawList& out) {
+  const int n = static_cast<int>(rec.agents.size());
+  const double range = cfg.channel.range;
+  struct Edge { int a, b; double d; };
+  std::vector<Edge> edges;
+  std::vector<Vec3> pts(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) pts[static_cast<std::size_t>(i)] = rec.agents[static_cast<std::size_t>(i)].p;
+  const double diag = cfg.world.room.size().norm();
+  if (n > 400 && range < 0.5 * diag) {
+    // Sparse: neighbour grid, O(N).
+    world::NeighborGrid grid;
+    grid.build(pts, range);
+    for (int i = 0; i < n; ++i)
+      grid.for_each_within(i, range, [&](int j) {
+        if (j > i) edges.push_back({i, j, (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
+      });
+  } else {
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        const double d = (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm();
+        if (d <= range) edges.push_back({i, j, d});
+      }
+  }
+  if (edges.size() > o.max_graph_edges) {
+    std::nth_element(edges.begin(), edges.begin() + static_cast<std::ptrdiff_t>(o.max_graph_edges), edges.end(),
+                     [](const Edge& x, const Edge& y) { return x.d < y.d; });
+    edges.resize(o.max_graph_edges);
+  }
+  const Color c{0.45f, 0.80f, 0.95f, 0.30f};
+  for (const Edge& e : edges) out.lines.push_back({pts[static_cast<std::size_t>(e.a)], pts[static_cast<std::size_t>(e.b)], c, 1.0f});
+}
+
+// [SECTION] hud
+
+void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, int width,
+             int height, std::uint64_t violations_total, DrawList& out) {
+  const float u = o.hud_scale > 0 ? o.hud_scale : std::max(1.0f, static_cast<float>(height) / 400.0f);
+  const float line = 11.0f * u, pad = 6.0f * u, cw = 5.6f * u;  // row height, padding, char width
+  const int n = static_cast<int>(rec.agents.size());
+  // Rows: one per agent when few, else the lowest margins.
+  std::vector<int> rows(static_cast<std::size_t>(n));
+  std::iota(rows.begin(), rows.end(), 0);
+  const int max_rows = std::max(1, o.hud_max_rows);
+  std::vector<double> margin(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) margin[static_cast<std::size_t>(i)] = agent_margin(cfg, rec.agents[static_cast<std::size_t>(i)]);
+  if (n > max_rows) {
+    std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) { return margin[static_cast<std::size_t>(a)] < margin[static_cast<std::size_t>(b)]; });
+    rows.resize(static_cast<std::size_t>(max_rows));
+  }
+  std::size_t name_chars = 4;
+  for (int i : rows) name_chars = std::max(name_chars, std::min<std::size_t>(12, agent_name(cfg, i).size()));
+
+  const float bar_w = 22.0f * cw;
+  const float name_w = static_cast<float>(name_chars + 1) * cw;
+  const float panel_w = std::min(static_cast<float>(width) - 2 * pad,
+                                 std::max(44.0f * cw, pad + 2 * u + name_w + bar_w + 18.0f * cw));
+  const int extra = n > max_rows ? 1 : 0;
+  const float panel_h = pad * 2 + line * (3.3f + static_cast<float>(rows.size() + extra));
+  out.rects.push_back({pad, pad, panel_w, panel_h, {0.02f, 0.03f, 0.05f, 0.72f}});
+
+  float x = 2 * pad, y = 2 * pad;
+  // Line 1: title, time, agent count.
+  std::string head = (o.title.empty() ? std::string("derg") : o.title) + "   t = " + fmt("%.2f s", rec.t) +
+                     "   N = " + std::to_string(n);
+  out.texts.push_back({x, y, head, kText, u});
+  y += line;
+  // Line 2: mode.
+  std::string mode;
+  if (!cfg.use_governor) {
+    mode = "direct mode (no governor)";
+  } else {
+    mode = std::string("D-ERG ") + governor::kProtocolNames[static_cast<std::size_t>(cfg.governor.protocol)] + ", " +
+           governor::kDsmTypeNames[static_cast<std::size_t>(cfg.governor.dsm)] + " DSM, kappa " +
+           fmt("%.2f", cfg.governor.kappa);
+  }
+  out.texts.push_back({x, y, mode, kDim, u});
+  y += line;
+  // Line 3: safety summary (red when anything was violated).
+  const bool bad = violations_total > 0 || !rec.violations.empty();
+  std::string sum = "min sep " + (rec.min_separation < 1e8 ? fmt("%.3f m", rec.min_separation) : std::string("-")) +
+                    "   violations " + std::to_string(violations_total);
+  out.texts.push_back({x, y, sum, bad ? Color{1.0f, 0.35f, 0.3f, 1.0f} : kDim, u});
+  y += line * 1.3f;
+
+  // Per-agent rows: swatch, name, bar of Δ/κ, value, active term.
+  for (int i : rows) {
+    const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(i)];
+    const double m = margin[static_cast<std::size_t>(i)];
+    out.rects.push_back({x, y + 1.0f * u, 5.0f * u, 7.0f * u, agent_color(i)});
+    std::string nm = agent_name(cfg, i);
+    if (nm.size() > 12) nm = nm.substr(0, 12);
+    out.texts.push_back({x + 7.0f * u, y + 1.0f * u, nm, kText, u});
+    const float bx = x + 7.0f * u + name_w;
+    out.rects.push_back({bx, y + 1.0f * u, bar_w, 7.0f * u, {0.18f, 0.19f, 0.22f, 1.0f}});
+    const Color bc = a.violation ? Color{1.0f, 0.1f, 0.08f, 1.0f} : margin_color(m);
+    out.rects.push_back({bx, y + 1.0f * u, bar_w * static_cast<float>(a.violation ? 1.0 : m), 7.0f * u, bc});
+    std::string info = cfg.use_governor ? fmt("%.2f", m) : fmt("%.2f", m);
+    if (a.violation) {
+      info += " VIOLATION";
+    } else if (cfg.use_governor && a.gov.active >= 0 && a.gov.active < governor::kDsmCount && m < 0.999) {
+      info += std::string(" ") + governor::kDsmNames[static_cast<std::size_t>(a.gov.active)];
+    }
+    out.texts.push_back({bx + bar_w + 2.0f * u, y + 1.0f * u, info, a.violation ? Color{1.0f, 0.4f, 0.35f, 1.0f} : kDim, u});
+    y += line;
+  }
+  if (extra)
+    out.texts.push_back({x, y + 1.0f * u, "+ " + std::to_string(n - max_rows) + " more (lowest margins shown)", kDim, u});
+}
+
+}  // namespace
+
+// [SECTION] builder
+
+void SceneBuilder::build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height,
+                         DrawList& out, std::uint64_t violations_total) const {
+  out.clear();
+  const Layers& L = options.layers;
+  add_world(cfg, L, out);
+  if (L.comm_graph && rec.agents.size() > 1) add_graph(cfg, rec, options, out);
+  add_agents(cfg, rec, trails, options, out);
+  if (L.nav_field && cfg.use_governor) add_field(cfg, rec, options, out);
+  if (L.hud) add_hud(cfg, rec, options, width, height, violations_total, out);
+}
+
+void SceneBuilder::build(const sim::Simulation& sim, int width, int height, DrawList& out) const {
+  if (!sim.record().agents.empty()) {
+    build(sim.config(), sim.record(), width, height, out, sim.violation_count());
+  } else {
+    build(sim.config(), current_record(sim), width, height, out, sim.violation_count());
+  }
+}
+
+Camera SceneBuilder::default_camera(const sim::SimConfig& cfg, double aspect) {
+  return Camera::framing(cfg.world.room.min, cfg.world.room.max, aspect);
+}
+
+sim::StepRecord current_record(const sim::Simulation& sim) {
+  if (!sim.record().agents.empty()) return sim.record();
+  sim::StepRecord rec;
+  rec.t = sim.time();
+  rec.step = sim.step_count();
+  const int n = sim.num_agents();
+  rec.agents.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    sim::AgentRecord& a = rec.agents[k];
+    const model::QuadState& s = sim.states()[k];
+    a.p = s.p;
+    a.vel = s.v;
+    a.q = s.q;
+    a.w = s.w;
+    a.landed = s.landed;
+    a.r = k < sim.targets().size() ? sim.targets()[k] : s.p;
+    a.v = k < sim.governor_states().size() && sim.governor_states()[k].started ? sim.governor_states()[k].v : s.p;
+    a.gov.v = a.v;
+    a.gov.r = a.r;
+    a.gov.tube_p0 = a.gov.tube_p1 = a.v;
+    a.gov.delta = sim.config().governor.kappa;  // nothing evaluated yet: draw as unconstrained
+  }
+  return rec;
+}
+
+}  // namespace derg::scene

@@ -1,0 +1,114 @@
+// Builds a scene::DrawList (no graphics library) from the simulation's state: the room, the
+// drones, what the governor does (targets r, applied references v, safety spheres or tubes
+// coloured by margin, navigation field, communication graph), trails and a HUD.
+// The same list feeds the GUI window and the headless renderer.
+//
+//   scene::SceneBuilder b;                       // holds options, trails, a cached field model
+//   b.options.layers.nav_field = true;
+//   each step (or each frame): b.observe(sim.record());
+//   b.build(sim, width, height, list);           // then GlRenderer::render(list, cam, w, h)
+#pragma once
+
+#include "core/common/types.h"
+#include "core/scene/camera.h"
+#include "core/scene/draw_list.h"
+#include "core/sim/simulation.h"
+#include "core/sim/step_record.h"
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace derg::scene {
+
+// Which parts of the scene are drawn; each toggles independently.
+struct Layers {
+  bool room = true;        // room box edges and a small x/y/z axis triad at the room's min corner
+  bool floor_grid = true;  // floor plate and a 0.5 m grid
+  bool obstacles = true;   // vertical cylinders, floor to ceiling
+  bool drones = true;      // body (agent colour), arms, rotors (front pair tinted), floor shadow
+  bool targets = true;     // operator targets r: wire ball, drop line to the floor
+  bool references = true;  // applied references v (small solid ball) and links p–v, v–r
+  bool trails = true;      // recent positions (needs observe())
+  bool safety = true;      // sphere S around v, or tube capsule [p0, p1] radius S⊥, coloured by margin
+  bool prediction = true;  // predicted positions of the trajectory DSM (when recorded)
+  bool nav_field = false;  // navigation-field arrows on a horizontal slice for options.field_agent
+  bool comm_graph = true;  // lines between agents whose centres are within channel range
+  bool labels = false;     // agent names next to the drones
+  bool hud = true;         // time, mode, violations, per-agent DSM bars (Δ/κ)
+};
+
+// Evaluates the navigation field ρ (unitless, erg-theory.md §2.5) that agent `agent` would
+// follow with its applied reference at `v`; false when unavailable.
+using FieldFn = std::function<bool(int agent, const Vec3& v, Vec3& rho)>;
+
+struct SceneOptions {
+  Layers layers;
+  int field_agent = 0;             // agent whose navigation field is drawn, [0, N)
+  double field_spacing = 0.25;     // grid step of the field slice, m, [0.05, 2]
+  double field_z = std::numeric_limits<double>::quiet_NaN();  // slice height, m (NaN: that agent's v.z)
+  double field_arrow = 0.18;       // arrow length drawn for ‖ρ‖ = 1, m, (0, 1]
+  FieldFn field;                   // ρ at grid points; empty: only the recorded ρ at v is drawn
+  int selected = -1;               // highlighted agent (thicker links, label), -1 none
+  double drone_scale = 1.0;        // drawing scale of the drones (1 = true size), [0.5, 10]
+  float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: height / 400, at least 1
+  int hud_max_rows = 12;           // per-agent bars shown (the lowest margins when N is larger)
+  std::size_t max_graph_edges = 4000;  // communication lines drawn at most (shortest kept)
+  std::string title;               // first HUD line (e.g. scenario name); empty: "derg"
+};
+
+// Recent positions of each agent, oldest first, for the trails layer.
+class TrailHistory {
+ public:
+  // Keeps up to `capacity` points per agent (≥ 2), adding one when the agent moved ≥ min_step m.
+  explicit TrailHistory(int capacity = 300, double min_step = 0.01);
+  void push(const sim::StepRecord& rec);
+  void clear();
+  int agents() const { return static_cast<int>(rings_.size()); }
+  // Points of agent i, oldest first (copies into out).
+  void points(int i, std::vector<Vec3>& out) const;
+
+ private:
+  struct Ring {
+    std::vector<Vec3> p;
+    int head = 0;   // next slot to write
+    int count = 0;  // valid points
+  };
+  std::vector<Ring> rings_;
+  int capacity_;
+  double min_step_;
+};
+
+// Colour of agent i (a fixed palette of distinguishable hues, none of them pure red/green).
+Color agent_color(int i);
+// Margin colour: 0 red, 0.5 yellow, 1 green (clamped).
+Color margin_color(double m);
+// Normalised margin of one agent in [0, 1]: Δ/κ of its governor (1 when far from constraints).
+double agent_margin(const sim::SimConfig& cfg, const sim::AgentRecord& a);
+
+class SceneBuilder {
+ public:
+  SceneOptions options;
+  TrailHistory trails;
+
+  // Appends the record's positions to the trails.
+  void observe(const sim::StepRecord& rec) { trails.push(rec); }
+  // Clears trails (e.g. after a reset or a jump in time).
+  void reset() { trails.clear(); }
+  // Builds the scene of one record for an image of width × height pixels (HUD layout).
+  // `violations_total` is shown in the HUD (e.g. Simulation::violation_count()).
+  void build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height,
+             DrawList& out, std::uint64_t violations_total = 0) const;
+  // Same, from a live simulation (before its first step the initial states are shown).
+  void build(const sim::Simulation& sim, int width, int height, DrawList& out) const;
+  // The default camera for the room of cfg, for an image of aspect width / height.
+  static Camera default_camera(const sim::SimConfig& cfg, double aspect);
+};
+
+// A record of the simulation's current state: sim.record() after a step, else built from the
+// initial states, targets and governor states.
+sim::StepRecord current_record(const sim::Simulation& sim);
+
+}  // namespace derg::scene
