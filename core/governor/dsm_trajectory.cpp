@@ -21,7 +21,8 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
   model::QuadState x = x0;
   bool cleared = x.p.z() >= floor_z + Ra;
   const int every = std::max(1, (s.steps + 1 + static_cast<int>(out.pts.size()) - 1) / static_cast<int>(out.pts.size()));
-  for (int k = 0; k <= s.steps; ++k) {
+  int k = 0;
+  for (; k <= s.steps; ++k) {
     // Constraints at the predicted sample k (τ = k·dt).
     const control::ControlOutput u = control::lee_control(prm, *s.gains, x, v);
     out.thrust_margin = std::min(out.thrust_margin, std::min(s.T_max - u.thrust, u.thrust - s.T_min) / half_span);
@@ -36,8 +37,10 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
     out.tube.add(x.p);
     if (k % every == 0 && out.n_pts < static_cast<int>(out.pts.size())) out.pts[out.n_pts++] = x.p;
     if (k == s.steps) break;
+    if (s.terminal && k > 0 && k % s.check_every == 0 && s.terminal(s.ctx, x, v) >= s.stop_margin) break;
     model::rk4_step(prm, u.f_cmd, s.dt, floor_z, x);
   }
+  out.steps_run = std::min(k, s.steps);
   out.floor_ignored = !cleared;
   out.terminal = x;
 }

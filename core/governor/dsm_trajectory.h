@@ -28,6 +28,13 @@ struct PredictionSetup {
   int steps = 200;            // number of steps (horizon = steps·dt)
   double T_min = 0.0;         // total-thrust interval with torque reserve (§4.4), N
   double T_max = 0.6;         // N
+  // Early stop [I]: every check_every steps, if terminal(ctx, x̂, v) ≥ stop_margin the
+  // predicted state is deep inside the terminal invariant set, which certifies the rest of the
+  // horizon (§3.5 last paragraph), so the prediction ends there. terminal = nullptr: never.
+  double (*terminal)(const void* ctx, const model::QuadState& x, const Vec3& v) = nullptr;
+  const void* ctx = nullptr;
+  int check_every = 5;
+  double stop_margin = 0.5;
 };
 
 struct PredictionResult {
@@ -37,7 +44,8 @@ struct PredictionResult {
   double obstacle_slack = 1e9;             // min_τ over cylinders of (‖p̂_xy − o‖ − R_o − R_a), m
   double ball_max = 0.0;                   // max_τ ‖p̂ − v‖, m (sphere protocol own set)
   TubeBuilder tube;                        // tube around [v, p(0)] containing all p̂ (§7 step 3)
-  model::QuadState terminal;               // x̂(T)
+  model::QuadState terminal;               // x̂ at the end of the prediction (T, or the early stop)
+  int steps_run = 0;                       // steps actually predicted
   std::array<Vec3, 32> pts{};              // subsampled p̂ for drawing
   int n_pts = 0;
 };

@@ -39,6 +39,8 @@ struct Checker {
   std::string str() const { return os.str(); }
 };
 
+double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v);
+
 bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
 bool in_open_lo(double x, double lo, double hi) { return std::isfinite(x) && x > lo && x <= hi; }
 
@@ -134,7 +136,19 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
       return nullptr;
     }
     m.thrust_fam.set(txy.P, tz.P);
-    m.pos_fam.set(pxy.P, pz.P);
+    // Position family [I]: the at-rest-aligned P (w = (1, 0)) admits the largest reference jump
+    // from rest, but a moving reference is limited by the ramp state z = (−k_d/k_p·u, u), for
+    // which the traditional P is already near the ideal (V(z)·[P⁻¹]₁₁ ≈ (k_d/k_p)² u²). Keep,
+    // per axis, whichever of the two has the smaller ramp figure V(z)·[P⁻¹]₁₁.
+    auto ramp_merit = [](const Eigen::Matrix2d& P, double kp, double kd) {
+      const Eigen::Vector2d z(-kd / kp, 1.0);
+      return z.dot(P * z) * P.inverse()(0, 0);
+    };
+    auto pick = [&](const Eigen::Matrix2d& Popt, double kp, double kd) {
+      const Eigen::Matrix2d Pt = traditional_p(kp, kd, c.epsilon);
+      return ramp_merit(Popt, kp, kd) <= ramp_merit(Pt, kp, kd) ? Popt : Pt;
+    };
+    m.pos_fam.set(pick(pxy.P, gains.kp_xy, gains.kd_xy), pick(pz.P, gains.kp_z, gains.kd_z));
   }
   m.gamma_T = gamma_thrust(m.thrust_fam, m.kp, m.kd, m.a_max);
   m.gamma_S = gamma_ball(m.pos_fam, c.sphere_radius);
@@ -149,23 +163,21 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
     return nullptr;
   }
   m.u_max = c.kappa * c.rho_max;
+  m.isotropic = gains.kp_xy == gains.kp_z && gains.kd_xy == gains.kd_z;
   m.metric = c.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / c.agent_z_scale);
 
   // Interaction radius: two agents interact when their objects (sphere or tube) come within
   // 2R_a + s_i + s_j + ζ_a + inflation; a position lies within `ext` of every point of its
-  // own object. The axis [v, p] of a trajectory tube is bounded by the at-rest thrust jump
+  // own object. The axis of a tube ([v, p], or ±r_∥ about v for level-set capsules) is bounded by the at-rest thrust jump
   // a_max/k_p plus the tracking lag (k_d/k_p)·u_max, and may overshoot by as much again.
   const double kp_min = m.kp.minCoeff(), lag = (m.kd.cwiseQuotient(m.kp)).maxCoeff() * m.u_max;
   double rad, ext;
   if (c.protocol == Protocol::Spheres) {
     rad = c.sphere_radius;
     ext = 2.0 * c.sphere_radius;
-  } else if (c.dsm == DsmType::Trajectory) {
-    rad = c.tube_radius_max;
-    ext = 2.0 * (m.a_max / kp_min + lag) + c.tube_radius_max;
   } else {
     rad = c.tube_radius_max;
-    ext = 2.0 * c.tube_radius_max;
+    ext = 2.0 * (m.a_max / kp_min + lag) + c.tube_radius_max;
   }
   const double infl = c.neighbour_growth * m.u_max * (c.neighbour_timeout + 0.05);
   m.interaction = 1.2 * (2.0 * agent_radius + 2.0 * rad + c.zeta_a + infl + 2.0 * ext) + 0.2;
@@ -180,6 +192,8 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   m.pred.steps = std::max(1, static_cast<int>(std::lround(c.pred_horizon / c.pred_dt)));
   m.pred.T_min = m.T_min;
   m.pred.T_max = m.T_max;
+  m.pred.terminal = &terminal_hook;
+  m.pred.ctx = &m;
   return mp;
 }
 
@@ -222,6 +236,40 @@ int argmin(const std::array<double, N>& a) {
   return k;
 }
 
+}  // namespace
+
+double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v, bool floor_ignored) {
+  const Vec3 eT = x.p - v, edT = x.v;
+  const double VT_T = m.thrust_fam.value(eT, edT), VT_P = m.pos_fam.value(eT, edT);
+  const double ell = m.cfg.dsm_length;
+  // Thrust level set, then every wall / cylinder half-space, then the own sphere (§3.2 rows).
+  double term = (m.gamma_T - VT_T) / m.gamma_T;
+  for (int w = 0; w < 6; ++w) {
+    if (w == 4 && floor_ignored) continue;
+    const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+    term = std::min(term, (slack - m.pos_fam.reach_dir(VT_P, m.planes[w].n)) / ell);
+  }
+  for (const world::Cylinder& cyl : m.world.cylinders) {
+    Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
+    const double dist = u.norm();
+    u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
+    term = std::min(term, (dist - cyl.radius - m.Ra - m.pos_fam.reach_dir(VT_P, u)) / ell);
+  }
+  if (m.cfg.protocol == Protocol::Spheres) term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
+  return term;
+}
+
+namespace {
+// Early-stop hook of the prediction: the terminal margin, the floor counted once cleared.
+double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v) {
+  const Model& m = *static_cast<const Model*>(ctx);
+  double t = terminal_margin(m, x, v, x.p.z() < m.floor_z + m.Ra);
+  // Tubes: the terminal level ball is added to the tube radius, so stop only once it is small
+  // (≤ 5 % of S⊥_max at the default stop margin 0.5).
+  if (m.cfg.protocol == Protocol::Tubes)
+    t = std::min(t, 1.0 - m.pos_fam.reach_ball(m.pos_fam.value(x.p - v, x.v)) / (0.1 * m.cfg.tube_radius_max));
+  return t;
+}
 }  // namespace
 
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
@@ -277,9 +325,29 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
     if (!tubes) {
       dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
-    } else {
+    } else if (!m.isotropic) {
+      // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
       dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
-      own_rad = m.pos_fam.reach_ball(V_P);  // the future positions stay in this ball around v
+      own_rad = m.pos_fam.reach_ball(V_P);
+    } else {
+      // Level-set capsule [I]: with equal gains on all axes the loop decouples along any fixed
+      // direction, so V = V_∥ + V_⊥ (components along u = e/‖e‖ and across it) and each part is
+      // non-increasing on its own while v is frozen. Hence for all future t: |e_∥| ≤ r_∥ and
+      // ‖e_⊥‖ ≤ r_⊥ with r = √(V_part·[P⁻¹]₁₁): the positions stay in the capsule on
+      // [v − r_∥u, v + r_∥u] of radius r_⊥. Straight moves give a thin capsule.
+      const double en = e.norm(), edn = ed.norm();
+      Vec3 u = Vec3::Zero();
+      if (en > 1e-6) u = e / en;
+      else if (edn > 1e-9) u = ed / edn;
+      const double el = e.dot(u), edl = ed.dot(u);
+      const Eigen::Matrix2d& P = m.pos_fam.P[0];
+      const double V_par = P(0, 0) * el * el + 2.0 * P(0, 1) * el * edl + P(1, 1) * edl * edl;
+      const double V_perp = std::max(0.0, V_P - V_par);
+      const double r_par = std::sqrt(std::max(0.0, V_par) * m.pos_fam.pinv11_max);
+      own_rad = std::sqrt(V_perp * m.pos_fam.pinv11_max);
+      own0 = v - r_par * u;
+      own1 = v + r_par * u;
+      dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
     }
   } else {
     // §3.5: predict the nonlinear closed loop with v frozen, then normalised minima.
@@ -291,25 +359,14 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       if (pr.plane_slack[w] < 1e8) dsm_planes[w] = kappa * pr.plane_slack[w] / ell;
     if (!m.world.cylinders.empty()) dsm[kDsmObstacles] = kappa * pr.obstacle_slack / ell;
     // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
-    const Vec3 eT = pr.terminal.p - v, edT = pr.terminal.v;
-    const double VT_T = m.thrust_fam.value(eT, edT), VT_P = m.pos_fam.value(eT, edT);
-    double term = (m.gamma_T - VT_T) / m.gamma_T;
-    for (int w = 0; w < 6; ++w) {
-      if (w == 4 && pr.floor_ignored) continue;
-      const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-      term = std::min(term, (slack - m.pos_fam.reach_dir(VT_P, m.planes[w].n)) / ell);
-    }
-    for (const world::Cylinder& cyl : m.world.cylinders) {
-      Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
-      const double dist = u.norm();
-      u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-      term = std::min(term, (dist - cyl.radius - m.Ra - m.pos_fam.reach_dir(VT_P, u)) / ell);
-    }
+    const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
+    const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
     const double reachT = m.pos_fam.reach_ball(VT_P);
     if (!tubes) {
-      term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
-      // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S.
-      dsm[kDsmOwnSet] = kappa * (c.sphere_radius - pr.ball_max) / c.sphere_radius;
+      // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
+      // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
+      const double q = pr.ball_max / c.sphere_radius;
+      dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
     } else {
       // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
       // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
@@ -317,7 +374,8 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       own0 = pr.tube.p0();
       own1 = pr.tube.p1();
       own_rad = pr.tube.radius();
-      dsm[kDsmOwnSet] = kappa * (c.tube_radius_max - own_rad) / c.tube_radius_max;
+      const double q = own_rad / c.tube_radius_max;  // §7 step 2, squared form as above
+      dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
     }
     dsm[kDsmTerminal] = kappa * term;
   }
@@ -417,7 +475,8 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   const Vec3 v_new = v + in.Ts * delta * rho;
   st.v = v_new;
 
-  // Message (§6, §7): the sphere or tube this agent occupies, stamped now.
+  // Message (§6, §7): the sphere or tube this agent occupies, stamped now. The tube was computed
+  // for the reference before this step; the receivers' inflation covers one step (u_max·Ts).
   Message& out = st.last_msg;
   out.sender = in.id;
   out.stamp = in.t;
@@ -426,9 +485,6 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   if (!tubes) {
     out.p0 = out.p1 = v_new;
     out.radius = c.sphere_radius;
-  } else if (!traj) {
-    out.p0 = out.p1 = v_new;
-    out.radius = m.pos_fam.reach_ball(m.pos_fam.value(x.p - v_new, ed));
   } else {
     out.p0 = own0;
     out.p1 = own1;

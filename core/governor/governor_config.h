@@ -47,7 +47,7 @@ struct GovernorConfig {
   double alpha_a = 0.15;   // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
 
   // --- agent separation geometry (§2.4, §6, §7) ---
-  double sphere_radius = 0.2;     // fixed sphere radius S of the sphere protocol (§6.1), m; default 0.2, valid (0, 2]
+  double sphere_radius = 0.25;    // fixed sphere radius S of the sphere protocol (§6.1), m; default 0.25, valid (0, 2]
   double tube_radius_max = 0.3;   // cap S⊥_max on the adaptive tube / level-ball radius (§7 step 2), m; default 0.3, valid (0, 2]
   bool agent_xy_only = false;     // agent distance measured in xy only (vertical-cylinder separation, §2.4), default false
   double agent_z_scale = 1.0;     // vertical distances divided by this in the agent metric (downwash; ≥ 1 keeps it conservative), 1; default 1, valid [1, 10]

@@ -30,9 +30,14 @@ class Model {
   double gamma_tube = 1.0;                  // Γ of the level ball ‖e‖ ≤ S⊥_max in pos_fam's scale
   Vec3 r_lo = Vec3::Zero(), r_hi = Vec3::Zero();  // target clamp box: room minus (R_a + δ_w) (§11 item 11)
   double u_max = 2.25;                      // bound on ‖v̇‖ = κ · rho_max, m/s
+  bool isotropic = true;                    // equal gains on all axes (capsule tubes under Lyapunov DSMs)
   Vec3 metric = Vec3::Ones();               // agent metric weights W = diag(metric) (xy-only: z = 0)
   double interaction = 3.0;                 // interaction_radius(), m
   PredictionSetup pred;                     // trajectory DSM prediction setup
 };
+
+// Normalised terminal margin of a predicted state x̂ for reference v (§3.5 last paragraph):
+// min over the thrust level set, the wall and cylinder half-spaces and (spheres) the own ball.
+double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v, bool floor_ignored);
 
 }  // namespace derg::governor

@@ -1,1 +1,4 @@
 derg_add_test(test_governor_units test_governor_units.cpp TIMEOUT 120)
+derg_add_test(test_governor_prediction test_governor_prediction.cpp TIMEOUT 60)
+derg_add_test(test_governor_arrival test_governor_arrival.cpp TIMEOUT 120)
+derg_add_test(test_governor_safety test_governor_safety.cpp TIMEOUT 200)
