@@ -32,11 +32,14 @@ PickHit pick(const Vec3& o, const Vec3& d, std::span<const Vec3> bodies,
     const double t = ray_sphere(o, d, bodies[i], body_radius);
     if (t >= 0.0 && t < best.distance) best = {static_cast<int>(i), false, t};
   }
+  PickHit tgt;
   for (std::size_t i = 0; i < targets.size(); ++i) {
     const double t = ray_sphere(o, d, targets[i], target_radius);
-    // A target wins a tie with its own body (the marker sits inside it at hover).
-    if (t >= 0.0 && t <= best.distance) best = {static_cast<int>(i), true, t};
+    if (t >= 0.0 && t < tgt.distance) tgt = {static_cast<int>(i), true, t};
   }
+  // A target marker wins over a body just in front of it (at hover the marker sits inside its
+  // own body, and the marker is what the operator aims at).
+  if (tgt.agent >= 0 && tgt.distance <= best.distance + body_radius + target_radius) return tgt;
   return best;
 }
 
@@ -79,9 +82,11 @@ void MouseTeleop::start_drag(const View& view, const std::vector<int>& selection
   for (int a : drag_agents_) drag_start_.push_back(view.targets[static_cast<std::size_t>(a)]);
   anchor0_ = view.targets[static_cast<std::size_t>(press_agent_)];
   offset_.setZero();
-  have_hit_ = false;
-  (void)o;
-  (void)d;
+  // The grab point: the press ray on the target's horizontal plane, so the motion between the
+  // press and the start of the drag is not lost.
+  const double far = view.cam ? 4.0 * view.cam->distance + 50.0 : 50.0;
+  have_hit_ = ray_plane_z(o, d, anchor0_.z(), far, last_hit_);
+  vertical_ = false;
 }
 
 MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view,
@@ -125,6 +130,8 @@ MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view,
     }
     px0_ = ev.mouse_x;
     py0_ = ev.mouse_y;
+    press_o_ = o;
+    press_d_ = d;
     press_shift_ = ev.shift;
     press_ctrl_ = ev.ctrl;
     const PickHit h = pick(o, d, view.bodies, view.targets, view.body_radius, view.target_radius);
@@ -148,13 +155,16 @@ MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view,
 
   // Press held: becomes a drag once the cursor moved beyond the slop.
   if (mode_ == Mode::Press && down && moved > click_slop && press_agent_ >= 0 && press_agent_ < n) {
-    start_drag(view, selection, o, d);
+    start_drag(view, selection, press_o_, press_d_);
   }
 
   // Drag: move the group on a horizontal plane, or vertically with Shift; the wheel also lifts.
   if (mode_ == Mode::Drag && down) {
     const bool vertical = ev.shift;
-    if (vertical != vertical_) have_hit_ = false;  // switching planes re-anchors without a jump
+    if (vertical != vertical_) {
+      have_hit_ = false;
+      // Entering altitude mode re-anchors at the current cursor on the vertical plane.
+    }  // switching planes re-anchors without a jump
     vertical_ = vertical;
     const Vec3 anchor = anchor0_ + offset_;
     Vec3 hit;

@@ -82,6 +82,7 @@ class MouseTeleop {
   Vec3 offset_ = Vec3::Zero();   // accumulated displacement of the group, m
   Vec3 last_hit_ = Vec3::Zero(); // last plane hit in the current mode, m
   bool have_hit_ = false;
+  Vec3 press_o_ = Vec3::Zero(), press_d_ = Vec3::UnitZ();  // ray of the press
   std::vector<int> drag_agents_;
   std::vector<Vec3> drag_start_;  // their targets at the start of the drag, m
 };

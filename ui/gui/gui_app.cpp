@@ -633,7 +633,7 @@ void GuiApp::step_sim(double wall_dt) {
 void GuiApp::sample_history() {
   const sim::StepRecord& rec = sim_->record();
   const double two_r = 2.0 * sim_->config().agent_radius;
-  hist_.push_back({rec.t, rec.min_separation - two_r, rec.min_clearance});
+  hist_.push_back({rec.t, rec.min_separation >= 1e8 ? 1e9 : rec.min_separation - two_r, rec.min_clearance});
   const std::size_t keep = static_cast<std::size_t>(settings_.plot_seconds / history_dt_) + 1;
   while (hist_.size() > keep) hist_.pop_front();
   if (hist_dsm_.size() != rec.agents.size()) hist_dsm_.assign(rec.agents.size(), {});

@@ -118,10 +118,21 @@ void multi_plot(const char* id, const std::vector<Series>& series, float ymin, f
   for (const Series& s : series) {
     const std::size_t n = s.y.size();
     if (n < 2) continue;
-    std::vector<ImVec2> pts(n);
-    for (std::size_t i = 0; i < n; ++i)
-      pts[i] = ImVec2(a.x + (b.x - a.x) * static_cast<float>(i) / static_cast<float>(n - 1), ypx(s.y[i]));
-    dl->AddPolyline(pts.data(), static_cast<int>(n), s.color, 0, 1.6f);
+    // NaN samples (no value) split the line.
+    std::vector<ImVec2> pts;
+    pts.reserve(n);
+    auto flush = [&]() {
+      if (pts.size() > 1) dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), s.color, 0, 1.6f);
+      pts.clear();
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::isnan(s.y[i])) {
+        flush();
+        continue;
+      }
+      pts.push_back(ImVec2(a.x + (b.x - a.x) * static_cast<float>(i) / static_cast<float>(n - 1), ypx(s.y[i])));
+    }
+    flush();
   }
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.1f s", t0);
@@ -447,19 +458,21 @@ void Panels::plots(GuiApp& a) {
   } else {
     ImGui::TextDisabled("select a drone to plot its DSM terms");
   }
-  ImGui::Text("minimum separation - 2R and wall clearance, m   (min so far %.3f / %.3f)",
-              a.min_sep_seen_ - 2.0 * s.config().agent_radius, a.min_clear_seen_);
+  ImGui::Text("closest pair (distance - 2R) and wall clearance, m");
+  const double sep_seen = a.min_sep_seen_ >= 1e8 ? NAN : a.min_sep_seen_ - 2.0 * s.config().agent_radius;
+  ImGui::TextDisabled("lowest so far: pairs %.3f, walls %.3f (gaps: no pair within range)", sep_seen, a.min_clear_seen_);
   std::vector<Series> ser(2);
   ser[0] = {{}, IM_COL32(255, 120, 140, 255), "pairs"};
   ser[1] = {{}, IM_COL32(90, 170, 255, 255), "walls"};
   for (const auto& h : a.hist_) {
-    ser[0].y.push_back(static_cast<float>(std::min(h.min_sep, 5.0)));
-    ser[1].y.push_back(static_cast<float>(std::min(h.min_clear, 5.0)));
+    ser[0].y.push_back(h.min_sep >= 1e8 ? NAN : static_cast<float>(h.min_sep));
+    ser[1].y.push_back(h.min_clear >= 1e8 ? NAN : static_cast<float>(h.min_clear));
   }
   if (s.num_agents() < 2) ser.erase(ser.begin());
   float ymax = 0.5f;
   for (const auto& sr : ser)
-    for (float v : sr.y) ymax = std::max(ymax, v);
+    for (float v : sr.y)
+      if (!std::isnan(v)) ymax = std::max(ymax, v);
   multi_plot("sep", ser, -0.1f, std::min(ymax * 1.1f, 5.0f), 130.0f, "m", t0, t1);
   ImGui::End();
 }
