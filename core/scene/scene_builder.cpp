@@ -196,7 +196,7 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     if (L.safety) {
       const double m = agent_margin(cfg, a);
       const Color sc = a.violation ? Color{1.0f, 0.08f, 0.06f, 1.0f} : margin_color(m);
-      const float alpha = a.violation ? 0.40f : 0.20f;
+      const float alpha = a.violation ? 0.42f : 0.28f;
       if (!cfg.use_governor) {
         out.spheres.push_back({a.p, cfg.agent_radius, with_alpha(sc, alpha), false});
       } else if (tubes && a.gov.tube_radius > 0.0) {
@@ -250,7 +250,10 @@ void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Scen
     }
 }
 
-void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, DrawList& out) {
+// Lines between agents that hear each other: from the live inboxes (fresh messages only) when
+// a simulation is given, else every pair within channel range.
+void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live,
+               const SceneOptions& o, DrawList& out) {
   const int n = static_cast<int>(rec.agents.size());
   const double range = cfg.channel.range;
   struct Edge { int a, b; double d; };
@@ -258,7 +261,21 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Scen
   std::vector<Vec3> pts(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) pts[static_cast<std::size_t>(i)] = rec.agents[static_cast<std::size_t>(i)].p;
   const double diag = cfg.world.room.size().norm();
-  if (n > 400 && range < 0.5 * diag) {
+  if (live && live->num_agents() == n) {
+    const double timeout = cfg.channel.timeout;
+    for (int i = 0; i < n; ++i)
+      for (const governor::Message& m : live->inbox(i)) {
+        const int j = m.sender;
+        if (j < 0 || j >= n || j == i || m.stamp < 0 || rec.t - m.stamp > timeout) continue;
+        // One line per pair: keep (i, j) with i < j, or j's own direction if it does not hear i.
+        if (j < i) {
+          bool both = false;
+          for (const governor::Message& back : live->inbox(j)) both |= (back.sender == i && back.stamp >= 0 && rec.t - back.stamp <= timeout);
+          if (both) continue;
+        }
+        edges.push_back({std::min(i, j), std::max(i, j), (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
+      }
+  } else if (n > 400 && range < 0.5 * diag) {
     // Sparse: neighbour grid, O(N).
     world::NeighborGrid grid;
     grid.build(pts, range);
@@ -329,7 +346,13 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
   y += line;
   // Line 3: safety summary (red when anything was violated).
   const bool bad = violations_total > 0 || !rec.violations.empty();
-  std::string sum = "min sep " + (rec.min_separation < 1e8 ? fmt("%.3f m", rec.min_separation) : std::string("-")) +
+  double min_sep = rec.min_separation;
+  for (const auto& a : rec.agents) min_sep = std::min(min_sep, a.nearest);
+  if (min_sep >= 1e8 && n <= 2000)  // not recorded (no pair within search range): brute force
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        min_sep = std::min(min_sep, (rec.agents[static_cast<std::size_t>(i)].p - rec.agents[static_cast<std::size_t>(j)].p).norm());
+  std::string sum = "min sep " + (min_sep < 1e8 ? fmt("%.3f m", min_sep) : std::string("-")) +
                     "   violations " + std::to_string(violations_total);
   out.texts.push_back({x, y, sum, bad ? Color{1.0f, 0.35f, 0.3f, 1.0f} : kDim, u});
   y += line * 1.3f;
@@ -365,20 +388,25 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
 
 void SceneBuilder::build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height,
                          DrawList& out, std::uint64_t violations_total) const {
+  build_impl(cfg, rec, nullptr, width, height, out, violations_total);
+}
+
+void SceneBuilder::build_impl(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live,
+                              int width, int height, DrawList& out, std::uint64_t violations_total) const {
   out.clear();
   const Layers& L = options.layers;
   add_world(cfg, L, out);
-  if (L.comm_graph && rec.agents.size() > 1) add_graph(cfg, rec, options, out);
+  if (L.comm_graph && rec.agents.size() > 1) add_graph(cfg, rec, live, options, out);
   add_agents(cfg, rec, trails, options, out);
   if (L.nav_field && cfg.use_governor) add_field(cfg, rec, options, out);
   if (L.hud) add_hud(cfg, rec, options, width, height, violations_total, out);
 }
 
 void SceneBuilder::build(const sim::Simulation& sim, int width, int height, DrawList& out) const {
-  if (!sim.record().agents.empty()) {
-    build(sim.config(), sim.record(), width, height, out, sim.violation_count());
+  if (sim.step_count() > 0) {
+    build_impl(sim.config(), sim.record(), &sim, width, height, out, sim.violation_count());
   } else {
-    build(sim.config(), current_record(sim), width, height, out, sim.violation_count());
+    build_impl(sim.config(), current_record(sim), &sim, width, height, out, sim.violation_count());
   }
 }
 
@@ -387,7 +415,7 @@ Camera SceneBuilder::default_camera(const sim::SimConfig& cfg, double aspect) {
 }
 
 sim::StepRecord current_record(const sim::Simulation& sim) {
-  if (!sim.record().agents.empty()) return sim.record();
+  if (sim.step_count() > 0 && sim.record().agents.size() == static_cast<std::size_t>(sim.num_agents())) return sim.record();
   sim::StepRecord rec;
   rec.t = sim.time();
   rec.step = sim.step_count();

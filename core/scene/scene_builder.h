@@ -35,7 +35,7 @@ struct Layers {
   bool safety = true;      // sphere S around v, or tube capsule [p0, p1] radius S⊥, coloured by margin
   bool prediction = true;  // predicted positions of the trajectory DSM (when recorded)
   bool nav_field = false;  // navigation-field arrows on a horizontal slice for options.field_agent
-  bool comm_graph = true;  // lines between agents whose centres are within channel range
+  bool comm_graph = true;  // who hears whom: fresh inbox messages (live simulation), else pairs in channel range
   bool labels = false;     // agent names next to the drones
   bool hud = true;         // time, mode, violations, per-agent DSM bars (Δ/κ)
 };
@@ -52,7 +52,8 @@ struct SceneOptions {
   double field_arrow = 0.18;       // arrow length drawn for ‖ρ‖ = 1, m, (0, 1]
   FieldFn field;                   // ρ at grid points; empty: only the recorded ρ at v is drawn
   int selected = -1;               // highlighted agent (thicker links, label), -1 none
-  double drone_scale = 1.0;        // drawing scale of the drones (1 = true size), [0.5, 10]
+  double drone_scale = 2.0;        // drawing scale of the drones (1 = true size: a 9 cm Crazyflie is a
+                                   // few pixels in a room view), [0.5, 10]
   float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: height / 400, at least 1
   int hud_max_rows = 12;           // per-agent bars shown (the lowest margins when N is larger)
   std::size_t max_graph_edges = 4000;  // communication lines drawn at most (shortest kept)
@@ -105,10 +106,14 @@ class SceneBuilder {
   void build(const sim::Simulation& sim, int width, int height, DrawList& out) const;
   // The default camera for the room of cfg, for an image of aspect width / height.
   static Camera default_camera(const sim::SimConfig& cfg, double aspect);
+
+ private:
+  void build_impl(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live,
+                  int width, int height, DrawList& out, std::uint64_t violations_total) const;
 };
 
-// A record of the simulation's current state: sim.record() after a step, else built from the
-// initial states, targets and governor states.
+// A record of the simulation's current state: sim.record() after the first step, else (time 0)
+// built from the initial states, targets and governor states.
 sim::StepRecord current_record(const sim::Simulation& sim);
 
 }  // namespace derg::scene

@@ -64,6 +64,7 @@ in vec4 v_color;
 uniform vec3 u_eye;
 uniform vec3 u_light;     // unit direction towards the key light
 uniform float u_rim;      // translucent pass: alpha grows towards silhouettes
+uniform float u_spec;     // specular strength
 out vec4 o_color;
 void main() {
   vec3 n = normalize(v_nrm);
@@ -74,7 +75,7 @@ void main() {
   float head = max(dot(n, V), 0.0);              // headlight keeps faces towards the eye lit
   vec3 h = normalize(u_light + V);
   float spec = pow(max(dot(n, h), 0.0), 40.0);
-  vec3 c = v_color.rgb * (0.22 + 0.50 * key + 0.18 * fill + 0.22 * head) + vec3(0.18 * spec);
+  vec3 c = v_color.rgb * (0.22 + 0.50 * key + 0.18 * fill + 0.22 * head) + vec3(u_spec * spec);
   float a = v_color.a;
   if (u_rim > 0.0) a = clamp(a * (1.0 + u_rim * pow(1.0 - head, 2.0)), 0.0, 1.0);
   o_color = vec4(c, a);
@@ -93,22 +94,40 @@ layout(location = 4) in float i_width;
 uniform mat4 u_vp;
 uniform vec2 u_viewport;
 out vec4 f_color;
+out float f_edge;       // signed distance across the line, pixels
+flat out float f_half;  // half width, pixels
 void main() {
   int corner = gl_VertexID;               // 0, 1 at a; 2, 3 at b
   vec4 p0 = u_vp * vec4(i_a, 1.0), p1 = u_vp * vec4(i_b, 1.0);
   const float eps = 1e-4;
-  if (p0.w < eps && p1.w < eps) { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); f_color = vec4(0.0); return; }
+  if (p0.w < eps && p1.w < eps) { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); f_color = vec4(0.0); f_edge = 0.0; f_half = 0.0; return; }
   if (p0.w < eps) p0 = mix(p0, p1, (eps - p0.w) / (p1.w - p0.w));
   if (p1.w < eps) p1 = mix(p1, p0, (eps - p1.w) / (p0.w - p1.w));
   vec2 s0 = p0.xy / p0.w * u_viewport, s1 = p1.xy / p1.w * u_viewport;
   vec2 d = s1 - s0;
   float len = length(d);
   d = len > 1e-6 ? d / len : vec2(1.0, 0.0);
-  vec2 n = vec2(-d.y, d.x) * i_width / u_viewport;
+  float hw = 0.5 * i_width + 1.0;          // half width in pixels plus a 1 px feather
+  vec2 n = vec2(-d.y, d.x) * 2.0 * hw / u_viewport;
   vec4 p = corner < 2 ? p0 : p1;
   float side = (corner == 0 || corner == 2) ? 1.0 : -1.0;
   gl_Position = vec4(p.xy + side * n * p.w, p.zw);
   f_color = corner < 2 ? i_ca : i_cb;
+  f_edge = side * hw;
+  f_half = 0.5 * i_width;
+}
+)";
+
+// Coverage of the pixel by the line from the distance to its axis (antialiasing without MSAA).
+constexpr const char* kSegFs = R"(#version 330 core
+in vec4 f_color;
+in float f_edge;
+flat in float f_half;
+out vec4 o_color;
+void main() {
+  float cover = clamp(f_half + 0.5 - abs(f_edge), 0.0, 1.0);
+  if (cover <= 0.0) discard;
+  o_color = vec4(f_color.rgb, f_color.a * cover);
 }
 )";
 
@@ -364,7 +383,7 @@ Vec3f f3(const Vec3& v) { return v.cast<float>(); }
 
 struct GlRenderer::Impl {
   GLuint mesh_prog = 0, line_prog = 0, overlay_prog = 0;
-  GLint u_mesh_vp = -1, u_mesh_eye = -1, u_mesh_light = -1, u_mesh_rim = -1;
+  GLint u_mesh_vp = -1, u_mesh_eye = -1, u_mesh_light = -1, u_mesh_rim = -1, u_mesh_spec = -1;
   GLint u_line_vp = -1, u_line_viewport = -1, u_overlay_viewport = -1;
   std::array<GpuMesh, kMeshCount> meshes;
   GLuint inst_buf = 0;
@@ -438,7 +457,7 @@ struct GlRenderer::Impl {
     }
     mesh_prog = link({{GL_VERTEX_SHADER, kMeshVs}, {GL_FRAGMENT_SHADER, kMeshFs}}, error);
     if (!mesh_prog) return false;
-    line_prog = link({{GL_VERTEX_SHADER, kLineVs}, {GL_FRAGMENT_SHADER, kLineFs}}, error);
+    line_prog = link({{GL_VERTEX_SHADER, kLineVs}, {GL_FRAGMENT_SHADER, kSegFs}}, error);
     if (!line_prog) return false;
     overlay_prog = link({{GL_VERTEX_SHADER, kOverlayVs}, {GL_FRAGMENT_SHADER, kLineFs}}, error);
     if (!overlay_prog) return false;
@@ -446,6 +465,7 @@ struct GlRenderer::Impl {
     u_mesh_eye = glGetUniformLocation(mesh_prog, "u_eye");
     u_mesh_light = glGetUniformLocation(mesh_prog, "u_light");
     u_mesh_rim = glGetUniformLocation(mesh_prog, "u_rim");
+    u_mesh_spec = glGetUniformLocation(mesh_prog, "u_spec");
     u_line_vp = glGetUniformLocation(line_prog, "u_vp");
     u_line_viewport = glGetUniformLocation(line_prog, "u_viewport");
     u_overlay_viewport = glGetUniformLocation(overlay_prog, "u_viewport");
@@ -546,24 +566,25 @@ struct GlRenderer::Impl {
     const float a = float(d.arm), rr = float(d.rotor_radius);
     const Mat4f T = affine(R, p);
     // Body: flattened ellipsoid in the agent's colour.
-    solid(kSphere, T * affine(Eigen::Vector3f(0.55f * a, 0.42f * a, 0.22f * a).asDiagonal(), Vec3f::Zero()), d.color);
-    // Two arms along the X diagonals, dark grey.
-    const Color arm_c{0.18f, 0.19f, 0.21f, d.color.a};
+    solid(kSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
+    // Two arms along the X diagonals, a darker shade of the agent's colour.
+    const Color arm_c{0.35f * d.color.r + 0.1f, 0.35f * d.color.g + 0.1f, 0.35f * d.color.b + 0.1f, d.color.a};
     for (int k = 0; k < 2; ++k) {
       const float ang = std::numbers::pi_v<float> * (0.25f + 0.5f * k);
       Eigen::Matrix3f L = Eigen::AngleAxisf(ang, Vec3f::UnitZ()).toRotationMatrix() *
-                          Eigen::Vector3f(2.0f * a, 0.12f * a, 0.08f * a).asDiagonal();
-      solid(kBox, T * affine(L, Eigen::AngleAxisf(ang, Vec3f::UnitZ()) * Vec3f(-a, -0.06f * a, -0.04f * a)), arm_c);
+                          Eigen::Vector3f(2.0f * a, 0.14f * a, 0.10f * a).asDiagonal();
+      solid(kBox, T * affine(L, Eigen::AngleAxisf(ang, Vec3f::UnitZ()) * Vec3f(-a, -0.07f * a, -0.05f * a)), arm_c);
     }
-    // Rotors (motor 1 front-right, 2 back-right, 3 back-left, 4 front-left): front ones tinted.
+    // Rotors (motor 1 front-right, 2 back-right, 3 back-left, 4 front-left): grey discs tinted
+    // by the agent's colour, the front pair lighter so the heading reads at a glance.
     for (int k = 0; k < 4; ++k) {
       const float ang = std::numbers::pi_v<float> * (-0.25f - 0.5f * k);
       const Vec3f c(a * std::cos(ang), a * std::sin(ang), 0.12f * a);
       const bool front = c.x() > 0;
-      const Color rc = front ? Color{0.55f + 0.45f * d.color.r, 0.55f + 0.45f * d.color.g, 0.55f + 0.45f * d.color.b, d.color.a}
-                             : Color{0.62f, 0.64f, 0.68f, d.color.a};
+      const float g = front ? 0.80f : 0.50f, t = 0.45f;
+      const Color rc{g * (1 - t) + t * d.color.r, g * (1 - t) + t * d.color.g, g * (1 - t) + t * d.color.b, d.color.a};
       solid(kDisc, T * affine(Eigen::Vector3f(rr, rr, 0.05f * a).asDiagonal(), c), rc);
-      solid(kCylinder, T * affine(Eigen::Vector3f(0.1f * a, 0.1f * a, 0.2f * a).asDiagonal(), c - Vec3f(0, 0, 0.15f * a)), arm_c);
+      solid(kCylinder, T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)), arm_c);
     }
   }
 
@@ -705,6 +726,7 @@ struct GlRenderer::Impl {
     glUniform3f(u_mesh_eye, eye.x(), eye.y(), eye.z());
     glUniform3f(u_mesh_light, light.x(), light.y(), light.z());
     glUniform1f(u_mesh_rim, 0.0f);
+    glUniform1f(u_mesh_spec, 0.18f);
     for (int m = 0; m < kMeshCount; ++m) draw_batch(m, opaque[m].data(), opaque[m].size());
 
     // Lines (blended, depth-tested, not written so that translucent shells still draw behind).
@@ -733,6 +755,7 @@ struct GlRenderer::Impl {
       glDepthMask(GL_FALSE);
       glUseProgram(mesh_prog);
       glUniform1f(u_mesh_rim, 1.6f);
+      glUniform1f(u_mesh_spec, 0.05f);
       size_t i = 0;
       while (i < translucent.size()) {
         size_t j = i;

@@ -1,0 +1,294 @@
+// Scene builder: each layer adds its primitives, margin colours, violation colour, trails,
+// communication graph, navigation-field slice, HUD content.
+#include "core/scene/scene_builder.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+using namespace derg;
+using scene::Color;
+using scene::DrawList;
+using scene::Layers;
+using scene::SceneBuilder;
+
+namespace {
+
+Layers none() {
+  Layers l;
+  l.room = l.floor_grid = l.obstacles = l.drones = l.targets = l.references = l.trails = false;
+  l.safety = l.prediction = l.nav_field = l.comm_graph = l.labels = l.hud = false;
+  return l;
+}
+
+sim::SimConfig config(int n) {
+  sim::SimConfig cfg;
+  for (int i = 0; i < n; ++i) {
+    sim::AgentSetup a;
+    a.p0 = Vec3(-1.0 + 0.7 * i, 0.0, 1.0);
+    a.name = "cf" + std::to_string(i + 1);
+    cfg.agents.push_back(a);
+  }
+  cfg.world.cylinders.push_back({1.2, 1.2, 0.2});
+  return cfg;
+}
+
+sim::StepRecord record(const sim::SimConfig& cfg) {
+  sim::StepRecord rec;
+  rec.t = 1.25;
+  for (const auto& a : cfg.agents) {
+    sim::AgentRecord r;
+    r.p = a.p0;
+    r.v = a.p0 + Vec3(0.05, 0, 0);
+    r.r = a.p0 + Vec3(0.5, 0.2, 0.1);
+    r.gov.delta = cfg.governor.kappa;  // unconstrained
+    r.gov.tube_p0 = r.v;
+    r.gov.tube_p1 = r.p;
+    r.gov.tube_radius = 0.15;
+    r.gov.rho = Vec3(1, 0, 0);
+    rec.agents.push_back(r);
+  }
+  return rec;
+}
+
+bool near_colour(const Color& a, const Color& b) {
+  return std::abs(a.r - b.r) < 1e-6 && std::abs(a.g - b.g) < 1e-6 && std::abs(a.b - b.b) < 1e-6;
+}
+
+std::size_t primitives(const DrawList& l) {
+  return l.spheres.size() + l.capsules.size() + l.ellipsoids.size() + l.cylinders.size() + l.boxes.size() +
+         l.lines.size() + l.arrows.size() + l.labels.size() + l.drones.size() + l.rects.size() + l.texts.size();
+}
+
+}  // namespace
+
+TEST(SceneBuilder, NoLayersGivesEmptyList) {
+  const auto cfg = config(3);
+  SceneBuilder b;
+  b.options.layers = none();
+  DrawList l;
+  b.build(cfg, record(cfg), 640, 360, l);
+  EXPECT_EQ(primitives(l), 0u);
+}
+
+TEST(SceneBuilder, EachLayerAddsItsPrimitives) {
+  const auto cfg = config(3);
+  const auto rec = record(cfg);
+  SceneBuilder b;
+  DrawList l;
+
+  b.options.layers = none();
+  b.options.layers.room = true;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.boxes.size(), 1u);
+  EXPECT_TRUE(l.boxes[0].wire);
+  EXPECT_EQ(l.boxes[0].min, cfg.world.room.min);
+  EXPECT_EQ(l.boxes[0].max, cfg.world.room.max);
+
+  b.options.layers = none();
+  b.options.layers.obstacles = true;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.cylinders.size(), 1u);
+  EXPECT_DOUBLE_EQ(l.cylinders[0].radius, 0.2);
+
+  b.options.layers = none();
+  b.options.layers.drones = true;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.drones.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(l.drones[i].p, rec.agents[i].p);
+    EXPECT_EQ(l.drones[i].id, i);
+    EXPECT_TRUE(near_colour(l.drones[i].color, scene::agent_color(i)));
+  }
+
+  b.options.layers = none();
+  b.options.layers.targets = true;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.spheres.size(), 3u);
+  EXPECT_EQ(l.spheres[1].c, rec.agents[1].r);
+  EXPECT_TRUE(l.spheres[1].wire);
+
+  b.options.layers = none();
+  b.options.layers.hud = true;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_FALSE(l.rects.empty());
+  const bool has_time = std::any_of(l.texts.begin(), l.texts.end(),
+                                    [](const scene::Text2D& t) { return t.text.find("t = 1.25 s") != std::string::npos; });
+  EXPECT_TRUE(has_time);
+  const bool has_name = std::any_of(l.texts.begin(), l.texts.end(), [](const scene::Text2D& t) { return t.text == "cf2"; });
+  EXPECT_TRUE(has_name);
+}
+
+TEST(SceneBuilder, SafetyShapesFollowTheProtocol) {
+  auto cfg = config(2);
+  auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.safety = true;
+  DrawList l;
+
+  cfg.governor.protocol = governor::Protocol::Tubes;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.capsules.size(), 2u);
+  EXPECT_EQ(l.capsules[0].a, rec.agents[0].gov.tube_p0);
+  EXPECT_EQ(l.capsules[0].b, rec.agents[0].gov.tube_p1);
+  EXPECT_DOUBLE_EQ(l.capsules[0].radius, 0.15);
+  EXPECT_LT(l.capsules[0].color.a, 1.0f);  // translucent
+
+  cfg.governor.protocol = governor::Protocol::Spheres;
+  for (auto& a : rec.agents) a.gov.tube_radius = 0.0;  // fall back to the configured S
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.spheres.size(), 2u);
+  EXPECT_EQ(l.spheres[0].c, rec.agents[0].v);
+  EXPECT_DOUBLE_EQ(l.spheres[0].radius, cfg.governor.sphere_radius);
+}
+
+TEST(SceneBuilder, SafetyColourGoesRedWithMarginAndViolation) {
+  auto cfg = config(3);
+  cfg.governor.protocol = governor::Protocol::Spheres;
+  auto rec = record(cfg);
+  rec.agents[0].gov.delta = cfg.governor.kappa;        // full margin
+  rec.agents[1].gov.delta = 0.0;                       // no margin
+  rec.agents[2].gov.delta = cfg.governor.kappa;        // full margin but violated
+  rec.agents[2].violation = true;
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.safety = true;
+  DrawList l;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.spheres.size(), 3u);
+  const Color g = l.spheres[0].color, r = l.spheres[1].color, v = l.spheres[2].color;
+  EXPECT_GT(g.g, 2 * g.r);
+  EXPECT_GT(r.r, 3 * r.g);
+  EXPECT_GT(v.r, 3 * v.g);
+  EXPECT_GT(v.r, 3 * v.b);
+}
+
+TEST(SceneBuilder, MarginColourRamp) {
+  const Color r = scene::margin_color(0.0), y = scene::margin_color(0.5), g = scene::margin_color(1.0);
+  EXPECT_GT(r.r, 0.8f);
+  EXPECT_LT(r.g, 0.3f);
+  EXPECT_GT(y.r, 0.8f);
+  EXPECT_GT(y.g, 0.7f);
+  EXPECT_LT(g.r, 0.3f);
+  EXPECT_GT(g.g, 0.7f);
+  // Clamped outside [0, 1] and for NaN.
+  EXPECT_TRUE(near_colour(scene::margin_color(-3.0), r));
+  EXPECT_TRUE(near_colour(scene::margin_color(7.0), g));
+  EXPECT_TRUE(near_colour(scene::margin_color(std::nan("")), r));
+}
+
+TEST(SceneBuilder, AgentMarginIsDeltaOverKappa) {
+  auto cfg = config(1);
+  sim::AgentRecord a;
+  a.gov.delta = 0.25 * cfg.governor.kappa;
+  EXPECT_NEAR(scene::agent_margin(cfg, a), 0.25, 1e-12);
+  a.gov.delta = 10.0 * cfg.governor.kappa;
+  EXPECT_DOUBLE_EQ(scene::agent_margin(cfg, a), 1.0);
+  a.violation = true;
+  EXPECT_DOUBLE_EQ(scene::agent_margin(cfg, a), 0.0);
+}
+
+TEST(SceneBuilder, CommunicationGraphRespectsRange) {
+  auto cfg = config(4);  // x = -1, -0.3, 0.4, 1.1: neighbours 0.7 m apart
+  const auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.comm_graph = true;
+  DrawList l;
+  cfg.channel.range = 0.75;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_EQ(l.lines.size(), 3u);  // chain 0-1, 1-2, 2-3
+  cfg.channel.range = 1e9;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_EQ(l.lines.size(), 6u);  // complete graph
+  b.options.max_graph_edges = 2;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_EQ(l.lines.size(), 2u);
+}
+
+TEST(SceneBuilder, FieldSliceUsesTheFieldFunction) {
+  auto cfg = config(2);
+  const auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.nav_field = true;
+  b.options.field_agent = 1;
+  DrawList l;
+  // Without a field function: only the recorded ρ at the agent's reference.
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.arrows.size(), 1u);
+  EXPECT_EQ(l.arrows[0].from, rec.agents[1].v);
+
+  int calls = 0;
+  b.options.field_spacing = 0.5;
+  b.options.field = [&](int agent, const Vec3& v, Vec3& rho) {
+    EXPECT_EQ(agent, 1);
+    EXPECT_NEAR(v.z(), rec.agents[1].v.z(), 1e-12);  // slice at the agent's height
+    ++calls;
+    rho = Vec3(0, 1, 0);
+    return true;
+  };
+  b.build(cfg, rec, 640, 360, l);
+  const int expected = 8 * 8;  // 4 m room / 0.5 m
+  EXPECT_EQ(calls, expected);
+  ASSERT_EQ(static_cast<int>(l.arrows.size()), expected);
+  for (const auto& a : l.arrows) {
+    EXPECT_NEAR((a.to - a.from).normalized().dot(Vec3(0, 1, 0)), 1.0, 1e-9);
+    EXPECT_LE((a.to - a.from).norm(), 0.9 * 0.5 + 1e-9);
+  }
+}
+
+TEST(TrailHistory, KeepsRecentPointsOldestFirst) {
+  scene::TrailHistory t(5, 0.01);
+  sim::StepRecord rec;
+  rec.agents.resize(2);
+  for (int k = 0; k < 8; ++k) {
+    rec.agents[0].p = Vec3(0.1 * k, 0, 1);
+    rec.agents[1].p = Vec3(0, 0, 1);  // never moves: one point
+    t.push(rec);
+  }
+  std::vector<Vec3> pts;
+  t.points(0, pts);
+  ASSERT_EQ(pts.size(), 5u);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(pts[k].x(), 0.1 * (k + 3), 1e-12);
+  t.points(1, pts);
+  EXPECT_EQ(pts.size(), 1u);
+  t.clear();
+  t.points(0, pts);
+  EXPECT_TRUE(pts.empty());
+}
+
+TEST(SceneBuilder, TrailsLayerDrawsTheHistory) {
+  const auto cfg = config(1);
+  auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.trails = true;
+  for (int k = 0; k < 4; ++k) {
+    rec.agents[0].p = Vec3(0.1 * k, 0, 1);
+    b.observe(rec);
+  }
+  DrawList l;
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.lines.size(), 3u);
+  EXPECT_LT(l.lines.front().color.a, l.lines.back().color.a);  // older segments fade
+}
+
+TEST(SceneBuilder, LiveSimulationBeforeTheFirstStep) {
+  const auto cfg = config(2);
+  sim::Simulation s(cfg);
+  const sim::StepRecord rec = scene::current_record(s);
+  ASSERT_EQ(rec.agents.size(), 2u);
+  EXPECT_NEAR((rec.agents[1].p - cfg.agents[1].p0).norm(), 0.0, 1e-12);
+  SceneBuilder b;
+  DrawList l;
+  b.build(s, 640, 360, l);
+  EXPECT_EQ(l.drones.size(), 2u);
+  // After steps the live inboxes drive the graph: the two agents hear each other.
+  for (int k = 0; k < 5; ++k) s.step();
+  b.options.layers = none();
+  b.options.layers.comm_graph = true;
+  b.build(s, 640, 360, l);
+  EXPECT_EQ(l.lines.size(), 1u);
+}
