@@ -3,7 +3,14 @@ if(TARGET derg::scenario)
   derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp
                 LIBS derg::scenario TIMEOUT 120)
   derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
-  derg_add_test(test_scenario_shipped test_shipped.cpp LIBS derg::scenario LABELS scenario TIMEOUT 300)
+  # Shipped scenarios. OpenMP threads sleep instead of spinning while they wait: on a shared
+  # machine with more runnable threads than cores, spinning makes the large swarm 5-10x slower.
+  add_executable(test_scenario_shipped test_shipped.cpp)
+  target_link_libraries(test_scenario_shipped PRIVATE derg::scenario GTest::gtest_main derg_warnings)
+  target_compile_definitions(test_scenario_shipped PRIVATE
+    DERG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DERG_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+  gtest_discover_tests(test_scenario_shipped DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 300 LABELS scenario ENVIRONMENT OMP_WAIT_POLICY=passive)
   # The command line: validate and run through the derg executable.
   if(TARGET derg)
     add_test(NAME cli_validate_shipped
