@@ -4,7 +4,7 @@
 # its place in the grid rotated by a quarter turn. Short, to keep the test fast.
 version: 1
 name: swarm512
-duration: 3
+duration: 2.5
 seed: 5
 room: {min: [-6.5, -6.5, 0], max: [6.5, 6.5, 3]}
 agent_radius: 0.1

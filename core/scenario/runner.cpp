@@ -401,13 +401,18 @@ std::string summary_text(const RunSummary& s) {
         worst = std::max(worst, *st.time);
       }
     }
+  char sep[64];
+  if (s.min_separation >= 1e8)
+    std::snprintf(sep, sizeof sep, "no pair within search radius");
+  else
+    std::snprintf(sep, sizeof sep, "%.3f m", s.min_separation);
   std::snprintf(buf, sizeof buf,
                 "scenario %s: %d agents, %.2f s simulated in %.2f s wall (real-time factor %.1fx)\n"
-                "  violations: %llu   min separation: %.3f m   min wall clearance: %.3f m\n"
+                "  violations: %llu   min separation: %s   min wall clearance: %.3f m\n"
                 "  target changes settled within %.3f m: %d of %d (slowest %.2f s)\n"
                 "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
                 s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
-                static_cast<unsigned long long>(s.violations), s.min_separation, s.min_clearance,
+                static_cast<unsigned long long>(s.violations), sep, s.min_clearance,
                 s.settle_tolerance, settled, changes, worst, s.gov_time_mean * 1e6,
                 s.gov_time_max * 1e6, s.step_time_mean * 1e3);
   return buf;
