@@ -37,17 +37,17 @@ struct GovernorConfig {
 
   // --- navigation field (§2) ---
   double eta = 0.04;       // attraction smoothing radius η (§2.1), m; default 0.04, valid (0, 1]
-  double zeta_w = 0.4;     // wall/floor/ceiling influence margin ζ_w (§2.2), m; default 0.4, valid (delta_w, 5]
+  double zeta_w = 0.3;     // wall/floor/ceiling influence margin ζ_w (§2.2), m; default 0.3, valid (delta_w, 5]
   double delta_w = 0.04;   // wall static safety margin δ_w (§2.2), m; default 0.04, valid (0, zeta_w)
   double zeta_o = 0.4;     // cylinder influence margin ζ_o (§2.3), m; default 0.4, valid (delta_o, 5]
   double delta_o = 0.04;   // cylinder static margin δ_o (§2.3), m; default 0.04, valid (0, zeta_o)
   double alpha_o = 0.15;   // cylinder circulation gain α_o (§2.3), 1; default 0.15, valid [0, 1]
-  double zeta_a = 0.4;     // agent influence margin ζ_a (§2.4), m; default 0.4, valid (delta_a, 5]
+  double zeta_a = 0.3;     // agent influence margin ζ_a (§2.4), m; default 0.3, valid (delta_a, 5]
   double delta_a = 0.03;   // agent static margin δ_a (§2.4), m; default 0.03, valid (0, zeta_a)
   double alpha_a = 0.15;   // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
 
   // --- agent separation geometry (§2.4, §6, §7) ---
-  double sphere_radius = 0.25;    // fixed sphere radius S of the sphere protocol (§6.1), m; default 0.25, valid (0, 2]
+  double sphere_radius = 0.2;     // fixed sphere radius S of the sphere protocol (§6.1), m; default 0.2, valid (0, 2]
   double tube_radius_max = 0.3;   // cap S⊥_max on the adaptive tube / level-ball radius (§7 step 2), m; default 0.3, valid (0, 2]
   bool agent_xy_only = false;     // agent distance measured in xy only (vertical-cylinder separation, §2.4), default false
   double agent_z_scale = 1.0;     // vertical distances divided by this in the agent metric (downwash; ≥ 1 keeps it conservative), 1; default 1, valid [1, 10]
