@@ -13,9 +13,8 @@ if(TARGET derg::scenario)
     PROPERTIES TIMEOUT 300 LABELS scenario ENVIRONMENT OMP_WAIT_POLICY=passive)
   # The command line: validate and run through the derg executable.
   if(TARGET derg)
-    add_test(NAME cli_validate_shipped
-             COMMAND derg validate ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml
-                     ${PROJECT_SOURCE_DIR}/assets/scenarios/crazyswarm_lab.yaml)
+    file(GLOB DERG_SHIPPED_SCENARIOS ${PROJECT_SOURCE_DIR}/assets/scenarios/*.yaml)
+    add_test(NAME cli_validate_shipped COMMAND derg validate ${DERG_SHIPPED_SCENARIOS})
     add_test(NAME cli_validate_rejects_bad
              COMMAND derg validate ${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml)
     set_tests_properties(cli_validate_rejects_bad PROPERTIES WILL_FAIL TRUE)
