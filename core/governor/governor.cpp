@@ -236,6 +236,18 @@ int argmin(const std::array<double, N>& a) {
   return k;
 }
 
+// Reach of the future error along a unit direction n (§3.2 wall row). With equal gains on all
+// axes the loop decouples along n, so V_n = [nᵀe nᵀė] P [nᵀe nᵀė]ᵀ is non-increasing on its own
+// and bounds nᵀe by √(V_n [P⁻¹]₁₁) [I] (motion along a wall then costs no margin); otherwise
+// the full V bounds it (Σ-form of dsm_lyapunov.h).
+double reach_along(const Model& m, const Vec3& e, const Vec3& ed, double V_full, const Vec3& n) {
+  if (!m.isotropic) return m.pos_fam.reach_dir(V_full, n);
+  const double a = n.dot(e), b = n.dot(ed);
+  const Eigen::Matrix2d& P = m.pos_fam.P[0];
+  const double Vn = P(0, 0) * a * a + 2.0 * P(0, 1) * a * b + P(1, 1) * b * b;
+  return std::sqrt(std::max(Vn, 0.0) * m.pos_fam.pinv11[0]);
+}
+
 }  // namespace
 
 double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v, bool floor_ignored) {
@@ -247,13 +259,13 @@ double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v,
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    term = std::min(term, (slack - m.pos_fam.reach_dir(VT_P, m.planes[w].n)) / ell);
+    term = std::min(term, (slack - reach_along(m, eT, edT, VT_P, m.planes[w].n)) / ell);
   }
   for (const world::Cylinder& cyl : m.world.cylinders) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    term = std::min(term, (dist - cyl.radius - m.Ra - m.pos_fam.reach_dir(VT_P, u)) / ell);
+    term = std::min(term, (dist - cyl.radius - m.Ra - reach_along(m, eT, edT, VT_P, u)) / ell);
   }
   if (m.cfg.protocol == Protocol::Spheres) term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
   return term;
@@ -312,7 +324,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     for (int w = 0; w < 6; ++w) {
       if (w == 4 && floor_ignored) continue;
       const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-      dsm_planes[w] = kappa * (slack - m.pos_fam.reach_dir(V_P, m.planes[w].n)) / ell;
+      dsm_planes[w] = kappa * (slack - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
     }
     // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
     for (const world::Cylinder& cyl : m.world.cylinders) {
@@ -320,7 +332,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       const double dist = u.norm();
       u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
       const double slack = dist - cyl.radius - m.Ra;
-      dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], kappa * (slack - m.pos_fam.reach_dir(V_P, u)) / ell);
+      dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], kappa * (slack - reach_along(m, e, ed, V_P, u)) / ell);
     }
     // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
     if (!tubes) {

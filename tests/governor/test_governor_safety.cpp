@@ -195,3 +195,76 @@ TEST(Safety, DelayAndLossStaySafe) {
       EXPECT_EQ(m.violations, 0u) << name(d, p);
     }
 }
+
+// A vertical cylinder between the agent and its target, and a target inside the cylinder:
+// circulation takes the reference around it, the body never touches it.
+TEST(Safety, CylinderObstacleIsAvoided) {
+  for (DsmType d : kDsms)
+    for (Protocol p : kProtos) {
+      sim::SimConfig c = base_config(d, p, {Vec3(-1.5, 0.02, 1.0)});
+      c.world.cylinders.push_back(world::Cylinder{0.0, 0.0, 0.3});
+      sim::Simulation s(c);
+      const Vec3 goal(1.5, 0.0, 1.0);
+      s.set_target(0, goal);
+      Metrics m;
+      const double t = run_until_arrived(s, {goal}, 0.05, 20.0, m);
+      // Then a target inside the cylinder: the reference stops outside it.
+      s.set_target(0, Vec3(0.1, 0.0, 1.0));
+      run(s, s.time() + 4.0, m);
+      std::printf("cylinder %s: around in %.2f s, min clearance %.3f m, violations %llu\n", name(d, p).c_str(), t,
+                  m.min_clear, static_cast<unsigned long long>(m.violations));
+      EXPECT_GT(t, 0.0) << name(d, p);
+      EXPECT_EQ(m.violations, 0u) << name(d, p);
+      EXPECT_GT(m.min_clear, 0.0) << name(d, p);
+    }
+}
+
+// Agents starting landed on the floor take off to targets above (the floor DSM is ignored
+// until the body clears the floor, §11 item 5), without any violation.
+TEST(Safety, LandedAgentsTakeOff) {
+  for (DsmType d : kDsms)
+    for (Protocol p : kProtos) {
+      const std::vector<Vec3> st{Vec3(-0.5, 0.0, 0.0), Vec3(0.5, 0.0, 0.0)};
+      sim::SimConfig c = base_config(d, p, st);
+      for (sim::AgentSetup& a : c.agents) a.landed = true;
+      sim::Simulation s(c);
+      const std::vector<Vec3> goal{Vec3(-0.5, 0.0, 1.2), Vec3(0.5, 0.0, 1.2)};
+      for (int i = 0; i < 2; ++i) s.set_target(i, goal[i]);
+      Metrics m;
+      const double t = run_until_arrived(s, goal, 0.05, 10.0, m);
+      std::printf("take-off %s: at 1.2 m after %.2f s, violations %llu\n", name(d, p).c_str(), t,
+                  static_cast<unsigned long long>(m.violations));
+      EXPECT_GT(t, 0.0) << name(d, p);
+      EXPECT_EQ(m.violations, 0u) << name(d, p);
+    }
+}
+
+// The DSM type and protocol switched at run time (make_model again, States kept): the swap
+// continues without violation and completes.
+TEST(Safety, RunTimeDsmSwitchKeepsStatesValid) {
+  const std::vector<Vec3> four{Vec3(-1.3, -1.3, 1.0), Vec3(1.3, -1.3, 1.0), Vec3(1.3, 1.3, 1.0), Vec3(-1.3, 1.3, 1.0)};
+  sim::SimConfig c = base_config(DsmType::Lyapunov, Protocol::Tubes, four);
+  sim::Simulation s(c);
+  std::vector<Vec3> goal(4);
+  for (int i = 0; i < 4; ++i) goal[i] = four[(i + 2) % 4], s.set_target(i, goal[i]);
+  Metrics m;
+  GovernorConfig g = c.governor;
+  const std::array<std::pair<DsmType, Protocol>, 5> seq{{{DsmType::Trajectory, Protocol::Tubes},
+                                                         {DsmType::OptimalLyapunov, Protocol::Spheres},
+                                                         {DsmType::Trajectory, Protocol::Spheres},
+                                                         {DsmType::OptimalLyapunov, Protocol::Tubes},
+                                                         {DsmType::Lyapunov, Protocol::Spheres}}};
+  for (const auto& [d, p] : seq) {
+    run(s, s.time() + 0.7, m);
+    g.dsm = d;
+    g.protocol = p;
+    ASSERT_EQ(s.set_governor_config(g), "");
+  }
+  g.dsm = DsmType::OptimalLyapunov;
+  g.protocol = Protocol::Tubes;
+  ASSERT_EQ(s.set_governor_config(g), "");
+  const double t = run_until_arrived(s, goal, 0.05, s.time() + 20.0, m);
+  std::printf("run-time switches: arrived %.2f s, violations %llu\n", t, static_cast<unsigned long long>(m.violations));
+  EXPECT_EQ(m.violations, 0u);
+  EXPECT_GT(t, 0.0);
+}

@@ -479,3 +479,58 @@ TEST(Update, DelayInflatesTheSeparation) {
   update(*m, st, in, &d1);
   EXPECT_NEAR(d0.min_agent_slack - d1.min_agent_slack, m->u_max * 0.05, 1e-9);
 }
+
+TEST(Update, AgentMetricOptions) {
+  Fixture f;
+  // Two agents stacked vertically 0.5 m apart: with the Euclidean metric they are 0.5 m apart,
+  // xy-only they coincide (more conservative), z-scaling 2 counts 0.25 m.
+  const model::QuadState x = hover(Vec3(0, 0, 1));
+  Message nb;
+  nb.sender = 1;
+  nb.stamp = 0.0;
+  nb.v = nb.p = nb.p0 = nb.p1 = Vec3(0, 0, 1.5);
+  Input in;
+  in.x = &x;
+  in.r = x.p;
+  in.t = 0.0;
+  in.inbox = std::span<const Message>(&nb, 1);
+  double slack[3];
+  for (int k = 0; k < 3; ++k) {
+    GovernorConfig c = cfg_of(1, 0);
+    c.agent_xy_only = (k == 1);
+    c.agent_z_scale = (k == 2) ? 2.0 : 1.0;
+    ModelPtr m = f.make(c);
+    State st;
+    reset(*m, st, x.p);
+    Diagnostics d;
+    update(*m, st, in, &d);
+    slack[k] = d.min_agent_slack + 2 * 0.1 + 2 * c.sphere_radius + m->u_max * in.Ts;  // metric distance
+  }
+  EXPECT_NEAR(slack[0], 0.5, 1e-9);
+  EXPECT_NEAR(slack[1], 0.0, 1e-9);
+  EXPECT_NEAR(slack[2], 0.25, 1e-9);
+}
+
+TEST(Update, AnisotropicGainsUseLevelBall) {
+  Fixture f;
+  f.gains.kp_z = 9.0;
+  f.gains.kd_z = 5.0;
+  for (int dsm = 0; dsm < 3; ++dsm) {
+    ModelPtr m = f.make(cfg_of(dsm, 1));
+    EXPECT_FALSE(m->isotropic);
+    State st;
+    model::QuadState x = hover(Vec3(0, 0, 1));
+    x.v = Vec3(0.2, 0.0, 0.1);
+    reset(*m, st, Vec3(-0.1, 0, 1));
+    Input in;
+    in.x = &x;
+    in.r = Vec3(1, 0, 1);
+    Diagnostics d;
+    update(*m, st, in, &d);
+    EXPECT_TRUE(st.v.allFinite());
+    // The broadcast object contains the current position.
+    Vec3 q;
+    closest_on_segment(st.last_msg.p0, st.last_msg.p1, x.p, &q);
+    EXPECT_LE((q - x.p).norm(), st.last_msg.radius + 1e-9) << dsm;
+  }
+}
