@@ -303,7 +303,8 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
 
 void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, int width,
              int height, std::uint64_t violations_total, DrawList& out) {
-  const float u = o.hud_scale > 0 ? o.hud_scale : std::max(1.0f, static_cast<float>(height) / 400.0f);
+  // Whole pixels per font unit by default, so the bitmap glyphs stay crisp.
+  const float u = o.hud_scale > 0 ? o.hud_scale : std::max(1.0f, std::floor(static_cast<float>(height) / 330.0f + 0.25f));
   const float line = 11.0f * u, pad = 6.0f * u, cw = 5.6f * u;  // row height, padding, char width
   const int n = static_cast<int>(rec.agents.size());
   // Rows: one per agent when few, else the lowest margins.
@@ -322,7 +323,7 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
   const float bar_w = 22.0f * cw;
   const float name_w = static_cast<float>(name_chars + 1) * cw;
   const float panel_w = std::min(static_cast<float>(width) - 2 * pad,
-                                 std::max(44.0f * cw, pad + 2 * u + name_w + bar_w + 18.0f * cw));
+                                 std::max(44.0f * cw, pad + 4 * u + name_w + bar_w + 18.0f * cw));
   const int extra = n > max_rows ? 1 : 0;
   const float panel_h = pad * 2 + line * (3.3f + static_cast<float>(rows.size() + extra));
   out.rects.push_back({pad, pad, panel_w, panel_h, {0.02f, 0.03f, 0.05f, 0.72f}});
@@ -375,7 +376,7 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
     } else if (cfg.use_governor && a.gov.active >= 0 && a.gov.active < governor::kDsmCount && m < 0.999) {
       info += std::string(" ") + governor::kDsmNames[static_cast<std::size_t>(a.gov.active)];
     }
-    out.texts.push_back({bx + bar_w + 2.0f * u, y + 1.0f * u, info, a.violation ? Color{1.0f, 0.4f, 0.35f, 1.0f} : kDim, u});
+    out.texts.push_back({bx + bar_w + 4.0f * u, y + 1.0f * u, info, a.violation ? Color{1.0f, 0.4f, 0.35f, 1.0f} : kDim, u});
     y += line;
   }
   if (extra)

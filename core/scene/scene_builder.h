@@ -54,9 +54,9 @@ struct SceneOptions {
   int selected = -1;               // highlighted agent (thicker links, label), -1 none
   double drone_scale = 2.0;        // drawing scale of the drones (1 = true size: a 9 cm Crazyflie is a
                                    // few pixels in a room view), [0.5, 10]
-  float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: height / 400, at least 1
+  float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: whole number ≈ height / 330, ≥ 1
   int hud_max_rows = 12;           // per-agent bars shown (the lowest margins when N is larger)
-  std::size_t max_graph_edges = 4000;  // communication lines drawn at most (shortest kept)
+  std::size_t max_graph_edges = 2000;  // communication lines drawn at most (shortest kept)
   std::string title;               // first HUD line (e.g. scenario name); empty: "derg"
 };
 

@@ -43,6 +43,9 @@ layout(location = 5) in vec4 i_m2;
 layout(location = 6) in vec4 i_m3;
 layout(location = 7) in vec4 i_color;
 layout(location = 8) in float i_stretch; // capsule: length / radius
+layout(location = 9) in vec3 i_n0;       // normal matrix (inverse transpose of M's 3x3), columns
+layout(location = 10) in vec3 i_n1;
+layout(location = 11) in vec3 i_n2;
 uniform mat4 u_vp;
 out vec3 v_nrm;
 out vec3 v_wpos;
@@ -51,7 +54,7 @@ void main() {
   mat4 M = mat4(i_m0, i_m1, i_m2, i_m3);
   vec4 w = M * vec4(a_pos + vec3(0.0, 0.0, a_end * i_stretch), 1.0);
   v_wpos = w.xyz;
-  v_nrm = transpose(inverse(mat3(M))) * a_nrm;
+  v_nrm = mat3(i_n0, i_n1, i_n2) * a_nrm;
   v_color = i_color;
   gl_Position = u_vp * w;
 }
@@ -107,7 +110,7 @@ void main() {
   vec2 d = s1 - s0;
   float len = length(d);
   d = len > 1e-6 ? d / len : vec2(1.0, 0.0);
-  float hw = 0.5 * i_width + 1.0;          // half width in pixels plus a 1 px feather
+  float hw = 0.5 * i_width + 0.5;          // half width in pixels plus the half-pixel feather
   vec2 n = vec2(-d.y, d.x) * 2.0 * hw / u_viewport;
   vec4 p = corner < 2 ? p0 : p1;
   float side = (corner == 0 || corner == 2) ? 1.0 : -1.0;
@@ -240,9 +243,9 @@ void sphere_band(MeshData& m, int slices, int stacks, float th0, float th1, floa
   }
 }
 
-MeshData make_sphere() {
+MeshData make_sphere(int slices, int stacks) {
   MeshData m;
-  sphere_band(m, 32, 20, 0.0f, std::numbers::pi_v<float>, 0.0f);
+  sphere_band(m, slices, stacks, 0.0f, std::numbers::pi_v<float>, 0.0f);
   return m;
 }
 
@@ -313,12 +316,14 @@ MeshData make_box() {
   return m;
 }
 
-enum MeshId : int { kSphere = 0, kCapsule, kCylinder, kCone, kBox, kDisc, kMeshCount };
+// kSmallSphere: fewer triangles for spheres a few pixels wide (drone bodies, markers).
+enum MeshId : int { kSphere = 0, kSmallSphere, kCapsule, kCylinder, kCone, kBox, kDisc, kMeshCount };
 
 struct Instance {
   float m[16];     // model matrix, column-major
   float color[4];  // RGBA
   float stretch;   // capsule length / radius
+  float n[9];      // normal matrix, column-major
 };
 
 struct LineSegment {
@@ -336,6 +341,7 @@ struct OverlayVertex {
 
 struct Translucent {
   int mesh;
+  int pass;     // 0: flat decals (floor shadows) drawn first, 1: volumes
   float depth;  // squared distance of the centre to the eye
   Instance inst;
 };
@@ -353,6 +359,15 @@ Instance make_instance(const Mat4f& M, const Color& c, float stretch = 0.0f) {
   in.color[2] = c.b;
   in.color[3] = c.a;
   in.stretch = stretch;
+  // Inverse transpose of the linear part (flat primitives have a zero scale: use the cofactor
+  // matrix, which is the inverse transpose up to a positive factor and never singular for them).
+  const Eigen::Matrix3f L = M.block<3, 3>(0, 0);
+  Eigen::Matrix3f C;
+  C.col(0) = L.col(1).cross(L.col(2));
+  C.col(1) = L.col(2).cross(L.col(0));
+  C.col(2) = L.col(0).cross(L.col(1));
+  if (L.determinant() < 0) C = -C;
+  std::memcpy(in.n, C.data(), sizeof in.n);
   return in;
 }
 
@@ -434,7 +449,7 @@ struct GlRenderer::Impl {
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(MeshVertex), reinterpret_cast<void*>(offsetof(MeshVertex, n)));
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, sizeof(MeshVertex), reinterpret_cast<void*>(offsetof(MeshVertex, end)));
-    for (int k = 3; k <= 8; ++k) {
+    for (int k = 3; k <= 11; ++k) {
       glEnableVertexAttribArray(k);
       glVertexAttribDivisor(k, 1);
     }
@@ -471,7 +486,8 @@ struct GlRenderer::Impl {
     u_overlay_viewport = glGetUniformLocation(overlay_prog, "u_viewport");
 
     glGenBuffers(1, &inst_buf);
-    upload_mesh(kSphere, make_sphere());
+    upload_mesh(kSphere, make_sphere(32, 20));
+    upload_mesh(kSmallSphere, make_sphere(14, 9));
     upload_mesh(kCapsule, make_capsule());
     upload_mesh(kCylinder, make_cylinder(24));
     upload_mesh(kCone, make_cone());
@@ -522,7 +538,8 @@ struct GlRenderer::Impl {
       if (mesh == kCapsule) centre += 0.5f * stretch * M.block<3, 1>(0, 2);
       if (mesh == kCylinder || mesh == kCone || mesh == kDisc) centre += 0.5f * M.block<3, 1>(0, 2);
       if (mesh == kBox) centre += 0.5f * (M.block<3, 1>(0, 0) + M.block<3, 1>(0, 1) + M.block<3, 1>(0, 2));
-      translucent.push_back({mesh, (centre - eye).squaredNorm(), in});
+      const bool flat = M.block<3, 1>(0, 2).norm() < 0.01f && (mesh == kCylinder || mesh == kDisc);
+      translucent.push_back({mesh, flat ? 0 : 1, (centre - eye).squaredNorm(), in});
     }
   }
 
@@ -543,9 +560,11 @@ struct GlRenderer::Impl {
   }
 
   void wire_ellipsoid(const Vec3f& c, const Eigen::Matrix3f& A, const Color& col) {
-    ellipse(c, A.col(0), A.col(1), col, 1.5f);
-    ellipse(c, A.col(1), A.col(2), col, 1.5f);
-    ellipse(c, A.col(2), A.col(0), col, 1.5f);
+    // Segments by size: small markers need few.
+    const int n = std::clamp(int(250.0f * A.colwise().norm().maxCoeff()), 12, 64);
+    ellipse(c, A.col(0), A.col(1), col, 1.5f, n);
+    ellipse(c, A.col(1), A.col(2), col, 1.5f, n);
+    ellipse(c, A.col(2), A.col(0), col, 1.5f, n);
   }
 
   void wire_box(const Vec3f& lo, const Vec3f& hi, const Color& col, float width) {
@@ -566,7 +585,7 @@ struct GlRenderer::Impl {
     const float a = float(d.arm), rr = float(d.rotor_radius);
     const Mat4f T = affine(R, p);
     // Body: flattened ellipsoid in the agent's colour.
-    solid(kSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
+    solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
     // Two arms along the X diagonals, a darker shade of the agent's colour.
     const Color arm_c{0.35f * d.color.r + 0.1f, 0.35f * d.color.g + 0.1f, 0.35f * d.color.b + 0.1f, d.color.a};
     for (int k = 0; k < 2; ++k) {
@@ -625,7 +644,7 @@ struct GlRenderer::Impl {
       if (s.wire)
         wire_ellipsoid(c, Eigen::Matrix3f::Identity() * r, s.color);
       else
-        solid(kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
+        solid(r < 0.04f ? kSmallSphere : kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
     }
     for (const auto& e : L.ellipsoids) {
       const Eigen::Matrix3f A = e.axes.cast<float>();
@@ -693,6 +712,8 @@ struct GlRenderer::Impl {
       glVertexAttribPointer(3 + k, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, m) + k * 4 * sizeof(float)));
     glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, color)));
     glVertexAttribPointer(8, 1, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, stretch)));
+    for (int k = 0; k < 3; ++k)
+      glVertexAttribPointer(9 + k, 3, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, n) + k * 3 * sizeof(float)));
     glDrawElementsInstanced(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr, GLsizei(n));
     ++stats.draw_calls;
     stats.instances += int(n);
@@ -750,7 +771,9 @@ struct GlRenderer::Impl {
     // Translucent solids, back to front, in runs of one mesh.
     if (!translucent.empty()) {
       std::stable_sort(translucent.begin(), translucent.end(),
-                       [](const Translucent& a, const Translucent& b) { return a.depth > b.depth; });
+                       [](const Translucent& a, const Translucent& b) {
+                         return a.pass != b.pass ? a.pass < b.pass : a.depth > b.depth;
+                       });
       glEnable(GL_CULL_FACE);
       glDepthMask(GL_FALSE);
       glUseProgram(mesh_prog);
