@@ -282,6 +282,8 @@ TEST(ScenarioLoader, EveryErrorKindNamesPositionAndField) {
       {"vehicle cannot lift", head + "vehicle: {f_max: 0.05}\n", 4, 10, "vehicle", "cannot lift"},
       {"governor cross-field", head + "governor: {zeta_w: 0.1, delta_w: 0.2}\n", 4, 34,
        "governor.delta_w", "must be below zeta_w"},
+      {"governor model", head + "governor: {lyap_decay: 50}\n", 4, 11, "governor",
+       "invalid governor configuration"},
       {"log rate", head + "outputs: {log_rate: 600}\n", 4, 21, "outputs.log_rate", "above rates.control"},
       {"no agents", "version: 1\n", 1, 1, "", "no agents"},
       {"missing crazyflies", "version: 1\ncrazyflies: {file: nope/crazyflies.yaml}\n", 2, 20,
