@@ -1,6 +1,9 @@
 // One governor update (erg-theory.md §11) per DSM type and protocol with 0, 8 and 32 neighbours.
 // Neighbours sit on a ring around the agent, half of them inside the influence region.
+// DSM index 3 is the trajectory DSM with the early stop disabled: always the full horizon
+// (2 s at 10 ms, 200 RK4 + controller steps), the worst case.
 #include "core/governor/governor.h"
+#include "core/governor/governor_model.h"
 
 #include <benchmark/benchmark.h>
 
@@ -11,7 +14,8 @@ using namespace derg;
 using namespace derg::governor;
 
 static void BM_GovernorUpdate(benchmark::State& state) {
-  const auto dsm = static_cast<DsmType>(state.range(0));
+  const bool full = state.range(0) == 3;
+  const auto dsm = full ? DsmType::Trajectory : static_cast<DsmType>(state.range(0));
   const auto proto = static_cast<Protocol>(state.range(1));
   const int n_nb = static_cast<int>(state.range(2));
   GovernorConfig cfg;
@@ -26,6 +30,7 @@ static void BM_GovernorUpdate(benchmark::State& state) {
     state.SkipWithError(err.c_str());
     return;
   }
+  if (full) m->pred.terminal = nullptr;
   std::vector<Message> inbox(n_nb);
   for (int j = 0; j < n_nb; ++j) {
     const double a = 2.0 * M_PI * j / std::max(1, n_nb), rad = (j % 2) ? 0.9 : 1.6;
@@ -56,12 +61,12 @@ static void BM_GovernorUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(st.v);
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::string(kDsmTypeNames[state.range(0)]) + "/" + kProtocolNames[state.range(1)] + "/nb=" +
+  state.SetLabel(std::string(full ? "trajectory(full horizon)" : kDsmTypeNames[state.range(0)]) + "/" + kProtocolNames[state.range(1)] + "/nb=" +
                  std::to_string(n_nb));
 }
 
 BENCHMARK(BM_GovernorUpdate)
-    ->ArgsProduct({{0, 1, 2}, {0, 1}, {0, 8, 32}})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 8, 32}})
     ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -287,6 +287,19 @@ double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v) 
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   const GovernorConfig& c = m.cfg;
   const model::QuadState& x = *in.x;
+  // A non-finite measurement or target cannot be certified: keep v (Δ = 0, §11 item 4).
+  if (!(x.p.allFinite() && x.v.allFinite() && in.r.allFinite() && std::isfinite(in.Ts))) {
+    if (!st.started && x.p.allFinite()) reset(m, st, x.p);
+    st.last_msg.sender = in.id;
+    st.last_msg.stamp = in.t;
+    st.last_msg.v = st.v;
+    if (diag) {
+      *diag = Diagnostics{};
+      diag->v = st.v;
+      diag->r = in.r;
+    }
+    return;
+  }
   if (!st.started) reset(m, st, x.p);
   const Vec3 v = st.v;
   const Vec3 r = clamp_target(m, in.r);
@@ -484,7 +497,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   // Δ = max(0, min_j Δ_j) (§1, §11 item 4): a negative margin freezes v, never reverses it.
   const int active = argmin(dsm);
   const double delta = std::max(0.0, dsm[active]);
-  const Vec3 v_new = v + in.Ts * delta * rho;
+  // §11 item 1: the step uses the actual period, capped (a late call must not jump v).
+  const double Ts = std::clamp(in.Ts, 0.0, 0.02);
+  const Vec3 v_new = v + Ts * delta * rho;
   st.v = v_new;
 
   // Message (§6, §7): the sphere or tube this agent occupies, stamped now. The tube was computed

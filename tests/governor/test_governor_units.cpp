@@ -534,3 +534,19 @@ TEST(Update, AnisotropicGainsUseLevelBall) {
     EXPECT_LE((q - x.p).norm(), st.last_msg.radius + 1e-9) << dsm;
   }
 }
+
+TEST(Update, NonFiniteInputFreezes) {
+  Fixture f;
+  ModelPtr m = f.make(GovernorConfig{});
+  State st;
+  reset(*m, st, Vec3(0, 0, 1));
+  model::QuadState x = hover(Vec3(0, 0, 1));
+  x.v = Vec3(std::nan(""), 0, 0);
+  Input in;
+  in.x = &x;
+  in.r = Vec3(1, 0, 1);
+  Diagnostics d;
+  update(*m, st, in, &d);
+  EXPECT_EQ(st.v, Vec3(0, 0, 1));
+  EXPECT_EQ(d.delta, 0.0);
+}
