@@ -196,6 +196,34 @@ TEST(Safety, DelayAndLossStaySafe) {
     }
 }
 
+// (vi b) A nearly dead channel (95 % loss, 20 ms delay): neighbours often go stale (older than
+// the 0.1 s timeout) and the stale rule freezes the references nearby; still no violation.
+TEST(Safety, NearlyDeadChannelStaysSafe) {
+  const std::vector<Vec3> four{Vec3(-1.0, -1.0, 1.0), Vec3(1.0, -1.0, 1.0), Vec3(1.0, 1.0, 1.0), Vec3(-1.0, 1.0, 1.0)};
+  for (DsmType d : kDsms)
+    for (Protocol p : kProtos) {
+      sim::SimConfig c = base_config(d, p, four);
+      c.channel.delay = 0.02;
+      c.channel.loss = 0.95;
+      c.channel.timeout = 0.1;
+      c.governor.neighbour_timeout = c.channel.timeout;
+      c.seed = 11;
+      sim::Simulation s(c);
+      for (int i = 0; i < 4; ++i) s.set_target(i, four[(i + 2) % 4]);
+      Metrics m;
+      int stale_steps = 0;
+      while (s.time() < 8.0) {
+        s.step();
+        m.take(s);
+        for (const sim::AgentRecord& a : s.record().agents) stale_steps += a.gov.n_stale > 0;
+      }
+      std::printf("(vi b) loss 95%% %s: steps with a stale neighbour %d, min separation %.3f m, violations %llu\n",
+                  name(d, p).c_str(), stale_steps, m.min_sep, static_cast<unsigned long long>(m.violations));
+      EXPECT_EQ(m.violations, 0u) << name(d, p);
+      EXPECT_GT(stale_steps, 0) << name(d, p);  // the stale path was exercised
+    }
+}
+
 // A vertical cylinder between the agent and its target, and a target inside the cylinder:
 // circulation takes the reference around it, the body never touches it.
 TEST(Safety, CylinderObstacleIsAvoided) {
