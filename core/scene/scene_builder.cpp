@@ -9,6 +9,7 @@
 //   hud              time, mode, DSM bars
 #include "core/scene/scene_builder.h"
 
+#include "core/governor/governor.h"
 #include "core/governor/governor_config.h"
 #include "core/world/neighbor_grid.h"
 
@@ -16,7 +17,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
+#include <span>
+#include <type_traits>
 
 namespace derg::scene {
 
@@ -219,27 +223,44 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
 
 // [SECTION] field and graph
 
-void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, DrawList& out) {
+// Grid of the field slice: points (x, y, z) at spacing h inside the room.
+std::vector<Vec3> field_grid(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o) {
+  std::vector<Vec3> g;
+  const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(o.field_agent)];
+  const world::Room& room = cfg.world.room;
+  const double z = std::isfinite(o.field_z) ? o.field_z : a.v.z();
+  const double h = std::clamp(o.field_spacing, 0.05, 2.0);
+  for (double x = room.min.x() + 0.5 * h; x < room.max.x(); x += h)
+    for (double y = room.min.y() + 0.5 * h; y < room.max.y(); y += h) g.emplace_back(x, y, z);
+  return g;
+}
+
+void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o,
+               const std::vector<Vec3>* sampled_at, const std::vector<Vec3>* sampled_rho, DrawList& out) {
   const int n = static_cast<int>(rec.agents.size());
   if (o.field_agent < 0 || o.field_agent >= n) return;
   const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(o.field_agent)];
   const double len1 = std::clamp(o.field_arrow, 1e-3, 1.0);
   const Color base{0.55f, 0.85f, 1.0f, 1.0f};
-  if (!o.field) {
+  if (!o.field && !sampled_at) {
     // Only the recorded field at the agent's own reference.
     if (a.gov.rho.norm() > 1e-6)
       out.arrows.push_back({a.v, a.v + len1 * a.gov.rho, base, 0.008});
     return;
   }
-  const world::Room& room = cfg.world.room;
-  const double z = std::isfinite(o.field_z) ? o.field_z : a.v.z();
   const double h = std::clamp(o.field_spacing, 0.05, 2.0);
   const double cap = 0.9 * h;  // longest arrow, so neighbours never overlap
-  for (double x = room.min.x() + 0.5 * h; x < room.max.x(); x += h)
-    for (double y = room.min.y() + 0.5 * h; y < room.max.y(); y += h) {
-      const Vec3 v(x, y, z);
+  const std::vector<Vec3> grid = sampled_at ? std::vector<Vec3>{} : field_grid(cfg, rec, o);
+  const std::vector<Vec3>& pts = sampled_at ? *sampled_at : grid;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Vec3& v = pts[k];
       Vec3 rho;
-      if (!o.field(o.field_agent, v, rho) || !rho.allFinite()) continue;
+      if (sampled_rho) {
+        rho = (*sampled_rho)[k];
+      } else if (!o.field(o.field_agent, v, rho)) {
+        continue;
+      }
+      if (!rho.allFinite()) continue;
       const double mag = rho.norm();
       if (mag < 1e-6) continue;
       const double len = std::min(len1 * mag, cap);
@@ -399,7 +420,16 @@ void SceneBuilder::build_impl(const sim::SimConfig& cfg, const sim::StepRecord& 
   add_world(cfg, L, out);
   if (L.comm_graph && rec.agents.size() > 1) add_graph(cfg, rec, live, options, out);
   add_agents(cfg, rec, trails, options, out);
-  if (L.nav_field && cfg.use_governor) add_field(cfg, rec, options, out);
+  if (L.nav_field && cfg.use_governor && options.field_agent >= 0 &&
+      options.field_agent < static_cast<int>(rec.agents.size())) {
+    if (!options.field && live) {
+      std::vector<Vec3> at, rho;
+      sample_governor_field(*live, rec, at, rho);
+      add_field(cfg, rec, options, at.empty() ? nullptr : &at, at.empty() ? nullptr : &rho, out);
+    } else {
+      add_field(cfg, rec, options, nullptr, nullptr, out);
+    }
+  }
   if (L.hud) add_hud(cfg, rec, options, width, height, violations_total, out);
 }
 
@@ -408,6 +438,85 @@ void SceneBuilder::build(const sim::Simulation& sim, int width, int height, Draw
     build_impl(sim.config(), sim.record(), &sim, width, height, out, sim.violation_count());
   } else {
     build_impl(sim.config(), current_record(sim), &sim, width, height, out, sim.violation_count());
+  }
+}
+
+struct SceneBuilder::FieldCache {
+  governor::GovernorConfig gcfg;  // configuration the model was built for (bytewise compare)
+  world::World world;             // room and obstacles it was built for
+  double agent_radius = 0;        // R_a, m
+  control::LeeGains gains;        // controller gains
+  int agent = -1;                 // whose vehicle parameters
+  const sim::Simulation* sim = nullptr;
+  governor::ModelPtr model;
+};
+
+namespace {
+
+static_assert(std::is_trivially_copyable_v<governor::GovernorConfig>);
+
+bool same_world(const world::World& a, const world::World& b) {
+  if (a.room.min != b.room.min || a.room.max != b.room.max || a.cylinders.size() != b.cylinders.size()) return false;
+  for (std::size_t k = 0; k < a.cylinders.size(); ++k)
+    if (a.cylinders[k].x != b.cylinders[k].x || a.cylinders[k].y != b.cylinders[k].y ||
+        a.cylinders[k].radius != b.cylinders[k].radius)
+      return false;
+  return true;
+}
+
+bool same_gains(const control::LeeGains& a, const control::LeeGains& b) {
+  return a.kp_xy == b.kp_xy && a.kp_z == b.kp_z && a.kd_xy == b.kd_xy && a.kd_z == b.kd_z && a.kR == b.kR &&
+         a.kw == b.kw && a.yaw == b.yaw;
+}
+
+}  // namespace
+
+void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::StepRecord& rec,
+                                         std::vector<Vec3>& at, std::vector<Vec3>& rho) const {
+  const sim::SimConfig& cfg = sim.config();
+  const int i = options.field_agent;
+  at.clear();
+  rho.clear();
+  // (Re)build the governor model when the configuration, the agent or the simulation changed.
+  // A bytewise-equal configuration is certainly the same; a difference only costs a rebuild.
+  if (!field_cache_) field_cache_ = std::make_shared<FieldCache>();
+  FieldCache& fc = *field_cache_;
+  if (!fc.model || fc.agent != i || fc.sim != &sim ||
+      std::memcmp(&fc.gcfg, &cfg.governor, sizeof(governor::GovernorConfig)) != 0 ||
+      !same_world(fc.world, cfg.world) || fc.agent_radius != cfg.agent_radius || !same_gains(fc.gains, cfg.gains)) {
+    std::memcpy(static_cast<void*>(&fc.gcfg), &cfg.governor, sizeof(governor::GovernorConfig));
+    fc.world = cfg.world;
+    fc.agent_radius = cfg.agent_radius;
+    fc.gains = cfg.gains;
+    fc.agent = i;
+    fc.sim = &sim;
+    field_error_.clear();
+    fc.model = governor::make_model(cfg.governor, cfg.world, cfg.agents[static_cast<std::size_t>(i)].params,
+                                    cfg.gains, cfg.agent_radius, field_error_);
+  }
+  if (!fc.model) return;
+  at = field_grid(cfg, rec, options);
+  rho.assign(at.size(), Vec3::Zero());
+  const auto k = static_cast<std::size_t>(i);
+  governor::Input in;
+  in.id = i;
+  in.t = sim.time();
+  in.Ts = 1.0 / cfg.control_rate;
+  in.x = &sim.states()[k];
+  in.r = sim.targets()[k];
+  in.inbox = std::span<const governor::Message>(sim.inbox(i));
+  const governor::State base = sim.governor_states()[k];
+  const governor::Model& model = *fc.model;
+  const int n = static_cast<int>(at.size());
+  // Independent evaluations on scratch copies: safe in parallel (the model is read-only).
+#pragma omp parallel for schedule(dynamic, 8)
+  for (int g = 0; g < n; ++g) {
+    governor::State st = base;
+    st.v = at[static_cast<std::size_t>(g)];
+    st.started = true;
+    governor::Diagnostics d;
+    governor::update(model, st, in, &d);
+    rho[static_cast<std::size_t>(g)] = d.rho;
   }
 }
 

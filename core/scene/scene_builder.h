@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,8 @@ struct SceneOptions {
   double field_spacing = 0.25;     // grid step of the field slice, m, [0.05, 2]
   double field_z = std::numeric_limits<double>::quiet_NaN();  // slice height, m (NaN: that agent's v.z)
   double field_arrow = 0.18;       // arrow length drawn for ‖ρ‖ = 1, m, (0, 1]
-  FieldFn field;                   // ρ at grid points; empty: only the recorded ρ at v is drawn
+  FieldFn field;                   // ρ at grid points; empty: the governor is sampled (live
+                                   // simulation, see field_error()), else only the recorded ρ at v
   int selected = -1;               // highlighted agent (thicker links, label), -1 none
   double drone_scale = 2.0;        // drawing scale of the drones (1 = true size: a 9 cm Crazyflie is a
                                    // few pixels in a room view), [0.5, 10]
@@ -107,7 +109,19 @@ class SceneBuilder {
   // The default camera for the room of cfg, for an image of aspect width / height.
   static Camera default_camera(const sim::SimConfig& cfg, double aspect);
 
+  // With a live simulation and no options.field, the navigation-field layer samples the
+  // governor itself: for each grid point v it runs one governor::update of the chosen agent on
+  // a scratch copy of its state with the reference moved to v (same measured state, target and
+  // inbox) and draws Diagnostics::rho, the total field after projection and cap (§2.5).
+  // The governor model is built once per governor configuration. Empty if that worked.
+  const std::string& field_error() const { return field_error_; }
+
  private:
+  struct FieldCache;
+  void sample_governor_field(const sim::Simulation& sim, const sim::StepRecord& rec, std::vector<Vec3>& at,
+                             std::vector<Vec3>& rho) const;
+  mutable std::shared_ptr<FieldCache> field_cache_;
+  mutable std::string field_error_;
   void build_impl(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live,
                   int width, int height, DrawList& out, std::uint64_t violations_total) const;
 };

@@ -292,3 +292,41 @@ TEST(SceneBuilder, LiveSimulationBeforeTheFirstStep) {
   b.build(s, 640, 360, l);
   EXPECT_EQ(l.lines.size(), 1u);
 }
+
+TEST(SceneBuilder, FieldSliceSamplesTheGovernor) {
+  sim::SimConfig cfg;
+  sim::AgentSetup a;
+  a.p0 = Vec3(0, 0, 1);
+  cfg.agents.push_back(a);
+  sim::Simulation s(cfg);
+  const Vec3 r(-1.5, 0, 1);
+  ASSERT_TRUE(s.set_target(0, r));
+  for (int k = 0; k < 10; ++k) s.step();
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.nav_field = true;
+  b.options.field_agent = 0;
+  b.options.field_spacing = 0.5;
+  DrawList l;
+  b.build(s, 640, 360, l);
+  EXPECT_TRUE(b.field_error().empty()) << b.field_error();
+  ASSERT_EQ(l.arrows.size(), 64u);  // every grid point has a field
+  // Away from walls and the target the field is the unit attraction towards r (§2.1).
+  int checked = 0;
+  for (const auto& ar : l.arrows) {
+    const Vec3 mid = 0.5 * (ar.from + ar.to);
+    if (mid.x() < -1.0 || mid.x() > 1.3 || std::abs(mid.y()) > 1.3) continue;
+    const Vec3 want = (r - mid).normalized();
+    EXPECT_GT((ar.to - ar.from).normalized().dot(want), 0.9) << "at " << mid.transpose();
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+  // Near the +x wall (slack 2 − 1.75 − R_a = 0.15 m < ζ_w) the wall repulsion adds to the
+  // attraction, which also points to −x here: the field is longer than the unit attraction.
+  const Vec3 wall_pt(1.75, 0.25, 1.0);
+  const auto near = std::min_element(l.arrows.begin(), l.arrows.end(), [&](const auto& x, const auto& y) {
+    return (0.5 * (x.from + x.to) - wall_pt).norm() < (0.5 * (y.from + y.to) - wall_pt).norm();
+  });
+  EXPECT_LT((near->to - near->from).x(), 0.0);
+  EXPECT_GT((near->to - near->from).norm(), 1.1 * b.options.field_arrow) << "no wall repulsion in the field";
+}

@@ -199,9 +199,8 @@ bool FrameOutput::write(const sim::Simulation& sim, std::string& error) {
   }
   auto t = std::chrono::steady_clock::now();
   gl_->ctx->make_current();
-  const sim::StepRecord rec = scene::current_record(sim);
-  builder_.observe(rec);
-  builder_.build(sim.config(), rec, opt_.width, opt_.height, list_, sim.violation_count());
+  builder_.observe(scene::current_record(sim));
+  builder_.build(sim, opt_.width, opt_.height, list_);  // live: inbox graph, sampled field
   timing_.build = ms_since(t);
   t = std::chrono::steady_clock::now();
   gl_->target.bind();

@@ -3,7 +3,6 @@
 //
 //   derg_render_demo [--out frame.png] [--agents N] [--time s] [--size WxH] [--all-layers]
 //                    [--repeat K] [--video out.mp4] [--samples S] [--hide LAYER]...
-#include "core/governor/nav_field.h"
 #include "core/scene/scene_builder.h"
 #include "core/sim/simulation.h"
 #include "ui/render/egl_context.h"
@@ -119,12 +118,6 @@ int main(int argc, char** argv) {
   if (all_layers) {
     fo.scene.layers.nav_field = true;
     fo.scene.layers.labels = true;
-    // The demo's slice shows the attraction term only (erg-theory.md §2.1), towards the agent's
-    // current target: enough to exercise the arrows layer.
-    fo.scene.field = [&sim, &cfg](int agent, const Vec3& v, Vec3& rho) {
-      rho = governor::nf_attraction(sim->targets()[agent], v, cfg.governor.eta);
-      return true;
-    };
   }
   for (const std::string& h : hide) {
     scene::Layers& L = fo.scene.layers;
