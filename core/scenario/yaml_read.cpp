@@ -255,7 +255,52 @@ void Cur::opt(const char* key, Vec3& out, const Range& r) const {
   if (auto c = get(key)) out = c->as_vec3(r);
 }
 
+namespace {
+
+// Deepest nesting of flow collections ([ and {) outside comments and quotes, with the position
+// where the limit is first exceeded. yaml-cpp parses nesting recursively: bound it first.
+bool nesting_ok(const std::string& text, int limit, int& line, int& col) {
+  int depth = 0;
+  line = 1;
+  col = 0;
+  char quote = 0;
+  bool comment = false;
+  for (char c : text) {
+    ++col;
+    if (c == '\n') {
+      ++line;
+      col = 0;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '#') comment = true;
+    else if (c == '"' || c == '\'') quote = c;
+    else if (c == '[' || c == '{') {
+      if (++depth > limit) return false;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 YAML::Node parse_yaml(const std::string& text, const std::string& file) {
+  int line = 0, col = 0;
+  if (!nesting_ok(text, 64, line, col)) {
+    LoadError e;
+    e.file = file;
+    e.line = line;
+    e.column = col;
+    e.message = "lists or mappings nested more than 64 deep";
+    throw LoadFailure{e};
+  }
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& ex) {

@@ -318,6 +318,14 @@ TEST(ScenarioLoader, MissingScenarioFileIsAnError) {
   EXPECT_NE(err.message.find("cannot open"), std::string::npos);
 }
 
+TEST(ScenarioLoader, RejectsDeepNestingBeforeParsing) {
+  const std::string text = "version: 1\nagents: " + std::string(100000, '[') + "\n";
+  const LoadError e = load_err(text);
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.column, 8 + 65);  // the 65th bracket
+  EXPECT_NE(e.message.find("nested"), std::string::npos) << e.str();
+}
+
 TEST(ScenarioLoader, RejectsHugeAgentListBeforeBuilding) {
   std::string text = "version: 1\nagents:\n";
   for (int i = 0; i < kMaxAgents + 1; ++i) text += "  - {position: [0, 0, 1]}\n";
