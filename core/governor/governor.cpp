@@ -557,7 +557,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     const world::Plane& pl = m.planes[d.active_plane];
     dir = -pl.n;
     d.phase_term = kDsmWalls;
-    d.V = V_P;
+    // Equal gains: the wall term uses V along the normal only, which is the slice drawn.
+    const double r_n = reach_along(m, e, ed, V_P, pl.n);
+    d.V = m.isotropic ? r_n * r_n / m.pos_fam.pinv11[0] : V_P;
     d.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
   } else {
     dir = e.norm() > 1e-9 ? Vec3(e.normalized()) : Vec3::UnitX();
