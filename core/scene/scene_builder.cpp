@@ -7,6 +7,9 @@
 //   agents           drones, shadows, r, v, links, safety sets, prediction
 //   field and graph  navigation-field slice, communication lines
 //   hud              time, mode, DSM bars
+// GCC 12 reports a false -Wrestrict inside std::string concatenation (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+
 #include "core/scene/scene_builder.h"
 
 #include "core/governor/governor.h"

@@ -1,4 +1,7 @@
 // Headless frame output: EGL context + offscreen target + GL renderer, PNG files, ffmpeg pipe.
+// GCC 12 reports a false -Wrestrict inside std::string concatenation (GCC bug 105329).
+#pragma GCC diagnostic ignored "-Wrestrict"
+
 #include "ui/render/frame_output.h"
 
 #include "ui/render/egl_context.h"
