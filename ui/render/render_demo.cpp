@@ -2,7 +2,7 @@
 // renders the final state headless (EGL) to a PNG; optionally times repeated frames.
 //
 //   derg_render_demo [--out frame.png] [--agents N] [--time s] [--size WxH] [--all-layers]
-//                    [--repeat K] [--video out.mp4] [--samples S] [--hide LAYER]...
+//                    [--repeat K] [--video out.mp4] [--samples S] [--hide LAYER]... [--dsm TYPE]
 #include "core/scene/scene_builder.h"
 #include "core/sim/simulation.h"
 #include "ui/render/egl_context.h"
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   double t_end = 2.0;
   bool all_layers = false;
   std::vector<std::string> hide;  // layers to switch off
+  std::string dsm;                // governor DSM type name (governor::kDsmTypeNames); empty: default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -81,9 +82,10 @@ int main(int argc, char** argv) {
     else if (a == "--video") video = next();
     else if (a == "--samples") samples = std::atoi(next());
     else if (a == "--hide") hide.push_back(next());
+    else if (a == "--dsm") dsm = next();
     else {
       std::fprintf(stderr, "usage: derg_render_demo [--out PNG] [--agents N] [--time s] [--size WxH] "
-                           "[--all-layers] [--repeat K] [--video MP4] [--samples S] [--hide LAYER]...\n");
+                           "[--all-layers] [--repeat K] [--video MP4] [--samples S] [--hide LAYER]... [--dsm TYPE]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -93,6 +95,18 @@ int main(int argc, char** argv) {
   }
 
   sim::SimConfig cfg = demo_config(n);
+  if (!dsm.empty()) {
+    bool found = false;
+    for (std::size_t k = 0; k < governor::kDsmTypeNames.size(); ++k)
+      if (dsm == governor::kDsmTypeNames[k]) {
+        cfg.governor.dsm = static_cast<governor::DsmType>(k);
+        found = true;
+      }
+    if (!found) {
+      std::fprintf(stderr, "derg_render_demo: unknown --dsm %s (lyapunov, optimal_lyapunov, trajectory)\n", dsm.c_str());
+      return 2;
+    }
+  }
   std::unique_ptr<sim::Simulation> sim;
   try {
     sim = std::make_unique<sim::Simulation>(cfg);
