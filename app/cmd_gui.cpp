@@ -26,6 +26,7 @@ void gui_usage(std::FILE* out) {
                "  --frames N            quit after N frames\n"
                "  --no-vsync            do not wait for the display (frame-time measurements)\n"
                "  --frame-times         print frame-time statistics on exit\n"
+               "  --msaa N              multisample the window N times (default 4; 0 is fastest in software GL)\n"
                "  --config-dir DIR      settings and imgui.ini (default $XDG_CONFIG_HOME/derg)\n"
                "  --no-persist          do not read or write settings\n"
                "Press F1 in the window for every control.\n");
@@ -66,6 +67,15 @@ int cmd_gui(int argc, char** argv) {
       opt.persist = false;
     } else if (a == "--no-vsync") {
       win.vsync = false;
+    } else if (a == "--msaa") {
+      const char* v = value("a sample count");
+      if (!v) return 2;
+      win.samples = std::atoi(v);
+      win.samples_explicit = true;
+      if (win.samples < 0 || win.samples > 16) {
+        std::fprintf(stderr, "derg gui: --msaa expects 0 to 16\n");
+        return 2;
+      }
     } else if (a == "--frame-times") {
       win.print_frame_times = true;
     } else if (a == "--size") {

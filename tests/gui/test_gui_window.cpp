@@ -87,16 +87,18 @@ TEST(GuiWindow, DergOpensAWindowDrawsTheRoomAndTakesAScreenshot) {
   fs::create_directories(dir);
   const fs::path shot = dir / "window.png";
   const fs::path script = dir / "script.txt";
-  // Drag cf1's target into the +x wall, open the help overlay at the end, screenshot, quit.
+  // Drag cf1's target into the +x wall, record a short video, screenshot, quit.
   std::ofstream(script) << "fixed_dt 0.0333\n"
                            "at 5 move_world 0.5 0.5 0.8\n"
                            "at 6 down left\n"
                            "at 8 move_world 1.2 0.5 0.8\n"
                            "at 10 move_world 2.8 0.5 0.8\n"
                            "at 12 up left\n"
+                           "at 14 key F9\n"  // video on (ffmpeg child)
+                           "at 30 key F9\n"  // and off
                            "at 40 screenshot "
                         << shot.string() << "\nat 40 quit\n";
-  const std::string cmd = "DISPLAY=:" + std::to_string(x.display) + " XDG_CONFIG_HOME=" + (dir / "cfg").string() +
+  const std::string cmd = "cd '" + dir.string() + "' && DISPLAY=:" + std::to_string(x.display) + " XDG_CONFIG_HOME=" + (dir / "cfg").string() +
                           " '" + DERG_EXE + "' gui --script '" + script.string() + "' --size 1280x800 2>" +
                           (dir / "stderr.txt").string();
   const int rc = std::system(cmd.c_str());
@@ -109,6 +111,11 @@ TEST(GuiWindow, DergOpensAWindowDrawsTheRoomAndTakesAScreenshot) {
   // Settings and imgui.ini persisted under XDG_CONFIG_HOME/derg.
   EXPECT_TRUE(fs::exists(dir / "cfg/derg/gui.yaml"));
   EXPECT_TRUE(fs::exists(dir / "cfg/derg/imgui.ini"));
+  // The video went through ffmpeg into an MP4 file.
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {
+    ASSERT_TRUE(fs::exists(dir / "derg-video.mp4")) << stderr_text;
+    EXPECT_GT(fs::file_size(dir / "derg-video.mp4"), 2000u);
+  }
 
   int w = 0, h = 0, c = 0;
   unsigned char* img = stbi_load(shot.string().c_str(), &w, &h, &c, 3);

@@ -105,6 +105,24 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
     return 1;
   }
   glfwMakeContextCurrent(w);
+  // Software GL (llvmpipe, e.g. under Xvfb) pays about 3x per frame for multisampling: unless
+  // the samples were asked for, reopen the window without it.
+  if (win.samples > 0 && !win.samples_explicit) {
+    const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string rs = r ? r : "";
+    if (rs.find("llvmpipe") != std::string::npos || rs.find("softpipe") != std::string::npos ||
+        rs.find("swrast") != std::string::npos) {
+      glfwDestroyWindow(w);
+      glfwWindowHint(GLFW_SAMPLES, 0);
+      w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
+      if (!w) {
+        error = "cannot open a window with OpenGL 3.3: " + g_glfw_error;
+        glfwTerminate();
+        return 1;
+      }
+      glfwMakeContextCurrent(w);
+    }
+  }
   glfwSwapInterval(win.vsync ? 1 : 0);
 
   GuiOptions app_opt = app_opt_in;
@@ -131,9 +149,10 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
 
     bool told_no_pad = false;
     auto last = std::chrono::steady_clock::now();
-    std::vector<double> frame_ms;
+    std::vector<double> frame_ms, app_ms, sim_ms, scene_ms, ui_ms, uib_ms, sb_ms;
     long frames = 0;
     bool idle = false;
+    int last_fw = 0, last_fh = 0;
     while (!glfwWindowShouldClose(w)) {
       // An iconified window waits for events instead of spinning; a paused, idle app waits a
       // little (input wakes it).
@@ -153,6 +172,8 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       glfwGetFramebufferSize(w, &fw, &fh);
       glfwGetWindowSize(w, &ww, &wh);
       if (fw <= 0 || fh <= 0) continue;
+      last_fw = fw;
+      last_fh = fh;
       // Cursor in framebuffer pixels (HiDPI: framebuffer larger than the window).
       const double kx = ww > 0 ? static_cast<double>(fw) / ww : 1.0;
       const double ky = wh > 0 ? static_cast<double>(fh) / wh : 1.0;
@@ -173,7 +194,14 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       glViewport(0, 0, fw, fh);
       const FrameResult r = app.frame(ev, fw, fh);
       glfwSwapBuffers(w);
-      frame_ms.push_back(app.times().frame_ms);
+      // Whole frame: input, app, buffer swap (llvmpipe rasterises at the swap).
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - now).count());
+      app_ms.push_back(app.times().frame_ms);
+      sim_ms.push_back(app.times().sim_ms);
+      scene_ms.push_back(app.times().scene_ms);
+      sb_ms.push_back(app.times().scene_build_ms);
+      ui_ms.push_back(app.times().ui_ms);
+      uib_ms.push_back(app.times().ui_build_ms);
       ++frames;
       idle = r.idle;
       // Edges of this frame are consumed; held state stays.
@@ -188,13 +216,23 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
     }
     if (win.print_frame_times && !frame_ms.empty()) {
       // Skip the first frames (shader compilation, first uploads).
-      std::vector<double> v(frame_ms.begin() + std::min<std::size_t>(10, frame_ms.size() - 1), frame_ms.end());
-      std::sort(v.begin(), v.end());
-      double sum = 0;
-      for (double x : v) sum += x;
-      std::printf("frames %zu  mean %.2f ms  median %.2f ms  p95 %.2f ms  max %.2f ms  (%d drones)\n", v.size(),
-                  sum / static_cast<double>(v.size()), v[v.size() / 2], v[v.size() * 95 / 100], v.back(),
-                  app.simulation().num_agents());
+      auto report = [&](const char* what, const std::vector<double>& all) {
+        std::vector<double> v(all.begin() + std::min<std::size_t>(10, all.size() - 1), all.end());
+        std::sort(v.begin(), v.end());
+        double sum = 0;
+        for (double x : v) sum += x;
+        std::printf("%-28s frames %zu  mean %.2f ms  median %.2f ms  p95 %.2f ms  max %.2f ms\n", what, v.size(),
+                    sum / static_cast<double>(v.size()), v[v.size() / 2], v[v.size() * 95 / 100], v.back());
+      };
+      std::printf("%d drones, %dx%d px, sim time %.2f s, real-time factor %.2f\n", app.simulation().num_agents(),
+                  app.times().frame_ms >= 0 ? last_fw : 0, last_fh, app.simulation().time(), app.real_time_factor());
+      report("whole frame (incl. swap)", frame_ms);
+      report("GuiApp::frame (CPU)", app_ms);
+      report("  of which sim stepping", sim_ms);
+      report("  of which scene + 3-D draw", scene_ms);
+      report("    of which the draw list", sb_ms);
+      report("  of which ImGui panels", ui_ms);
+      report("    of which building them", uib_ms);
     }
     app.shutdown();
   }

@@ -13,6 +13,7 @@ struct WindowOptions {
   int width = 1280, height = 800;  // initial window size, screen coordinates
   bool vsync = true;               // swap interval 1 (display rate)
   int samples = 4;                 // MSAA samples of the window's framebuffer (0: none)
+  bool samples_explicit = false;   // false: software GL drops to 0 samples (much faster there)
   long max_frames = -1;            // stop after this many frames (< 0: until closed)
   bool print_frame_times = false;  // print mean / p95 frame time on exit (stdout)
 };

@@ -13,9 +13,12 @@
 #include <imgui.h>
 #include <imgui_internal.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -46,6 +49,11 @@ std::string GuiApp::config_path(const char* file) const {
 bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   opt_ = opt;
   const double ui = std::clamp(opt_.ui_scale, 0.5, 4.0);
+
+  // The simulation shares the machine with the GL rasteriser (software GL uses threads) and
+  // the UI: unless OMP_NUM_THREADS says otherwise, it gets half the cores. Results do not
+  // depend on the thread count, so replays still match `derg run`.
+  if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(std::max(1, omp_get_num_procs() / 2));
 
   // Settings first: they choose layers, panels, speed and the gamepad mapping.
   if (opt_.persist) {
@@ -614,8 +622,7 @@ void GuiApp::step_sim(double wall_dt) {
     while (accum_ >= dt_c) {
       one();
       accum_ -= dt_c;
-      if ((steps & 7) == 0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 0.04) {
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > 0.04) {
         accum_ = std::min(accum_, dt_c);
         break;
       }
@@ -801,12 +808,14 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
 
   // 3-D scene into the bound framebuffer.
   build_scene(fb_w, fb_h);
+  const auto t2b = clock::now();
   renderer_->render(list_, camera_, fb_w, fb_h);
   const auto t3 = clock::now();
 
   // Panels over it.
   draw_panels(fb_w, fb_h);
   ImGui::Render();
+  const auto t3b = clock::now();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   const auto t4 = clock::now();
 
@@ -847,7 +856,9 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   times_.frame_ms = ms(t0, t5);
   times_.sim_ms = ms(t1, t2);
   times_.scene_ms = ms(t2, t3);
+  times_.scene_build_ms = ms(t2, t2b);
   times_.ui_ms = ms(t3, t4);
+  times_.ui_build_ms = ms(t3, t3b);
   times_.avg_frame_ms = frame_ == 1 ? times_.frame_ms : 0.95 * times_.avg_frame_ms + 0.05 * times_.frame_ms;
   return res;
 }

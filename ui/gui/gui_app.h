@@ -65,7 +65,9 @@ struct FrameTimes {
   double frame_ms = 0.0;   // whole frame() call (CPU side, before buffer swap)
   double sim_ms = 0.0;     // simulation stepping
   double scene_ms = 0.0;   // scene building + 3-D render submission
+  double scene_build_ms = 0.0;  // of which building the draw list
   double ui_ms = 0.0;      // ImGui build + render
+  double ui_build_ms = 0.0;  // of which building the panels (the rest is ImGui's GL draw)
   double avg_frame_ms = 0.0;  // exponential average of frame_ms
 };
 

@@ -459,8 +459,9 @@ void Panels::plots(GuiApp& a) {
     ImGui::TextDisabled("select a drone to plot its DSM terms");
   }
   ImGui::Text("closest pair (distance - 2R) and wall clearance, m");
-  const double sep_seen = a.min_sep_seen_ >= 1e8 ? NAN : a.min_sep_seen_ - 2.0 * s.config().agent_radius;
-  ImGui::TextDisabled("lowest so far: pairs %.3f, walls %.3f (gaps: no pair within range)", sep_seen, a.min_clear_seen_);
+  char sep_txt[32] = "none in range";
+  if (a.min_sep_seen_ < 1e8) std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_sep_seen_ - 2.0 * s.config().agent_radius);
+  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clear_seen_);
   std::vector<Series> ser(2);
   ser[0] = {{}, IM_COL32(255, 120, 140, 255), "pairs"};
   ser[1] = {{}, IM_COL32(90, 170, 255, 255), "walls"};
