@@ -640,7 +640,16 @@ void GuiApp::step_sim(double wall_dt) {
 void GuiApp::sample_history() {
   const sim::StepRecord& rec = sim_->record();
   const double two_r = 2.0 * sim_->config().agent_radius;
-  hist_.push_back({rec.t, rec.min_separation >= 1e8 ? 1e9 : rec.min_separation - two_r, rec.min_clearance});
+  // The record's separation covers the pairs the simulation checks (near ones); for a
+  // classroom-size swarm the closest pair is computed here so the plot is never empty.
+  double sep = rec.min_separation;
+  if (sep >= 1e8 && rec.agents.size() >= 2 && rec.agents.size() <= 300) {
+    for (std::size_t i = 0; i < rec.agents.size(); ++i)
+      for (std::size_t j = i + 1; j < rec.agents.size(); ++j)
+        sep = std::min(sep, (rec.agents[i].p - rec.agents[j].p).norm());
+  }
+  min_sep_seen_ = std::min(min_sep_seen_, sep);
+  hist_.push_back({rec.t, sep >= 1e8 ? 1e9 : sep - two_r, rec.min_clearance});
   const std::size_t keep = static_cast<std::size_t>(settings_.plot_seconds / history_dt_) + 1;
   while (hist_.size() > keep) hist_.pop_front();
   if (hist_dsm_.size() != rec.agents.size()) hist_dsm_.assign(rec.agents.size(), {});

@@ -252,6 +252,37 @@ void Panels::controls(GuiApp& a) {
     ImGui::SameLine();
     ImGui::TextDisabled("(+/-)");
   }
+  // Teleop.
+  if (ImGui::CollapsingHeader("Teleop", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (a.selection_.empty()) ImGui::TextDisabled("no drone selected (click one, Tab cycles)");
+    else if (a.selection_.size() == 1) {
+      const int i = a.selection_.front();
+      const Vec3 r = s.targets()[static_cast<std::size_t>(i)];
+      const Vec3 p = s.states()[static_cast<std::size_t>(i)].p;
+      ImGui::Text("%s  target (%.2f, %.2f, %.2f) m", agent_name(s.config(), i).c_str(), r.x(), r.y(), r.z());
+      ImGui::Text("      position (%.2f, %.2f, %.2f) m", p.x(), p.y(), p.z());
+    } else {
+      ImGui::Text("%zu drones selected (the group keeps its shape)", a.selection_.size());
+    }
+    if (ImGui::Button("Take off all")) a.take_off_all();
+    ImGui::SameLine();
+    if (ImGui::Button("Land all")) a.land_all();
+    ImGui::SameLine();
+    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.7f, 0.12f, 0.1f, 1.0f));
+    if (a.estop_) {
+      if (ImGui::Button("Release stop")) a.estop_ = false;
+    } else if (ImGui::Button("STOP")) {
+      a.emergency_stop();
+    }
+    ImGui::PopStyleColor();
+    if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
+    if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
+    if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
+    ImGui::Checkbox("scenario's scripted targets", &a.play_script_);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets.\n"
+                        "A recording replays with `derg run` only with the script on.");
+  }
   // Governor, switched live.
   if (ImGui::CollapsingHeader("Governor", ImGuiTreeNodeFlags_DefaultOpen)) {
     bool on = s.config().use_governor;
@@ -300,37 +331,6 @@ void Panels::controls(GuiApp& a) {
         a.gov_edit_ = s.config().governor;
       }
     }
-  }
-  // Teleop.
-  if (ImGui::CollapsingHeader("Teleop", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (a.selection_.empty()) ImGui::TextDisabled("no drone selected (click one, Tab cycles)");
-    else if (a.selection_.size() == 1) {
-      const int i = a.selection_.front();
-      const Vec3 r = s.targets()[static_cast<std::size_t>(i)];
-      const Vec3 p = s.states()[static_cast<std::size_t>(i)].p;
-      ImGui::Text("%s  target (%.2f, %.2f, %.2f) m", agent_name(s.config(), i).c_str(), r.x(), r.y(), r.z());
-      ImGui::Text("      position (%.2f, %.2f, %.2f) m", p.x(), p.y(), p.z());
-    } else {
-      ImGui::Text("%zu drones selected (the group keeps its shape)", a.selection_.size());
-    }
-    if (ImGui::Button("Take off all")) a.take_off_all();
-    ImGui::SameLine();
-    if (ImGui::Button("Land all")) a.land_all();
-    ImGui::SameLine();
-    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.7f, 0.12f, 0.1f, 1.0f));
-    if (a.estop_) {
-      if (ImGui::Button("Release stop")) a.estop_ = false;
-    } else if (ImGui::Button("STOP")) {
-      a.emergency_stop();
-    }
-    ImGui::PopStyleColor();
-    if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
-    if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
-    if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
-    ImGui::Checkbox("scenario's scripted targets", &a.play_script_);
-    if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets.\n"
-                        "A recording replays with `derg run` only with the script on.");
   }
   // Files.
   if (ImGui::CollapsingHeader("Files")) {
@@ -387,7 +387,10 @@ void Panels::safety(GuiApp& a) {
   ImGui::TextDisabled("bar: Delta / kappa (speed allowed to v); text: active constraint");
   const float w = ImGui::GetContentRegionAvail().x;
   // Selected drone's terms first.
-  if (!a.selection_.empty() && a.selection_.front() < static_cast<int>(rec.agents.size())) {
+  if (!on) {
+    ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "governor off: direct mode, nothing keeps the drones safe");
+    ImGui::Separator();
+  } else if (!a.selection_.empty() && a.selection_.front() < static_cast<int>(rec.agents.size())) {
     const int i = a.selection_.front();
     const auto& g = rec.agents[static_cast<std::size_t>(i)].gov;
     ImGui::Text("%s: each DSM term", agent_name(s.config(), i).c_str());
