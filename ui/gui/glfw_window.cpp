@@ -6,6 +6,7 @@
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,9 @@ namespace derg::gui {
 namespace {
 
 std::string g_glfw_error;  // last GLFW error message (GLFW reports through a C callback)
+volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: close the window cleanly (settings saved)
+
+void on_signal(int) { g_stop = 1; }
 
 void on_error(int code, const char* msg) {
   g_glfw_error = "GLFW error " + std::to_string(code) + ": " + (msg ? msg : "");
@@ -153,11 +157,14 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
     long frames = 0;
     bool idle = false;
     int last_fw = 0, last_fh = 0;
-    while (!glfwWindowShouldClose(w)) {
+    g_stop = 0;
+    auto old_int = std::signal(SIGINT, on_signal);
+    auto old_term = std::signal(SIGTERM, on_signal);
+    while (!glfwWindowShouldClose(w) && !g_stop) {
       // An iconified window waits for events instead of spinning; a paused, idle app waits a
       // little (input wakes it).
       if (glfwGetWindowAttrib(w, GLFW_ICONIFIED)) {
-        glfwWaitEvents();
+        glfwWaitEventsTimeout(0.5);  // wakes now and then to see a signal
         last = std::chrono::steady_clock::now();
         continue;
       }
@@ -214,6 +221,8 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       }
       if (win.max_frames >= 0 && frames >= win.max_frames) break;
     }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
     if (win.print_frame_times && !frame_ms.empty()) {
       // Skip the first frames (shader compilation, first uploads).
       auto report = [&](const char* what, const std::vector<double>& all) {

@@ -788,6 +788,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
     if (settings_.cam_distance > 0.0 && frame_ == 0 && opt_.persist) {
       camera_.yaw = settings_.cam_yaw;
       camera_.pitch = settings_.cam_pitch;
+      camera_.distance = settings_.cam_distance;
     }
     camera_framed_ = true;
   }
