@@ -434,7 +434,8 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
     const double slack = dist - cyl.radius - m.Ra;
     nf[kNfObstacles] += nf_ramp(slack, c.zeta_o, c.delta_o) * u;
-    if (slack <= c.zeta_o) nf[kNfObstacleCirc] += c.alpha_o * circ_scale * nf_circulation_dir(u);
+    const double ramp_o = nf_ramp(slack, c.zeta_o, c.delta_o);  // circulation faded as for agents
+    nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp_o) * circ_scale * nf_circulation_dir(u);
     if (slack <= c.delta_o) add_normal(u);
   }
 
@@ -477,8 +478,12 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     const double nn = n.norm();
     if (sp.dist > 1e-6 && nn > 1e-9) n /= nn;
     else n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
-    nf[kNfAgents] += nf_ramp(g, c.zeta_a, c.delta_a) * n;
-    nf[kNfAgentCirc] += c.alpha_a * circ_scale * nf_circulation_dir(n);
+    const double ramp = nf_ramp(g, c.zeta_a, c.delta_a);
+    nf[kNfAgents] += ramp * n;
+    // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
+    // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on
+    // at g = ζ_a makes v chatter on that boundary).
+    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * nf_circulation_dir(n);
     if (g <= c.delta_a) add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
     if (tubes) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
