@@ -683,6 +683,11 @@ void GuiApp::build_scene(int w, int h) {
   o.field_agent = o.selected >= 0 ? o.selected : 0;
   o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0;
   o.title = scenario_.name;
+  // Large swarms: the nearest communication links only, and names only up to 30 drones, so
+  // the picture stays readable (and cheap to draw in software GL).
+  const int n = sim_->num_agents();
+  o.max_graph_edges = n > 20 ? static_cast<std::size_t>(3 * n) : 4000;
+  o.layers.labels = settings_.layers.labels && n <= 30;
   builder_.build(*sim_, w, h, list_);
   // GUI overlays: selection rings, hover ring, the grabbed target's height guide.
   const double ring = std::max(0.12, 1.6 * sim_->config().agent_radius);

@@ -201,7 +201,7 @@ void Panels::menu(GuiApp& a) {
     ImGui::MenuItem("Predicted trajectory", nullptr, &l.prediction);
     ImGui::MenuItem("Navigation field (selected drone)", nullptr, &l.nav_field);
     ImGui::MenuItem("Communication graph", nullptr, &l.comm_graph);
-    ImGui::MenuItem("Labels", nullptr, &l.labels);
+    ImGui::MenuItem("Labels (up to 30 drones)", nullptr, &l.labels);
     ImGui::MenuItem("HUD in the 3-D view", nullptr, &l.hud);
     ImGui::Separator();
     ImGui::MenuItem("Controls", nullptr, &a.settings_.show_controls);
