@@ -20,8 +20,8 @@ rates:
 
 governor:
   enabled: true
-  dsm: lyapunov
-  protocol: spheres
+  dsm: optimal_lyapunov   # optimally aligned level sets (erg-theory.md §3.3)
+  protocol: tubes         # adaptive trajectory tubes (§7)
   kappa: 1.5             # m/s
 
 # The drones start on the floor and take off to 0.8 m at t = 0.
