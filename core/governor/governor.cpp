@@ -167,20 +167,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   m.metric = c.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / c.agent_z_scale);
 
   // Interaction radius: two agents interact when their objects (sphere or tube) come within
-  // 2R_a + s_i + s_j + ζ_a + inflation; a position lies within `ext` of every point of its
-  // own object. The axis of a tube ([v, p], or ±r_∥ about v for level-set capsules) is bounded by the at-rest thrust jump
-  // a_max/k_p plus the tracking lag (k_d/k_p)·u_max, and may overshoot by as much again.
-  const double kp_min = m.kp.minCoeff(), lag = (m.kd.cwiseQuotient(m.kp)).maxCoeff() * m.u_max;
-  double rad, ext;
-  if (c.protocol == Protocol::Spheres) {
-    rad = c.sphere_radius;
-    ext = 2.0 * c.sphere_radius;
-  } else {
-    rad = c.tube_radius_max;
-    ext = 2.0 * (m.a_max / kp_min + lag) + c.tube_radius_max;
-  }
-  const double infl = c.neighbour_growth * m.u_max * (c.neighbour_timeout + 0.05);
-  m.interaction = 1.2 * (2.0 * agent_radius + 2.0 * rad + c.zeta_a + infl + 2.0 * ext) + 0.2;
+  // 2R_a + ζ_a + inflation of each other; the objects' radii and lengths are in the extent the
+  // caller measures, the message age in its max_age (see interaction_radius()).
+  m.interaction_base = 2.0 * agent_radius + c.zeta_a;
 
   // §3.5 prediction setup (pointers into this heap-allocated model).
   m.pred.prm = &m.prm;
@@ -197,7 +186,20 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   return mp;
 }
 
-double interaction_radius(const Model& m) { return m.interaction; }
+double interaction_radius(const Model& m, double max_extent, double max_age) {
+  // A delivered message is inflated by up to neighbour_growth·u_max·age (§6.3); and an agent that
+  // comes into range must be heard before it interacts: with a lossy channel allow kDiscover for
+  // that, during which the pair closes by at most 2·u_max·kDiscover. Beyond the radius the agents
+  // are still ζ_a apart, so a neighbour heard late is repelled late, never missed.
+  constexpr double kDiscover = 0.02;  // s
+  const double infl = m.cfg.neighbour_growth * m.u_max * std::max(0.0, max_age) + 2.0 * m.u_max * kDiscover;
+  return 1.2 * (m.interaction_base + infl + 2.0 * std::max(0.0, max_extent)) + 0.1;
+}
+
+double message_extent(const Message& msg) {
+  const double far = std::max({(msg.p0 - msg.p).norm(), (msg.p1 - msg.p).norm(), (msg.v - msg.p).norm()});
+  return far + std::max(0.0, msg.radius);
+}
 
 void reset(const Model& m, State& st, const Vec3& p0) {
   st.v = p0;

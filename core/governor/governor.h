@@ -62,8 +62,14 @@ struct Input {
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
 
 // Centre-to-centre distance between two agents' positions beyond which neither can affect the
-// other's update (largest interaction distance, m). The simulation delivers messages only from
-// agents within min(channel range, this) and sizes its neighbour grid by it.
-double interaction_radius(const Model& m);
+// other's update (largest interaction distance, m), given `max_extent`: the largest distance from
+// any agent's position to any point of the object (sphere or tube, radius included) it last
+// broadcast, and `max_age`, the age of a message when it is delivered (channel delay plus the
+// steps of the exchange), s. For one pair, `max_extent` may be the mean of the two agents'
+// extents. The simulation delivers messages only from agents within min(channel range, this)
+// and sizes its neighbour grid by it.
+double interaction_radius(const Model& m, double max_extent, double max_age);
+// The object an agent broadcast reaches this far from its position p (radius included), m.
+double message_extent(const Message& msg);
 
 }  // namespace derg::governor

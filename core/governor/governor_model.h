@@ -32,7 +32,7 @@ class Model {
   double u_max = 2.25;                      // bound on ‖v̇‖ = κ · rho_max, m/s
   bool isotropic = true;                    // equal gains on all axes (capsule tubes under Lyapunov DSMs)
   Vec3 metric = Vec3::Ones();               // agent metric weights W = diag(metric) (xy-only: z = 0)
-  double interaction = 3.0;                 // interaction_radius(), m
+  double interaction_base = 3.0;            // interaction_radius() without the objects' extents, m
   PredictionSetup pred;                     // trajectory DSM prediction setup
 };
 

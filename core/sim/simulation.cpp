@@ -207,7 +207,21 @@ void Simulation::exchange() {
 void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const int n = num_agents();
   const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
-  const double radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_));
+  // Each agent's object extent (its own newest and the one being delivered), plus how far it may
+  // have moved since it broadcast (delay + a step). A pair is delivered when within the
+  // governor's interaction radius for the mean of the two extents; the grid uses the largest.
+  const double age = cfg_.channel.delay + 2.0 * dt_control_;
+  double ext_max = 0.0;
+  extent_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    double e = governor::message_extent(gov_[j].last_msg);
+    if (!initial) e = std::max(e, governor::message_extent(msgs[j]));
+    extent_[j] = e + states_[j].v.norm() * age;
+    ext_max = std::max(ext_max, extent_[j]);
+  }
+  const double radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_, ext_max, age));
+  const double r_base = governor::interaction_radius(*gov_model_, 0.0, age);
+  const double r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
   const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
   const double t_now = time();
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
@@ -223,6 +237,8 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
       const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
       if (m.sender < 0) return;
+      const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
+      if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
       if (!initial && loss > 0.0 &&
           u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
         return;

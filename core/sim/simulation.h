@@ -121,6 +121,7 @@ class Simulation {
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
   std::vector<int> scratch_;
+  std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
   world::NeighborGrid grid_;
