@@ -29,6 +29,7 @@ struct BenchOptions {
   int reps = 5;               // repetitions; the median is reported
   double rep_seconds = 0.25;  // wall time aimed at per repetition
   int naive_max = 4096;       // largest swarm timed with the O(N²) neighbour loop
+  governor::Protocol protocol = governor::Protocol::Spheres;  // exchange protocol of every run
   bool json = false;
 };
 
@@ -45,10 +46,11 @@ struct Row {
 // A realistic room density: agents on a 0.6 m lattice in two layers (0.9 m and 1.7 m), room
 // scaled to fit; each target 0.4 m away in a direction that differs per agent, so governors,
 // fields and neighbours are all active.
-sim::SimConfig swarm(int n, governor::DsmType dsm, bool governor_on, bool naive) {
+sim::SimConfig swarm(int n, governor::DsmType dsm, governor::Protocol protocol, bool governor_on, bool naive) {
   sim::SimConfig c;
   c.use_governor = governor_on;
   c.governor.dsm = dsm;
+  c.governor.protocol = protocol;
   c.brute_force_neighbours = naive;
   const int per_layer = (n + 1) / 2;
   const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(per_layer))));
@@ -104,7 +106,7 @@ double time_steps(sim::Simulation& s, const BenchOptions& o) {
 
 double time_config(int n, governor::DsmType dsm, bool gov, bool naive, int threads, const BenchOptions& o) {
   omp_set_num_threads(threads);
-  sim::Simulation s(swarm(n, dsm, gov, naive));
+  sim::Simulation s(swarm(n, dsm, o.protocol, gov, naive));
   set_targets(s);
   return time_steps(s, o);
 }
@@ -129,11 +131,13 @@ bool parse_list(const char* arg, std::vector<int>& out) {
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: derg bench [--agents N[,N...]] [--dsm lyapunov|optimal_lyapunov|trajectory|all]\n"
-               "                  [--threads T[,T...]] [--reps R] [--rep-seconds S] [--naive-max N] [--json]\n"
+               "                  [--protocol spheres|tubes] [--threads T[,T...]] [--reps R]\n"
+               "                  [--rep-seconds S] [--naive-max N] [--json]\n"
                "Times Simulation::step() (governor 500 Hz, physics 1 kHz) per swarm size, DSM type and\n"
                "thread count; median of R repetitions after a warm-up. Also: ratio to the naive O(N^2)\n"
                "neighbour loop (sizes <= --naive-max, default 4096) and to direct mode (no governor).\n"
-               "Defaults: --agents 4,16,64,256,1024,4096,16384 --dsm all --threads 1,2 --reps 5.\n");
+               "Defaults: --agents 4,16,64,256,1024,4096,16384 --dsm all --protocol spheres --threads 1,2\n"
+               "--reps 5. Swarm: a 0.6 m lattice in two layers (0.9 m, 1.7 m), targets 0.4 m away.\n");
 }
 
 }  // namespace
@@ -170,6 +174,16 @@ int cmd_bench(int argc, char** argv) {
         if (d == "all" || d == governor::kDsmTypeNames[k]) o.dsms.push_back(static_cast<governor::DsmType>(k));
       if (o.dsms.empty()) {
         std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--protocol") {
+      const char* v = need("--protocol");
+      if (!v) return 2;
+      const std::string p = v;
+      if (p == "spheres") o.protocol = governor::Protocol::Spheres;
+      else if (p == "tubes") o.protocol = governor::Protocol::Tubes;
+      else {
+        std::fprintf(stderr, "derg bench: --protocol expects spheres or tubes, got '%s'\n", v);
         return 2;
       }
     } else if (a == "--reps" || a == "--naive-max") {
@@ -237,10 +251,10 @@ int cmd_bench(int argc, char** argv) {
     std::printf("[\n");
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const Row& r = rows[k];
-      std::printf("  {\"agents\": %d, \"dsm\": \"%s\", \"threads\": %d, \"us_per_step\": %.3f, "
+      std::printf("  {\"agents\": %d, \"dsm\": \"%s\", \"protocol\": \"%s\", \"threads\": %d, \"us_per_step\": %.3f, "
                   "\"us_per_agent\": %.4f, \"realtime_factor\": %.4f, \"naive_over_grid\": %s, "
                   "\"governor_over_direct\": %.4f, \"rss_mib\": %.1f, \"peak_rss_mib\": %.1f}%s\n",
-                  r.agents, r.dsm.c_str(), r.threads, r.us_per_step, r.us_per_agent, r.realtime_factor,
+                  r.agents, r.dsm.c_str(), governor::kProtocolNames[static_cast<int>(o.protocol)], r.threads, r.us_per_step, r.us_per_agent, r.realtime_factor,
                   r.naive_ratio > 0 ? std::to_string(r.naive_ratio).c_str() : "null", r.direct_ratio,
                   r.rss_mib, peak_mib, k + 1 < rows.size() ? "," : "");
     }

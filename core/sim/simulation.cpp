@@ -225,7 +225,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
   const double t_now = time();
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
-  grid_.build(positions_, radius);
+  grid_.build(positions_, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
   const double loss = cfg_.channel.loss;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
@@ -378,7 +378,7 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
   const double radius = std::max(kNearestRadius, reach);
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
-  grid_.build(positions_, radius);
+  grid_.build(positions_, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
   // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {

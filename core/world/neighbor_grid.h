@@ -6,6 +6,7 @@
 
 #include "core/common/types.h"
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -15,7 +16,8 @@ class NeighborGrid {
  public:
   // Rebuilds the grid over `points` with cell edge `cell` (m, > 0).
   void build(const std::vector<Vec3>& points, double cell);
-  // Calls fn(j) for every point j != i with ‖p_j − p_i‖ ≤ radius (radius ≤ cell), in a
+  // Calls fn(j) for every point j != i with ‖p_j − p_i‖ ≤ radius (radius ≤ cell; fastest with
+  // radius ≤ cell/2, which visits 8 cells instead of 27), in a
   // deterministic order (by cell, then index); query() returns them sorted.
   template <class Fn>
   void for_each_within(int i, double radius, Fn&& fn) const;
@@ -45,17 +47,31 @@ class NeighborGrid {
 template <class Fn>
 void NeighborGrid::for_each_within(int i, double radius, Fn&& fn) const {
   const Vec3& pi = (*pts_)[i];
-  const std::int64_t cx = coord(pi.x()), cy = coord(pi.y()), cz = coord(pi.z());
+  const std::int64_t c[3] = {coord(pi.x()), coord(pi.y()), coord(pi.z())};
+  // A ball of radius ≤ cell/2 touches at most 2 cells per axis: the point's own and the one on
+  // the side of the nearer face (8 cells instead of 27). Larger radii visit all 27 neighbours.
+  std::int64_t lo[3], hi[3];
+  const bool octant = 2.0 * radius <= cell_;
+  for (int a = 0; a < 3; ++a) {
+    if (octant) {
+      const double f = pi[a] / cell_ - std::floor(pi[a] / cell_);
+      lo[a] = f < 0.5 ? c[a] - 1 : c[a];
+      hi[a] = lo[a] + 1;
+    } else {
+      lo[a] = c[a] - 1;
+      hi[a] = c[a] + 1;
+    }
+  }
   const double r2 = radius * radius;
-  for (std::int64_t dx = -1; dx <= 1; ++dx)
-    for (std::int64_t dy = -1; dy <= 1; ++dy)
-      for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        const Cell c{cx + dx, cy + dy, cz + dz};
-        const std::uint64_t b = bucket_of(c.x, c.y, c.z);
+  for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+        const Cell cc{x, y, z};
+        const std::uint64_t b = bucket_of(x, y, z);
         // A bucket may hold points of other cells (hash collisions): keep this cell's only, so
         // that no point is visited twice.
         for (int s = start_[b]; s < start_[b + 1]; ++s) {
-          if (!(sorted_cell_[s] == c)) continue;
+          if (!(sorted_cell_[s] == cc)) continue;
           const int j = order_[s];
           if (j == i) continue;
           if (((*pts_)[j] - pi).squaredNorm() <= r2) fn(j);

@@ -230,7 +230,7 @@ TEST(Simulation, InvalidConfigurationThrowsNamingTheField) {
 
 TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
   sim::SimConfig c = four_in_a_room(true);
-  for (auto& a : c.agents) a.p0 *= 0.35;  // a 0.7 m square, well inside any interaction radius
+  for (auto& a : c.agents) a.p0 *= 0.2;  // a 0.4 m square, inside the interaction radius
   for (auto& a : c.agents) a.p0.z() = 1.0;
   c.channel.delay = 0.01;  // 5 governor steps
   {
@@ -241,7 +241,7 @@ TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
     for (const auto& m : s.inbox(0)) EXPECT_NEAR(m.stamp, 44 * 0.002, 1e-12);
   }
   c.channel.delay = 0.0;
-  c.channel.range = 0.8;  // neighbours along the sides (0.7 m) but not across the diagonal (0.99 m)
+  c.channel.range = 0.48;  // neighbours along the sides (0.4 m) but not across the diagonal (0.57 m)
   {
     sim::Simulation s(c);
     s.run_until(0.1);
