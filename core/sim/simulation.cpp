@@ -44,7 +44,6 @@ Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); 
 
 Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
   if (const std::string e = cfg_.validate(); !e.empty()) throw std::invalid_argument(e);
-  cfg_.governor.neighbour_timeout = cfg_.channel.timeout;
   dt_control_ = 1.0 / cfg_.control_rate;
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_control_ / substeps_;
@@ -59,8 +58,7 @@ Simulation::~Simulation() = default;
 
 std::string Simulation::set_governor_config(const governor::GovernorConfig& g_in) {
   std::string err;
-  governor::GovernorConfig g = g_in;
-  g.neighbour_timeout = cfg_.channel.timeout;
+  const governor::GovernorConfig& g = g_in;
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err);
   if (!m) return err;

@@ -53,7 +53,7 @@ struct SimConfig {
   double control_rate = 500.0;           // controller and governor rate, Hz (Ts = 1/rate)
   std::uint64_t seed = 1;                // seeds noise and channel loss
   NoiseConfig noise;
-  ChannelConfig channel;  // its timeout also sets governor.neighbour_timeout (one source of truth)
+  ChannelConfig channel;  // the scenario loader copies its timeout into governor.neighbour_timeout
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
   // Returns an empty string when valid, else a message naming the field.
