@@ -19,6 +19,10 @@ extra=()
 # shellcheck disable=SC2206
 [[ -n "${DERG_CTEST_ARGS:-}" ]] && extra=(${DERG_CTEST_ARGS})
 
+# OpenMP threads that spin while waiting starve the other tests ctest runs in parallel on a busy
+# machine (one governor test went from 11 s to a 200 s timeout); sleeping waits avoid that.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
+
 t0=$SECONDS
 bash scripts/setup.sh
 build_dir="${DERG_BUILD_DIR:-build}"
