@@ -3,6 +3,7 @@
 // target into a wall; the drone must stay out of it and the panels must be drawn.
 #include "ui/gui/gui_app.h"
 #include "ui/render/egl_context.h"
+#include "core/scenario/loader.h"
 #include "ui/render/png_writer.h"
 
 #include <gtest/gtest.h>
@@ -220,4 +221,28 @@ TEST(GuiHeadless, RecordedInputsReplayBitIdentically) {
     EXPECT_EQ(rep.states()[static_cast<std::size_t>(i)].v, gs.states()[static_cast<std::size_t>(i)].v) << "agent " << i;
     EXPECT_EQ(rep.targets()[static_cast<std::size_t>(i)], gs.targets()[static_cast<std::size_t>(i)]) << "agent " << i;
   }
+}
+
+// Saving a scenario from the GUI keeps every governor setting chosen there (sliders included).
+TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
+  Offscreen o;
+  ASSERT_TRUE(o.start(write_scenario("derg_gui_save.yaml", "  - {position: [0.0, 0.0, 1.0]}\n"))) << o.err;
+  governor::GovernorConfig g = o.app.simulation().config().governor;
+  g.zeta_w = 0.37;
+  g.delta_a = 0.021;
+  g.sphere_radius = 0.2345678901234567;
+  g.protocol = governor::Protocol::Tubes;
+  ASSERT_EQ(o.app.simulation().set_governor_config(g), "");
+  const std::string out = (std::filesystem::temp_directory_path() / "derg_gui_saved.yaml").string();
+  std::string err;
+  ASSERT_TRUE(o.app.save_scenario(out, err)) << err;
+  scenario::LoadError le;
+  const scenario::Scenario sc = scenario::load_scenario(out, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  const governor::GovernorConfig& h = sc.sim.governor;
+  EXPECT_EQ(h.zeta_w, 0.37);
+  EXPECT_EQ(h.delta_a, 0.021);
+  EXPECT_EQ(h.sphere_radius, 0.2345678901234567);
+  EXPECT_EQ(h.protocol, governor::Protocol::Tubes);
+  EXPECT_EQ(h.kappa, g.kappa);
 }

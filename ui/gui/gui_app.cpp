@@ -253,8 +253,8 @@ bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
 }
 
 bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
-  // The scenario is written as its source text with the governor section replaced by the
-  // settings chosen in the GUI (DSM type, protocol, κ, on/off).
+  // The scenario is written as its source text with the governor section replaced by every
+  // governor setting in force (the GUI's choices included), at full precision.
   std::string text;
   if (scenario_path_.empty()) {
     text = std::string(scenario::default_scenario_text());
@@ -270,9 +270,20 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
   }
   const auto& g = sim_->config().governor;
   std::ostringstream gov;
+  gov.precision(17);
   gov << "governor:\n  enabled: " << (sim_->config().use_governor ? "true" : "false") << "\n  dsm: "
       << governor::kDsmTypeNames[static_cast<int>(g.dsm)] << "\n  protocol: "
-      << governor::kProtocolNames[static_cast<int>(g.protocol)] << "\n  kappa: " << g.kappa << "\n";
+      << governor::kProtocolNames[static_cast<int>(g.protocol)] << "\n";
+  const std::pair<const char*, double> fields[] = {
+      {"kappa", g.kappa}, {"rho_max", g.rho_max}, {"dsm_length", g.dsm_length}, {"epsilon", g.epsilon},
+      {"lyap_decay", g.lyap_decay}, {"motor_torque_reserve", g.motor_torque_reserve}, {"eta", g.eta},
+      {"zeta_w", g.zeta_w}, {"delta_w", g.delta_w}, {"zeta_o", g.zeta_o}, {"delta_o", g.delta_o},
+      {"alpha_o", g.alpha_o}, {"zeta_a", g.zeta_a}, {"delta_a", g.delta_a}, {"alpha_a", g.alpha_a},
+      {"sphere_radius", g.sphere_radius}, {"tube_radius_max", g.tube_radius_max},
+      {"agent_z_scale", g.agent_z_scale}, {"pred_horizon", g.pred_horizon}, {"pred_dt", g.pred_dt},
+      {"neighbour_timeout", g.neighbour_timeout}, {"neighbour_growth", g.neighbour_growth}};
+  for (const auto& [name, value] : fields) gov << "  " << name << ": " << value << "\n";
+  gov << "  agent_xy_only: " << (g.agent_xy_only ? "true" : "false") << "\n";
   // Replace the top-level `governor:` block (up to the next top-level key) or append one.
   std::istringstream in(text);
   std::ostringstream out;
