@@ -11,10 +11,26 @@ function(derg_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  set(env "OMP_WAIT_POLICY=passive")
+  if(DERG_SANITIZE)
+    # Instrumented code runs several times slower: scale every timeout.
+    math(EXPR T_TIMEOUT "${T_TIMEOUT} * 5")
+    # Mesa's driver is unloaded at exit, so LeakSanitizer cannot name (or suppress) its
+    # process-lifetime allocations: leak checking is off for the tests that use GL; address and
+    # undefined-behaviour checks stay on for them, and leak checks for every other test.
+    # (One variable only: gtest_discover_tests splits a list value; scripts/test.sh exports
+    # OMP_WAIT_POLICY=passive for these.)
+    if("derg::render" IN_LIST T_LIBS OR "derg::gui" IN_LIST T_LIBS)
+      set(env "ASAN_OPTIONS=detect_leaks=0:strict_string_checks=1")
+    endif()
+  endif()
   # Passive OpenMP waiting: ctest runs tests side by side on 2 cores, and spinning worker
   # threads of one test would otherwise steal the cores of the other (10x slow-downs seen).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" ENVIRONMENT "OMP_WAIT_POLICY=passive")
+  set(props TIMEOUT ${T_TIMEOUT} ENVIRONMENT "${env}")
+  if(T_LABELS)
+    list(APPEND props LABELS "${T_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 file(GLOB subdirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
