@@ -173,40 +173,34 @@ double Cur::as_double(const Range& r) const {
   return x;
 }
 
-std::int64_t Cur::as_int(std::int64_t lo, std::int64_t hi) const {
-  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+// Reads an unquoted integer scalar of type T ("+" allowed); `range` names the valid values in
+// the messages.
+template <class T>
+T Cur::parse_integer(const std::string& range) const {
   if (!node.IsScalar() || quoted(node))
     fail("expected an integer in " + range + ", got " + kind_of(node));
   const std::string& s = node.Scalar();
   const char* b = s.data();
   const char* e = s.data() + s.size();
   if (b != e && *b == '+') ++b;
-  std::int64_t x = 0;
+  T x = 0;
   auto res = std::from_chars(b, e, x);
   if (res.ec == std::errc::result_out_of_range)
     fail("integer '" + s + "' is too large; expected an integer in " + range);
   if (res.ec != std::errc() || res.ptr != e || b == e)
     fail("expected an integer in " + range + ", got '" + s + "'");
-  if (x < lo || x > hi) fail("value " + s + " is out of range; expected an integer in " + range);
   return x;
 }
 
-std::uint64_t Cur::as_u64() const {
-  const std::string range = "[0, 18446744073709551615]";
-  if (!node.IsScalar() || quoted(node))
-    fail("expected an integer in " + range + ", got " + kind_of(node));
-  const std::string& s = node.Scalar();
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  std::uint64_t x = 0;
-  auto res = std::from_chars(b, e, x);
-  if (res.ec == std::errc::result_out_of_range)
-    fail("integer '" + s + "' is too large; expected an integer in " + range);
-  if (res.ec != std::errc() || res.ptr != e || b == e)
-    fail("expected an integer in " + range + ", got '" + s + "'");
+std::int64_t Cur::as_int(std::int64_t lo, std::int64_t hi) const {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  const std::int64_t x = parse_integer<std::int64_t>(range);
+  if (x < lo || x > hi)
+    fail("value " + node.Scalar() + " is out of range; expected an integer in " + range);
   return x;
 }
+
+std::uint64_t Cur::as_u64() const { return parse_integer<std::uint64_t>("[0, 18446744073709551615]"); }
 
 bool Cur::as_bool() const {
   if (node.IsScalar() && !quoted(node)) {

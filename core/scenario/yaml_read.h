@@ -69,6 +69,11 @@ struct Cur {
   double as_double(const Range& r) const;
   std::int64_t as_int(std::int64_t lo, std::int64_t hi) const;
   std::uint64_t as_u64() const;
+ private:
+  template <class T>
+  T parse_integer(const std::string& range) const;
+
+ public:
   bool as_bool() const;
   std::string as_string() const;
   // A sequence of exactly three numbers in r.
