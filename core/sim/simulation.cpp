@@ -232,6 +232,12 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     thread_local std::vector<int> heard;
     thread_local std::vector<governor::Message> merged;
     heard.clear();
+    // Sender j's message of sent_step reaches receiver i: within range and not lost.
+    auto not_lost = [&](int j, int rcv) {
+      if ((positions_[j] - positions_[rcv]).squaredNorm() > cfg_.channel.range * cfg_.channel.range) return false;
+      return !(loss > 0.0 && u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + rcv,
+                                          sent_step)) < loss);
+    };
     for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
       const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
       if (m.sender < 0) return;
@@ -253,7 +259,14 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
         merged.push_back(initial ? gov_[sh].last_msg : msgs[sh]);
         ++h;
       } else if (sa < sh) {
-        // Not heard this step: keep the old message unless it is too old to matter.
+        // Not heard this step. If only the interaction radius kept it out (in range and not lost),
+        // a complete channel would have delivered a fresh message that cannot interact: drop the
+        // old one, which would otherwise age into a "stale neighbour" that freezes v (§6.3) for a
+        // sender that is far away. Otherwise keep it unless it is too old to matter.
+        if (!initial && not_lost(box[a].sender, i)) {
+          ++a;
+          continue;
+        }
         if (t_now - box[a].stamp <= expire) merged.push_back(box[a]);
         ++a;
       } else {
