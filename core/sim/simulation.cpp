@@ -67,6 +67,38 @@ std::string Simulation::set_governor_config(const governor::GovernorConfig& g_in
   return {};
 }
 
+bool Simulation::emergency_stop(int agent) {
+  if (agent < 0 || agent >= num_agents()) return false;
+  mode_[static_cast<std::size_t>(agent)] = static_cast<std::uint8_t>(FlightMode::Disarmed);
+  touchdown_z_[static_cast<std::size_t>(agent)] = std::nan("");
+  return true;
+}
+
+bool Simulation::land(int agent) {
+  if (agent < 0 || agent >= num_agents()) return false;
+  const auto i = static_cast<std::size_t>(agent);
+  if (mode_[i] != static_cast<std::uint8_t>(FlightMode::Flying)) return true;
+  const Vec3 v = gov_[i].started ? gov_[i].v : states_[i].p;
+  land_point_[i] = Vec3(v.x(), v.y(), cfg_.world.room.min.z());
+  targets_[i] = land_point_[i];
+  touchdown_z_[i] = std::nan("");
+  mode_[i] = static_cast<std::uint8_t>(FlightMode::Landing);
+  return true;
+}
+
+bool Simulation::arm(int agent) {
+  if (agent < 0 || agent >= num_agents()) return false;
+  const auto i = static_cast<std::size_t>(agent);
+  if (mode_[i] == static_cast<std::uint8_t>(FlightMode::Flying)) return true;
+  mode_[i] = static_cast<std::uint8_t>(FlightMode::Flying);
+  touchdown_z_[i] = std::nan("");
+  targets_[i] = states_[i].p;
+  governor::reset(*gov_model_, gov_[i], states_[i].p);
+  gov_[i].last_msg.sender = agent;
+  gov_[i].last_msg.stamp = time();
+  return true;
+}
+
 void Simulation::reset() {
   const std::size_t n = cfg_.agents.size();
   const double floor_z = cfg_.world.room.min.z();
@@ -76,6 +108,9 @@ void Simulation::reset() {
   diag_.assign(n, governor::Diagnostics{});
   ctrl_.assign(n, control::ControlOutput{});
   floor_cleared_.assign(n, 1);
+  mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
+  land_point_.assign(n, Vec3::Zero());
+  touchdown_z_.assign(n, std::nan(""));
   pair_flag_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const AgentSetup& a = cfg_.agents[i];
@@ -171,11 +206,24 @@ void Simulation::phase_governor() {
 #pragma omp parallel for schedule(static) if (n > par_min)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
+    const auto mode = static_cast<FlightMode>(mode_[i]);
+    if (mode == FlightMode::Disarmed) {
+      // Motors off: the reference follows the drone (its broadcast says where it really is).
+      governor::reset(*gov_model_, gov_[i], measured_[i].p);
+      gov_[i].last_msg.sender = i;
+      gov_[i].last_msg.stamp = t;
+      diag_[i] = governor::Diagnostics{};
+      diag_[i].v = diag_[i].r = measured_[i].p;
+      rec.gov_seconds = 0.0;
+      continue;
+    }
+    const Vec3 r_i = mode == FlightMode::Landing ? land_point_[i] : targets_[i];
     if (!on) {
       // Direct mode: the applied reference is the target.
-      gov_[i].v = targets_[i];
+      gov_[i].v = r_i;
+      if (mode == FlightMode::Landing) gov_[i].v.z() = measured_[i].p.z();  // straight down
       diag_[i] = governor::Diagnostics{};
-      diag_[i].v = diag_[i].r = targets_[i];
+      diag_[i].v = diag_[i].r = gov_[i].v;
       rec.gov_seconds = 0.0;
       continue;
     }
@@ -184,7 +232,7 @@ void Simulation::phase_governor() {
     in.t = t;
     in.Ts = dt_control_;
     in.x = &measured_[i];
-    in.r = targets_[i];
+    in.r = r_i;
     in.inbox = inbox_[i];
     const auto t0 = std::chrono::steady_clock::now();
     governor::update(*gov_model_, gov_[i], in, &diag_[i]);
@@ -283,10 +331,40 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
 void Simulation::phase_physics() {
   const int n = num_agents();
   const double floor_z = cfg_.world.room.min.z();
-  // Controller at the control rate, from the measured state.
+  // Controller at the control rate, from the measured state; no motor command when Disarmed.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i)
-    ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], gov_[i].v);
+  for (int i = 0; i < n; ++i) {
+    const auto mode = static_cast<FlightMode>(mode_[i]);
+    if (mode == FlightMode::Disarmed) {
+      ctrl_[i] = control::ControlOutput{};
+      continue;
+    }
+    Vec3 ref = gov_[i].v;
+    if (mode == FlightMode::Landing) {
+      // Last part of a landing: once the governor has brought the reference into the floor's
+      // influence margin (R + ζ_w; in direct mode at once) and the drone is near it and slow, the
+      // controller's reference goes on straight down to below the floor at kTouchdownSpeed, as
+      // long as no neighbour's broadcast object is in the column under it.
+      double& zt = touchdown_z_[i];
+      const double zone = floor_z + cfg_.agent_radius + cfg_.governor.zeta_w;
+      const bool near = std::abs(measured_[i].p.z() - ref.z()) < 0.05 && measured_[i].v.norm() < 0.2;
+      if (std::isnan(zt) && (!cfg_.use_governor || (ref.z() <= zone && near)))
+        zt = std::min(ref.z(), measured_[i].p.z());
+      if (!std::isnan(zt)) {
+        bool clear = true;
+        for (const governor::Message& m : inbox_[i]) {
+          if (m.sender == i || m.sender < 0) continue;
+          for (const Vec3& q : {m.p, m.v, m.p0, m.p1}) {
+            const double dxy = (q - ref).head<2>().norm();
+            if (dxy < 2.0 * cfg_.agent_radius + m.radius + 0.05 && q.z() < zt + cfg_.agent_radius) clear = false;
+          }
+        }
+        if (clear) zt = std::max(zt - kTouchdownSpeed * dt_control_, floor_z - 0.05);
+        ref.z() = zt;
+      }
+    }
+    ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], ref);
+  }
   record_.violations.clear();
   record_.min_separation = 1e9;
   record_.min_clearance = 1e9;
@@ -302,6 +380,12 @@ void Simulation::phase_physics() {
       model::rk4_step(cfg_.agents[i].params, ctrl_[i].f_cmd, dt_physics_, floor_z, states_[i]);
     detect_violations(time() + (s + 1) * dt_physics_, s + 1 == substeps_);
   }
+  // Touch-down ends a landing: motors off.
+  for (int i = 0; i < n; ++i)
+    if (mode_[i] == static_cast<std::uint8_t>(FlightMode::Landing) && states_[i].landed) {
+      mode_[i] = static_cast<std::uint8_t>(FlightMode::Disarmed);
+      touchdown_z_[i] = std::nan("");
+    }
   // Fill the step record (each agent writes its own entry).
   record_.t = time() + dt_control_;
   record_.step = step_count_;
@@ -334,11 +418,13 @@ void Simulation::detect_violations(double t, bool final_substep) {
   const double R = cfg_.agent_radius;
   const double floor_z = cfg_.world.room.min.z();
   // Body clearance to the room and obstacles. The floor does not count while an agent is
-  // landed or still taking off (its body has not yet cleared the floor once).
+  // landed or still taking off (its body has not yet cleared the floor once), nor while it goes
+  // down to it on purpose (last part of a landing, or motors off).
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const model::QuadState& x = states_[i];
-    if (x.landed) floor_cleared_[i] = 0;
+    if (x.landed || mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed) || !std::isnan(touchdown_z_[i]))
+      floor_cleared_[i] = 0;
     else if (x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
     Vec3 p = x.p;
     if (!floor_cleared_[i]) p.z() = std::max(x.p.z(), floor_z + R);

@@ -60,6 +60,17 @@ struct SimConfig {
   std::string validate() const;
 };
 
+// Flight mode of one agent: the operator's land / emergency stop / take-off (users.md).
+enum class FlightMode : std::uint8_t {
+  Flying,    // governed (or direct) flight towards the target
+  Landing,   // going down to the floor under the landing point, then Disarmed
+  Disarmed,  // motors off (landed, or after an emergency stop): falls, rests, ignores targets
+};
+
+// Speed at which the reference goes down the last part of a landing (below the governor's floor
+// margin), m/s.
+inline constexpr double kTouchdownSpeed = 0.25;
+
 class Simulation {
  public:
   // Throws std::invalid_argument with a message naming the bad field when cfg is invalid.
@@ -76,6 +87,20 @@ class Simulation {
   void run_until(double t_end);
   // Restores the initial state (time 0, initial positions, targets at the initial positions).
   void reset();
+
+  // Emergency stop of one agent: motor commands are zero from the next step on; the drone falls,
+  // rests on the floor (landed) and stays Disarmed, whatever its target, until arm() or reset().
+  bool emergency_stop(int agent);
+  // Lands one agent under its applied reference: the governor brings the reference down to its
+  // floor margin (agent, wall and obstacle constraints stay active), then the controller's
+  // reference goes down to the floor at kTouchdownSpeed; at touch-down the motors stop
+  // (Disarmed). The target is set to the landing point; later targets are ignored until arm().
+  bool land(int agent);
+  // Re-enables the motors of a Landing or Disarmed agent (no effect when Flying): the governor
+  // restarts at the agent's position and the target is set there (the caller gives the take-off
+  // target).
+  bool arm(int agent);
+  FlightMode mode(int agent) const { return static_cast<FlightMode>(mode_[static_cast<std::size_t>(agent)]); }
 
   // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
   void set_use_governor(bool on);
@@ -124,6 +149,9 @@ class Simulation {
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
+  std::vector<std::uint8_t> mode_;   // FlightMode of each agent
+  std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
+  std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
   world::NeighborGrid grid_;
   StepRecord record_;
   std::uint64_t violations_total_ = 0;

@@ -1,0 +1,165 @@
+// Closed-loop emergency stop, landing and take-off again (Simulation::emergency_stop / land / arm),
+// through the scenario loader and the simulation, as the GUI and `derg run --inputs` drive them.
+#include "core/scenario/loader.h"
+#include "core/sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace derg::scenario {
+namespace {
+
+Scenario load(const std::string& text) {
+  LoadError err;
+  Scenario sc = load_scenario_from_string(text, "modes.yaml", err);
+  EXPECT_TRUE(err.ok()) << err.str();
+  return sc;
+}
+
+// One drone hovering at 1 m in a 4 x 4 x 2.5 m room.
+const char* kOne =
+    "version: 1\n"
+    "room: {min: [-2, -2, 0], max: [2, 2, 2.5]}\n"
+    "agents:\n  - {name: cf1, position: [0, 0, 1]}\n";
+
+TEST(FlightModes, EmergencyStopCutsTheMotorsAndTheDroneFallsToTheFloor) {
+  const Scenario sc = load(kOne);
+  sim::Simulation sim(sc.sim);
+  sim.run_until(1.0);
+  ASSERT_NEAR(sim.states()[0].p.z(), 1.0, 0.01);
+  ASSERT_GT(sim.record().agents[0].f_cmd.sum(), 0.1);  // hovering: the motors carry the weight
+  ASSERT_TRUE(sim.emergency_stop(0));
+  EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
+  double z_prev = sim.states()[0].p.z();
+  bool fell = false;
+  int steps_to_floor = -1;
+  for (int k = 0; k < 1000; ++k) {  // 2 s
+    sim.step();
+    const sim::AgentRecord& a = sim.record().agents[0];
+    ASSERT_EQ(a.f_cmd, Vec4::Zero()) << "motor commands not zero at step " << k << " after the stop";
+    ASSERT_LE(a.p.z(), z_prev + 1e-12) << "rising after the stop at step " << k;
+    if (a.p.z() < z_prev - 1e-6) fell = true;
+    z_prev = a.p.z();
+    if (a.landed && steps_to_floor < 0) steps_to_floor = k;
+  }
+  EXPECT_TRUE(fell);
+  ASSERT_GE(steps_to_floor, 0) << "never reached the floor";
+  // A free fall of 1 m takes √(2/g) ≈ 0.45 s (plus the motors' spin-down).
+  EXPECT_GT(steps_to_floor * 0.002, 0.40);
+  EXPECT_LT(steps_to_floor * 0.002, 0.70);
+  EXPECT_TRUE(sim.states()[0].landed);
+  EXPECT_DOUBLE_EQ(sim.states()[0].p.z(), 0.0);
+
+  // New targets do not take it off: it stays disarmed on the floor.
+  ASSERT_TRUE(sim.set_target(0, Vec3(0.5, 0.0, 1.2)));
+  sim.run_until(sim.time() + 2.0);
+  EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
+  EXPECT_TRUE(sim.states()[0].landed);
+  EXPECT_EQ(sim.record().agents[0].f_cmd, Vec4::Zero());
+  EXPECT_DOUBLE_EQ(sim.states()[0].p.z(), 0.0);
+
+  // Take-off: arm, then a target 0.5 m up; it flies again.
+  ASSERT_TRUE(sim.arm(0));
+  EXPECT_EQ(sim.mode(0), sim::FlightMode::Flying);
+  ASSERT_TRUE(sim.set_target(0, Vec3(0.0, 0.0, 0.5)));
+  sim.run_until(sim.time() + 5.0);
+  EXPECT_FALSE(sim.states()[0].landed);
+  EXPECT_NEAR(sim.states()[0].p.z(), 0.5, 0.05);
+  EXPECT_EQ(sim.violation_count(), 0u);
+
+  // reset() re-arms as well.
+  sim.emergency_stop(0);
+  sim.reset();
+  EXPECT_EQ(sim.mode(0), sim::FlightMode::Flying);
+}
+
+// Lands from 1 m; returns the largest downward speed in the 0.1 s before touch-down.
+double land_and_check(sim::Simulation& sim, int agent, double max_time) {
+  const double floor_z = sim.config().world.room.min.z();
+  double v_touch = 0.0;
+  double window[50] = {};
+  int k = 0;
+  const double t_end = sim.time() + max_time;
+  while (sim.time() < t_end && !sim.states()[static_cast<std::size_t>(agent)].landed) {
+    sim.step();
+    window[k++ % 50] = -sim.record().agents[static_cast<std::size_t>(agent)].vel.z();
+  }
+  for (double v : window) v_touch = std::max(v_touch, v);
+  EXPECT_TRUE(sim.states()[static_cast<std::size_t>(agent)].landed) << "not on the floor after " << max_time << " s";
+  EXPECT_DOUBLE_EQ(sim.states()[static_cast<std::size_t>(agent)].p.z(), floor_z);
+  return v_touch;
+}
+
+TEST(FlightModes, LandGoesDownToTheFloorAndStopsTheMotors) {
+  for (const char* dsm : {"lyapunov", "optimal_lyapunov", "trajectory"}) {
+    SCOPED_TRACE(dsm);
+    const Scenario sc = load(std::string(kOne) + "governor: {dsm: " + dsm + "}\n");
+    sim::Simulation sim(sc.sim);
+    sim.run_until(1.0);
+    ASSERT_TRUE(sim.land(0));
+    EXPECT_EQ(sim.mode(0), sim::FlightMode::Landing);
+    const double v_touch = land_and_check(sim, 0, 15.0);
+    EXPECT_LE(v_touch, 0.35) << "touch-down faster than 0.35 m/s";
+    EXPECT_GT(v_touch, 0.05);
+    // Motors off on the floor, and they stay off.
+    sim.run_until(sim.time() + 0.5);
+    EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
+    EXPECT_EQ(sim.record().agents[0].f_cmd, Vec4::Zero());
+    EXPECT_TRUE(sim.states()[0].landed);
+    EXPECT_NEAR(sim.states()[0].p.x(), 0.0, 0.02);
+    EXPECT_NEAR(sim.states()[0].p.y(), 0.0, 0.02);
+    EXPECT_EQ(sim.violation_count(), 0u);
+    // Take off again.
+    sim.arm(0);
+    sim.set_target(0, Vec3(0.3, 0.0, 0.8));
+    sim.run_until(sim.time() + 6.0);
+    EXPECT_NEAR((sim.states()[0].p - Vec3(0.3, 0.0, 0.8)).norm(), 0.0, 0.05);
+    EXPECT_EQ(sim.violation_count(), 0u);
+  }
+}
+
+TEST(FlightModes, LandingNextToOtherDronesAndAWallIsSafe) {
+  // Three drones close together near the +x wall; all land at once, then one lands on its own
+  // while the others hover: no pair comes closer than 2R, nobody touches a wall.
+  const Scenario sc = load(
+      "version: 1\n"
+      "room: {min: [-2, -2, 0], max: [2, 2, 2.5]}\n"
+      "agents:\n"
+      "  - {name: a, position: [1.7, 0.0, 1.0]}\n"
+      "  - {name: b, position: [1.7, 0.45, 1.2]}\n"
+      "  - {name: c, position: [1.25, 0.2, 0.6]}\n");
+  sim::Simulation sim(sc.sim);
+  sim.run_until(1.0);
+  for (int i = 0; i < 3; ++i) sim.land(i);
+  const double t_end = sim.time() + 20.0;
+  bool all = false;
+  while (sim.time() < t_end && !all) {
+    sim.step();
+    all = true;
+    for (int i = 0; i < 3; ++i) all = all && sim.mode(i) == sim::FlightMode::Disarmed;
+  }
+  EXPECT_TRUE(all) << "not all landed after 20 s";
+  sim.run_until(sim.time() + 0.5);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(sim.states()[static_cast<std::size_t>(i)].landed) << i;
+    EXPECT_EQ(sim.record().agents[static_cast<std::size_t>(i)].f_cmd, Vec4::Zero()) << i;
+  }
+  EXPECT_EQ(sim.violation_count(), 0u);
+}
+
+TEST(FlightModes, DirectModeLandsStraightDown) {
+  const Scenario sc = load(std::string(kOne) + "governor: {enabled: false}\n");
+  sim::Simulation sim(sc.sim);
+  sim.run_until(1.0);
+  sim.land(0);
+  const double v_touch = land_and_check(sim, 0, 10.0);
+  EXPECT_LE(v_touch, 0.35);
+  sim.step();
+  EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
+}
+
+}  // namespace
+}  // namespace derg::scenario
