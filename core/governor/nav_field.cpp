@@ -17,6 +17,20 @@ Vec3 nf_circulation_dir(const Vec3& u) {
   return Vec3(-u.y() / h, u.x() / h, 0.0);
 }
 
+Vec3 nf_agent_circulation_dir(const Vec3& u) {
+  const double un = u.norm();
+  if (un < 1e-12) return Vec3::Zero();
+  const double uz = std::abs(u.z()) / un;
+  const Vec3 t_xy = nf_circulation_dir(u);
+  if (uz <= kPoleBlend0) return t_xy;
+  const Vec3 a(M_SQRT1_2, M_SQRT1_2, 0.0);
+  Vec3 t_pole = u.cross(a);
+  t_pole /= t_pole.norm();  // ‖u × a‖ ≥ ‖u‖·kPoleBlend0 > 0 here: a is horizontal
+  const double x = std::min(1.0, (uz - kPoleBlend0) / (kPoleBlend1 - kPoleBlend0));
+  const double lam = x * x * (3.0 - 2.0 * x);  // smoothstep: continuous direction field
+  return (1.0 - lam) * t_xy + lam * t_pole;
+}
+
 bool nf_project(Vec3& rho, const Vec3* normals, int n) {
   if (n <= 0) return false;
   const Vec3 rho0 = rho;

@@ -19,6 +19,17 @@ inline double nf_ramp(double slack, double zeta, double delta) {
 // way (counter-clockwise seen from above) around every obstacle and neighbour (roundabout).
 // Returns zero when u has no horizontal part.
 Vec3 nf_circulation_dir(const Vec3& u);
+// §2.4 agent circulation for any pair geometry [I]. §2.4's (u_y, −u_x, 0) vanishes when one
+// neighbour is straight above the other, and a column of agents swapping heights then sits in a
+// limit cycle (§11 item 7). Close to vertical (|u_z| from kPoleBlend0 to kPoleBlend1) the
+// direction blends into the unit u × a with the fixed horizontal axis a = (1, 1, 0)/√2, which is
+// horizontal at the pole: stacked agents slide apart sideways. Odd in u (the pair turns in
+// opposite senses, like a roundabout), equal to nf_circulation_dir(u) for |u_z| ≤ kPoleBlend0,
+// norm ≤ 1; as for any tangent field on the sphere it has zeros, here only inside the blend band
+// on the diagonal azimuth (u_x = u_y, u_z of the opposite sign).
+inline constexpr double kPoleBlend0 = 0.80;  // |u_z| where the blend starts (53° elevation), 1
+inline constexpr double kPoleBlend1 = 0.95;  // |u_z| where u × a takes over (72° elevation), 1
+Vec3 nf_agent_circulation_dir(const Vec3& u);
 
 // Up to this many half-spaces take part in the δ-boundary projection.
 inline constexpr int kMaxProjection = 64;

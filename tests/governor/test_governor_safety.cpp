@@ -157,8 +157,10 @@ void nine_agent_letters(const std::vector<Protocol>& protos, int expect_formed) 
                       g.rho.norm(), g.projected, g.n_projection, g.active_neighbour, g.min_agent_slack);
         }
       }
-      std::printf("(iv) 9 agents %s: %d/4 letters formed by %.1f s, min separation %.3f m, violations %llu\n",
-                  name(d, p).c_str(), arrived, s.time(), m.min_sep, static_cast<unsigned long long>(m.violations));
+      // The record measures separations below 0.5 m only (1e9 otherwise).
+      const std::string sep = m.min_sep < 1e8 ? std::to_string(m.min_sep) + " m" : "above 0.5 m";
+      std::printf("(iv) 9 agents %s: %d/4 letters formed by %.1f s, min separation %s, violations %llu\n",
+                  name(d, p).c_str(), arrived, s.time(), sep.c_str(), static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
       EXPECT_GE(arrived, expect_formed) << name(d, p);
     }
@@ -166,12 +168,11 @@ void nine_agent_letters(const std::vector<Protocol>& protos, int expect_formed) 
 
 TEST(Safety, NineAgentLettersTubesNoViolationAllFormed) { nine_agent_letters({Protocol::Tubes}, 4); }
 
-// The sphere protocol never collides here either, and forms at least three letters; the
-// DISABLED_ variant below asks for all four, which fails: on the first letter (H) the column of
-// three agents next to the −x wall ends in a slow limit cycle (the reference separation
-// 2R + 2S + δ_a = 0.63 m against the 0.8 m letter grid leaves the xy circulation little room).
-TEST(Safety, NineAgentLettersSpheresNoViolation) { nine_agent_letters({Protocol::Spheres}, 3); }
-TEST(Safety, DISABLED_NineAgentLettersSpheresAllFormed_LimitCycleNearWall) { nine_agent_letters({Protocol::Spheres}, 4); }
+// The sphere protocol forms all four letters too. It used to stop at three: the U swaps the top
+// and bottom of the column next to the −x wall, and §2.4's xy circulation vanishes for a
+// neighbour straight above, so the two sat in a limit cycle (nf_agent_circulation_dir fixes it);
+// and a neighbour that left the delivery radius left a message that aged into a stale one.
+TEST(Safety, NineAgentLettersSpheresNoViolationAllFormed) { nine_agent_letters({Protocol::Spheres}, 4); }
 
 // (vi) Delay and loss on the channel: zero violations with the conservative handling (§6.3).
 TEST(Safety, DelayAndLossStaySafe) {

@@ -58,6 +58,30 @@ TEST(NavField, CirculationIsTangentAndCounterClockwise) {
   EXPECT_EQ(nf_circulation_dir(Vec3(0, 0, 1)), Vec3::Zero());
 }
 
+// The agent circulation also works for a neighbour straight above or below (a column swapping
+// heights): there it is horizontal, odd in u (the two agents slide apart in opposite senses),
+// tangent, and it equals the roundabout term away from the poles.
+TEST(NavField, AgentCirculationCoversVerticalPairs) {
+  const Vec3 up = nf_agent_circulation_dir(Vec3(0, 0, 1));
+  EXPECT_NEAR(up.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(up.z(), 0.0, 1e-12);
+  EXPECT_NEAR((up + nf_agent_circulation_dir(Vec3(0, 0, -1))).norm(), 0.0, 1e-12);
+  for (const Vec3& u : {Vec3(1, 0, 0.3), Vec3(0.2, -0.7, 0.4), Vec3(0.05, 0.02, 1.0), Vec3(-0.3, 0.1, -0.9)}) {
+    const Vec3 t = nf_agent_circulation_dir(u);
+    EXPECT_NEAR(t.dot(u.normalized()), 0.0, 1e-12) << u.transpose();
+    EXPECT_LE(t.norm(), 1.0 + 1e-12);
+    EXPECT_NEAR((t + nf_agent_circulation_dir(-u)).norm(), 0.0, 1e-12) << u.transpose();  // odd
+  }
+  const Vec3 low(0.9, 0.3, 0.2);  // |u_z|/‖u‖ below the blend band: the §2.4 term
+  EXPECT_NEAR((nf_agent_circulation_dir(low) - nf_circulation_dir(low)).norm(), 0.0, 1e-12);
+  // Continuous across the band edges (no switch that could make v chatter).
+  for (double z : {kPoleBlend0, kPoleBlend1}) {
+    const double h = std::sqrt(1.0 - z * z);
+    const Vec3 a(h, 0.0, z - 1e-7), b(h, 0.0, z + 1e-7);
+    EXPECT_LT((nf_agent_circulation_dir(a) - nf_agent_circulation_dir(b)).norm(), 1e-5);
+  }
+}
+
 TEST(NavField, ProjectionRemovesInwardComponent) {
   // One constraint: the inward component is removed, the tangential kept.
   Vec3 rho(-0.7, 0.5, 0.1);
