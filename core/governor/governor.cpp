@@ -446,7 +446,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   const Vec3 a0 = W.cwiseProduct(own0), a1 = W.cwiseProduct(own1);
   int n_nb = 0, n_stale = 0, worst_nb = -1;
   double min_slack = 1e9;
-  for (const Message& msg : in.inbox) {
+  const std::size_t n_direct = in.inbox.size(), n_in = n_direct + in.inbox_refs.size();
+  for (std::size_t k = 0; k < n_in; ++k) {
+    const Message& msg = k < n_direct ? in.inbox[k] : *in.inbox_refs[k - n_direct];
     if (msg.sender == in.id || msg.sender < 0 || msg.stamp < 0.0) continue;
     ++n_nb;
     const double age = std::max(0.0, in.t - msg.stamp);

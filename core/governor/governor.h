@@ -56,6 +56,9 @@ struct Input {
   const model::QuadState* x = nullptr;  // measured state (possibly noisy)
   Vec3 r = Vec3::Zero();         // operator target, m
   std::span<const Message> inbox;  // latest message of each neighbour in range (stamps say age)
+  // More of the same, by pointer (the simulation's shared message store, no per-receiver copies);
+  // the update reads inbox, then inbox_refs, as one list. Pointers must stay valid for the call.
+  std::span<const Message* const> inbox_refs;
 };
 
 // One governor step: updates st.v and st.last_msg; fills diag if not null.
