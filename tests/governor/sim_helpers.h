@@ -29,6 +29,15 @@ inline sim::SimConfig base_config(governor::DsmType dsm, governor::Protocol prot
   return c;
 }
 
+// A minimum separation as text: the record measures centre distances below 0.5 m only and
+// holds 1e9 when no pair came that close.
+inline std::string sep_text(double min_sep) {
+  if (min_sep >= 1e8) return "above 0.5 m";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f m", min_sep);
+  return b;
+}
+
 // Running metrics over every control step (violations are counted by the simulation per
 // physics substep).
 struct Metrics {

@@ -63,9 +63,9 @@ void run_sequences(DsmType d, Protocol p) {
     min_sep = std::min(min_sep, m.min_sep);
     min_clear = std::min(min_clear, m.min_clear);
   }
-  std::printf("(v) %s/%s: %d sequences, violations %llu, min separation %.3f m, min clearance %.3f m\n",
+  std::printf("(v) %s/%s: %d sequences, violations %llu, min separation %s, min clearance %.3f m\n",
               kDsmTypeNames[static_cast<int>(d)], kProtocolNames[static_cast<int>(p)], kSequences,
-              static_cast<unsigned long long>(total), min_sep, min_clear);
+              static_cast<unsigned long long>(total), sep_text(min_sep).c_str(), min_clear);
   EXPECT_EQ(total, 0u);
   EXPECT_GE(min_sep, 0.2);
   EXPECT_GE(min_clear, 0.0);

@@ -86,8 +86,8 @@ TEST(Safety, HeadOnSwapsTwoAndFourAgents) {
         for (int i = 0; i < n; ++i) s.set_target(i, goal[i]);
         Metrics m;
         const double t = run_until_arrived(s, goal, 0.05, 25.0, m);
-        std::printf("(iii) %d agents %s: arrived %.2f s, min separation %.3f m, violations %llu\n", n,
-                    name(d, p).c_str(), t, m.min_sep, static_cast<unsigned long long>(m.violations));
+        std::printf("(iii) %d agents %s: arrived %.2f s, min separation %s, violations %llu\n", n,
+                    name(d, p).c_str(), t, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
         EXPECT_EQ(m.violations, 0u) << n << " " << name(d, p);
         EXPECT_GE(m.min_sep, 0.2) << n << " " << name(d, p);
         EXPECT_GT(t, 0.0) << n << " " << name(d, p);
@@ -104,7 +104,7 @@ TEST(Safety, DirectModeCollidesOnHeadOnSwap) {
   s.set_target(1, two[0]);
   Metrics m;
   run(s, 4.0, m);
-  std::printf("(vii) direct mode: min separation %.3f m, violations %llu\n", m.min_sep,
+  std::printf("(vii) direct mode: min separation %s, violations %llu\n", sep_text(m.min_sep).c_str(),
               static_cast<unsigned long long>(m.violations));
   EXPECT_GT(m.violations, 0u);
   EXPECT_LT(m.min_sep, 0.2);
@@ -157,10 +157,8 @@ void nine_agent_letters(const std::vector<Protocol>& protos, int expect_formed) 
                       g.rho.norm(), g.projected, g.n_projection, g.active_neighbour, g.min_agent_slack);
         }
       }
-      // The record measures separations below 0.5 m only (1e9 otherwise).
-      const std::string sep = m.min_sep < 1e8 ? std::to_string(m.min_sep) + " m" : "above 0.5 m";
       std::printf("(iv) 9 agents %s: %d/4 letters formed by %.1f s, min separation %s, violations %llu\n",
-                  name(d, p).c_str(), arrived, s.time(), sep.c_str(), static_cast<unsigned long long>(m.violations));
+                  name(d, p).c_str(), arrived, s.time(), sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
       EXPECT_GE(arrived, expect_formed) << name(d, p);
     }
@@ -191,8 +189,8 @@ TEST(Safety, DelayAndLossStaySafe) {
       for (int i = 0; i < 4; ++i) s.set_target(i, goal[i]);
       Metrics m;
       const double t = run_until_arrived(s, goal, 0.05, 25.0, m);
-      std::printf("(vi) delay 30 ms, loss 30%% %s: arrived %.2f s, min separation %.3f m, violations %llu\n",
-                  name(d, p).c_str(), t, m.min_sep, static_cast<unsigned long long>(m.violations));
+      std::printf("(vi) delay 30 ms, loss 30%% %s: arrived %.2f s, min separation %s, violations %llu\n",
+                  name(d, p).c_str(), t, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
     }
 }
@@ -218,8 +216,8 @@ TEST(Safety, NearlyDeadChannelStaysSafe) {
         m.take(s);
         for (const sim::AgentRecord& a : s.record().agents) stale_steps += a.gov.n_stale > 0;
       }
-      std::printf("(vi b) loss 95%% %s: steps with a stale neighbour %d, min separation %.3f m, violations %llu\n",
-                  name(d, p).c_str(), stale_steps, m.min_sep, static_cast<unsigned long long>(m.violations));
+      std::printf("(vi b) loss 95%% %s: steps with a stale neighbour %d, min separation %s, violations %llu\n",
+                  name(d, p).c_str(), stale_steps, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
       EXPECT_GT(stale_steps, 0) << name(d, p);  // the stale path was exercised
     }
