@@ -105,7 +105,6 @@ void Simulation::reset() {
   states_.assign(n, model::QuadState{});
   targets_.resize(n);
   gov_.assign(n, governor::State{});
-  diag_.assign(n, governor::Diagnostics{});
   ctrl_.assign(n, control::ControlOutput{});
   floor_cleared_.assign(n, 1);
   mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
@@ -128,10 +127,17 @@ void Simulation::reset() {
     governor::reset(*gov_model_, gov_[i], s.p);
   }
   measured_ = states_;
-  // The channel: a ring of delay + 1 steps of broadcasts, and one inbox per receiver.
-  const int delay_steps = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
-  sent_.assign(static_cast<std::size_t>(delay_steps) + 1, std::vector<governor::Message>(n));
-  inbox_.assign(n, {});
+  // The channel: a ring of delay + 2 steps of broadcasts, and one inbox per receiver.
+  delay_steps_ = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
+  sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
+  for (int b = 0; b < 2; ++b) {
+    inbox_[b].assign(n, {});
+    held_[b].assign(n, {});
+  }
+  box_ = 0;
+  inbox_copy_.assign(n, {});
+  inbox_copy_at_.assign(n, 0);
+  ++deliveries_;  // copies made by inbox() before the reset are out of date
   positions_.resize(n);
   step_count_ = 0;
   violations_total_ = 0;
@@ -158,7 +164,10 @@ void Simulation::set_use_governor(bool on) {
       m.stamp = time();
       m.v = m.p = m.p0 = m.p1 = gov_[i].v;
     }
-    for (auto& box : inbox_) box.clear();
+    for (int b = 0; b < 2; ++b) {
+      for (auto& box : inbox_[b]) box.clear();
+      for (auto& box : held_[b]) box.clear();
+    }
     cfg_.use_governor = true;
     deliver(step_count_, /*initial=*/true);
   }
@@ -212,8 +221,8 @@ void Simulation::phase_governor() {
       governor::reset(*gov_model_, gov_[i], measured_[i].p);
       gov_[i].last_msg.sender = i;
       gov_[i].last_msg.stamp = t;
-      diag_[i] = governor::Diagnostics{};
-      diag_[i].v = diag_[i].r = measured_[i].p;
+      rec.gov = governor::Diagnostics{};
+      rec.gov.v = rec.gov.r = measured_[i].p;
       rec.gov_seconds = 0.0;
       continue;
     }
@@ -222,8 +231,8 @@ void Simulation::phase_governor() {
       // Direct mode: the applied reference is the target.
       gov_[i].v = r_i;
       if (mode == FlightMode::Landing) gov_[i].v.z() = measured_[i].p.z();  // straight down
-      diag_[i] = governor::Diagnostics{};
-      diag_[i].v = diag_[i].r = gov_[i].v;
+      rec.gov = governor::Diagnostics{};
+      rec.gov.v = rec.gov.r = gov_[i].v;
       rec.gov_seconds = 0.0;
       continue;
     }
@@ -233,9 +242,10 @@ void Simulation::phase_governor() {
     in.Ts = dt_control_;
     in.x = &measured_[i];
     in.r = r_i;
-    in.inbox = inbox_[i];
+    in.inbox_refs = inbox_[box_][i];
     const auto t0 = std::chrono::steady_clock::now();
-    governor::update(*gov_model_, gov_[i], in, &diag_[i]);
+    // Diagnostics go straight into this step's record (no per-agent copy later).
+    governor::update(*gov_model_, gov_[i], in, &rec.gov);
     rec.gov_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 }
@@ -247,7 +257,19 @@ void Simulation::exchange() {
   std::vector<governor::Message>& now = sent_[k % slots];
   for (int i = 0; i < num_agents(); ++i) now[i] = gov_[i].last_msg;
   // Deliver the messages sent delay steps ago (visible to the governors from the next step).
-  if (k + 1 >= slots) deliver(k + 1 - slots, false);
+  const std::size_t d = static_cast<std::size_t>(delay_steps_);
+  if (k >= d) deliver(k - d, false);
+}
+
+const std::vector<governor::Message>& Simulation::inbox(int agent) const {
+  const auto i = static_cast<std::size_t>(agent);
+  if (inbox_copy_at_[i] != deliveries_) {
+    std::vector<governor::Message>& c = inbox_copy_[i];
+    c.clear();
+    for (const governor::Message* m : inbox_[box_][i]) c.push_back(*m);
+    inbox_copy_at_[i] = deliveries_;
+  }
+  return inbox_copy_[i];
 }
 
 void Simulation::deliver(std::uint64_t sent_step, bool initial) {
@@ -273,12 +295,13 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
   grid_.build(positions_, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
   const double loss = cfg_.channel.loss;
+  const int nb = box_ ^ 1;  // the buffer this delivery writes
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):
     // the newest message of each neighbour is kept (a queue of one), O(k log k) for k neighbours.
     thread_local std::vector<int> heard;
-    thread_local std::vector<governor::Message> merged;
+    thread_local std::vector<std::size_t> kept;  // entries of out to copy into held_
     heard.clear();
     // Sender j's message of sent_step reaches receiver i: within range and not lost.
     auto not_lost = [&](int j, int rcv) {
@@ -297,35 +320,53 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
       heard.push_back(j);
     });
     std::sort(heard.begin(), heard.end());
-    std::vector<governor::Message>& box = inbox_[i];
-    merged.clear();
+    // Merge into the other buffer: fresh messages by pointer into the ring slot being delivered;
+    // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
+    // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
+    const std::vector<const governor::Message*>& box = inbox_[box_][i];
+    std::vector<const governor::Message*>& out = inbox_[nb][i];
+    out.clear();
+    kept.clear();
     std::size_t a = 0, h = 0;
     while (a < box.size() || h < heard.size()) {
-      const int sa = a < box.size() ? box[a].sender : INT32_MAX;
+      const int sa = a < box.size() ? box[a]->sender : INT32_MAX;
       const int sh = h < heard.size() ? heard[h] : INT32_MAX;
       if (sh < sa) {
-        merged.push_back(initial ? gov_[sh].last_msg : msgs[sh]);
+        if (initial) kept.push_back(out.size());
+        out.push_back(initial ? &gov_[sh].last_msg : &msgs[sh]);
         ++h;
       } else if (sa < sh) {
         // Not heard this step. If only the interaction radius kept it out (in range and not lost),
         // a complete channel would have delivered a fresh message that cannot interact: drop the
         // old one, which would otherwise age into a "stale neighbour" that freezes v (§6.3) for a
         // sender that is far away. Otherwise keep it unless it is too old to matter.
-        if (!initial && not_lost(box[a].sender, i)) {
+        if (!initial && not_lost(sa, i)) {
           ++a;
           continue;
         }
-        if (t_now - box[a].stamp <= expire) merged.push_back(box[a]);
+        if (t_now - box[a]->stamp <= expire) {
+          kept.push_back(out.size());
+          out.push_back(box[a]);
+        }
         ++a;
       } else {
-        const governor::Message& m = initial ? gov_[sh].last_msg : msgs[sh];
-        merged.push_back(m.stamp >= box[a].stamp ? m : box[a]);
+        const governor::Message* m = initial ? &gov_[sh].last_msg : &msgs[sh];
+        const bool fresh = !initial && m->stamp >= box[a]->stamp;
+        if (!fresh) kept.push_back(out.size());
+        out.push_back(m->stamp >= box[a]->stamp ? m : box[a]);
         ++a;
         ++h;
       }
     }
-    box.swap(merged);
+    std::vector<governor::Message>& copies = held_[nb][i];
+    copies.resize(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      copies[k] = *out[kept[k]];
+      out[kept[k]] = &copies[k];
+    }
   }
+  box_ = nb;
+  ++deliveries_;
 }
 
 void Simulation::phase_physics() {
@@ -352,7 +393,8 @@ void Simulation::phase_physics() {
         zt = std::min(ref.z(), measured_[i].p.z());
       if (!std::isnan(zt)) {
         bool clear = true;
-        for (const governor::Message& m : inbox_[i]) {
+        for (const governor::Message* mp : inbox_[box_][i]) {
+          const governor::Message& m = *mp;
           if (m.sender == i || m.sender < 0) continue;
           for (const Vec3& q : {m.p, m.v, m.p0, m.p1}) {
             const double dxy = (q - ref).head<2>().norm();
@@ -404,7 +446,6 @@ void Simulation::phase_physics() {
     rec.thrust_cmd = ctrl_[i].thrust;
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
-    rec.gov = diag_[i];
   }
   violations_total_ += record_.violations.size();
   for (int i = 0; i < n; ++i) {

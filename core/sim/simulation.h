@@ -17,6 +17,7 @@
 #include "core/world/room.h"
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -115,8 +116,11 @@ class Simulation {
   const std::vector<model::QuadState>& states() const { return states_; }
   const std::vector<Vec3>& targets() const { return targets_; }
   const std::vector<governor::State>& governor_states() const { return gov_; }
-  // Latest message received by `agent` from each neighbour (sorted by sender).
-  const std::vector<governor::Message>& inbox(int agent) const { return inbox_[agent]; }
+  // Latest message received by `agent` from each neighbour (sorted by sender), by pointer into the
+  // simulation's message store: valid until the next step() / reset() / set_use_governor().
+  std::span<const governor::Message* const> inbox_refs(int agent) const { return inbox_[box_][agent]; }
+  // The same messages as copies (built on demand, kept until the next step; not thread-safe).
+  const std::vector<governor::Message>& inbox(int agent) const;
   // The record of the last completed step (empty before the first step).
   const StepRecord& record() const { return record_; }
   // Total violations (pairs or agents) recorded since the start.
@@ -138,11 +142,19 @@ class Simulation {
   std::vector<model::QuadState> measured_;
   std::vector<Vec3> targets_;
   std::vector<governor::State> gov_;
-  std::vector<governor::Diagnostics> diag_;
   std::vector<control::ControlOutput> ctrl_;
-  // Channel: history of broadcast messages (ring of delay+1 steps) and per-receiver inboxes.
+  // Channel: history of broadcast messages (ring of delay+2 steps: the slot delivered last step
+  // is still intact while the next one is delivered) and per-receiver inboxes, which point into
+  // the ring or, for messages kept from earlier deliveries, into per-receiver copies. Both are
+  // double-buffered (box_ is the current one): a delivery reads the old while writing the new.
+  int delay_steps_ = 0;                                 // channel delay in whole governor steps
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
-  std::vector<std::vector<governor::Message>> inbox_;  // per receiver: latest of each neighbour
+  std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
+  std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
+  int box_ = 0;                                                  // current buffer of inbox_/held_
+  mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
+  mutable std::vector<std::uint64_t> inbox_copy_at_;                // delivery they were made at (+1)
+  std::uint64_t deliveries_ = 0;                                    // deliveries since construction
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
   std::vector<int> scratch_;
