@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -23,10 +24,173 @@ constexpr const char* kHeader = "t_s,agent,x_m,y_m,z_m";
 
 }  // namespace
 
+int governor_setting_index(const std::string& name) {
+  for (int k = 0; k < kGovernorSettingCount; ++k)
+    if (name == kGovernorSettings[k]) return k;
+  return -1;
+}
+
+namespace {
+
+// The numeric field of a setting (nullptr for enabled, dsm, protocol, agent_xy_only).
+double* setting_field(governor::GovernorConfig& g, int k) {
+  double* const f[] = {nullptr, nullptr, nullptr, &g.kappa, &g.rho_max, &g.dsm_length, &g.epsilon,
+                       &g.lyap_decay, &g.motor_torque_reserve, &g.eta, &g.zeta_w, &g.delta_w,
+                       &g.zeta_o, &g.delta_o, &g.alpha_o, &g.zeta_a, &g.delta_a, &g.alpha_a,
+                       &g.sphere_radius, &g.tube_radius_max, nullptr, &g.agent_z_scale,
+                       &g.pred_horizon, &g.pred_dt, &g.neighbour_timeout, &g.neighbour_growth};
+  static_assert(std::size(f) == std::size(kGovernorSettings));
+  return k >= 0 && k < kGovernorSettingCount ? f[k] : nullptr;
+}
+
+double setting_of(const governor::GovernorConfig& g_in, bool on, int k) {
+  governor::GovernorConfig g = g_in;
+  if (k == 0) return on ? 1.0 : 0.0;
+  if (k == 1) return static_cast<double>(static_cast<int>(g.dsm));
+  if (k == 2) return static_cast<double>(static_cast<int>(g.protocol));
+  if (k == 20) return g.agent_xy_only ? 1.0 : 0.0;
+  const double* f = setting_field(g, k);
+  return f ? *f : 0.0;
+}
+
+// Writes `value` of setting k into g; false if the value does not fit the setting's type.
+bool set_setting(governor::GovernorConfig& g, int k, double value) {
+  if (!std::isfinite(value)) return false;
+  if (k == 1 || k == 2) {
+    const int n = k == 1 ? static_cast<int>(governor::kDsmTypeNames.size())
+                         : static_cast<int>(governor::kProtocolNames.size());
+    if (value != std::floor(value) || value < 0 || value >= n) return false;
+    if (k == 1) g.dsm = static_cast<governor::DsmType>(static_cast<int>(value));
+    else g.protocol = static_cast<governor::Protocol>(static_cast<int>(value));
+    return true;
+  }
+  if (k == 20) {
+    if (value != 0.0 && value != 1.0) return false;
+    g.agent_xy_only = value != 0.0;
+    return true;
+  }
+  double* f = setting_field(g, k);
+  if (!f) return false;
+  *f = value;
+  return true;
+}
+
+// The value column of a Governor line: true/false, an enum name or a number.
+std::string format_setting(int k, double value) {
+  if (k == 0 || k == 20) return value != 0.0 ? "true" : "false";
+  const int i = static_cast<int>(value);
+  if (k == 1 && i >= 0 && i < static_cast<int>(governor::kDsmTypeNames.size())) return governor::kDsmTypeNames[static_cast<std::size_t>(i)];
+  if (k == 2 && i >= 0 && i < static_cast<int>(governor::kProtocolNames.size())) return governor::kProtocolNames[static_cast<std::size_t>(i)];
+  std::string s;
+  append_num(s, value);
+  return s;
+}
+
+const char* kind_word(CommandKind k) {
+  switch (k) {
+    case CommandKind::Governor: return "governor";
+    case CommandKind::Land: return "land";
+    case CommandKind::EmergencyStop: return "emergency_stop";
+    case CommandKind::Arm: return "arm";
+    case CommandKind::Target: break;
+  }
+  return "";
+}
+
+}  // namespace
+
+double governor_setting_value(const sim::SimConfig& cfg, int setting) {
+  return setting_of(cfg.governor, cfg.use_governor, setting);
+}
+
+TargetCommand governor_command(double t, int setting, double value) {
+  TargetCommand c;
+  c.t = t;
+  c.agent = -1;
+  c.kind = CommandKind::Governor;
+  c.setting = setting;
+  c.value = value;
+  return c;
+}
+
+std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
+                                            const governor::GovernorConfig& to, bool to_on) {
+  std::vector<TargetCommand> out;
+  for (int k = 0; k < kGovernorSettingCount; ++k) {
+    const double a = setting_of(from.governor, from_on, k), b = setting_of(to, to_on, k);
+    if (a != b) out.push_back(governor_command(t, k, b));
+  }
+  return out;
+}
+
+bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& error) {
+  const bool agent_ok = c.agent >= 0 && c.agent < sim.num_agents();
+  switch (c.kind) {
+    case CommandKind::Target:
+      if (!agent_ok || !sim.set_target(c.agent, c.r)) {
+        error = "target of agent " + std::to_string(c.agent) + " refused (no such agent or not finite)";
+        return false;
+      }
+      return true;
+    case CommandKind::Land:
+    case CommandKind::EmergencyStop:
+    case CommandKind::Arm:
+      if (!agent_ok) {
+        error = std::string(kind_word(c.kind)) + ": no agent " + std::to_string(c.agent);
+        return false;
+      }
+      if (c.kind == CommandKind::Land) sim.land(c.agent);
+      else if (c.kind == CommandKind::EmergencyStop) sim.emergency_stop(c.agent);
+      else sim.arm(c.agent);
+      return true;
+    case CommandKind::Governor: {
+      if (c.setting < 0 || c.setting >= kGovernorSettingCount) {
+        error = "unknown governor setting index " + std::to_string(c.setting);
+        return false;
+      }
+      if (c.setting == 0) {
+        if (c.value != 0.0 && c.value != 1.0) {
+          error = "governor enabled must be true or false";
+          return false;
+        }
+        sim.set_use_governor(c.value != 0.0);
+        return true;
+      }
+      governor::GovernorConfig g = sim.config().governor;
+      if (!set_setting(g, c.setting, c.value)) {
+        error = std::string("governor ") + kGovernorSettings[c.setting] + ": value " + format_setting(c.setting, c.value) +
+                " does not fit the setting";
+        return false;
+      }
+      const std::string e = sim.set_governor_config(g);
+      if (!e.empty()) {
+        error = std::string("governor ") + kGovernorSettings[c.setting] + ": " + e;
+        return false;
+      }
+      return true;
+    }
+  }
+  error = "unknown command kind";
+  return false;
+}
+
 std::string format_command(const TargetCommand& c) {
   std::string s;
   append_num(s, c.t);
   s += ',';
+  if (c.kind == CommandKind::Governor) {
+    s += "governor,";
+    s += c.setting >= 0 && c.setting < kGovernorSettingCount ? kGovernorSettings[c.setting] : "?";
+    s += ',';
+    s += format_setting(c.setting, c.value);
+    return s;
+  }
+  if (c.kind != CommandKind::Target) {
+    s += kind_word(c.kind);
+    s += ',';
+    s += std::to_string(c.agent);
+    return s;
+  }
   s += std::to_string(c.agent);
   for (int k = 0; k < 3; ++k) {
     s += ',';
@@ -51,7 +215,7 @@ bool InputRecorder::open(const std::string& path, std::string& error) {
   }
   path_ = path;
   count_ = 0;
-  if (std::fprintf(f_, "# derg inputs v1\n%s\n", kHeader) < 0 || std::fflush(f_) != 0) {
+  if (std::fprintf(f_, "# derg inputs v2\n%s\n", kHeader) < 0 || std::fflush(f_) != 0) {
     error = "cannot write to '" + path + "'";
     return false;
   }
@@ -63,8 +227,11 @@ bool InputRecorder::record(const TargetCommand& c, std::string& error) {
     error = "input recorder is not open";
     return false;
   }
-  if (!std::isfinite(c.t) || c.t < 0.0 || !c.r.allFinite() || c.agent < 0) {
-    error = "refusing to record a command with a negative or non-finite time, agent or target";
+  const bool bad_agent = c.kind == CommandKind::Governor ? false : c.agent < 0;
+  const bool bad_setting = c.kind == CommandKind::Governor &&
+                           (c.setting < 0 || c.setting >= kGovernorSettingCount || !std::isfinite(c.value));
+  if (!std::isfinite(c.t) || c.t < 0.0 || !c.r.allFinite() || bad_agent || bad_setting) {
+    error = "refusing to record a command with a negative or non-finite time, agent, target or setting";
     return false;
   }
   const std::string line = format_command(c) + "\n";
@@ -121,6 +288,81 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
       continue;
     }
     if (out.size() >= 10000000) return fail(line_no, 1, "", "more than 10^7 commands");
+    // Lines whose second field is a word: governor, land, emergency_stop, arm.
+    if (const std::size_t c1 = line.find(','); c1 != std::string::npos && c1 + 1 < line.size() &&
+                                               std::isalpha(static_cast<unsigned char>(line[c1 + 1]))) {
+      std::vector<std::string> f;
+      std::vector<int> col;
+      for (std::size_t b = 0;;) {
+        const std::size_t e = line.find(',', b);
+        f.push_back(line.substr(b, e == std::string::npos ? std::string::npos : e - b));
+        col.push_back(static_cast<int>(b) + 1);
+        if (e == std::string::npos) break;
+        b = e + 1;
+      }
+      TargetCommand c;
+      double t = 0.0;
+      {
+        auto r = std::from_chars(f[0].data(), f[0].data() + f[0].size(), t);
+        if (r.ec != std::errc() || r.ptr != f[0].data() + f[0].size() || !std::isfinite(t))
+          return fail(line_no, 1, "t_s", "expected a finite number");
+        if (t < 0.0 || t > 1e7) return fail(line_no, 1, "t_s", "expected a time in [0, 1e7] s");
+        if (t < last_t) return fail(line_no, 1, "t_s", "times must not decrease (previous line has a later time)");
+        c.t = last_t = t;
+      }
+      const std::string& w = f[1];
+      if (w == "governor") {
+        if (f.size() != 4) return fail(line_no, col[1], "governor", "expected t_s,governor,SETTING,VALUE");
+        c.kind = CommandKind::Governor;
+        c.agent = -1;
+        c.setting = governor_setting_index(f[2]);
+        if (c.setting < 0) {
+          std::string all;
+          for (const char* k : kGovernorSettings) all += std::string(all.empty() ? "" : ", ") + k;
+          return fail(line_no, col[2], "setting", "unknown governor setting '" + f[2] + "' (expected one of " + all + ")");
+        }
+        const std::string& v = f[3];
+        const int k = c.setting;
+        if (k == 0 || k == 20) {
+          if (v != "true" && v != "false") return fail(line_no, col[3], "value", "expected true or false");
+          c.value = v == "true" ? 1.0 : 0.0;
+        } else if (k == 1 || k == 2) {
+          int idx = -1;
+          const int n = k == 1 ? static_cast<int>(governor::kDsmTypeNames.size()) : static_cast<int>(governor::kProtocolNames.size());
+          std::string names;
+          for (int j = 0; j < n; ++j) {
+            const char* nm = k == 1 ? governor::kDsmTypeNames[static_cast<std::size_t>(j)] : governor::kProtocolNames[static_cast<std::size_t>(j)];
+            if (v == nm) idx = j;
+            names += std::string(j ? ", " : "") + nm;
+          }
+          if (idx < 0) return fail(line_no, col[3], "value", "expected one of " + names);
+          c.value = idx;
+        } else {
+          double x = 0.0;
+          auto r = std::from_chars(v.data(), v.data() + v.size(), x);
+          if (r.ec != std::errc() || r.ptr != v.data() + v.size() || !std::isfinite(x))
+            return fail(line_no, col[3], "value", "expected a finite number");
+          c.value = x;
+        }
+      } else if (w == "land" || w == "emergency_stop" || w == "arm") {
+        if (f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
+        c.kind = w == "land" ? CommandKind::Land : w == "arm" ? CommandKind::Arm : CommandKind::EmergencyStop;
+        long long a = 0;
+        auto r = std::from_chars(f[2].data(), f[2].data() + f[2].size(), a);
+        if (r.ec != std::errc() || r.ptr != f[2].data() + f[2].size() || a < 0 || a > 100000000)
+          return fail(line_no, col[2], "agent", "expected a non-negative agent index");
+        if (num_agents > 0 && a >= num_agents)
+          return fail(line_no, col[2], "agent",
+                      "agent " + std::to_string(a) + " does not exist; the scenario has " + std::to_string(num_agents) +
+                          " agents (indices 0.." + std::to_string(num_agents - 1) + ")");
+        c.agent = static_cast<int>(a);
+      } else {
+        return fail(line_no, col[1], "agent",
+                    "expected an agent index or one of governor, land, emergency_stop, arm; got '" + w + "'");
+      }
+      out.push_back(c);
+      continue;
+    }
     TargetCommand c;
     std::size_t b = 0;
     for (int k = 0; k < 5; ++k) {
@@ -190,9 +432,12 @@ int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec) {
   std::string err;
   while (next_ < cmds_.size() && cmds_[next_].t <= now) {
     const TargetCommand& c = cmds_[next_++];
-    if (c.agent < 0 || c.agent >= sim.num_agents()) continue;
-    if (!sim.set_target(c.agent, c.r)) continue;
-    if (rec) rec->record(TargetCommand{now, c.agent, c.r}, err);
+    if (!apply_command(sim, c, err)) continue;
+    if (rec) {
+      TargetCommand done = c;
+      done.t = now;
+      rec->record(done, err);
+    }
     ++n;
   }
   return n;

@@ -1,19 +1,27 @@
-// Recording and replay of operator target commands (docs/scenario-format.md "Input files").
+// Recording and replay of operator commands (docs/scenario-format.md "Input files").
 //
 // File format (CSV, UTF-8, one command per line, '#' lines are comments):
-//   # derg inputs v1
+//   # derg inputs v2
 //   t_s,agent,x_m,y_m,z_m
-//   0.5,0,1.25,-0.5,1
+//   0.5,0,1.25,-0.5,1            target: agent 0 aims at (1.25, -0.5, 1) m
+//   1.002,governor,kappa,0.8     governor setting (a key of the scenario's governor: section)
+//   1.5,governor,dsm,trajectory
+//   2,governor,enabled,false
+//   3.1,land,0                   land agent 0
+//   3.2,emergency_stop,1         motors of agent 1 off
+//   4,arm,1                      motors of agent 1 on again (a take-off target follows)
 // t_s: time the command was given, s (≥ 0, non-decreasing); agent: 0-based index; x_m, y_m,
 // z_m: target in world, m. Numbers are written in the shortest form that reads back to the same
 // double, so a replay reproduces the run bit for bit. A command applies before the first
-// control step whose start time is ≥ t_s (CommandQueue).
+// control step whose start time is ≥ t_s (CommandQueue). Files of version 1 (targets only) read
+// unchanged.
 #pragma once
 
 #include "core/scenario/load_error.h"
 #include "core/scenario/scenario.h"
 
 #include <cstdio>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -50,6 +58,29 @@ class InputRecorder {
   std::size_t count_ = 0;
 };
 
+// Governor settings a command may change: the keys of the scenario's `governor:` section.
+// "enabled" and "agent_xy_only" are booleans (value 0/1), "dsm" and "protocol" enums (value =
+// index into governor::kDsmTypeNames / kProtocolNames), the others numbers in their unit.
+inline constexpr const char* kGovernorSettings[] = {
+    "enabled", "dsm", "protocol", "kappa", "rho_max", "dsm_length", "epsilon", "lyap_decay",
+    "motor_torque_reserve", "eta", "zeta_w", "delta_w", "zeta_o", "delta_o", "alpha_o", "zeta_a",
+    "delta_a", "alpha_a", "sphere_radius", "tube_radius_max", "agent_xy_only", "agent_z_scale",
+    "pred_horizon", "pred_dt", "neighbour_timeout", "neighbour_growth"};
+inline constexpr int kGovernorSettingCount = static_cast<int>(std::size(kGovernorSettings));
+// Index of a setting name, -1 when unknown.
+int governor_setting_index(const std::string& name);
+// Current value of a setting in a configuration (same encoding as TargetCommand::value).
+double governor_setting_value(const sim::SimConfig& cfg, int setting);
+// A Governor command that sets `setting` to `value` at time t.
+TargetCommand governor_command(double t, int setting, double value);
+// The Governor commands that turn `from` into `to`, one per differing setting, in table order.
+std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
+                                            const governor::GovernorConfig& to, bool to_on);
+
+// Applies one command to a simulation now (whatever its t). Returns false with `error` when
+// the simulation refuses it (unknown agent, non-finite target, invalid governor setting).
+bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& error);
+
 // One command as a line of the file (no newline).
 std::string format_command(const TargetCommand& c);
 
@@ -60,7 +91,8 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
                                                    int num_agents, LoadError& err);
 
 // Applies time-ordered commands to a simulation: before each step, every pending command with
-// t ≤ sim.time() (the step's start time) is applied in order. GUI and headless runner share it.
+// t ≤ sim.time() (the step's start time) is applied in order (apply_command). GUI and headless
+// runner share it.
 class CommandQueue {
  public:
   CommandQueue() = default;

@@ -306,6 +306,7 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
     }
   }
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (opts.on_finish) opts.on_finish(sim);
   out.steps = steps;
   out.sim_time = sim.time();
   out.real_time_factor = out.wall_time > 0.0 ? out.sim_time / out.wall_time : 0.0;

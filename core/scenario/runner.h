@@ -18,13 +18,15 @@ namespace derg::scenario {
 struct RunOptions {
   std::string out_dir;                  // where log.csv / summary.json go; "" writes nothing
   bool use_script = true;               // apply the scenario's target script (and take-off)
-  std::vector<TargetCommand> inputs;    // recorded commands, applied after the script's each step
+  std::vector<TargetCommand> inputs;    // recorded commands (targets, governor, land, stop, arm), applied after the script's each step
   std::string record_inputs;            // if set: file recording every command applied (inputs.h)
   // Called with the fraction done (0..1), at most about 200 times per run.
   std::function<void(double)> progress;
   // Frame sink: called at t = 0 and then after the first step ending at or after each k / fps.
   double frame_fps = 0.0;  // Hz; ≤ 0 disables frames
   std::function<bool(const sim::Simulation&, std::string& error)> on_frame;
+  // Called once with the simulation after the last step (e.g. to compare final states).
+  std::function<void(const sim::Simulation&)> on_finish;
 };
 
 // Settling after one target change of one agent.

@@ -6,18 +6,32 @@
 #include "core/common/types.h"
 #include "core/sim/simulation.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace derg::scenario {
 
-// One operator (or scripted) target command: from time t on, agent `agent` aims at r.
-// It is applied before the first control step whose start time is ≥ t (docs/scenario-format.md
-// "When a command applies").
+// What a command does (docs/scenario-format.md "Input files"). Scripts hold targets only; a
+// recorded session also holds the operator's other actions.
+enum class CommandKind : std::uint8_t {
+  Target,         // agent `agent` aims at r
+  Governor,       // governor setting `setting` (inputs.h kGovernorSettings) becomes `value`, all agents
+  Land,           // agent lands (sim::Simulation::land)
+  EmergencyStop,  // agent's motors off (sim::Simulation::emergency_stop)
+  Arm,            // agent's motors on again (sim::Simulation::arm), before a take-off target
+};
+
+// One operator (or scripted) command: from time t on, agent `agent` aims at r (or the other
+// kinds above). It is applied before the first control step whose start time is ≥ t
+// (docs/scenario-format.md "When a command applies").
 struct TargetCommand {
   double t = 0.0;          // s from the start of the run, ≥ 0
-  int agent = 0;           // agent index, 0-based, in SimConfig::agents order
-  Vec3 r = Vec3::Zero();   // target position in world, m
+  int agent = 0;           // agent index, 0-based, in SimConfig::agents order (-1 for Governor)
+  Vec3 r = Vec3::Zero();   // target position in world, m (Target only)
+  CommandKind kind = CommandKind::Target;  // what the command does
+  int setting = -1;        // Governor: index into kGovernorSettings
+  double value = 0.0;      // Governor: new value (booleans 0/1, dsm/protocol by enum index), unit of the setting
 };
 
 // Logging and summary settings (`outputs:` section).
