@@ -4,6 +4,7 @@
 #include "ui/gui/gui_app.h"
 #include "ui/render/egl_context.h"
 #include "core/scenario/loader.h"
+#include "core/scenario/runner.h"
 #include "ui/render/png_writer.h"
 
 #include <gtest/gtest.h>
@@ -245,4 +246,212 @@ TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
   EXPECT_EQ(h.sphere_radius, 0.2345678901234567);
   EXPECT_EQ(h.protocol, governor::Protocol::Tubes);
   EXPECT_EQ(h.kappa, g.kappa);
+}
+
+namespace {
+
+teleop::InputEvents key_down(int key, bool press) {
+  teleop::InputEvents ev;
+  ev.keys_down.set(static_cast<std::size_t>(key));
+  if (press) ev.presses.push_back({key, false});
+  return ev;
+}
+
+}  // namespace
+
+// A session with target drags AND live governor changes (G key, DSM type, protocol, sliders),
+// an emergency stop (X X), a take-off (hold T) and a landing (hold L), saved from the GUI and
+// replayed by the headless run path (run_scenario, as `derg run --inputs`): same final state.
+TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
+  Offscreen o;
+  const std::string scen = write_scenario("derg_gui_session.yaml",
+                                          "  - {name: a, position: [-0.6, 0.0, 1.0]}\n"
+                                          "  - {name: b, position: [0.6, 0.0, 1.0]}\n");
+  ASSERT_TRUE(o.start(scen)) << o.err;
+  o.app.settings().speed = 2.0;
+  o.frame({});
+  auto idle = [&](int n) {
+    for (int i = 0; i < n; ++i) o.frame(mouse(scene::Vec2(640, 790), false));
+  };
+  // Drag a towards b's side.
+  const Vec3 a0 = o.app.simulation().states()[0].p;
+  const Vec3 goal(1.0, 0.3, 1.2);
+  o.frame(mouse(o.px(a0), true));
+  for (int k = 1; k <= 6; ++k) o.frame(mouse(o.px(a0 + (goal - a0) * (k / 6.0)), true));
+  o.frame(mouse(o.px(goal), false));
+  idle(5);
+  // Governor off with G, on again, then the settings the Controls panel changes.
+  o.frame(key_down(teleop::kKeyG, true));
+  EXPECT_FALSE(o.app.simulation().config().use_governor);
+  idle(3);
+  o.frame(key_down(teleop::kKeyG, true));
+  EXPECT_TRUE(o.app.simulation().config().use_governor);
+  governor::GovernorConfig g = o.app.simulation().config().governor;
+  g.dsm = governor::DsmType::Trajectory;
+  o.app.set_governor(g, true);
+  idle(4);
+  g.protocol = governor::Protocol::Tubes;
+  o.app.set_governor(g, true);
+  g.kappa = static_cast<double>(0.83f);  // a slider value (float)
+  o.app.set_governor(g, true);
+  idle(4);
+  g.zeta_a = static_cast<double>(0.41f);
+  g.sphere_radius = static_cast<double>(0.27f);
+  o.app.set_governor(g, true);
+  // Drag b too.
+  const Vec3 b0 = o.app.simulation().states()[1].p;
+  const Vec3 goal_b(-1.0, -0.4, 0.8);
+  o.frame(mouse(o.px(b0), true));
+  for (int k = 1; k <= 6; ++k) o.frame(mouse(o.px(b0 + (goal_b - b0) * (k / 6.0)), true));
+  o.frame(mouse(o.px(goal_b), false));
+  idle(6);
+  // Emergency stop: X pressed twice.
+  o.frame(key_down(teleop::kKeyX, true));
+  o.frame({});
+  o.frame(key_down(teleop::kKeyX, true));
+  o.frame({});
+  EXPECT_EQ(o.app.simulation().mode(0), sim::FlightMode::Disarmed);
+  idle(40);  // ~1.3 s: both on the floor
+  EXPECT_TRUE(o.app.simulation().states()[0].landed);
+  EXPECT_EQ(o.app.simulation().record().agents[0].f_cmd, Vec4::Zero());
+  // Release the stop (X X), take off (hold T 1 s), then land (hold L 1 s).
+  o.frame(key_down(teleop::kKeyX, true));
+  o.frame({});
+  o.frame(key_down(teleop::kKeyX, true));
+  o.frame({});
+  for (int i = 0; i < 66; ++i) o.frame(key_down(teleop::kKeyT, i == 0));
+  o.frame({});
+  EXPECT_EQ(o.app.simulation().mode(0), sim::FlightMode::Flying);
+  idle(40);
+  EXPECT_FALSE(o.app.simulation().states()[0].landed);
+  for (int i = 0; i < 66; ++i) o.frame(key_down(teleop::kKeyL, i == 0));
+  o.frame({});
+  EXPECT_EQ(o.app.simulation().mode(1), sim::FlightMode::Landing);
+  idle(20);
+
+  const sim::Simulation& gs = o.app.simulation();
+  int kinds[5] = {};
+  for (const auto& c : o.app.recorded_inputs()) ++kinds[static_cast<int>(c.kind)];
+  EXPECT_GT(kinds[static_cast<int>(scenario::CommandKind::Target)], 10);
+  EXPECT_GE(kinds[static_cast<int>(scenario::CommandKind::Governor)], 7);
+  EXPECT_EQ(kinds[static_cast<int>(scenario::CommandKind::EmergencyStop)], 2);
+  EXPECT_EQ(kinds[static_cast<int>(scenario::CommandKind::Arm)], 2);
+  EXPECT_EQ(kinds[static_cast<int>(scenario::CommandKind::Land)], 2);
+
+  // Save, read back and replay through run_scenario for exactly as many steps.
+  const auto p = (std::filesystem::temp_directory_path() / "derg_gui_session_inputs.csv").string();
+  std::string err;
+  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
+  scenario::LoadError le;
+  scenario::Scenario sc = scenario::load_scenario(scen, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  sc.duration = static_cast<double>(gs.step_count()) / sc.sim.control_rate;
+  scenario::RunOptions ro;
+  ro.inputs = scenario::read_inputs(p, 2, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  ASSERT_EQ(ro.inputs.size(), o.app.recorded_inputs().size());
+  bool compared = false;
+  ro.on_finish = [&](const sim::Simulation& rep) {
+    compared = true;
+    ASSERT_EQ(rep.step_count(), gs.step_count());
+    EXPECT_EQ(rep.config().use_governor, gs.config().use_governor);
+    EXPECT_EQ(rep.config().governor.dsm, gs.config().governor.dsm);
+    EXPECT_EQ(rep.config().governor.protocol, gs.config().governor.protocol);
+    EXPECT_EQ(rep.config().governor.kappa, gs.config().governor.kappa);
+    EXPECT_EQ(rep.config().governor.zeta_a, gs.config().governor.zeta_a);
+    EXPECT_EQ(rep.config().governor.sphere_radius, gs.config().governor.sphere_radius);
+    for (int i = 0; i < 2; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      EXPECT_EQ(rep.states()[k].p, gs.states()[k].p) << "agent " << i;
+      EXPECT_EQ(rep.states()[k].v, gs.states()[k].v) << "agent " << i;
+      EXPECT_EQ(rep.states()[k].q.coeffs(), gs.states()[k].q.coeffs()) << "agent " << i;
+      EXPECT_EQ(rep.states()[k].f, gs.states()[k].f) << "agent " << i;
+      EXPECT_EQ(rep.targets()[k], gs.targets()[k]) << "agent " << i;
+      EXPECT_EQ(rep.mode(i), gs.mode(i)) << "agent " << i;
+      EXPECT_EQ(rep.record().agents[k].v, gs.record().agents[k].v) << "agent " << i;
+    }
+    EXPECT_EQ(rep.violation_count(), gs.violation_count());
+  };
+  scenario::RunSummary sum;
+  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  EXPECT_TRUE(compared);
+}
+
+// Lesson 4: three copies side by side, one per DSM type, stepped together; the same drag
+// reaches all three; the optimally aligned and trajectory copies arrive sooner.
+TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
+  std::unique_ptr<ui::EglContext> ctx;
+  ui::OffscreenTarget fb;
+  gui::GuiApp app;
+  std::string err;
+  ctx = ui::EglContext::create(err);
+  ASSERT_TRUE(ctx) << err;
+  ASSERT_TRUE(fb.create(kW, kH, 0, err)) << err;
+  gui::GuiOptions opt;
+  opt.persist = false;
+  opt.lesson = 3;
+  ASSERT_TRUE(app.init(opt, err)) << err;
+  ASSERT_NE(app.dsm_compare(), nullptr);
+  const gui::DsmCompare& c = *app.dsm_compare();
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<int>(c.dsm(k)), k);
+  EXPECT_EQ(&c.sim(0), &app.simulation());
+  app.settings().speed = 4.0;
+  auto frame = [&](teleop::InputEvents ev) {
+    ev.dt = 1.0 / 60.0;
+    fb.bind();
+    app.frame(ev, kW, kH);
+  };
+  // The scripted 2 m jump at t = 1 s; ~6 s is enough for all three.
+  int frames = 0;
+  while (app.simulation().time() < 6.5 && frames < 2000) {
+    frame({});
+    ++frames;
+  }
+  for (int k = 1; k < 3; ++k) EXPECT_EQ(c.sim(k).step_count(), c.sim(0).step_count()) << "view " << k;
+  ASSERT_TRUE(c.arrival(0)) << "traditional Lyapunov copy did not arrive";
+  ASSERT_TRUE(c.arrival(1)) << "optimally aligned copy did not arrive";
+  ASSERT_TRUE(c.arrival(2)) << "trajectory copy did not arrive";
+  std::printf("2 m jump, arrival within 5 cm: lyapunov %.3f s, optimal %.3f s, trajectory %.3f s\n", *c.arrival(0),
+              *c.arrival(1), *c.arrival(2));
+  EXPECT_LT(*c.arrival(1), 0.9 * *c.arrival(0));
+  EXPECT_LT(*c.arrival(2), 0.9 * *c.arrival(0));
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(c.sim(k).violation_count(), 0u) << "view " << k;
+
+  // Drag the target in the right-hand view: all three copies get it.
+  const Vec3 r0 = app.simulation().targets()[0];
+  scene::Vec2 p0;
+  ASSERT_TRUE(app.camera().project(r0, kW / 3, kH, p0));
+  const double x_off = 2.0 * (kW / 3);
+  const Vec3 goal = r0 + Vec3(-0.6, 0.5, 0.0);
+  scene::Vec2 p1;
+  ASSERT_TRUE(app.camera().project(goal, kW / 3, kH, p1));
+  frame(mouse(scene::Vec2(p0.x() + x_off, p0.y()), false));
+  frame(mouse(scene::Vec2(p0.x() + x_off, p0.y()), true));
+  for (int k = 1; k <= 8; ++k) {
+    const scene::Vec2 q = p0 + (p1 - p0) * (k / 8.0);
+    frame(mouse(scene::Vec2(q.x() + x_off, q.y()), true));
+  }
+  frame(mouse(scene::Vec2(p1.x() + x_off, p1.y()), false));
+  const Vec3 r1 = app.simulation().targets()[0];
+  EXPECT_GT((r1 - r0).norm(), 0.4) << "the drag in the third view did not move the target";
+  for (int k = 1; k < 3; ++k) EXPECT_EQ(c.sim(k).targets()[0], r1) << "view " << k;
+  for (int i = 0; i < 45; ++i) frame({});
+
+  // The picture: three views, each with its label (PNG for a look).
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
+  fb.read_rgb(rgb.data());
+  const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson.png").string();
+  EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;
+  std::printf("screenshot: %s\n", shot.c_str());
+  // Each third has drawn content (not the clear colour) and a light separator at its left edge.
+  for (int k = 0; k < 3; ++k) {
+    long n = 0;
+    for (int y = 150; y < 550; ++y)
+      for (int x = k * kW / 3 + 20; x < (k + 1) * kW / 3 - 20; ++x) {
+        const unsigned char* px = &rgb[(static_cast<std::size_t>(y) * kW + x) * 3];
+        if (std::abs(px[0] - 20) + std::abs(px[1] - 23) + std::abs(px[2] - 28) > 40) ++n;
+      }
+    EXPECT_GT(n, 3000) << "view " << k << " looks empty";
+  }
+  app.shutdown();
 }

@@ -179,6 +179,7 @@ bool GuiApp::open_scenario(const std::string& path, std::string& error) {
     error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + e.what();
     return false;
   }
+  end_compare();
   scenario_ = std::move(sc);
   sim_ = std::move(s);
   scenario_path_ = path;
@@ -205,8 +206,29 @@ bool GuiApp::open_lesson(int index, std::string& error) {
   lesson_ = index;
   lesson_text_ = ls[index].text;
   settings_.show_lesson = true;
-  if (ls[index].governor_off) sim_->set_use_governor(false);
+  if (ls[index].governor_off) set_governor(sim_->config().governor, false);
+  if (ls[index].compare_dsm) {
+    try {
+      dsm_compare_ = std::make_unique<DsmCompare>(scenario_, *sim_);
+    } catch (const std::exception& e) {
+      error = std::string("DSM comparison: ") + e.what();
+      return false;
+    }
+    // The three views need the window: the side panels are hidden while the lesson is open.
+    panels_before_compare_ = {settings_.show_controls, settings_.show_safety, settings_.show_plots, settings_.show_phase};
+    settings_.show_controls = settings_.show_safety = settings_.show_plots = settings_.show_phase = false;
+    camera_framed_ = false;
+  }
   return true;
+}
+
+void GuiApp::end_compare() {
+  if (!dsm_compare_) return;
+  dsm_compare_.reset();
+  settings_.show_controls = panels_before_compare_[0];
+  settings_.show_safety = panels_before_compare_[1];
+  settings_.show_plots = panels_before_compare_[2];
+  settings_.show_phase = panels_before_compare_[3];
 }
 
 void GuiApp::after_load() {
@@ -228,6 +250,7 @@ void GuiApp::after_load() {
 
 void GuiApp::reset() {
   sim_->reset();
+  if (dsm_compare_) dsm_compare_->reset();
   const auto cmds = std::move(recorded_);
   after_load();
   (void)cmds;
@@ -434,7 +457,7 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.pressed(kKeyF1)) settings_.show_help = !settings_.show_help;
   if (ev.pressed(kKeyBackspace)) reset();
   if (ev.pressed(kKeyG)) {
-    sim_->set_use_governor(!sim_->config().use_governor);
+    set_governor(sim_->config().governor, !sim_->config().use_governor);
     notice_ = sim_->config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets";
     notice_time_ = 4.0;
   }
@@ -459,7 +482,8 @@ void GuiApp::set_camera_preset(int which, int w, int h) {
   const auto& room = sim_->config().world.room;
   const Vec3 c = room.centre();
   const double extent = room.size().maxCoeff();
-  const double aspect = h > 0 ? static_cast<double>(w) / h : 1.6;
+  const int vw = dsm_compare_ ? w / DsmCompare::kViews : w;  // one view of the comparison
+  const double aspect = h > 0 ? static_cast<double>(vw) / h : 1.6;
   switch (which) {
     case 1: camera_ = scene::Camera::top(c, extent); break;
     case 2: camera_ = scene::Camera::front(c, extent); break;
@@ -502,47 +526,91 @@ void GuiApp::camera_control(const InputEvents& ev, bool wheel_used, int w, int h
 // [SECTION] teleop
 
 void GuiApp::set_target(int agent, const Vec3& r) {
+  scenario::TargetCommand c;
+  c.agent = agent;
+  c.r = r;
+  command(c);
+}
+
+bool GuiApp::command(scenario::TargetCommand c) {
   // Script commands due now are applied first, as the headless runner applies the script
   // before the recorded inputs of the same step: the replay then sees the same order.
   if (play_script_) script_queue_.apply_due(*sim_);
-  if (sim_->set_target(agent, r)) recorded_.push_back({sim_->time(), agent, r});
+  c.t = sim_->time();
+  std::string e;
+  if (!scenario::apply_command(*sim_, c, e)) {
+    if (c.kind != scenario::CommandKind::Target) {
+      notice_ = e;
+      notice_time_ = 6.0;
+    }
+    return false;
+  }
+  recorded_.push_back(c);
+  if (dsm_compare_) dsm_compare_->command(c);
+  return true;
+}
+
+void GuiApp::set_governor(const governor::GovernorConfig& g, bool on) {
+  // One command per changed setting, each applied and recorded as `derg run --inputs` replays it.
+  for (const auto& c : scenario::governor_changes(sim_->time(), sim_->config(), sim_->config().use_governor, g, on))
+    if (!command(c)) break;
 }
 
 void GuiApp::take_off_all() {
+  // Motors on again for drones that landed or were stopped, then a target above each.
   const double z = sim_->config().world.room.min.z() + operator_.mapping().take_off_height;
   for (int i = 0; i < sim_->num_agents(); ++i) {
+    if (sim_->mode(i) != sim::FlightMode::Flying) {
+      scenario::TargetCommand arm;
+      arm.kind = scenario::CommandKind::Arm;
+      arm.agent = i;
+      command(arm);
+    }
     const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
-    set_target(i, Vec3(p.x(), p.y(), z));
+    set_target(i, Vec3(p.x(), p.y(), std::max(z, p.z())));
   }
-  notice_ = "take off: all drones to " + std::to_string(z).substr(0, 4) + " m";
+  notice_ = "take off: all drones to at least " + std::to_string(z).substr(0, 4) + " m";
   notice_time_ = 3.0;
 }
 
 void GuiApp::land_all() {
-  const double z = sim_->config().world.room.min.z() + operator_.mapping().land_height;
+  // Each drone lands under its reference: the governor takes it down to its floor margin, then
+  // it goes straight down at a bounded speed and its motors stop on the floor.
   for (int i = 0; i < sim_->num_agents(); ++i) {
-    const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
-    set_target(i, Vec3(p.x(), p.y(), z));
+    scenario::TargetCommand c;
+    c.kind = scenario::CommandKind::Land;
+    c.agent = i;
+    command(c);
   }
-  notice_ = "land: all targets on the floor (the governor keeps them above it)";
-  notice_time_ = 3.0;
+  notice_ = "land: all drones down to the floor, motors off on touch-down (take off to fly again)";
+  notice_time_ = 4.0;
 }
 
 void GuiApp::emergency_stop() {
-  // Stop: every target is set to the drone's current applied reference, so each holds where
-  // its governor already is; teleop stays locked until released.
+  // Motors off at once (as on a real Crazyflie): the drones fall and stay disarmed on the floor
+  // until a take-off; teleop stays locked until the stop is released.
   estop_ = true;
-  const auto& g = sim_->governor_states();
   for (int i = 0; i < sim_->num_agents(); ++i) {
-    const Vec3 v = g[static_cast<std::size_t>(i)].started ? g[static_cast<std::size_t>(i)].v
-                                                           : sim_->states()[static_cast<std::size_t>(i)].p;
-    set_target(i, v);
+    scenario::TargetCommand c;
+    c.kind = scenario::CommandKind::EmergencyStop;
+    c.agent = i;
+    command(c);
   }
-  notice_ = "EMERGENCY STOP: all drones hold; teleop locked (press the stop control twice again or click Release)";
+  notice_ = "EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)";
   notice_time_ = 6.0;
 }
 
-void GuiApp::teleop_frame(const InputEvents& ev, int w, int h) {
+void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
+  // The DSM comparison: the views share one camera, so the view under the cursor picks and
+  // drags as the first view would (the command then reaches all three copies).
+  InputEvents ev_view;
+  if (dsm_compare_) {
+    const int vw = std::max(1, w / DsmCompare::kViews);
+    ev_view = ev_in;
+    if (ev_view.mouse_x >= 0) ev_view.mouse_x = std::fmod(ev_view.mouse_x, static_cast<double>(vw));
+    w = vw;
+  }
+  const InputEvents& ev = dsm_compare_ ? ev_view : ev_in;
   const int n = sim_->num_agents();
   std::vector<Vec3> bodies(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) bodies[static_cast<std::size_t>(i)] = sim_->states()[static_cast<std::size_t>(i)].p;
@@ -610,6 +678,10 @@ void GuiApp::step_sim(double wall_dt) {
   auto one = [&]() {
     if (play_script_) script_queue_.apply_due(*sim_);
     sim_->step();
+    if (dsm_compare_) {
+      dsm_compare_->step_copies(play_script_);
+      dsm_compare_->observe();
+    }
     ++steps;
     const sim::StepRecord& rec = sim_->record();
     violations_seen_ += rec.violations.size();
@@ -688,12 +760,15 @@ void GuiApp::sample_history() {
 // [SECTION] drawing
 
 void GuiApp::build_scene(int w, int h) {
+  if (dsm_compare_) w /= DsmCompare::kViews;
   scene::SceneOptions& o = builder_.options;
   o.layers = settings_.layers;
   o.selected = selection_.empty() ? -1 : selection_.front();
   o.field_agent = o.selected >= 0 ? o.selected : 0;
-  o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0;
-  o.title = scenario_.name;
+  // The field arrows are left out of the DSM comparison (three views: clutter and cost).
+  o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0 && !dsm_compare_;
+  o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(sim_->config().governor.dsm)])
+                         : scenario_.name;
   // Large swarms: the nearest communication links only, and names only up to 30 drones, so
   // the picture stays readable (and cheap to draw in software GL).
   const int n = sim_->num_agents();
@@ -720,6 +795,53 @@ void GuiApp::build_scene(int w, int h) {
     list_.lines.push_back({a - Vec3(s, 0, 0), a + Vec3(s, 0, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
     list_.lines.push_back({a - Vec3(0, s, 0), a + Vec3(0, s, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
   }
+}
+
+void GuiApp::render_scene(int w, int h) {
+  if (!dsm_compare_) {
+    renderer_->render(list_, camera_, w, h);
+    return;
+  }
+  // The DSM comparison: each copy drawn with the same camera into a view-sized offscreen
+  // buffer, then copied into its third of the bound framebuffer.
+  const int vw = std::max(1, w / DsmCompare::kViews);
+  GLint dst = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
+  if (!view_fb_) view_fb_ = std::make_unique<ui::OffscreenTarget>();
+  if (view_fb_->width() != vw || view_fb_->height() != h) {
+    std::string e;
+    if (!view_fb_->create(vw, h, 0, e)) {
+      notice_ = "DSM comparison views: " + e;
+      view_fb_.reset();
+      glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
+      renderer_->render(list_, camera_, w, h);
+      return;
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
+  glViewport(0, 0, w, h);
+  glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  for (int k = 0; k < DsmCompare::kViews; ++k) {
+    const sim::Simulation& s = dsm_compare_->sim(k);
+    const scene::DrawList* list = &list_;
+    if (&s != sim_.get()) {
+      scene::SceneBuilder& b = dsm_compare_->builder(k);
+      b.options = builder_.options;
+      b.options.title = governor::kDsmTypeNames[static_cast<std::size_t>(dsm_compare_->dsm(k))];
+      b.build(s, vw, h, compare_list_);
+      list = &compare_list_;
+    }
+    view_fb_->bind();
+    GLint src = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &src);
+    renderer_->render(*list, camera_, vw, h);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(src));
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(dst));
+    glBlitFramebuffer(0, 0, vw, h, k * vw, 0, (k + 1) * vw, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
+  glViewport(0, 0, w, h);
 }
 
 bool GuiApp::screenshot(const std::string& path, std::string& error) {
@@ -835,7 +957,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   // 3-D scene into the bound framebuffer.
   build_scene(fb_w, fb_h);
   const auto t2b = clock::now();
-  renderer_->render(list_, camera_, fb_w, fb_h);
+  render_scene(fb_w, fb_h);
   const auto t3 = clock::now();
 
   // Panels over it.

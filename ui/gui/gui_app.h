@@ -23,6 +23,7 @@
 #include "teleop/gamepad_mapping.h"
 #include "teleop/input_events.h"
 #include "teleop/mouse_teleop.h"
+#include "ui/gui/dsm_compare.h"
 #include "ui/gui/gui_settings.h"
 
 #include <array>
@@ -39,6 +40,7 @@ struct ImDrawData;
 
 namespace derg::ui {
 class GlRenderer;
+class OffscreenTarget;
 }
 
 namespace derg::gui {
@@ -93,6 +95,14 @@ class GuiApp {
   bool save_inputs(const std::string& path, std::string& error) const;
   void reset();
   void set_target(int agent, const Vec3& r);  // what teleop calls: sets and records
+  // Applies one operator command now (its t is replaced by the sim time) and records it:
+  // targets, governor settings, land, emergency stop, arm. false (+ notice) if refused.
+  bool command(scenario::TargetCommand c);
+  // Changes the governor (on/off and settings) through recorded commands, one per setting.
+  void set_governor(const governor::GovernorConfig& g, bool on);
+  void take_off_all();
+  void land_all();
+  void emergency_stop();
   bool screenshot(const std::string& path, std::string& error);  // of the last drawn frame
 
   // [SECTION] state for tests and the window adapter
@@ -118,6 +128,8 @@ class GuiApp {
   double min_separation_seen() const { return min_sep_seen_; }
   double min_clearance_seen() const { return min_clear_seen_; }
   const std::string& notice() const { return notice_; }
+  // The DSM comparison of lesson 4 (null otherwise): three simulations side by side.
+  const DsmCompare* dsm_compare() const { return dsm_compare_.get(); }
   const teleop::GamepadMapping& gamepad_mapping() const { return operator_.mapping(); }
 
   // Plot history: one sample per `history_dt` of simulated time.
@@ -136,15 +148,14 @@ class GuiApp {
   void camera_control(const teleop::InputEvents& ev, bool wheel_used, int w, int h);
   // teleop
   void teleop_frame(const teleop::InputEvents& ev, int w, int h);
-  void take_off_all();
-  void land_all();
-  void emergency_stop();
   // stepping
   void step_sim(double wall_dt);
   void sample_history();
   void after_load();
   // drawing
   void build_scene(int w, int h);
+  void render_scene(int w, int h);  // the 3-D view(s) into the bound framebuffer
+  void end_compare();               // leaves the DSM comparison, panels as before
   void draw_panels(int w, int h);
   void write_video_frame(int w, int h);
   bool start_video(const std::string& path, int w, int h, std::string& error);
@@ -177,9 +188,13 @@ class GuiApp {
   teleop::OperatorInput operator_;
   teleop::Intent intent_;
   std::vector<int> selection_;
-  bool estop_ = false;              // emergency stop: targets held, teleop locked
-  std::vector<scenario::TargetCommand> recorded_;  // every set_target of the session, with sim time
+  bool estop_ = false;              // emergency stop given: motors off, teleop locked until released
+  std::vector<scenario::TargetCommand> recorded_;  // every operator command of the session, with sim time
   scenario::CommandQueue script_queue_;  // the scenario's target script, applied as time passes
+  std::unique_ptr<DsmCompare> dsm_compare_;  // lesson 4: the copies with the other DSM types
+  std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
+  scene::DrawList compare_list_;    // scratch list of a copy's view
+  std::unique_ptr<ui::OffscreenTarget> view_fb_;  // one view of the comparison, blitted into place
   bool play_script_ = true;         // apply the scenario's target script
   governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
   teleop::GamepadState last_pad_;   // gamepad seen last frame (status bar)

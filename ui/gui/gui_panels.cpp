@@ -271,9 +271,11 @@ void Panels::controls(GuiApp& a) {
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.7f, 0.12f, 0.1f, 1.0f));
     if (a.estop_) {
       if (ImGui::Button("Release stop")) a.estop_ = false;
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("Unlocks teleop; the motors stay off until Take off.");
     } else if (ImGui::Button("STOP")) {
       a.emergency_stop();
     }
+    if (!a.estop_ && ImGui::IsItemHovered()) ImGui::SetTooltip("Emergency stop: motors off at once, the drones fall.");
     ImGui::PopStyleColor();
     if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
     if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
@@ -286,7 +288,7 @@ void Panels::controls(GuiApp& a) {
   // Governor, switched live.
   if (ImGui::CollapsingHeader("Governor", ImGuiTreeNodeFlags_DefaultOpen)) {
     bool on = s.config().use_governor;
-    if (ImGui::Checkbox("governor on (G)", &on)) s.set_use_governor(on);
+    if (ImGui::Checkbox("governor on (G)", &on)) a.set_governor(s.config().governor, on);
     if (!on) {
       ImGui::SameLine();
       ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "DIRECT MODE");
@@ -324,12 +326,9 @@ void Panels::controls(GuiApp& a) {
     slider("S", g.sphere_radius, 0.02, 1.0, "%.2f m", "sphere radius S of the sphere protocol, m (0, 2]");
     slider("S_perp_max", g.tube_radius_max, 0.02, 1.0, "%.2f m", "cap on the adaptive tube radius, m (0, 2]");
     if (apply) {
-      const std::string e = s.set_governor_config(g);
-      if (!e.empty()) {
-        a.notice_ = "governor: " + e;
-        a.notice_time_ = 6.0;
-        a.gov_edit_ = s.config().governor;
-      }
+      // Applied and recorded one setting at a time (replayed the same way by derg run --inputs).
+      a.set_governor(g, s.config().use_governor);
+      a.gov_edit_ = s.config().governor;
     }
   }
   // Files.
@@ -574,7 +573,14 @@ void Panels::phase(GuiApp& a) {
 void Panels::lesson(GuiApp& a) {
   if (a.lesson_ < 0 || !a.settings_.show_lesson) return;
   const Lesson& l = lessons()[static_cast<std::size_t>(a.lesson_)];
-  place(318, 28, 430, 250);
+  if (a.dsm_compare_) {
+    // Below the three views, centred.
+    const float w = static_cast<float>(a.fb_w_), h = static_cast<float>(a.fb_h_);
+    ImGui::SetNextWindowPos(ImVec2(0.5f * w, h - 34.0f), ImGuiCond_Appearing, ImVec2(0.5f, 1.0f));
+    ImGui::SetNextWindowSize(ImVec2(std::min(760.0f, w - 20.0f), 190.0f), ImGuiCond_Appearing);
+  } else {
+    place(318, 28, 430, 250);
+  }
   if (!ImGui::Begin("Lesson", &a.settings_.show_lesson)) {
     ImGui::End();
     return;
@@ -582,18 +588,13 @@ void Panels::lesson(GuiApp& a) {
   ImGui::TextColored(ImVec4(1.0f, 0.85f, 0.4f, 1.0f), "%s", l.title);
   ImGui::Separator();
   ImGui::TextWrapped("%s", l.text);
-  if (std::string(l.file) == "dsm_compare.yaml") {
-    const char* names[] = {"Lyapunov", "Optimal Lyapunov", "Trajectory"};
-    for (int k = 0; k < 3; ++k) {
-      if (k) ImGui::SameLine();
-      if (ImGui::Button(names[k])) {
-        governor::GovernorConfig g = a.sim_->config().governor;
-        g.dsm = static_cast<governor::DsmType>(k);
-        const std::string e = a.sim_->set_governor_config(g);
-        a.notice_ = e.empty() ? std::string("DSM: ") + names[k] : e;
-        a.notice_time_ = 4.0;
-      }
-    }
+  if (a.dsm_compare_) {
+    ImGui::Separator();
+    if (ImGui::Button(a.paused_ ? "Run (Space)" : "Pause (Space)")) a.paused_ = !a.paused_;
+    ImGui::SameLine();
+    if (ImGui::Button("Reset (Backspace)")) a.reset();
+    ImGui::SameLine();
+    ImGui::Text("t = %.2f s", a.sim_->time());
   }
   ImGui::End();
 }
@@ -621,9 +622,9 @@ void Panels::help(GuiApp& a) {
       {"Keyboard", ""},
       {"  W/S, A/D, R/F", "move the selected targets forward/back, left/right, up/down (Shift: faster)"},
       {"  Tab / Shift+Tab", "next / previous drone"},
-      {"  T (hold 1 s)", "take off all"},
-      {"  L (hold 1 s)", "land all"},
-      {"  X X (press twice)", "emergency stop / release"},
+      {"  T (hold 1 s)", "take off all (motors on again after a landing or a stop)"},
+      {"  L (hold 1 s)", "land all: down to the floor, motors off at touch-down"},
+      {"  X X (press twice)", "emergency stop: motors off, drones fall; again: unlock teleop"},
       {"  Space", "pause / run"},
       {"  Right", "single step (pauses)"},
       {"  + / -", "speed x2 / x0.5"},
@@ -639,7 +640,7 @@ void Panels::help(GuiApp& a) {
       {"  right stick up/down", "altitude"},
       {"  RB / LB", "next / previous drone"},
       {"  Start (hold 1 s) / Back (hold 1 s)", "take off / land all"},
-      {"  B B (press twice)", "emergency stop / release"},
+      {"  B B (press twice)", "emergency stop (motors off) / unlock"},
   };
   if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) {
     for (const auto& r : rows) {
@@ -702,6 +703,34 @@ void Panels::status(GuiApp& a, int w, int h) {
 
 void Panels::overlays(GuiApp& a) {
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  if (a.dsm_compare_) {
+    // The DSM comparison: a label per view with its DSM type, Δ and arrival time.
+    static const char* const kLabels[] = {"Traditional Lyapunov (3.2)", "Optimally aligned Lyapunov (3.3)",
+                                          "Trajectory prediction (3.5)"};
+    const DsmCompare& c = *a.dsm_compare_;
+    const float vw = static_cast<float>(a.fb_w_ / DsmCompare::kViews);
+    const float top = ImGui::GetFrameHeight() + 4.0f;
+    const int sel = a.selection_.empty() ? 0 : a.selection_.front();
+    for (int k = 0; k < DsmCompare::kViews; ++k) {
+      const sim::Simulation& s = c.sim(k);
+      const float x0 = vw * static_cast<float>(k);
+      if (k > 0) dl->AddLine(ImVec2(x0, 0), ImVec2(x0, static_cast<float>(a.fb_h_)), IM_COL32(200, 200, 200, 255), 2.0f);
+      char l2[96], l3[96];
+      const sim::StepRecord rec = scene::current_record(s);
+      const double delta = sel < static_cast<int>(rec.agents.size()) ? rec.agents[static_cast<std::size_t>(sel)].gov.delta : 0.0;
+      std::snprintf(l2, sizeof l2, "Delta = %.2f m/s   t = %.2f s", delta, s.time());
+      if (c.arrival(k)) std::snprintf(l3, sizeof l3, "arrived in %.2f s", *c.arrival(k));
+      else if (c.since_change(k) > 0.0) std::snprintf(l3, sizeof l3, "on the way: %.2f s", c.since_change(k));
+      else std::snprintf(l3, sizeof l3, "waiting for a target change");
+      const float lh = ImGui::GetTextLineHeight();
+      const float bw = std::min(vw - 16.0f, 250.0f);
+      const ImVec2 p(x0 + vw - bw - 8.0f, top + 4.0f);
+      dl->AddRectFilled(p, ImVec2(p.x + bw, p.y + 3.0f * lh + 10.0f), IM_COL32(10, 12, 16, 210), 4.0f);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4), IM_COL32(255, 215, 100, 255), kLabels[static_cast<int>(c.dsm(k))]);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4 + lh), IM_COL32(230, 230, 230, 255), l2);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4 + 2 * lh), c.arrival(k) ? IM_COL32(120, 230, 150, 255) : IM_COL32(230, 230, 230, 255), l3);
+    }
+  }
   if (a.mouse_.box_selecting()) {
     double x0, y0, x1, y1;
     a.mouse_.box(x0, y0, x1, y1);

@@ -31,13 +31,14 @@ const std::vector<Lesson>& lessons() {
        "face. Watch the 'agents' / 'own set' DSM bars and the minimum-separation plot.",
        false},
       {"4. The DSM types compared", "dsm_compare.yaml",
-       "The same 2 m jump repeats every 6 s. Switch the DSM type between jumps with the "
-       "buttons below (or in Controls) and compare the plots:\n\n"
-       "  Lyapunov: the traditional level set, conservative.\n"
-       "  Optimal Lyapunov: a level set aligned with the thrust constraint: faster.\n"
-       "  Trajectory: predicts the closed loop over a horizon: fastest, more computing.\n\n"
-       "The reference speed is kappa times the smallest DSM term.",
-       false},
+       "Three copies of the same flight, one per DSM type, side by side with the same camera. "
+       "The same 2 m jump repeats every 6 s; drag the target in any view and all three get it.\n"
+       "  Lyapunov (left): the traditional level set, conservative: slowest.\n"
+       "  Optimal Lyapunov (middle): a level set aligned with the thrust limit: faster.\n"
+       "  Trajectory (right): predicts the closed loop over a horizon: fastest, more computing.\n"
+       "The reference moves at most at Delta = kappa x the smallest DSM term; each view shows "
+       "its Delta and the arrival time (all drones within 5 cm of the target).",
+       false, true},
       {"5. The four-drone room", "",
        "The default scenario: four Crazyflies in a 4 x 4 x 2.5 m room. The scripted targets "
        "are deliberately infeasible: diagonal swaps through the centre, into the walls and "

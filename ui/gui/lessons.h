@@ -12,6 +12,7 @@ struct Lesson {
   const char* file;       // file in assets/scenarios/lessons/
   const char* text;       // explanation shown in the lesson window
   bool governor_off;      // the lesson starts in direct mode (governor off)
+  bool compare_dsm = false;  // three copies side by side, one per DSM type (dsm_compare.h)
 };
 
 const std::vector<Lesson>& lessons();

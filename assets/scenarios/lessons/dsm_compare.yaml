@@ -1,5 +1,5 @@
-# Lesson 4: the DSM types compared. One drone repeats the same 2 m jump every 6 s; switch the
-# DSM type between jumps (buttons in the lesson window) and compare how fast the applied
+# Lesson 4: the DSM types compared. One drone repeats the same 2 m jump every 6 s; the GUI runs
+# three copies side by side (traditional, optimally aligned Lyapunov, trajectory) to compare how fast the applied
 # reference is allowed to move and how long the drone takes to settle.
 version: 1
 name: lesson-dsm-compare
@@ -9,7 +9,7 @@ room:
   min: [-2.0, -2.0, 0.0]
   max: [2.0, 2.0, 2.5]
 agent_radius: 0.1
-governor: {enabled: true, dsm: lyapunov, protocol: spheres, kappa: 1.5}
+governor: {enabled: true, dsm: lyapunov, protocol: tubes, kappa: 1.5}
 agents:
   - {name: cf1, position: [-1.0, 0.0, 1.0]}
 targets:

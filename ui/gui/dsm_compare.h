@@ -1,0 +1,67 @@
+// The "DSM types compared" lesson: three copies of one scenario run side by side, each with
+// its own DSM type (traditional Lyapunov §3.2, optimally aligned Lyapunov §3.3, trajectory
+// prediction §3.5 of erg-theory.md), stepped together and sent the same operator commands, so
+// the same target drag reaches all three at once. GuiApp's own simulation is the first copy;
+// this class owns the other two and measures each copy's arrival time after a target change.
+#pragma once
+
+#include "core/governor/governor_config.h"
+#include "core/scenario/inputs.h"
+#include "core/scenario/scenario.h"
+#include "core/scene/scene_builder.h"
+#include "core/sim/simulation.h"
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace derg::gui {
+
+class DsmCompare {
+ public:
+  static constexpr int kViews = 3;  // one view per DSM type, in DsmType order
+
+  // Copies of `sc` with the DSM types other than main's (which is sim 0, owned by the caller).
+  // Throws std::invalid_argument (from the simulation) if a copy cannot be built.
+  DsmCompare(const scenario::Scenario& sc, sim::Simulation& main);
+
+  // The simulation of view k (0 = the caller's). Views are ordered by DSM type.
+  sim::Simulation& sim(int k);
+  const sim::Simulation& sim(int k) const;
+  governor::DsmType dsm(int k) const { return dsm_[static_cast<std::size_t>(k)]; }
+  scene::SceneBuilder& builder(int k) { return builders_[static_cast<std::size_t>(k)]; }
+
+  // Mirrors an operator command given to the main simulation onto the copies (a change of the
+  // DSM type itself is not mirrored: each copy keeps its own).
+  void command(const scenario::TargetCommand& c);
+  // Steps the copies once (after the main simulation stepped), applying their script first.
+  void step_copies(bool play_script);
+  // Watches arrival of every copy (call after each step, main included).
+  void observe();
+  void reset();  // the copies back to time 0 (the caller resets the main one)
+
+  // Arrival after the latest target change of view k: the time from the change until every
+  // drone is within `tolerance` of its target; none while still on the way.
+  std::optional<double> arrival(int k) const { return track_[static_cast<std::size_t>(k)].arrival; }
+  double since_change(int k) const;  // s since the latest target change of view k
+  double tolerance = 0.05;           // m
+
+ private:
+  struct Track {
+    std::vector<Vec3> r;              // targets at the latest change
+    double t_change = 0.0;            // s
+    std::optional<double> arrival;    // s after t_change
+    bool changed = false;             // a change was seen
+  };
+  sim::Simulation* main_;
+  std::array<governor::DsmType, kViews> dsm_{};
+  int main_view_ = 0;                                  // the view the caller's sim shows
+  std::array<std::unique_ptr<sim::Simulation>, kViews> copies_;  // null at main_view_
+  std::array<scenario::CommandQueue, kViews> scripts_;
+  std::array<scene::SceneBuilder, kViews> builders_;
+  std::array<Track, kViews> track_;
+  std::vector<scenario::TargetCommand> script_;
+};
+
+}  // namespace derg::gui
