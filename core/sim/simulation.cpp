@@ -23,20 +23,29 @@ constexpr double kNearestRadius = 0.5;
 // Below this many agents the loops run on one thread (a parallel region costs more than it saves).
 constexpr int kParallelMin = 32;
 
-// Calls fn(j) for every agent j != i within radius of agent i: through the grid, or with the
-// naive O(N²) loop (benchmarks compare the two).
+// Calls fn(j) for every agent j != i with ‖p_j − p_i‖ ≤ radius, in increasing j: from the
+// neighbour list (list_start/list, valid for this radius), or with the naive O(N²) loop
+// (benchmarks compare the two).
 template <class Fn>
-void for_each_neighbour(bool brute, const world::NeighborGrid& grid, const std::vector<Vec3>& pts,
-                        int i, double radius, Fn&& fn) {
+void for_each_neighbour(bool brute, const std::vector<int>& list_start, const std::vector<int>& list,
+                        const std::vector<Vec3>& pts, int i, double radius, Fn&& fn) {
+  const double r2 = radius * radius;
+  const Vec3& pi = pts[i];
   if (!brute) {
-    grid.for_each_within(i, radius, fn);
+    for (int s = list_start[i]; s < list_start[i + 1]; ++s) {
+      const int j = list[s];
+      if ((pts[j] - pi).squaredNorm() <= r2) fn(j);
+    }
     return;
   }
-  const double r2 = radius * radius;
   const int n = static_cast<int>(pts.size());
   for (int j = 0; j < n; ++j)
-    if (j != i && (pts[j] - pts[i]).squaredNorm() <= r2) fn(j);
+    if (j != i && (pts[j] - pi).squaredNorm() <= r2) fn(j);
 }
+
+// Extra reach of the neighbour list beyond the radius asked for, m: a list built with radius
+// r + skin stays valid until agents have moved (skin)/2 (about 25 steps at 2 m/s).
+double list_skin(double r) { return 0.1 + 0.1 * r; }
 
 Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
 
@@ -139,6 +148,7 @@ void Simulation::reset() {
   inbox_copy_at_.assign(n, 0);
   ++deliveries_;  // copies made by inbox() before the reset are out of date
   positions_.resize(n);
+  list_radius_ = -1.0;  // agents moved: the neighbour list is rebuilt at its first use
   step_count_ = 0;
   violations_total_ = 0;
   record_ = StepRecord{};
@@ -293,13 +303,13 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
   const double t_now = time();
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
-  grid_.build(positions_, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
+  if (!cfg_.brute_force_neighbours) ensure_list(radius);
   const double loss = cfg_.channel.loss;
   const int nb = box_ ^ 1;  // the buffer this delivery writes
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):
-    // the newest message of each neighbour is kept (a queue of one), O(k log k) for k neighbours.
+    // the newest message of each neighbour is kept (a queue of one), O(k) for k neighbours.
     thread_local std::vector<int> heard;
     thread_local std::vector<std::size_t> kept;  // entries of out to copy into held_
     heard.clear();
@@ -309,7 +319,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
       return !(loss > 0.0 && u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + rcv,
                                           sent_step)) < loss);
     };
-    for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
       const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
       if (m.sender < 0) return;
       const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
@@ -319,7 +329,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
         return;
       heard.push_back(j);
     });
-    std::sort(heard.begin(), heard.end());
+    // heard is sorted by sender (the neighbour loop visits increasing indices).
     // Merge into the other buffer: fresh messages by pointer into the ring slot being delivered;
     // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
     // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
@@ -516,13 +526,13 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
   const double radius = std::max(kNearestRadius, reach);
   for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
-  grid_.build(positions_, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
+  if (!cfg_.brute_force_neighbours) ensure_list(radius);
   // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     bool close = false;
-    for_each_neighbour(cfg_.brute_force_neighbours, grid_, positions_, i, radius, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
       const double d = (positions_[j] - positions_[i]).norm();
       if (d < rec.nearest || (d == rec.nearest && j < rec.nearest_id)) {
         rec.nearest = d;
@@ -535,16 +545,49 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   candidates_.clear();
   for (int i = 0; i < n; ++i) {
     if (!pair_flag_[i]) continue;
-    grid_.query(i, reach, scratch_);
-    for (int j : scratch_) {
-      if (j <= i) continue;
+    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, reach, [&](int j) {
+      if (j <= i) return;
       candidates_.emplace_back(i, j);
       const double d = (positions_[j] - positions_[i]).norm();
       if (record_violations && d < 2.0 * R) {
         record_.agents[i].violation = record_.agents[j].violation = true;
         record_.violations.push_back(Violation{t, i, j, d});
       }
-    }
+    });
+  }
+}
+
+void Simulation::ensure_list(double r) {
+  const int n = num_agents();
+  // Valid while r + 2·(largest displacement since the build) ≤ list_radius_: a pair within r now
+  // was within list_radius_ at the build. Non-finite positions force a rebuild.
+  bool valid = list_radius_ >= 0.0 && static_cast<int>(list_pos_.size()) == n;
+  double d2_max = 0.0;
+  for (int i = 0; valid && i < n; ++i) {
+    const double d2 = (positions_[i] - list_pos_[i]).squaredNorm();
+    if (!(d2 <= 1e300)) valid = false;
+    d2_max = std::max(d2_max, d2);
+  }
+  if (valid && r + 2.0 * std::sqrt(d2_max) + 1e-9 <= list_radius_) return;
+  // Rebuild through the grid: each agent's neighbours within list_radius_, sorted by index.
+  ++list_builds_;
+  list_radius_ = r + list_skin(r);
+  list_pos_ = positions_;
+  grid_.build(positions_, 2.0 * list_radius_);  // queries of radius ≤ cell/2 visit 8 cells
+  list_start_.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int c = 0;
+    grid_.for_each_within(i, list_radius_, [&](int) { ++c; });
+    list_start_[i + 1] = c;
+  }
+  for (int i = 0; i < n; ++i) list_start_[i + 1] += list_start_[i];
+  list_.resize(static_cast<std::size_t>(list_start_[n]));
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) {
+    int s = list_start_[i];
+    grid_.for_each_within(i, list_radius_, [&](int j) { list_[s++] = j; });
+    std::sort(list_.begin() + list_start_[i], list_.begin() + list_start_[i + 1]);
   }
 }
 

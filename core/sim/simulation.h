@@ -125,6 +125,8 @@ class Simulation {
   const StepRecord& record() const { return record_; }
   // Total violations (pairs or agents) recorded since the start.
   std::uint64_t violation_count() const { return violations_total_; }
+  // How often the neighbour list was rebuilt since construction (cost diagnostics).
+  std::uint64_t neighbour_list_builds() const { return list_builds_; }
 
  private:
   void phase_governor();
@@ -133,6 +135,7 @@ class Simulation {
   void detect_violations(double t, bool final_substep);
   void deliver(std::uint64_t sent_step, bool initial);
   void refresh_pairs(double t, bool record_violations);
+  void ensure_list(double r);
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
@@ -157,14 +160,20 @@ class Simulation {
   std::uint64_t deliveries_ = 0;                                    // deliveries since construction
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
-  std::vector<int> scratch_;
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
-  world::NeighborGrid grid_;
+  world::NeighborGrid grid_;  // builds the neighbour list
+  // Neighbour (Verlet) list: for each agent the agents within list_radius_ of it at positions
+  // list_pos_, by increasing index (list_[list_start_[i] .. list_start_[i+1])). Serves every
+  // query of radius r ≤ list_radius_ − 2·(largest displacement since); rebuilt when that fails.
+  std::vector<int> list_start_, list_;
+  std::vector<Vec3> list_pos_;
+  double list_radius_ = -1.0;      // m (< 0: not built)
+  std::uint64_t list_builds_ = 0;  // rebuilds since construction
   StepRecord record_;
   std::uint64_t violations_total_ = 0;
 };

@@ -299,3 +299,64 @@ TEST(Simulation, CollisionsAreDetectedAtPhysicsSubstepsNotOnlyAtStepEnds) {
   const double steps = first / 0.002;
   EXPECT_GT(std::abs(steps - std::round(steps)), 1e-6) << "detected only at a step end: t = " << first;
 }
+
+// The neighbour list (built through the grid, reused while agents move less than its skin)
+// gives exactly what the naive O(N²) loop gives: states, inboxes, distances and violations, step
+// by step, while agents cross the lattice so the list must be rebuilt several times.
+TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
+  for (const bool governor : {true, false}) {
+    sim::SimConfig c;
+    c.use_governor = governor;
+    c.channel.delay = 0.004;
+    c.channel.loss = 0.1;
+    c.channel.range = 1.5;
+    c.world.room.min = Vec3(-3.5, -3.5, 0.0);
+    c.world.room.max = Vec3(3.5, 3.5, 2.5);
+    for (int i = 0; i < 144; ++i) {
+      sim::AgentSetup a;
+      a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 1.2);
+      c.agents.push_back(a);
+    }
+    sim::SimConfig naive_cfg = c;
+    naive_cfg.brute_force_neighbours = true;
+    sim::Simulation a(c), b(naive_cfg);
+    for (int i = 0; i < a.num_agents(); ++i) {
+      // Mirror targets: agents fly across the swarm (direct mode: they collide).
+      const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 1.2);
+      a.set_target(i, r);
+      b.set_target(i, r);
+    }
+    std::uint64_t violations = 0;
+    for (int k = 0; k < 600; ++k) {
+      a.step();
+      b.step();
+      ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+      for (int i = 0; i < a.num_agents(); ++i) {
+        const auto& ra = a.record().agents[i];
+        const auto& rb = b.record().agents[i];
+        ASSERT_EQ(ra.nearest, rb.nearest);
+        ASSERT_EQ(ra.nearest_id, rb.nearest_id);
+        ASSERT_EQ(ra.violation, rb.violation);
+        const auto& ia = a.inbox(i);
+        const auto& ib = b.inbox(i);
+        ASSERT_EQ(ia.size(), ib.size()) << "agent " << i << " step " << k;
+        for (std::size_t m = 0; m < ia.size(); ++m) {
+          ASSERT_EQ(ia[m].sender, ib[m].sender);
+          ASSERT_EQ(ia[m].stamp, ib[m].stamp);
+        }
+      }
+      ASSERT_EQ(a.record().violations.size(), b.record().violations.size());
+      for (std::size_t v = 0; v < a.record().violations.size(); ++v) {
+        EXPECT_EQ(a.record().violations[v].a, b.record().violations[v].a);
+        EXPECT_EQ(a.record().violations[v].b, b.record().violations[v].b);
+        EXPECT_EQ(a.record().violations[v].t, b.record().violations[v].t);
+      }
+      violations += a.record().violations.size();
+    }
+    // The list was rebuilt as agents moved, but far from every step.
+    EXPECT_GT(a.neighbour_list_builds(), 2u);
+    EXPECT_LT(a.neighbour_list_builds(), 200u);
+    if (!governor) EXPECT_GT(violations, 0u);  // direct mode: the crossing collides
+    else EXPECT_EQ(violations, 0u);
+  }
+}
