@@ -120,6 +120,9 @@ void Simulation::reset() {
   land_point_.assign(n, Vec3::Zero());
   touchdown_z_.assign(n, std::nan(""));
   pair_flag_.assign(n, 0);
+  a_max_ = 0.0;
+  for (const AgentSetup& a : cfg_.agents)
+    a_max_ = std::max(a_max_, 4.0 * a.params.f_max / a.params.mass + a.params.gravity);
   for (std::size_t i = 0; i < n; ++i) {
     const AgentSetup& a = cfg_.agents[i];
     model::QuadState& s = states_[i];
@@ -141,6 +144,7 @@ void Simulation::reset() {
   sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
   for (int b = 0; b < 2; ++b) {
     inbox_[b].assign(n, {});
+    inbox_from_[b].assign(n, {});
     held_[b].assign(n, {});
   }
   box_ = 0;
@@ -176,6 +180,7 @@ void Simulation::set_use_governor(bool on) {
     }
     for (int b = 0; b < 2; ++b) {
       for (auto& box : inbox_[b]) box.clear();
+      for (auto& box : inbox_from_[b]) box.clear();
       for (auto& box : held_[b]) box.clear();
     }
     cfg_.use_governor = true;
@@ -265,7 +270,9 @@ void Simulation::exchange() {
   const std::size_t k = static_cast<std::size_t>(step_count_);
   // Broadcast this step's messages into the ring.
   std::vector<governor::Message>& now = sent_[k % slots];
-  for (int i = 0; i < num_agents(); ++i) now[i] = gov_[i].last_msg;
+  const int n = num_agents();
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (int i = 0; i < n; ++i) now[i] = gov_[i].last_msg;
   // Deliver the messages sent delay steps ago (visible to the governors from the next step).
   const std::size_t d = static_cast<std::size_t>(delay_steps_);
   if (k >= d) deliver(k - d, false);
@@ -291,18 +298,21 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const double age = cfg_.channel.delay + 2.0 * dt_control_;
   double ext_max = 0.0;
   extent_.resize(n);
+  // Without delay the message delivered is the newest one (one extent to compute).
+  const bool same = initial || delay_steps_ == 0;
+#pragma omp parallel for schedule(static) reduction(max : ext_max) if (n > kParallelMin)
   for (int j = 0; j < n; ++j) {
     double e = governor::message_extent(gov_[j].last_msg);
-    if (!initial) e = std::max(e, governor::message_extent(msgs[j]));
+    if (!same) e = std::max(e, governor::message_extent(msgs[j]));
     extent_[j] = e + states_[j].v.norm() * age;
     ext_max = std::max(ext_max, extent_[j]);
+    positions_[j] = states_[j].p;
   }
   const double radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_, ext_max, age));
   const double r_base = governor::interaction_radius(*gov_model_, 0.0, age);
   const double r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
   const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
   const double t_now = time();
-  for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
   if (!cfg_.brute_force_neighbours) ensure_list(radius);
   const double loss = cfg_.channel.loss;
   const int nb = box_ ^ 1;  // the buffer this delivery writes
@@ -320,10 +330,11 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
                                           sent_step)) < loss);
     };
     for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
-      const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
-      if (m.sender < 0) return;
+      // Distance first (positions and extents are compact; the message is read only if near).
       const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
       if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
+      const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
+      if (m.sender < 0) return;
       if (!initial && loss > 0.0 &&
           u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
         return;
@@ -334,16 +345,20 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
     // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
     const std::vector<const governor::Message*>& box = inbox_[box_][i];
+    const std::vector<int>& box_from = inbox_from_[box_][i];
     std::vector<const governor::Message*>& out = inbox_[nb][i];
+    std::vector<int>& out_from = inbox_from_[nb][i];
     out.clear();
+    out_from.clear();
     kept.clear();
     std::size_t a = 0, h = 0;
     while (a < box.size() || h < heard.size()) {
-      const int sa = a < box.size() ? box[a]->sender : INT32_MAX;
+      const int sa = a < box.size() ? box_from[a] : INT32_MAX;
       const int sh = h < heard.size() ? heard[h] : INT32_MAX;
       if (sh < sa) {
         if (initial) kept.push_back(out.size());
         out.push_back(initial ? &gov_[sh].last_msg : &msgs[sh]);
+        out_from.push_back(sh);
         ++h;
       } else if (sa < sh) {
         // Not heard this step. If only the interaction radius kept it out (in range and not lost),
@@ -357,6 +372,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
         if (t_now - box[a]->stamp <= expire) {
           kept.push_back(out.size());
           out.push_back(box[a]);
+          out_from.push_back(sa);
         }
         ++a;
       } else {
@@ -364,6 +380,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
         const bool fresh = !initial && m->stamp >= box[a]->stamp;
         if (!fresh) kept.push_back(out.size());
         out.push_back(m->stamp >= box[a]->stamp ? m : box[a]);
+        out_from.push_back(sh);
         ++a;
         ++h;
       }
@@ -385,6 +402,12 @@ void Simulation::phase_physics() {
   // Controller at the control rate, from the measured state; no motor command when Disarmed.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
+    // This step's per-agent distances start afresh (filled by the substeps' checks).
+    AgentRecord& rec = record_.agents[i];
+    rec.nearest = 1e9;
+    rec.nearest_id = -1;
+    rec.wall_clearance = 1e9;
+    rec.violation = false;
     const auto mode = static_cast<FlightMode>(mode_[i]);
     if (mode == FlightMode::Disarmed) {
       ctrl_[i] = control::ControlOutput{};
@@ -420,12 +443,6 @@ void Simulation::phase_physics() {
   record_.violations.clear();
   record_.min_separation = 1e9;
   record_.min_clearance = 1e9;
-  for (int i = 0; i < n; ++i) {
-    record_.agents[i].nearest = 1e9;
-    record_.agents[i].nearest_id = -1;
-    record_.agents[i].wall_clearance = 1e9;
-    record_.agents[i].violation = false;
-  }
   for (int s = 0; s < substeps_; ++s) {
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
     for (int i = 0; i < n; ++i)
@@ -441,7 +458,8 @@ void Simulation::phase_physics() {
   // Fill the step record (each agent writes its own entry).
   record_.t = time() + dt_control_;
   record_.step = step_count_;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  double min_sep = 1e9, min_clear = 1e9;
+#pragma omp parallel for schedule(static) reduction(min : min_sep, min_clear) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     const model::QuadState& x = states_[i];
@@ -456,12 +474,12 @@ void Simulation::phase_physics() {
     rec.thrust_cmd = ctrl_[i].thrust;
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
+    min_sep = std::min(min_sep, rec.nearest);
+    min_clear = std::min(min_clear, rec.wall_clearance);
   }
   violations_total_ += record_.violations.size();
-  for (int i = 0; i < n; ++i) {
-    record_.min_separation = std::min(record_.min_separation, record_.agents[i].nearest);
-    record_.min_clearance = std::min(record_.min_clearance, record_.agents[i].wall_clearance);
-  }
+  record_.min_separation = min_sep;
+  record_.min_clearance = min_clear;
 }
 
 void Simulation::detect_violations(double t, bool final_substep) {
@@ -516,16 +534,16 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   const double R = cfg_.agent_radius;
   // Largest distance two agents can close in one control step: each moves at most
   // ‖v‖ dt + ½ a_max dt² with a_max = 4 f_max / m + g.
-  double v_max = 0.0, a_max = 0.0;
+  double v_max = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : v_max) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     v_max = std::max(v_max, states_[i].v.norm());
-    const auto& prm = cfg_.agents[i].params;
-    a_max = std::max(a_max, 4.0 * prm.f_max / prm.mass + prm.gravity);
+    positions_[i] = states_[i].p;
   }
+  const double a_max = a_max_;
   const double dt = dt_control_;
   const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
   const double radius = std::max(kNearestRadius, reach);
-  for (int i = 0; i < n; ++i) positions_[i] = states_[i].p;
   if (!cfg_.brute_force_neighbours) ensure_list(radius);
   // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
@@ -563,11 +581,16 @@ void Simulation::ensure_list(double r) {
   // was within list_radius_ at the build. Non-finite positions force a rebuild.
   bool valid = list_radius_ >= 0.0 && static_cast<int>(list_pos_.size()) == n;
   double d2_max = 0.0;
-  for (int i = 0; valid && i < n; ++i) {
-    const double d2 = (positions_[i] - list_pos_[i]).squaredNorm();
-    if (!(d2 <= 1e300)) valid = false;
-    d2_max = std::max(d2_max, d2);
+  int bad = 0;
+  if (valid) {
+#pragma omp parallel for schedule(static) reduction(max : d2_max) reduction(+ : bad) if (n > kParallelMin)
+    for (int i = 0; i < n; ++i) {
+      const double d2 = (positions_[i] - list_pos_[i]).squaredNorm();
+      bad += !(d2 <= 1e300);
+      d2_max = std::max(d2_max, d2);
+    }
   }
+  valid = valid && bad == 0;
   if (valid && r + 2.0 * std::sqrt(d2_max) + 1e-9 <= list_radius_) return;
   // Rebuild through the grid: each agent's neighbours within list_radius_, sorted by index.
   ++list_builds_;

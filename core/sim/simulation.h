@@ -153,6 +153,7 @@ class Simulation {
   int delay_steps_ = 0;                                 // channel delay in whole governor steps
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
+  std::vector<std::vector<int>> inbox_from_[2];                   // the senders of inbox_ entries
   std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
   int box_ = 0;                                                  // current buffer of inbox_/held_
   mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
@@ -161,6 +162,7 @@ class Simulation {
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
+  double a_max_ = 0.0;  // largest acceleration of any agent, 4 f_max / m + g, m/s²
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
