@@ -403,9 +403,22 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   };
   // The scripted 2 m jump at t = 1 s; ~6 s is enough for all three.
   int frames = 0;
+  bool mid_shot = false;
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
   while (app.simulation().time() < 6.5 && frames < 2000) {
     frame({});
     ++frames;
+    if (!mid_shot && app.simulation().time() >= 2.3) {
+      // Mid-jump: the traditional copy lags behind the other two.
+      mid_shot = true;
+      const double x0 = c.sim(0).states()[0].p.x();
+      EXPECT_LT(x0, c.sim(1).states()[0].p.x());
+      EXPECT_LT(x0, c.sim(2).states()[0].p.x());
+      fb.read_rgb(rgb.data());
+      const std::string mid = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson_mid.png").string();
+      EXPECT_TRUE(ui::write_png(mid, kW, kH, rgb.data(), err)) << err;
+      std::printf("screenshot: %s (t = %.2f s)\n", mid.c_str(), app.simulation().time());
+    }
   }
   for (int k = 1; k < 3; ++k) EXPECT_EQ(c.sim(k).step_count(), c.sim(0).step_count()) << "view " << k;
   ASSERT_TRUE(c.arrival(0)) << "traditional Lyapunov copy did not arrive";
@@ -438,7 +451,6 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   for (int i = 0; i < 45; ++i) frame({});
 
   // The picture: three views, each with its label (PNG for a look).
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
   fb.read_rgb(rgb.data());
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson.png").string();
   EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace derg::scenario {
@@ -101,8 +102,11 @@ TEST(FlightModes, LandGoesDownToTheFloorAndStopsTheMotors) {
     sim.run_until(1.0);
     ASSERT_TRUE(sim.land(0));
     EXPECT_EQ(sim.mode(0), sim::FlightMode::Landing);
+    const double t0 = sim.time();
     const double v_touch = land_and_check(sim, 0, 15.0);
-    EXPECT_LE(v_touch, 0.35) << "touch-down faster than 0.35 m/s";
+    std::printf("land from 1 m (%s): on the floor after %.2f s, downward speed in the last 0.1 s <= %.3f m/s\n", dsm,
+                sim.time() - t0, v_touch);
+    EXPECT_LE(v_touch, sim::kTouchdownSpeed) << "touch-down faster than the landing speed";
     EXPECT_GT(v_touch, 0.05);
     // Motors off on the floor, and they stay off.
     sim.run_until(sim.time() + 0.5);
@@ -156,7 +160,8 @@ TEST(FlightModes, DirectModeLandsStraightDown) {
   sim.run_until(1.0);
   sim.land(0);
   const double v_touch = land_and_check(sim, 0, 10.0);
-  EXPECT_LE(v_touch, 0.35);
+  std::printf("land from 1 m in direct mode: downward speed in the last 0.1 s <= %.3f m/s\n", v_touch);
+  EXPECT_LE(v_touch, sim::kTouchdownSpeed);
   sim.step();
   EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
 }

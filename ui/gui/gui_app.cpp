@@ -828,7 +828,7 @@ void GuiApp::render_scene(int w, int h) {
     if (&s != sim_.get()) {
       scene::SceneBuilder& b = dsm_compare_->builder(k);
       b.options = builder_.options;
-      b.options.title = governor::kDsmTypeNames[static_cast<std::size_t>(dsm_compare_->dsm(k))];
+      b.options.title = governor::kDsmTypeNames[static_cast<std::size_t>(s.config().governor.dsm)];
       b.build(s, vw, h, compare_list_);
       list = &compare_list_;
     }

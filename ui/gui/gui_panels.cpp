@@ -726,7 +726,7 @@ void Panels::overlays(GuiApp& a) {
       const float bw = std::min(vw - 16.0f, 250.0f);
       const ImVec2 p(x0 + vw - bw - 8.0f, top + 4.0f);
       dl->AddRectFilled(p, ImVec2(p.x + bw, p.y + 3.0f * lh + 10.0f), IM_COL32(10, 12, 16, 210), 4.0f);
-      dl->AddText(ImVec2(p.x + 6, p.y + 4), IM_COL32(255, 215, 100, 255), kLabels[static_cast<int>(c.dsm(k))]);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4), IM_COL32(255, 215, 100, 255), kLabels[static_cast<int>(s.config().governor.dsm)]);
       dl->AddText(ImVec2(p.x + 6, p.y + 4 + lh), IM_COL32(230, 230, 230, 255), l2);
       dl->AddText(ImVec2(p.x + 6, p.y + 4 + 2 * lh), c.arrival(k) ? IM_COL32(120, 230, 150, 255) : IM_COL32(230, 230, 230, 255), l3);
     }
