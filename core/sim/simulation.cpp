@@ -144,7 +144,7 @@ void Simulation::reset() {
   sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
   for (int b = 0; b < 2; ++b) {
     inbox_[b].assign(n, {});
-    inbox_from_[b].assign(n, {});
+    inbox_key_[b].assign(n, {});
     held_[b].assign(n, {});
   }
   box_ = 0;
@@ -180,7 +180,7 @@ void Simulation::set_use_governor(bool on) {
     }
     for (int b = 0; b < 2; ++b) {
       for (auto& box : inbox_[b]) box.clear();
-      for (auto& box : inbox_from_[b]) box.clear();
+      for (auto& box : inbox_key_[b]) box.clear();
       for (auto& box : held_[b]) box.clear();
     }
     cfg_.use_governor = true;
@@ -345,20 +345,20 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
     // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
     const std::vector<const governor::Message*>& box = inbox_[box_][i];
-    const std::vector<int>& box_from = inbox_from_[box_][i];
+    const std::vector<InboxKey>& box_key = inbox_key_[box_][i];
     std::vector<const governor::Message*>& out = inbox_[nb][i];
-    std::vector<int>& out_from = inbox_from_[nb][i];
+    std::vector<InboxKey>& out_key = inbox_key_[nb][i];
     out.clear();
-    out_from.clear();
+    out_key.clear();
     kept.clear();
     std::size_t a = 0, h = 0;
     while (a < box.size() || h < heard.size()) {
-      const int sa = a < box.size() ? box_from[a] : INT32_MAX;
+      const int sa = a < box.size() ? box_key[a].sender : INT32_MAX;
       const int sh = h < heard.size() ? heard[h] : INT32_MAX;
       if (sh < sa) {
         if (initial) kept.push_back(out.size());
         out.push_back(initial ? &gov_[sh].last_msg : &msgs[sh]);
-        out_from.push_back(sh);
+        out_key.push_back({sh, out.back()->stamp});
         ++h;
       } else if (sa < sh) {
         // Not heard this step. If only the interaction radius kept it out (in range and not lost),
@@ -369,18 +369,18 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
           ++a;
           continue;
         }
-        if (t_now - box[a]->stamp <= expire) {
+        if (t_now - box_key[a].stamp <= expire) {
           kept.push_back(out.size());
           out.push_back(box[a]);
-          out_from.push_back(sa);
+          out_key.push_back(box_key[a]);
         }
         ++a;
       } else {
         const governor::Message* m = initial ? &gov_[sh].last_msg : &msgs[sh];
-        const bool fresh = !initial && m->stamp >= box[a]->stamp;
-        if (!fresh) kept.push_back(out.size());
-        out.push_back(m->stamp >= box[a]->stamp ? m : box[a]);
-        out_from.push_back(sh);
+        const bool newer = m->stamp >= box_key[a].stamp;
+        if (initial || !newer) kept.push_back(out.size());
+        out.push_back(newer ? m : box[a]);
+        out_key.push_back(newer ? InboxKey{sh, m->stamp} : box_key[a]);
         ++a;
         ++h;
       }

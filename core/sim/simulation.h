@@ -153,7 +153,12 @@ class Simulation {
   int delay_steps_ = 0;                                 // channel delay in whole governor steps
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
-  std::vector<std::vector<int>> inbox_from_[2];                   // the senders of inbox_ entries
+  struct InboxKey {
+    int sender;    // agent index
+    double stamp;  // the message's stamp, s
+  };
+  std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
+                                                     // pointer chase when merging)
   std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
   int box_ = 0;                                                  // current buffer of inbox_/held_
   mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
