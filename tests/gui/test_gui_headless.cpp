@@ -314,6 +314,14 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
   idle(40);  // ~1.3 s: both on the floor
   EXPECT_TRUE(o.app.simulation().states()[0].landed);
   EXPECT_EQ(o.app.simulation().record().agents[0].f_cmd, Vec4::Zero());
+  {
+    std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
+    o.fb.read_rgb(rgb.data());
+    const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_estop.png").string();
+    std::string e;
+    EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), e)) << e;
+    std::printf("screenshot: %s\n", shot.c_str());
+  }
   // Release the stop (X X), take off (hold T 1 s), then land (hold L 1 s).
   o.frame(key_down(teleop::kKeyX, true));
   o.frame({});
@@ -465,5 +473,10 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
       }
     EXPECT_GT(n, 3000) << "view " << k << " looks empty";
   }
+  // Another lesson ends the comparison and gives the side panels back.
+  ASSERT_TRUE(app.open_lesson(0, err)) << err;
+  EXPECT_EQ(app.dsm_compare(), nullptr);
+  EXPECT_TRUE(app.settings().show_controls);
+  frame({});
   app.shutdown();
 }

@@ -389,6 +389,13 @@ void Panels::safety(GuiApp& a) {
   if (!on) {
     ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "governor off: direct mode, nothing keeps the drones safe");
     ImGui::Separator();
+  } else if (!a.selection_.empty() && a.selection_.front() < static_cast<int>(rec.agents.size()) &&
+             s.mode(a.selection_.front()) == sim::FlightMode::Disarmed) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.3f, 1.0f));
+    ImGui::TextWrapped("%s: motors off (landed or stopped); Take off to fly again",
+                       agent_name(s.config(), a.selection_.front()).c_str());
+    ImGui::PopStyleColor();
+    ImGui::Separator();
   } else if (!a.selection_.empty() && a.selection_.front() < static_cast<int>(rec.agents.size())) {
     const int i = a.selection_.front();
     const auto& g = rec.agents[static_cast<std::size_t>(i)].gov;
@@ -414,8 +421,10 @@ void Panels::safety(GuiApp& a) {
       const auto& ar = rec.agents[static_cast<std::size_t>(i)];
       const double m = on ? scene::agent_margin(s.config(), ar) : 0.0;
       char txt[160];
-      std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
-                    active_name(s.config(), ar, on).c_str(), ar.violation ? "  VIOLATION" : "");
+      const sim::FlightMode fm = s.mode(i);
+      const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : fm == sim::FlightMode::Disarmed ? "  [motors off]" : "";
+      std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
+                    active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
       const bool sel = std::binary_search(a.selection_.begin(), a.selection_.end(), i);
       if (bar(("a" + std::to_string(i)).c_str(), on ? static_cast<float>(m) : 1.0f,
               on ? col(scene::margin_color(m), 0.85f) : IM_COL32(150, 40, 40, 255), txt,
@@ -689,6 +698,19 @@ void Panels::status(GuiApp& a, int w, int h) {
   if (a.estop_) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "| EMERGENCY STOP");
+  }
+  int off = 0, landing = 0;
+  for (int i = 0; i < s.num_agents(); ++i) {
+    off += s.mode(i) == sim::FlightMode::Disarmed;
+    landing += s.mode(i) == sim::FlightMode::Landing;
+  }
+  if (off) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "| motors off: %d", off);
+  }
+  if (landing) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "| landing: %d", landing);
   }
   if (a.video_) {
     ImGui::SameLine();
