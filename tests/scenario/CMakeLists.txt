@@ -21,6 +21,9 @@ if(TARGET derg::scenario)
     add_test(NAME cli_run_default
              COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-default --duration 3 --quiet
                      --fail-on-violation)
+    add_test(NAME cli_run_inputs_v2
+             COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-inputs --duration 4 --quiet
+                     --inputs ${CMAKE_CURRENT_SOURCE_DIR}/inputs_v2.csv --fail-on-violation)
     add_test(NAME cli_run_invalid_writes_nothing
              COMMAND ${CMAKE_COMMAND} -DDERG=$<TARGET_FILE:derg>
                      -DSCENARIO=${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml
