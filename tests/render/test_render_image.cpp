@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -298,8 +299,26 @@ TEST_F(RenderTest, ManyDronesRenderQuickly) {
   const int w = 640, h = 360;
   const Image img = render(list, scene::Camera::framing(Vec3(-2, -2, 0), Vec3(2, 2, 2.5), double(w) / h), w, h);
   EXPECT_LE(renderer_->stats().draw_calls, 10);
-  EXPECT_EQ(renderer_->stats().instances, 1000 * 11 + 1000);
+  // Body, two arms, four rotors each (the motors are left out: arms of ~3 px) and the spheres.
+  EXPECT_EQ(renderer_->stats().instances, 1000 * 7 + 1000);
   EXPECT_GT(count_non_background(img, list.background), w * h / 20);
+}
+
+TEST_F(RenderTest, SmallSpheresKeepTheirAreaAtLowDetail) {
+  // Spheres from 2 to 40 px in radius pick coarser meshes as they shrink; each still covers
+  // about the area of its disc on screen.
+  const int w = 400, h = 400;
+  scene::Camera cam = scene::Camera::top(Vec3(0, 0, 0), 2.0);
+  const double px_per_m = h / (2.0 * std::tan(0.5 * cam.fov_y)) / cam.distance;
+  for (double rpx : {2.5, 5.0, 12.0, 40.0}) {
+    scene::DrawList list;
+    list.spheres.push_back({Vec3(0, 0, 0), rpx / px_per_m, {1, 1, 1, 1}, false});
+    const Image img = render(list, cam, w, h);
+    const double area = 3.14159265 * rpx * rpx;
+    const int n = count_non_background(img, list.background);
+    EXPECT_GT(n, 0.75 * area) << "radius " << rpx << " px";
+    EXPECT_LT(n, 1.25 * area + 2.0 * 3.14159265 * rpx) << "radius " << rpx << " px";
+  }
 }
 
 TEST_F(RenderTest, FrameOutputWritesPngFrames) {

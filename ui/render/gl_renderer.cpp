@@ -77,10 +77,11 @@ void main() {
   float fill = 0.5 + 0.5 * n.z;                  // sky/ground hemisphere light
   float head = max(dot(n, V), 0.0);              // headlight keeps faces towards the eye lit
   vec3 h = normalize(u_light + V);
-  float spec = pow(max(dot(n, h), 0.0), 40.0);
+  float s1 = max(dot(n, h), 0.0), s2 = s1 * s1, s4 = s2 * s2, s8 = s4 * s4, s32 = s8 * s8 * s8 * s8;
+  float spec = s32 * s8;                         // (n.h)^40 by squaring (pow is slow in software GL)
   vec3 c = v_color.rgb * (0.22 + 0.50 * key + 0.18 * fill + 0.22 * head) + vec3(u_spec * spec);
   float a = v_color.a;
-  if (u_rim > 0.0) a = clamp(a * (1.0 + u_rim * pow(1.0 - head, 2.0)), 0.0, 1.0);
+  if (u_rim > 0.0) a = clamp(a * (1.0 + u_rim * (1.0 - head) * (1.0 - head)), 0.0, 1.0);
   o_color = vec4(c, a);
 }
 )";
@@ -250,11 +251,10 @@ MeshData make_sphere(int slices, int stacks) {
 }
 
 // Unit-radius capsule along +z from 0 to `stretch` (set per instance through a_end).
-MeshData make_capsule() {
+MeshData make_capsule(int slices, int cap_stacks) {
   MeshData m;
-  const int slices = 32;
-  sphere_band(m, slices, 8, 0.0f, 0.5f * std::numbers::pi_v<float>, 1.0f);  // top cap
-  sphere_band(m, slices, 8, 0.5f * std::numbers::pi_v<float>, std::numbers::pi_v<float>, 0.0f);
+  sphere_band(m, slices, cap_stacks, 0.0f, 0.5f * std::numbers::pi_v<float>, 1.0f);  // top cap
+  sphere_band(m, slices, cap_stacks, 0.5f * std::numbers::pi_v<float>, std::numbers::pi_v<float>, 0.0f);
   for (int j = 0; j < slices; ++j) {
     const float a0 = kTau * j / slices, a1 = kTau * (j + 1) / slices;
     const Vec3f n0(std::cos(a0), std::sin(a0), 0), n1(std::cos(a1), std::sin(a1), 0);
@@ -279,9 +279,8 @@ MeshData make_cylinder(int slices) {
 }
 
 // Cone: base radius 1 at z = 0, apex at z = 1.
-MeshData make_cone() {
+MeshData make_cone(int slices) {
   MeshData m;
-  const int slices = 24;
   const unsigned cb = m.add(Vec3f(0, 0, 0), Vec3f(0, 0, -1));
   const float k = 1.0f / std::sqrt(2.0f);
   for (int j = 0; j < slices; ++j) {
@@ -316,8 +315,30 @@ MeshData make_box() {
   return m;
 }
 
-// kSmallSphere: fewer triangles for spheres a few pixels wide (drone bodies, markers).
-enum MeshId : int { kSphere = 0, kSmallSphere, kCapsule, kCylinder, kCone, kBox, kDisc, kMeshCount };
+// Level of detail: each round mesh has coarser variants for instances a few pixels wide (drone
+// parts, markers, navigation-field arrows), chosen per instance by its size on screen (lod()).
+// Software rasterisers pay per vertex and per triangle, so this keeps large swarms cheap.
+enum MeshId : int {
+  kSphere = 0,    // 32 x 20
+  kSmallSphere,   // 14 x 9
+  kTinySphere,    // 8 x 5
+  kCapsule,       // 32 slices, 8 stacks per end
+  kCapsuleLow,    // 14 slices, 4 stacks per end
+  kCylinder,      // 24 slices
+  kCylinderLow,   // 8 slices
+  kCylinderTiny,  // 5 slices
+  kCone,          // 24 slices
+  kConeLow,       // 8 slices
+  kBox,
+  kDisc,          // 16 slices (rotors)
+  kDiscLow,       // 8 slices
+  kMeshCount
+};
+
+bool is_cylinder(int mesh) {
+  return mesh == kCylinder || mesh == kCylinderLow || mesh == kCylinderTiny || mesh == kDisc || mesh == kDiscLow;
+}
+bool is_cone(int mesh) { return mesh == kCone || mesh == kConeLow; }
 
 struct Instance {
   float m[16];     // model matrix, column-major
@@ -415,6 +436,7 @@ struct GlRenderer::Impl {
   std::vector<OverlayVertex> overlay;
   std::vector<char> glyph_buf;
   Vec3f eye;
+  float px_per_m = 800.0f;  // pixels per metre at 1 m from the eye (this frame's projection)
 
   ~Impl() {
     if (!ready) return;
@@ -488,11 +510,17 @@ struct GlRenderer::Impl {
     glGenBuffers(1, &inst_buf);
     upload_mesh(kSphere, make_sphere(32, 20));
     upload_mesh(kSmallSphere, make_sphere(14, 9));
-    upload_mesh(kCapsule, make_capsule());
+    upload_mesh(kTinySphere, make_sphere(8, 5));
+    upload_mesh(kCapsule, make_capsule(32, 8));
+    upload_mesh(kCapsuleLow, make_capsule(14, 4));
     upload_mesh(kCylinder, make_cylinder(24));
-    upload_mesh(kCone, make_cone());
+    upload_mesh(kCylinderLow, make_cylinder(8));
+    upload_mesh(kCylinderTiny, make_cylinder(5));
+    upload_mesh(kCone, make_cone(24));
+    upload_mesh(kConeLow, make_cone(8));
     upload_mesh(kBox, make_box());
     upload_mesh(kDisc, make_cylinder(16));
+    upload_mesh(kDiscLow, make_cylinder(8));
 
     glGenVertexArrays(1, &line_vao);
     glBindVertexArray(line_vao);
@@ -526,19 +554,42 @@ struct GlRenderer::Impl {
     return true;
   }
 
+  // The mesh variant for an instance of `mesh` with model matrix M: by the radius of its round
+  // cross-section in pixels at its distance from the eye (about 3 px per edge at most).
+  int lod(int mesh, const Mat4f& M, float stretch) const {
+    const bool sphere = mesh == kSphere || mesh == kSmallSphere;
+    if (!sphere && mesh != kCylinder && mesh != kCone && mesh != kDisc && mesh != kCapsule) return mesh;
+    const float r = sphere ? std::max({M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm(), M.block<3, 1>(0, 2).norm()})
+                           : std::max(M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm());
+    Vec3f centre = M.block<3, 1>(0, 3);
+    if (!sphere) centre += 0.5f * (mesh == kCapsule ? stretch : 1.0f) * M.block<3, 1>(0, 2);
+    const float dist = std::max((centre - eye).norm() - r, 0.05f);
+    const float px = r * px_per_m / dist;  // radius on screen, pixels
+    switch (mesh) {
+      case kSphere: return px >= 24.0f ? kSphere : px >= 6.0f ? kSmallSphere : kTinySphere;
+      case kSmallSphere: return px >= 6.0f ? kSmallSphere : kTinySphere;
+      case kCylinder: return px >= 10.0f ? kCylinder : px >= 2.5f ? kCylinderLow : kCylinderTiny;
+      case kCone: return px >= 10.0f ? kCone : kConeLow;
+      case kDisc: return px >= 6.0f ? kDisc : kDiscLow;
+      case kCapsule: return px >= 16.0f ? kCapsule : kCapsuleLow;
+      default: return mesh;
+    }
+  }
+
   // Adds a solid to the opaque batch or, if translucent, to the sorted list.
   void solid(int mesh, const Mat4f& M, const Color& c, float stretch = 0.0f) {
     if (c.a <= 0.0f) return;
+    mesh = lod(mesh, M, stretch);
     Instance in = make_instance(M, c, stretch);
     if (c.a >= 0.999f) {
       opaque[mesh].push_back(in);
     } else {
       // Centre of the unit mesh mapped to world, for the back-to-front sort.
       Vec3f centre = M.block<3, 1>(0, 3);
-      if (mesh == kCapsule) centre += 0.5f * stretch * M.block<3, 1>(0, 2);
-      if (mesh == kCylinder || mesh == kCone || mesh == kDisc) centre += 0.5f * M.block<3, 1>(0, 2);
+      if (mesh == kCapsule || mesh == kCapsuleLow) centre += 0.5f * stretch * M.block<3, 1>(0, 2);
+      if (is_cylinder(mesh) || is_cone(mesh)) centre += 0.5f * M.block<3, 1>(0, 2);
       if (mesh == kBox) centre += 0.5f * (M.block<3, 1>(0, 0) + M.block<3, 1>(0, 1) + M.block<3, 1>(0, 2));
-      const bool flat = M.block<3, 1>(0, 2).norm() < 0.01f && (mesh == kCylinder || mesh == kDisc);
+      const bool flat = M.block<3, 1>(0, 2).norm() < 0.01f && is_cylinder(mesh);
       translucent.push_back({mesh, flat ? 0 : 1, (centre - eye).squaredNorm(), in});
     }
   }
@@ -560,8 +611,10 @@ struct GlRenderer::Impl {
   }
 
   void wire_ellipsoid(const Vec3f& c, const Eigen::Matrix3f& A, const Color& col) {
-    // Segments by size: small markers need few.
-    const int n = std::clamp(int(250.0f * A.colwise().norm().maxCoeff()), 12, 64);
+    // Segments by size on screen: about one per 5 px of circumference, small markers need few.
+    const float r = A.colwise().norm().maxCoeff();
+    const float px = r * px_per_m / std::max((c - eye).norm() - r, 0.05f);
+    const int n = std::clamp(int(kTau * px / 5.0f), 8, 64);
     ellipse(c, A.col(0), A.col(1), col, 1.5f, n);
     ellipse(c, A.col(1), A.col(2), col, 1.5f, n);
     ellipse(c, A.col(2), A.col(0), col, 1.5f, n);
@@ -584,6 +637,8 @@ struct GlRenderer::Impl {
     const Vec3f p = f3(d.p);
     const float a = float(d.arm), rr = float(d.rotor_radius);
     const Mat4f T = affine(R, p);
+    // Motors are about a pixel wide when the arm is shorter than ~12 px on screen: left out then.
+    const bool motors = a * px_per_m / std::max((p - eye).norm(), 0.05f) >= 12.0f;
     // Body: flattened ellipsoid in the agent's colour.
     solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
     // Two arms along the X diagonals, a darker shade of the agent's colour.
@@ -603,7 +658,7 @@ struct GlRenderer::Impl {
       const float g = front ? 0.80f : 0.50f, t = 0.45f;
       const Color rc{g * (1 - t) + t * d.color.r, g * (1 - t) + t * d.color.g, g * (1 - t) + t * d.color.b, d.color.a};
       solid(kDisc, T * affine(Eigen::Vector3f(rr, rr, 0.05f * a).asDiagonal(), c), rc);
-      solid(kCylinder, T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)), arm_c);
+      if (motors) solid(kCylinder, T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)), arm_c);
     }
   }
 
@@ -637,6 +692,7 @@ struct GlRenderer::Impl {
     lines.clear();
     overlay.clear();
     eye = f3(cam.eye());
+    px_per_m = float(height) / (2.0f * std::tan(0.5f * float(cam.fov_y)));
 
     for (const auto& s : L.spheres) {
       const Vec3f c = f3(s.c);
@@ -644,7 +700,7 @@ struct GlRenderer::Impl {
       if (s.wire)
         wire_ellipsoid(c, Eigen::Matrix3f::Identity() * r, s.color);
       else
-        solid(r < 0.04f ? kSmallSphere : kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
+        solid(kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
     }
     for (const auto& e : L.ellipsoids) {
       const Eigen::Matrix3f A = e.axes.cast<float>();
