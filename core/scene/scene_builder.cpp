@@ -183,9 +183,14 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     }
     if (L.trails) {
       trails.points(i, pts);
-      for (std::size_t k = 1; k < pts.size(); ++k) {
-        const float age = static_cast<float>(k) / static_cast<float>(pts.size());
-        out.lines.push_back({pts[k - 1], pts[k], with_alpha(col, 0.08f + 0.6f * age), 2.0f});
+      // Large swarms: every trail thinned evenly to its share of the segment budget (a
+      // software rasteriser pays per segment), counting back from the newest point.
+      const std::size_t share = std::max<std::size_t>(1, std::max<std::size_t>(1, o.max_trail_segments) / static_cast<std::size_t>(n));
+      const std::size_t stride = pts.size() > share + 1 ? (pts.size() - 1 + share - 1) / share : 1;
+      const std::size_t m = pts.size();
+      for (std::size_t b = m > 0 ? (m - 1) % stride + stride : 1; b < m; b += stride) {
+        const float age = static_cast<float>(b) / static_cast<float>(m);  // oldest first, as before
+        out.lines.push_back({pts[b - stride], pts[b], with_alpha(col, 0.08f + 0.6f * age), 2.0f});
       }
     }
     if (L.targets) {
@@ -226,13 +231,25 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
 
 // [SECTION] field and graph
 
+// Grid step of the field slice, m: options.field_spacing, widened so that the room's slice has
+// at most options.field_max_points points.
+double field_step(const sim::SimConfig& cfg, const SceneOptions& o) {
+  const Vec3 size = cfg.world.room.size();
+  const double h0 = std::clamp(o.field_spacing, 0.05, 2.0);
+  const double cap = static_cast<double>(std::clamp(o.field_max_points, 4, 10000));
+  double h = std::max(h0, std::sqrt(size.x() * size.y() / cap));
+  // Points per axis are about size / h; widen until the product fits.
+  while (std::ceil(size.x() / h - 0.5) * std::ceil(size.y() / h - 0.5) > cap) h *= 1.02;
+  return std::min(h, 2.0 * std::max(size.x(), size.y()));
+}
+
 // Grid of the field slice: points (x, y, z) at spacing h inside the room.
 std::vector<Vec3> field_grid(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o) {
   std::vector<Vec3> g;
   const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(o.field_agent)];
   const world::Room& room = cfg.world.room;
   const double z = std::isfinite(o.field_z) ? o.field_z : a.v.z();
-  const double h = std::clamp(o.field_spacing, 0.05, 2.0);
+  const double h = field_step(cfg, o);
   for (double x = room.min.x() + 0.5 * h; x < room.max.x(); x += h)
     for (double y = room.min.y() + 0.5 * h; y < room.max.y(); y += h) g.emplace_back(x, y, z);
   return g;
@@ -251,7 +268,7 @@ void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Scen
       out.arrows.push_back({a.v, a.v + len1 * a.gov.rho, base, 0.008});
     return;
   }
-  const double h = std::clamp(o.field_spacing, 0.05, 2.0);
+  const double h = field_step(cfg, o);
   const double cap = 0.9 * h;  // longest arrow, so neighbours never overlap
   const std::vector<Vec3> grid = sampled_at ? std::vector<Vec3>{} : field_grid(cfg, rec, o);
   const std::vector<Vec3>& pts = sampled_at ? *sampled_at : grid;

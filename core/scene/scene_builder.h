@@ -59,6 +59,10 @@ struct SceneOptions {
   float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: whole number ≈ height / 330, ≥ 1
   int hud_max_rows = 12;           // per-agent bars shown (the lowest margins when N is larger)
   std::size_t max_graph_edges = 2000;  // communication lines drawn at most (shortest kept)
+  std::size_t max_trail_segments = 3000;  // trail segments of all agents together, at most (each trail
+                                          // evenly thinned to its share; the newest point kept), ≥ 1
+  int field_max_points = 400;      // navigation-field arrows at most: the spacing grows for large
+                                   // rooms to keep the slice at this many grid points, [4, 10000]
   std::string title;               // first HUD line (e.g. scenario name); empty: "derg"
 };
 

@@ -275,6 +275,52 @@ TEST(SceneBuilder, TrailsLayerDrawsTheHistory) {
   EXPECT_LT(l.lines.front().color.a, l.lines.back().color.a);  // older segments fade
 }
 
+TEST(SceneBuilder, TrailsAreThinnedToTheSegmentBudget) {
+  const auto cfg = config(2);
+  auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.trails = true;
+  for (int k = 0; k < 21; ++k) {  // 21 points, 20 segments per agent
+    rec.agents[0].p = Vec3(0.1 * k, 0, 1);
+    rec.agents[1].p = Vec3(0.1 * k, 1, 1);
+    b.observe(rec);
+  }
+  DrawList l;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_EQ(l.lines.size(), 40u);  // within budget: every segment
+  b.options.max_trail_segments = 10;  // 5 per agent: every 4th point
+  b.build(cfg, rec, 640, 360, l);
+  ASSERT_EQ(l.lines.size(), 10u);
+  // Agent 0's thinned trail still runs from the oldest to the newest point, without gaps.
+  EXPECT_NEAR((l.lines[0].a - Vec3(0.0, 0, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((l.lines[4].b - Vec3(2.0, 0, 1)).norm(), 0.0, 1e-12);
+  for (int k = 1; k < 5; ++k) EXPECT_EQ(l.lines[k].a, l.lines[k - 1].b);
+  EXPECT_LT(l.lines[0].color.a, l.lines[4].color.a);  // older segments still fade
+}
+
+TEST(SceneBuilder, FieldSliceKeepsToItsPointBudget) {
+  auto cfg = config(1);
+  cfg.world.room.min = Vec3(-4.5, -4.5, 0);
+  cfg.world.room.max = Vec3(4.5, 4.5, 2.5);
+  const auto rec = record(cfg);
+  SceneBuilder b;
+  b.options.layers = none();
+  b.options.layers.nav_field = true;
+  b.options.field_spacing = 0.25;  // 36 x 36 points in a 9 m room
+  b.options.field = [](int, const Vec3&, Vec3& rho) {
+    rho = Vec3(1, 0, 0);
+    return true;
+  };
+  DrawList l;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_LE(l.arrows.size(), 400u);  // the default budget
+  EXPECT_GE(l.arrows.size(), 300u);  // ... and the spacing widened no more than needed
+  b.options.field_max_points = 2000;
+  b.build(cfg, rec, 640, 360, l);
+  EXPECT_EQ(l.arrows.size(), 36u * 36u);  // within budget: the spacing asked for
+}
+
 TEST(SceneBuilder, LiveSimulationBeforeTheFirstStep) {
   const auto cfg = config(2);
   sim::Simulation s(cfg);
