@@ -5,11 +5,16 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
 #include <algorithm>
 #include <csignal>
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
+#include <ctime>
 #include <vector>
 
 namespace derg::gui {
@@ -20,6 +25,14 @@ std::string g_glfw_error;  // last GLFW error message (GLFW reports through a C 
 volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: close the window cleanly (settings saved)
 
 void on_signal(int) { g_stop = 1; }
+
+// CPU time of the whole process (every thread, so also a software rasteriser's), ms. Unlike
+// wall time it does not grow when other programs share the cores.
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 void on_error(int code, const char* msg) {
   g_glfw_error = "GLFW error " + std::to_string(code) + ": " + (msg ? msg : "");
@@ -142,6 +155,17 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       glfwTerminate();
       return 1;
     }
+    // At UI scale 1 ImGui draws its bitmap font texel for pixel at whole-pixel positions, so
+    // nearest filtering gives the same picture as linear and is cheaper in software GL.
+    if (app_opt.ui_scale == 1.0 && ImGui::GetCurrentContext() && ImGui_ImplOpenGL3_CreateDeviceObjects()) {
+      const auto tex = static_cast<GLuint>(reinterpret_cast<std::intptr_t>(ImGui::GetIO().Fonts->TexID));
+      if (tex != 0) {
+        glBindTexture(GL_TEXTURE_2D, tex);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glBindTexture(GL_TEXTURE_2D, 0);
+      }
+    }
     Collector col;
     glfwSetWindowUserPointer(w, &col);
     glfwSetKeyCallback(w, on_key);
@@ -153,7 +177,7 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
 
     bool told_no_pad = false;
     auto last = std::chrono::steady_clock::now();
-    std::vector<double> frame_ms, app_ms, sim_ms, scene_ms, ui_ms, uib_ms, sb_ms;
+    std::vector<double> frame_ms, swap_ms, cpu_ms, app_ms, sim_ms, scene_ms, ui_ms, uib_ms, sb_ms;
     long frames = 0;
     bool idle = false;
     int last_fw = 0, last_fh = 0;
@@ -199,10 +223,15 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
 
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
       glViewport(0, 0, fw, fh);
+      const double cpu0 = process_cpu_ms();
       const FrameResult r = app.frame(ev, fw, fh);
+      const auto before_swap = std::chrono::steady_clock::now();
       glfwSwapBuffers(w);
       // Whole frame: input, app, buffer swap (llvmpipe rasterises at the swap).
-      frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - now).count());
+      const auto done = std::chrono::steady_clock::now();
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(done - now).count());
+      swap_ms.push_back(std::chrono::duration<double, std::milli>(done - before_swap).count());
+      cpu_ms.push_back(process_cpu_ms() - cpu0);
       app_ms.push_back(app.times().frame_ms);
       sim_ms.push_back(app.times().sim_ms);
       scene_ms.push_back(app.times().scene_ms);
@@ -236,6 +265,8 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       std::printf("%d drones, %dx%d px, sim time %.2f s, real-time factor %.2f\n", app.simulation().num_agents(),
                   app.times().frame_ms >= 0 ? last_fw : 0, last_fh, app.simulation().time(), app.real_time_factor());
       report("whole frame (incl. swap)", frame_ms);
+      report("  of which the buffer swap", swap_ms);
+      report("process CPU (all threads)", cpu_ms);
       report("GuiApp::frame (CPU)", app_ms);
       report("  of which sim stepping", sim_ms);
       report("  of which scene + 3-D draw", scene_ms);
