@@ -64,14 +64,20 @@ std::string active_name(const sim::SimConfig& cfg, const sim::AgentRecord& r, bo
   if (g.active == governor::kDsmAgents && g.active_neighbour >= 0 &&
       g.active_neighbour < static_cast<int>(cfg.agents.size())) {
     const auto& nm = cfg.agents[static_cast<std::size_t>(g.active_neighbour)].name;
-    s += " (" + (nm.empty() ? "#" + std::to_string(g.active_neighbour) : nm) + ")";
+    s += " (";
+    if (nm.empty()) s += '#' + std::to_string(g.active_neighbour);
+    else s += nm;
+    s += ')';
   }
   return s;
 }
 
 std::string agent_name(const sim::SimConfig& cfg, int i) {
   const auto& n = cfg.agents[static_cast<std::size_t>(i)].name;
-  return n.empty() ? "#" + std::to_string(i) : n;
+  if (!n.empty()) return n;
+  std::string s(1, '#');
+  s += std::to_string(i);
+  return s;
 }
 
 // A horizontal bar filled to `frac` ∈ [0, 1] with text over it; returns true when clicked.
@@ -408,7 +414,9 @@ void Panels::safety(GuiApp& a) {
       ImU32 c = kTermColors[k];
       if (k == g.active) c = (c & 0x00FFFFFF) | 0xFF000000;
       else c = (c & 0x00FFFFFF) | 0x70000000;
-      bar(("term" + std::to_string(k)).c_str(), d >= 0.5 * governor::kDsmInactive ? 1.0f : static_cast<float>(d / kappa), c, txt, w, k == g.active);
+      char id[24];
+      std::snprintf(id, sizeof id, "term%d", k);
+      bar(id, d >= 0.5 * governor::kDsmInactive ? 1.0f : static_cast<float>(d / kappa), c, txt, w, k == g.active);
     }
     ImGui::Separator();
   }
@@ -426,7 +434,9 @@ void Panels::safety(GuiApp& a) {
       std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
                     active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
       const bool sel = std::binary_search(a.selection_.begin(), a.selection_.end(), i);
-      if (bar(("a" + std::to_string(i)).c_str(), on ? static_cast<float>(m) : 1.0f,
+      char id[24];
+      std::snprintf(id, sizeof id, "a%d", i);
+      if (bar(id, on ? static_cast<float>(m) : 1.0f,
               on ? col(scene::margin_color(m), 0.85f) : IM_COL32(150, 40, 40, 255), txt,
               ImGui::GetContentRegionAvail().x, sel))
         a.select({i});
