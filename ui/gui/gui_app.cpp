@@ -151,6 +151,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
 
 void GuiApp::shutdown() {
   stop_video();
+  release_view_targets();
   if (opt_.persist) {
     settings_.cam_yaw = camera_.yaw;
     settings_.cam_pitch = camera_.pitch;
@@ -797,31 +798,63 @@ void GuiApp::build_scene(int w, int h) {
   }
 }
 
+bool GuiApp::ensure_view_targets(int w, int h, std::string& error) {
+  if (view_fbo_[0] && view_w_ == w && view_h_ == h) return true;
+  release_view_targets();
+  glGenFramebuffers(3, view_fbo_.data());
+  glGenTextures(3, view_tex_.data());
+  glGenRenderbuffers(3, view_depth_.data());
+  for (int k = 0; k < 3; ++k) {
+    glBindTexture(GL_TEXTURE_2D, view_tex_[static_cast<std::size_t>(k)]);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glBindRenderbuffer(GL_RENDERBUFFER, view_depth_[static_cast<std::size_t>(k)]);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, view_fbo_[static_cast<std::size_t>(k)]);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, view_tex_[static_cast<std::size_t>(k)], 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, view_depth_[static_cast<std::size_t>(k)]);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      error = "the view framebuffer is incomplete";
+      release_view_targets();
+      return false;
+    }
+  }
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+  view_w_ = w;
+  view_h_ = h;
+  return true;
+}
+
+void GuiApp::release_view_targets() {
+  if (!view_fbo_[0]) return;
+  glDeleteFramebuffers(3, view_fbo_.data());
+  glDeleteTextures(3, view_tex_.data());
+  glDeleteRenderbuffers(3, view_depth_.data());
+  view_fbo_ = view_tex_ = view_depth_ = {};
+  view_w_ = view_h_ = 0;
+}
+
 void GuiApp::render_scene(int w, int h) {
   if (!dsm_compare_) {
     renderer_->render(list_, camera_, w, h);
     return;
   }
-  // The DSM comparison: each copy drawn with the same camera into a view-sized offscreen
-  // buffer, then copied into its third of the bound framebuffer.
+  // The DSM comparison: each copy drawn with the same camera into its own view texture; the
+  // overlay (Panels::overlays) shows the three side by side under the panels.
   const int vw = std::max(1, w / DsmCompare::kViews);
   GLint dst = 0;
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
-  if (!view_fb_) view_fb_ = std::make_unique<ui::OffscreenTarget>();
-  if (view_fb_->width() != vw || view_fb_->height() != h) {
-    std::string e;
-    if (!view_fb_->create(vw, h, 0, e)) {
-      notice_ = "DSM comparison views: " + e;
-      view_fb_.reset();
-      glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
-      renderer_->render(list_, camera_, w, h);
-      return;
-    }
+  std::string e;
+  if (!ensure_view_targets(vw, h, e)) {
+    notice_ = "DSM comparison views: " + e + " (one view shown)";
+    glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
+    renderer_->render(list_, camera_, w, h);
+    return;
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
-  glViewport(0, 0, w, h);
-  glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   for (int k = 0; k < DsmCompare::kViews; ++k) {
     const sim::Simulation& s = dsm_compare_->sim(k);
     const scene::DrawList* list = &list_;
@@ -832,16 +865,18 @@ void GuiApp::render_scene(int w, int h) {
       b.build(s, vw, h, compare_list_);
       list = &compare_list_;
     }
-    view_fb_->bind();
-    GLint src = 0;
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &src);
+    glBindFramebuffer(GL_FRAMEBUFFER, view_fbo_[static_cast<std::size_t>(k)]);
     renderer_->render(*list, camera_, vw, h);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(src));
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(dst));
-    glBlitFramebuffer(0, 0, vw, h, k * vw, 0, (k + 1) * vw, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    // Opaque image: translucent solids may have left alpha below 1.
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
   glViewport(0, 0, w, h);
+  glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
 bool GuiApp::screenshot(const std::string& path, std::string& error) {

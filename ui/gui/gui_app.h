@@ -40,7 +40,6 @@ struct ImDrawData;
 
 namespace derg::ui {
 class GlRenderer;
-class OffscreenTarget;
 }
 
 namespace derg::gui {
@@ -156,6 +155,8 @@ class GuiApp {
   void build_scene(int w, int h);
   void render_scene(int w, int h);  // the 3-D view(s) into the bound framebuffer
   void end_compare();               // leaves the DSM comparison, panels as before
+  bool ensure_view_targets(int w, int h, std::string& error);  // the comparison's view textures
+  void release_view_targets();
   void draw_panels(int w, int h);
   void write_video_frame(int w, int h);
   bool start_video(const std::string& path, int w, int h, std::string& error);
@@ -194,7 +195,10 @@ class GuiApp {
   std::unique_ptr<DsmCompare> dsm_compare_;  // lesson 4: the copies with the other DSM types
   std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
   scene::DrawList compare_list_;    // scratch list of a copy's view
-  std::unique_ptr<ui::OffscreenTarget> view_fb_;  // one view of the comparison, blitted into place
+  // The comparison's views: each drawn into its own texture (GL names), shown by ImGui's
+  // background draw list in its third of the window (works with any window framebuffer, MSAA too).
+  std::array<unsigned, 3> view_fbo_{}, view_tex_{}, view_depth_{};
+  int view_w_ = 0, view_h_ = 0;       // size of each view texture, px
   bool play_script_ = true;         // apply the scenario's target script
   governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
   teleop::GamepadState last_pad_;   // gamepad seen last frame (status bar)

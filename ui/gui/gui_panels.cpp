@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -742,11 +743,17 @@ void Panels::overlays(GuiApp& a) {
     const DsmCompare& c = *a.dsm_compare_;
     const float vw = static_cast<float>(a.fb_w_ / DsmCompare::kViews);
     const float top = ImGui::GetFrameHeight() + 4.0f;
+    // The three 3-D views (GuiApp::render_scene drew them into textures; GL rows are bottom-up).
+    if (a.view_tex_[0] && a.view_w_ == a.fb_w_ / DsmCompare::kViews && a.view_h_ == a.fb_h_)
+      for (int k = 0; k < DsmCompare::kViews; ++k)
+        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(a.view_tex_[static_cast<std::size_t>(k)])),
+                     ImVec2(vw * static_cast<float>(k), 0.0f), ImVec2(vw * static_cast<float>(k + 1), static_cast<float>(a.fb_h_)),
+                     ImVec2(0.0f, 1.0f), ImVec2(1.0f, 0.0f));
     const int sel = a.selection_.empty() ? 0 : a.selection_.front();
     for (int k = 0; k < DsmCompare::kViews; ++k) {
       const sim::Simulation& s = c.sim(k);
       const float x0 = vw * static_cast<float>(k);
-      if (k > 0) dl->AddLine(ImVec2(x0, 0), ImVec2(x0, static_cast<float>(a.fb_h_)), IM_COL32(200, 200, 200, 255), 2.0f);
+      if (k > 0) dl->AddRectFilled(ImVec2(x0 - 1.0f, 0), ImVec2(x0 + 1.0f, static_cast<float>(a.fb_h_)), IM_COL32(200, 200, 200, 255));
       char l2[96], l3[96];
       const sim::StepRecord rec = scene::current_record(s);
       const double delta = sel < static_cast<int>(rec.agents.size()) ? rec.agents[static_cast<std::size_t>(sel)].gov.delta : 0.0;
