@@ -326,9 +326,9 @@ enum MeshId : int {
   kCapsuleLow,    // 14 slices, 4 stacks per end
   kCylinder,      // 24 slices
   kCylinderLow,   // 8 slices
-  kCylinderTiny,  // 5 slices
+  kCylinderTiny,  // 4 slices
   kCone,          // 24 slices
-  kConeLow,       // 8 slices
+  kConeLow,       // 6 slices
   kBox,
   kDisc,          // 16 slices (rotors)
   kDiscLow,       // 8 slices
@@ -515,9 +515,9 @@ struct GlRenderer::Impl {
     upload_mesh(kCapsuleLow, make_capsule(14, 4));
     upload_mesh(kCylinder, make_cylinder(24));
     upload_mesh(kCylinderLow, make_cylinder(8));
-    upload_mesh(kCylinderTiny, make_cylinder(5));
+    upload_mesh(kCylinderTiny, make_cylinder(4));
     upload_mesh(kCone, make_cone(24));
-    upload_mesh(kConeLow, make_cone(8));
+    upload_mesh(kConeLow, make_cone(6));
     upload_mesh(kBox, make_box());
     upload_mesh(kDisc, make_cylinder(16));
     upload_mesh(kDiscLow, make_cylinder(8));
@@ -568,9 +568,10 @@ struct GlRenderer::Impl {
     switch (mesh) {
       case kSphere: return px >= 24.0f ? kSphere : px >= 6.0f ? kSmallSphere : kTinySphere;
       case kSmallSphere: return px >= 6.0f ? kSmallSphere : kTinySphere;
-      case kCylinder: return px >= 10.0f ? kCylinder : px >= 2.5f ? kCylinderLow : kCylinderTiny;
+      // kDisc is the same unit cylinder with 16 slices.
+      case kCylinder: return px >= 24.0f ? kCylinder : px >= 8.0f ? kDisc : px >= 2.5f ? kCylinderLow : kCylinderTiny;
       case kCone: return px >= 10.0f ? kCone : kConeLow;
-      case kDisc: return px >= 6.0f ? kDisc : kDiscLow;
+      case kDisc: return px >= 4.0f ? kDisc : kDiscLow;
       case kCapsule: return px >= 16.0f ? kCapsule : kCapsuleLow;
       default: return mesh;
     }
@@ -637,8 +638,8 @@ struct GlRenderer::Impl {
     const Vec3f p = f3(d.p);
     const float a = float(d.arm), rr = float(d.rotor_radius);
     const Mat4f T = affine(R, p);
-    // Motors are about a pixel wide when the arm is shorter than ~12 px on screen: left out then.
-    const bool motors = a * px_per_m / std::max((p - eye).norm(), 0.05f) >= 12.0f;
+    // Motors are about a pixel wide when the arm is shorter than ~6 px on screen: left out then.
+    const bool motors = a * px_per_m / std::max((p - eye).norm(), 0.05f) >= 6.0f;
     // Body: flattened ellipsoid in the agent's colour.
     solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
     // Two arms along the X diagonals, a darker shade of the agent's colour.
