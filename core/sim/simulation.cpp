@@ -142,6 +142,7 @@ void Simulation::reset() {
   // The channel: a ring of delay + 2 steps of broadcasts, and one inbox per receiver.
   delay_steps_ = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
   sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
+  sent_key_.assign(sent_.size(), std::vector<InboxKey>(n, InboxKey{-1, -1.0}));
   for (int b = 0; b < 2; ++b) {
     inbox_[b].assign(n, {});
     inbox_key_[b].assign(n, {});
@@ -270,9 +271,13 @@ void Simulation::exchange() {
   const std::size_t k = static_cast<std::size_t>(step_count_);
   // Broadcast this step's messages into the ring.
   std::vector<governor::Message>& now = sent_[k % slots];
+  std::vector<InboxKey>& now_key = sent_key_[k % slots];
   const int n = num_agents();
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) now[i] = gov_[i].last_msg;
+  for (int i = 0; i < n; ++i) {
+    now[i] = gov_[i].last_msg;
+    now_key[i] = InboxKey{now[i].sender, now[i].stamp};
+  }
   // Deliver the messages sent delay steps ago (visible to the governors from the next step).
   const std::size_t d = static_cast<std::size_t>(delay_steps_);
   if (k >= d) deliver(k - d, false);
@@ -292,6 +297,11 @@ const std::vector<governor::Message>& Simulation::inbox(int agent) const {
 void Simulation::deliver(std::uint64_t sent_step, bool initial) {
   const int n = num_agents();
   const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
+  const InboxKey* keys = initial ? nullptr : sent_key_[sent_step % sent_.size()].data();
+  // Sender and stamp of j's message being delivered, from the compact key array.
+  auto key_of = [&](int j) {
+    return initial ? InboxKey{gov_[j].last_msg.sender, gov_[j].last_msg.stamp} : keys[j];
+  };
   // Each agent's object extent (its own newest and the one being delivered), plus how far it may
   // have moved since it broadcast (delay + a step). A pair is delivered when within the
   // governor's interaction radius for the mean of the two extents; the grid uses the largest.
@@ -333,8 +343,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
       // Distance first (positions and extents are compact; the message is read only if near).
       const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
       if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
-      const governor::Message& m = initial ? gov_[j].last_msg : msgs[j];
-      if (m.sender < 0) return;
+      if (key_of(j).sender < 0) return;
       if (!initial && loss > 0.0 &&
           u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
         return;
@@ -358,7 +367,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
       if (sh < sa) {
         if (initial) kept.push_back(out.size());
         out.push_back(initial ? &gov_[sh].last_msg : &msgs[sh]);
-        out_key.push_back({sh, out.back()->stamp});
+        out_key.push_back({sh, key_of(sh).stamp});
         ++h;
       } else if (sa < sh) {
         // Not heard this step. If only the interaction radius kept it out (in range and not lost),
@@ -377,10 +386,11 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
         ++a;
       } else {
         const governor::Message* m = initial ? &gov_[sh].last_msg : &msgs[sh];
-        const bool newer = m->stamp >= box_key[a].stamp;
+        const double stamp = key_of(sh).stamp;
+        const bool newer = stamp >= box_key[a].stamp;
         if (initial || !newer) kept.push_back(out.size());
         out.push_back(newer ? m : box[a]);
-        out_key.push_back(newer ? InboxKey{sh, m->stamp} : box_key[a]);
+        out_key.push_back(newer ? InboxKey{sh, stamp} : box_key[a]);
         ++a;
         ++h;
       }

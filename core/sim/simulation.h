@@ -151,12 +151,13 @@ class Simulation {
   // the ring or, for messages kept from earlier deliveries, into per-receiver copies. Both are
   // double-buffered (box_ is the current one): a delivery reads the old while writing the new.
   int delay_steps_ = 0;                                 // channel delay in whole governor steps
-  std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
-  std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
   struct InboxKey {
     int sender;    // agent index
     double stamp;  // the message's stamp, s
   };
+  std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
+  std::vector<std::vector<InboxKey>> sent_key_;       // [slot][agent]: sender and stamp of sent_
+  std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
   std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
                                                      // pointer chase when merging)
   std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
