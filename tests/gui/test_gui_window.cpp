@@ -140,3 +140,32 @@ TEST(GuiWindow, DergOpensAWindowDrawsTheRoomAndTakesAScreenshot) {
   EXPECT_GT(bright, 300) << "the panels were not drawn";
   std::printf("screenshot: %s\n", shot.string().c_str());
 }
+
+TEST(GuiWindow, FrameTimesReportWallSwapAndProcessCpu) {
+  const std::string xvfb = find_xvfb();
+  if (xvfb.empty()) GTEST_SKIP() << "Xvfb is not installed (apt-get install xvfb)";
+  Xvfb x;
+  std::string err;
+  ASSERT_TRUE(x.start(xvfb, err)) << err;
+  const fs::path dir = fs::temp_directory_path() / ("derg_gui_frames_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string cmd = "DISPLAY=:" + std::to_string(x.display) + " '" + DERG_EXE +
+                          "' gui --no-persist --frames 30 --frame-times --no-vsync --size 640x400 >" +
+                          (dir / "stdout.txt").string() + " 2>" + (dir / "stderr.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream os(dir / "stdout.txt");
+  const std::string out((std::istreambuf_iterator<char>(os)), std::istreambuf_iterator<char>());
+  EXPECT_NE(out.find("4 drones, 640x400 px"), std::string::npos) << out;
+  // Every row: 20 frames after the 10 skipped, and a positive median.
+  for (const char* row : {"whole frame (incl. swap)", "of which the buffer swap", "process CPU (all threads)",
+                          "GuiApp::frame (CPU)", "of which ImGui panels"}) {
+    const auto at = out.find(row);
+    ASSERT_NE(at, std::string::npos) << row << "\n" << out;
+    const std::string line = out.substr(at, out.find('\n', at) - at);
+    EXPECT_NE(line.find("frames 20 "), std::string::npos) << line;
+    const auto m = line.find("median ");
+    ASSERT_NE(m, std::string::npos) << line;
+    EXPECT_GT(std::atof(line.c_str() + m + 7), 0.0) << line;
+  }
+  fs::remove_all(dir);
+}
