@@ -321,6 +321,25 @@ TEST_F(RenderTest, SmallSpheresKeepTheirAreaAtLowDetail) {
   }
 }
 
+TEST_F(RenderTest, FlatDiscsShowTheirCapFromAboveAndBelow) {
+  // A cylinder under a pixel tall is drawn as its two caps: seen from above and from below it
+  // still covers about the area of its disc.
+  const int w = 400, h = 400;
+  for (bool below : {false, true}) {
+    scene::Camera cam = scene::Camera::top(Vec3(0, 0, 0), 2.0);
+    if (below) cam.pitch = -cam.pitch;
+    const double px_per_m = h / (2.0 * std::tan(0.5 * cam.fov_y)) / cam.distance;
+    const double rpx = 12.0;
+    scene::DrawList list;
+    list.cylinders.push_back({Vec3(0, 0, 0), rpx / px_per_m, 0.001, {1, 1, 1, 1}});
+    const Image img = render(list, cam, w, h);
+    const double area = 3.14159265 * rpx * rpx;
+    const int n = count_non_background(img, list.background);
+    EXPECT_GT(n, 0.8 * area) << (below ? "below" : "above");
+    EXPECT_LT(n, 1.2 * area + 2.0 * 3.14159265 * rpx) << (below ? "below" : "above");
+  }
+}
+
 TEST_F(RenderTest, FrameOutputWritesPngFrames) {
   const fs::path dir = fs::temp_directory_path() / ("derg_render_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);

@@ -278,6 +278,24 @@ MeshData make_cylinder(int slices) {
   return m;
 }
 
+// The unit cylinder's two caps only (rim vertices shared), for cylinders under a pixel tall
+// (rotor discs, floor shadows): their side band would cover no pixel.
+MeshData make_flat_disc(int slices) {
+  MeshData m;
+  for (int side = 0; side < 2; ++side) {
+    const Vec3f n(0, 0, side ? 1.0f : -1.0f);
+    const float z = float(side);
+    const unsigned c = m.add(Vec3f(0, 0, z), n);
+    std::vector<unsigned> rim;
+    for (int j = 0; j < slices; ++j) {
+      const float a = kTau * j / slices;
+      rim.push_back(m.add(Vec3f(std::cos(a), std::sin(a), z), n));
+    }
+    for (int j = 0; j < slices; ++j) m.tri(c, rim[j], rim[(j + 1) % slices]);
+  }
+  return m;
+}
+
 // Cone: base radius 1 at z = 0, apex at z = 1.
 MeshData make_cone(int slices) {
   MeshData m;
@@ -332,11 +350,14 @@ enum MeshId : int {
   kBox,
   kDisc,          // 16 slices (rotors)
   kDiscLow,       // 8 slices
+  kFlatDisc,      // caps only, 16 slices (under a pixel tall)
+  kFlatDiscLow,   // caps only, 8 slices
   kMeshCount
 };
 
 bool is_cylinder(int mesh) {
-  return mesh == kCylinder || mesh == kCylinderLow || mesh == kCylinderTiny || mesh == kDisc || mesh == kDiscLow;
+  return mesh == kCylinder || mesh == kCylinderLow || mesh == kCylinderTiny || mesh == kDisc || mesh == kDiscLow ||
+         mesh == kFlatDisc || mesh == kFlatDiscLow;
 }
 bool is_cone(int mesh) { return mesh == kCone || mesh == kConeLow; }
 
@@ -521,6 +542,8 @@ struct GlRenderer::Impl {
     upload_mesh(kBox, make_box());
     upload_mesh(kDisc, make_cylinder(16));
     upload_mesh(kDiscLow, make_cylinder(8));
+    upload_mesh(kFlatDisc, make_flat_disc(16));
+    upload_mesh(kFlatDiscLow, make_flat_disc(8));
 
     glGenVertexArrays(1, &line_vao);
     glBindVertexArray(line_vao);
@@ -565,6 +588,9 @@ struct GlRenderer::Impl {
     if (!sphere) centre += 0.5f * (mesh == kCapsule ? stretch : 1.0f) * M.block<3, 1>(0, 2);
     const float dist = std::max((centre - eye).norm() - r, 0.05f);
     const float px = r * px_per_m / dist;  // radius on screen, pixels
+    // Cylinders under a pixel tall: caps only, as many slices as the round mesh would have.
+    if ((mesh == kCylinder || mesh == kDisc) && M.block<3, 1>(0, 2).norm() * px_per_m / dist < 1.0f)
+      return px >= 4.0f ? kFlatDisc : kFlatDiscLow;
     switch (mesh) {
       case kSphere: return px >= 24.0f ? kSphere : px >= 6.0f ? kSmallSphere : kTinySphere;
       case kSmallSphere: return px >= 6.0f ? kSmallSphere : kTinySphere;
