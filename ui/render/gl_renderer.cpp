@@ -638,10 +638,11 @@ struct GlRenderer::Impl {
   }
 
   void wire_ellipsoid(const Vec3f& c, const Eigen::Matrix3f& A, const Color& col) {
-    // Segments by size on screen: about one per 5 px of circumference, small markers need few.
+    // Segments by size on screen: about one per 3 px of circumference, at least 12 so that small
+    // markers stay round.
     const float r = A.colwise().norm().maxCoeff();
     const float px = r * px_per_m / std::max((c - eye).norm() - r, 0.05f);
-    const int n = std::clamp(int(kTau * px / 5.0f), 8, 64);
+    const int n = std::clamp(int(kTau * px / 3.0f), 12, 64);
     ellipse(c, A.col(0), A.col(1), col, 1.5f, n);
     ellipse(c, A.col(1), A.col(2), col, 1.5f, n);
     ellipse(c, A.col(2), A.col(0), col, 1.5f, n);
