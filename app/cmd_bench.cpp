@@ -28,6 +28,7 @@ struct BenchOptions {
   std::vector<int> threads{1, 2};
   int reps = 5;               // repetitions; the median is reported
   double rep_seconds = 0.25;  // wall time aimed at per repetition
+  double warmup = 0.0;        // simulated seconds flown before timing (0: a few steps only), s; valid [0, 60]
   int naive_max = 4096;       // largest swarm timed with the O(N²) neighbour loop
   governor::Protocol protocol = governor::Protocol::Spheres;  // exchange protocol of every run
   bool json = false;
@@ -85,6 +86,8 @@ double rss_mib() {
 // Median wall time of one step, µs.
 double time_steps(sim::Simulation& s, const BenchOptions& o) {
   using clock = std::chrono::steady_clock;
+  // Optional flight before timing: references spread and neighbour sets grow as agents move.
+  s.run_until(o.warmup);
   // Warm-up: caches, first-touch pages, the governor's start-up transient.
   auto t0 = clock::now();
   int warm = 0;
@@ -132,12 +135,14 @@ void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: derg bench [--agents N[,N...]] [--dsm lyapunov|optimal_lyapunov|trajectory|all]\n"
                "                  [--protocol spheres|tubes] [--threads T[,T...]] [--reps R]\n"
-               "                  [--rep-seconds S] [--naive-max N] [--json]\n"
+               "                  [--rep-seconds S] [--warmup S] [--naive-max N] [--json]\n"
                "Times Simulation::step() (governor 500 Hz, physics 1 kHz) per swarm size, DSM type and\n"
                "thread count; median of R repetitions after a warm-up. Also: ratio to the naive O(N^2)\n"
                "neighbour loop (sizes <= --naive-max, default 4096) and to direct mode (no governor).\n"
                "Defaults: --agents 4,16,64,256,1024,4096,16384 --dsm all --protocol spheres --threads 1,2\n"
-               "--reps 5. Swarm: a 0.6 m lattice in two layers (0.9 m, 1.7 m), targets 0.4 m away.\n");
+               "--reps 5 --warmup 0. --warmup S first flies S simulated seconds untimed (agents moving,\n"
+               "larger neighbour sets: the cost in steady flight). Swarm: a 0.6 m lattice in two layers\n"
+               "(0.9 m, 1.7 m), targets 0.4 m away.\n");
 }
 
 }  // namespace
@@ -196,6 +201,15 @@ int cmd_bench(int argc, char** argv) {
         return 2;
       }
       (a == "--reps" ? o.reps : o.naive_max) = static_cast<int>(x);
+    } else if (a == "--warmup") {
+      const char* v = need("--warmup");
+      if (!v) return 2;
+      char* end = nullptr;
+      o.warmup = std::strtod(v, &end);
+      if (*end != '\0' || !(o.warmup >= 0.0 && o.warmup <= 60.0)) {
+        std::fprintf(stderr, "derg bench: --warmup expects simulated seconds in [0, 60], got '%s'\n", v);
+        return 2;
+      }
     } else if (a == "--rep-seconds") {
       const char* v = need("--rep-seconds");
       if (!v) return 2;
