@@ -92,6 +92,7 @@ const char* kind_word(CommandKind k) {
     case CommandKind::Land: return "land";
     case CommandKind::EmergencyStop: return "emergency_stop";
     case CommandKind::Arm: return "arm";
+    case CommandKind::Script: return "script";
     case CommandKind::Target: break;
   }
   return "";
@@ -143,6 +144,13 @@ bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& er
       else if (c.kind == CommandKind::EmergencyStop) sim.emergency_stop(c.agent);
       else sim.arm(c.agent);
       return true;
+    case CommandKind::Script:
+      // Gates the script queue of whoever runs it (GuiApp, run_scenario); the simulation is untouched.
+      if (c.value != 0.0 && c.value != 1.0) {
+        error = "script must be on or off";
+        return false;
+      }
+      return true;
     case CommandKind::Governor: {
       if (c.setting < 0 || c.setting >= kGovernorSettingCount) {
         error = "unknown governor setting index " + std::to_string(c.setting);
@@ -183,6 +191,10 @@ std::string format_command(const TargetCommand& c) {
     s += c.setting >= 0 && c.setting < kGovernorSettingCount ? kGovernorSettings[c.setting] : "?";
     s += ',';
     s += format_setting(c.setting, c.value);
+    return s;
+  }
+  if (c.kind == CommandKind::Script) {
+    s += c.value != 0.0 ? "script,on" : "script,off";
     return s;
   }
   if (c.kind != CommandKind::Target) {
@@ -227,7 +239,7 @@ bool InputRecorder::record(const TargetCommand& c, std::string& error) {
     error = "input recorder is not open";
     return false;
   }
-  const bool bad_agent = c.kind == CommandKind::Governor ? false : c.agent < 0;
+  const bool bad_agent = c.kind == CommandKind::Governor || c.kind == CommandKind::Script ? false : c.agent < 0;
   const bool bad_setting = c.kind == CommandKind::Governor &&
                            (c.setting < 0 || c.setting >= kGovernorSettingCount || !std::isfinite(c.value));
   if (!std::isfinite(c.t) || c.t < 0.0 || !c.r.allFinite() || bad_agent || bad_setting) {
@@ -344,6 +356,12 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
             return fail(line_no, col[3], "value", "expected a finite number");
           c.value = x;
         }
+      } else if (w == "script") {
+        if (f.size() != 3 || (f[2] != "on" && f[2] != "off"))
+          return fail(line_no, col[1], "script", "expected t_s,script,on or t_s,script,off");
+        c.kind = CommandKind::Script;
+        c.agent = -1;
+        c.value = f[2] == "on" ? 1.0 : 0.0;
       } else if (w == "land" || w == "emergency_stop" || w == "arm") {
         if (f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
         c.kind = w == "land" ? CommandKind::Land : w == "arm" ? CommandKind::Arm : CommandKind::EmergencyStop;
@@ -358,7 +376,7 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
         c.agent = static_cast<int>(a);
       } else {
         return fail(line_no, col[1], "agent",
-                    "expected an agent index or one of governor, land, emergency_stop, arm; got '" + w + "'");
+                    "expected an agent index or one of governor, land, emergency_stop, arm, script; got '" + w + "'");
       }
       out.push_back(c);
       continue;
@@ -425,7 +443,8 @@ CommandQueue::CommandQueue(std::vector<TargetCommand> cmds) : cmds_(std::move(cm
                    [](const TargetCommand& a, const TargetCommand& b) { return a.t < b.t; });
 }
 
-int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec) {
+int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec,
+                           const std::function<void(const TargetCommand&)>& after) {
   // A command of time t applies before the first step whose start time sim.time() is ≥ t.
   const double now = sim.time();
   int n = 0;
@@ -439,6 +458,7 @@ int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec) {
       rec->record(done, err);
     }
     ++n;
+    if (after) after(c);
   }
   return n;
 }

@@ -10,6 +10,7 @@
 //   3.1,land,0                   land agent 0
 //   3.2,emergency_stop,1         motors of agent 1 off
 //   4,arm,1                      motors of agent 1 on again (a take-off target follows)
+//   5,script,off                 the scenario's target script is not applied from here on (on: again)
 // t_s: time the command was given, s (≥ 0, non-decreasing); agent: 0-based index; x_m, y_m,
 // z_m: target in world, m. Numbers are written in the shortest form that reads back to the same
 // double, so a replay reproduces the run bit for bit. A command applies before the first
@@ -21,6 +22,7 @@
 #include "core/scenario/scenario.h"
 
 #include <cstdio>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <vector>
@@ -99,7 +101,9 @@ class CommandQueue {
   explicit CommandQueue(std::vector<TargetCommand> cmds);  // sorted stably by t here
   // Applies the due commands; each applied one is passed to `rec` if not null. Returns the
   // number applied.
-  int apply_due(sim::Simulation& sim, InputRecorder* rec = nullptr);
+  // `after`, if set, is called after each applied command (the runner reacts to Script ones).
+  int apply_due(sim::Simulation& sim, InputRecorder* rec = nullptr,
+                const std::function<void(const TargetCommand&)>& after = {});
   void rewind() { next_ = 0; }
   bool done() const { return next_ >= cmds_.size(); }
   const std::vector<TargetCommand>& commands() const { return cmds_; }

@@ -207,6 +207,7 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
 
   CommandQueue script(opts.use_script ? sc.script : std::vector<TargetCommand>{});
   CommandQueue inputs(opts.inputs);
+  bool script_on = true;  // a recorded `script,off` (inputs) turns it off
 
   out.scenario = sc.name;
   out.source = sc.source;
@@ -237,9 +238,15 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   int last_progress = -1;
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < steps; ++k) {
-    // Commands due at this step's start (script first, then recorded inputs).
-    out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rec.is_open() ? &rec : nullptr));
-    out.commands_applied += static_cast<std::uint64_t>(inputs.apply_due(sim, rec.is_open() ? &rec : nullptr));
+    // Commands due at this step's start (script first, then recorded inputs). A recorded
+    // `script,off` stops the script; `script,on` applies its backlog at once (as GuiApp does).
+    InputRecorder* const rp = rec.is_open() ? &rec : nullptr;
+    if (script_on) out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rp));
+    out.commands_applied += static_cast<std::uint64_t>(inputs.apply_due(sim, rp, [&](const TargetCommand& c) {
+      if (c.kind != CommandKind::Script) return;
+      script_on = c.value != 0.0;
+      if (script_on) out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rp));
+    }));
     const double t_start = sim.time();
     const auto s0 = std::chrono::steady_clock::now();
     sim.step();

@@ -20,6 +20,7 @@ enum class CommandKind : std::uint8_t {
   Land,           // agent lands (sim::Simulation::land)
   EmergencyStop,  // agent's motors off (sim::Simulation::emergency_stop)
   Arm,            // agent's motors on again (sim::Simulation::arm), before a take-off target
+  Script,         // the scenario's target script is applied (value 1) or not (value 0) from t on
 };
 
 // One operator (or scripted) command: from time t on, agent `agent` aims at r (or the other

@@ -225,5 +225,54 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
   EXPECT_NE(fc.x[0].p, fa.x[0].p);
 }
 
+// `script,off` / `script,on` (the GUI's "scenario's scripted targets" box): the script is not
+// applied while off, and its backlog is applied at once when it comes back on.
+TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
+  const std::string yaml = std::string(kTwo) + R"(targets:
+  - agent: a
+    waypoints:
+      - {t: 0.5, p: [-0.8, 1.0, 1.0]}
+      - {t: 2.0, p: [-0.8, -1.0, 1.0]}
+)";
+  LoadError le;
+  const Scenario sc = load_scenario_from_string(yaml, "script.yaml", le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  TargetCommand off;
+  off.kind = CommandKind::Script;
+  off.agent = -1;
+  off.t = 1.0;
+  off.value = 0.0;
+  TargetCommand on = off;
+  on.t = 5.0;
+  on.value = 1.0;
+  EXPECT_EQ(format_command(off), "1,script,off");
+  EXPECT_EQ(format_command(on), "5,script,on");
+  const auto back = read_inputs_from_string(std::string("t_s,agent,x_m,y_m,z_m\n") + format_command(off) + "\n",
+                                            "x.csv", 2, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].kind, CommandKind::Script);
+  EXPECT_EQ(back[0].value, 0.0);
+  read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n1,script,maybe\n", "x.csv", 2, le);
+  EXPECT_FALSE(le.ok());
+  EXPECT_NE(le.str().find("script"), std::string::npos) << le.str();
+
+  auto final_target = [&](std::vector<TargetCommand> in, double duration) {
+    Scenario s2 = sc;
+    s2.duration = duration;
+    RunOptions o;
+    o.inputs = std::move(in);
+    Vec3 r = Vec3::Zero();
+    o.on_finish = [&r](const sim::Simulation& s) { r = s.targets()[0]; };
+    RunSummary sum;
+    std::string err;
+    EXPECT_TRUE(run_scenario(s2, o, sum, err)) << err;
+    return r;
+  };
+  EXPECT_EQ(final_target({}, 4.0), Vec3(-0.8, -1.0, 1.0));     // the whole script
+  EXPECT_EQ(final_target({off}, 4.0), Vec3(-0.8, 1.0, 1.0));   // the 2 s waypoint is skipped
+  EXPECT_EQ(final_target({off, on}, 6.0), Vec3(-0.8, -1.0, 1.0));  // its backlog applies at 5 s
+}
+
 }  // namespace
 }  // namespace derg::scenario

@@ -235,6 +235,13 @@ void GuiApp::end_compare() {
 void GuiApp::after_load() {
   recorded_.clear();
   script_queue_ = scenario::CommandQueue(scenario_.script);
+  if (!play_script_) {  // the script stays off across a reset or load: the recording says so
+    scenario::TargetCommand c;
+    c.kind = scenario::CommandKind::Script;
+    c.agent = -1;
+    c.value = 0.0;
+    recorded_.push_back(c);
+  }
   selection_.clear();
   if (sim_->num_agents() > 0) selection_ = {0};
   estop_ = false;
@@ -549,6 +556,21 @@ bool GuiApp::command(scenario::TargetCommand c) {
   recorded_.push_back(c);
   if (dsm_compare_) dsm_compare_->command(c);
   return true;
+}
+
+void GuiApp::set_play_script(bool on) {
+  if (on == play_script_) return;
+  // Due script commands first, as command() does; the runner applies the script before the
+  // inputs of a step and the backlog right after a `script,on` (runner.cpp).
+  if (play_script_) script_queue_.apply_due(*sim_);
+  scenario::TargetCommand c;
+  c.kind = scenario::CommandKind::Script;
+  c.agent = -1;
+  c.value = on ? 1.0 : 0.0;
+  c.t = sim_->time();
+  play_script_ = on;
+  recorded_.push_back(c);
+  if (on) script_queue_.apply_due(*sim_);
 }
 
 void GuiApp::set_governor(const governor::GovernorConfig& g, bool on) {

@@ -99,6 +99,10 @@ class GuiApp {
   bool command(scenario::TargetCommand c);
   // Changes the governor (on/off and settings) through recorded commands, one per setting.
   void set_governor(const governor::GovernorConfig& g, bool on);
+  // Switches the scenario's target script on or off, as a recorded command (`t,script,off`), so
+  // that `derg run --inputs` gates the script the same way.
+  void set_play_script(bool on);
+  bool play_script() const { return play_script_; }
   void take_off_all();
   void land_all();
   void emergency_stop();

@@ -287,10 +287,11 @@ void Panels::controls(GuiApp& a) {
     if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
     if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
     if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
-    ImGui::Checkbox("scenario's scripted targets", &a.play_script_);
+    bool script_on = a.play_script_;
+    if (ImGui::Checkbox("scenario's scripted targets", &script_on)) a.set_play_script(script_on);
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets.\n"
-                        "A recording replays with `derg run` only with the script on.");
+      ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets\n"
+                        "(recorded: `derg run --inputs` replays it the same way).");
   }
   // Governor, switched live.
   if (ImGui::CollapsingHeader("Governor", ImGuiTreeNodeFlags_DefaultOpen)) {
