@@ -338,7 +338,7 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
   idle(20);
 
   const sim::Simulation& gs = o.app.simulation();
-  int kinds[5] = {};
+  int kinds[8] = {};
   for (const auto& c : o.app.recorded_inputs()) ++kinds[static_cast<int>(c.kind)];
   EXPECT_GT(kinds[static_cast<int>(scenario::CommandKind::Target)], 10);
   EXPECT_GE(kinds[static_cast<int>(scenario::CommandKind::Governor)], 7);
@@ -379,6 +379,59 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
       EXPECT_EQ(rep.record().agents[k].v, gs.record().agents[k].v) << "agent " << i;
     }
     EXPECT_EQ(rep.violation_count(), gs.violation_count());
+  };
+  scenario::RunSummary sum;
+  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  EXPECT_TRUE(compared);
+}
+
+// The "scenario's scripted targets" box is recorded: a session that switches the script off
+// (and on again later) replays through the run path to the same targets and states.
+TEST(GuiHeadless, ScriptSwitchedOffAndOnReplaysThroughTheRunPath) {
+  Offscreen o;
+  const std::string scen = write_scenario("derg_gui_script.yaml",
+                                          "  - {name: a, position: [-0.6, 0.0, 1.0]}\n"
+                                          "targets:\n"
+                                          "  - agent: a\n"
+                                          "    waypoints:\n"
+                                          "      - {t: 0.2, p: [-0.6, 1.0, 1.0]}\n"
+                                          "      - {t: 0.8, p: [-0.6, -1.0, 1.0]}\n"
+                                          "      - {t: 2.0, p: [0.5, -1.0, 1.2]}\n");
+  ASSERT_TRUE(o.start(scen)) << o.err;
+  auto run_until = [&](double t) {
+    while (o.app.simulation().time() < t) o.frame({});
+  };
+  run_until(0.5);
+  EXPECT_EQ(o.app.simulation().targets()[0], Vec3(-0.6, 1.0, 1.0));
+  o.app.set_play_script(false);
+  run_until(1.5);
+  EXPECT_EQ(o.app.simulation().targets()[0], Vec3(-0.6, 1.0, 1.0));  // the 0.8 s waypoint skipped
+  o.app.set_play_script(true);
+  EXPECT_EQ(o.app.simulation().targets()[0], Vec3(-0.6, -1.0, 1.0));  // backlog at once
+  run_until(2.5);
+  EXPECT_EQ(o.app.simulation().targets()[0], Vec3(0.5, -1.0, 1.2));
+  o.app.set_play_script(false);
+  run_until(3.0);
+  ASSERT_EQ(o.app.recorded_inputs().size(), 3u);
+
+  const auto p = (std::filesystem::temp_directory_path() / "derg_gui_script_inputs.csv").string();
+  std::string err;
+  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
+  scenario::LoadError le;
+  scenario::Scenario sc = scenario::load_scenario(scen, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  const sim::Simulation& gs = o.app.simulation();
+  sc.duration = static_cast<double>(gs.step_count()) / sc.sim.control_rate;
+  scenario::RunOptions ro;
+  ro.inputs = scenario::read_inputs(p, 1, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  bool compared = false;
+  ro.on_finish = [&](const sim::Simulation& rep) {
+    compared = true;
+    ASSERT_EQ(rep.step_count(), gs.step_count());
+    EXPECT_EQ(rep.targets()[0], gs.targets()[0]);
+    EXPECT_EQ(rep.states()[0].p, gs.states()[0].p);
+    EXPECT_EQ(rep.states()[0].v, gs.states()[0].v);
   };
   scenario::RunSummary sum;
   ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
