@@ -207,7 +207,10 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     }
     if (L.safety) {
       const double m = agent_margin(cfg, a);
-      const Color sc = a.violation ? Color{1.0f, 0.08f, 0.06f, 1.0f} : margin_color(m);
+      // Motors off: no governor margin to show (it reads 0); a neutral grey, not an alarm red.
+      const Color sc = a.violation    ? Color{1.0f, 0.08f, 0.06f, 1.0f}
+                       : a.motors_off ? Color{0.55f, 0.57f, 0.62f, 1.0f}
+                                      : margin_color(m);
       const float alpha = a.violation ? 0.42f : 0.28f;
       if (!cfg.use_governor) {
         out.spheres.push_back({a.p, cfg.agent_radius, with_alpha(sc, alpha), false});
@@ -409,11 +412,15 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
     out.texts.push_back({x + 7.0f * u, y + 1.0f * u, nm, kText, u});
     const float bx = x + 7.0f * u + name_w;
     out.rects.push_back({bx, y + 1.0f * u, bar_w, 7.0f * u, {0.18f, 0.19f, 0.22f, 1.0f}});
-    const Color bc = a.violation ? Color{1.0f, 0.1f, 0.08f, 1.0f} : margin_color(m);
+    const Color bc = a.violation    ? Color{1.0f, 0.1f, 0.08f, 1.0f}
+                     : a.motors_off ? Color{0.55f, 0.57f, 0.62f, 1.0f}
+                                    : margin_color(m);
     out.rects.push_back({bx, y + 1.0f * u, bar_w * static_cast<float>(a.violation ? 1.0 : m), 7.0f * u, bc});
     std::string info = cfg.use_governor ? fmt("%.2f", m) : fmt("%.2f", m);
     if (a.violation) {
       info += " VIOLATION";
+    } else if (a.motors_off) {
+      info += " motors off";
     } else if (cfg.use_governor && a.gov.active >= 0 && a.gov.active < governor::kDsmCount && m < 0.999) {
       info += std::string(" ") + governor::kDsmNames[static_cast<std::size_t>(a.gov.active)];
     }

@@ -484,6 +484,7 @@ void Simulation::phase_physics() {
     rec.thrust_cmd = ctrl_[i].thrust;
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
+    rec.motors_off = mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed);
     min_sep = std::min(min_sep, rec.nearest);
     min_clear = std::min(min_clear, rec.wall_clearance);
   }

@@ -22,6 +22,7 @@ struct AgentRecord {
   double thrust_cmd = 0.0;    // total thrust asked by the controller before saturation, N
   bool saturated = false;     // some motor command was clamped this step
   bool landed = false;        // resting on the floor
+  bool motors_off = false;    // flight mode Disarmed (landed or emergency-stopped): no governor, no motor command
   double nearest = 1e9;       // smallest centre distance to another agent this step, m (1e9: none within 0.5 m)
   int nearest_id = -1;        // that agent (-1: none within range of the search)
   double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m

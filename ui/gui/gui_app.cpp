@@ -788,6 +788,10 @@ void GuiApp::build_scene(int w, int h) {
   o.layers = settings_.layers;
   o.selected = selection_.empty() ? -1 : selection_.front();
   o.field_agent = o.selected >= 0 ? o.selected : 0;
+  {
+    const Vec3 size = sim_->config().world.room.size();
+    o.field_spacing = std::max(size.x(), size.y()) / std::clamp(settings_.field_resolution, 3, 25);
+  }
   // The field arrows are left out of the DSM comparison (three views: clutter and cost).
   o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0 && !dsm_compare_;
   o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(sim_->config().governor.dsm)])

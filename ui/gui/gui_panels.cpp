@@ -207,6 +207,8 @@ void Panels::menu(GuiApp& a) {
     ImGui::MenuItem("Safety spheres / tubes", nullptr, &l.safety);
     ImGui::MenuItem("Predicted trajectory", nullptr, &l.prediction);
     ImGui::MenuItem("Navigation field (selected drone)", nullptr, &l.nav_field);
+    ImGui::SetNextItemWidth(120.0f);
+    ImGui::SliderInt("field arrows per side", &a.settings_.field_resolution, 3, 25);
     ImGui::MenuItem("Communication graph", nullptr, &l.comm_graph);
     ImGui::MenuItem("Labels (up to 30 drones)", nullptr, &l.labels);
     ImGui::MenuItem("HUD in the 3-D view", nullptr, &l.hud);
@@ -432,9 +434,14 @@ void Panels::safety(GuiApp& a) {
       const double m = on ? scene::agent_margin(s.config(), ar) : 0.0;
       char txt[160];
       const sim::FlightMode fm = s.mode(i);
-      const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : fm == sim::FlightMode::Disarmed ? "  [motors off]" : "";
-      std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
-                    active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
+      if (fm == sim::FlightMode::Disarmed) {  // no governor runs: no Δ and no active term to show
+        std::snprintf(txt, sizeof txt, "%-5s    --  [motors off]%s", agent_name(s.config(), i).c_str(),
+                      ar.violation ? "  VIOLATION" : "");
+      } else {
+        const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : "";
+        std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
+                      active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
+      }
       const bool sel = std::binary_search(a.selection_.begin(), a.selection_.end(), i);
       char id[24];
       std::snprintf(id, sizeof id, "a%d", i);
@@ -520,8 +527,9 @@ void Panels::phase(GuiApp& a) {
   }
   const auto& g = rec.agents[static_cast<std::size_t>(sel)].gov;
   if (!s.config().use_governor || g.phase_term < 0) {
-    ImGui::TextDisabled(s.config().use_governor ? "no Lyapunov level set for this DSM (trajectory DSM)"
-                                                : "governor off: no level set");
+    ImGui::TextDisabled(!s.config().use_governor                         ? "governor off: no level set"
+                        : s.mode(sel) == sim::FlightMode::Disarmed        ? "motors off: no governor, no level set"
+                                                                          : "no level set evaluated yet");
     ImGui::End();
     return;
   }
