@@ -115,7 +115,7 @@ void Simulation::reset() {
   targets_.resize(n);
   gov_.assign(n, governor::State{});
   ctrl_.assign(n, control::ControlOutput{});
-  floor_cleared_.assign(n, 1);
+  floor_cleared_.assign(n, 2);
   mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
   land_point_.assign(n, Vec3::Zero());
   touchdown_z_.assign(n, std::nan(""));
@@ -505,12 +505,14 @@ void Simulation::detect_violations(double t, bool final_substep) {
     const model::QuadState& x = states_[i];
     if (x.landed || mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed) || !std::isnan(touchdown_z_[i]))
       floor_cleared_[i] = 0;
-    else if (x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
-    Vec3 p = x.p;
-    if (!floor_cleared_[i]) p.z() = std::max(x.p.z(), floor_z + R);
-    const double c = cfg_.world.clearance(p, R);
+    else if (floor_cleared_[i] == 0 && x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
+    else if (floor_cleared_[i] == 1 && x.v.z() <= 0.0) floor_cleared_[i] = 2;
+    // Violations count the floor from the moment the body has cleared it; the clearance metric
+    // from the end of the take-off climb (vertical speed ≤ 0 once cleared), since the clearance
+    // at the instant of clearing is 0 by construction and every take-off would read as a near miss.
+    const double c = cfg_.world.clearance(x.p, R, floor_cleared_[i] != 0);
     AgentRecord& rec = record_.agents[i];
-    rec.wall_clearance = std::min(rec.wall_clearance, c);
+    rec.wall_clearance = std::min(rec.wall_clearance, floor_cleared_[i] == 2 ? c : cfg_.world.clearance(x.p, R, false));
     pair_flag_[i] = c < 0.0;
   }
   for (int i = 0; i < n; ++i)

@@ -170,7 +170,7 @@ class Simulation {
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   double a_max_ = 0.0;  // largest acceleration of any agent, 4 f_max / m + g, m/s²
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
-  std::vector<char> floor_cleared_;  // agent's body has cleared the floor since it last landed
+  std::vector<char> floor_cleared_;  // since it last landed the body has cleared the floor: 0 no, 1 yes (violations count it), 2 and its climb has ended (the clearance metric counts it too)
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)

@@ -25,7 +25,7 @@ struct AgentRecord {
   bool motors_off = false;    // flight mode Disarmed (landed or emergency-stopped): no governor, no motor command
   double nearest = 1e9;       // smallest centre distance to another agent this step, m (1e9: none within 0.5 m)
   int nearest_id = -1;        // that agent (-1: none within range of the search)
-  double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m
+  double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m; the floor is left out while landed, taking off (until the climb after clearing it ends), landing's last part or motors off
   bool violation = false;     // collided or left the room during this step
   double gov_seconds = 0.0;   // wall time of this agent's governor update, s (not deterministic)
   governor::Diagnostics gov;  // governor diagnostics (zero in direct mode)
@@ -43,7 +43,7 @@ struct StepRecord {
   std::vector<AgentRecord> agents;
   std::vector<Violation> violations;  // detected during this step's physics substeps
   double min_separation = 1e9;        // smallest centre distance of any pair this step, m
-  double min_clearance = 1e9;         // smallest body clearance to room/obstacles this step, m
+  double min_clearance = 1e9;         // smallest body clearance to room/obstacles this step (floor left out while it does not count, see wall_clearance), m
 };
 
 }  // namespace derg::sim

@@ -37,8 +37,12 @@ double Cylinder::clearance(const Vec3& p) const {
   return std::hypot(p.x() - x, p.y() - y) - radius;
 }
 
-double World::clearance(const Vec3& p, double r) const {
+double World::clearance(const Vec3& p, double r, bool floor) const {
   double c = room.clearance(p) - r;
+  if (!floor) {
+    const Vec3 lo = p - room.min, hi = room.max - p;
+    c = std::min({lo.x(), lo.y(), hi.x(), hi.y(), hi.z()}) - r;
+  }
   for (const Cylinder& cyl : cylinders) c = std::min(c, cyl.clearance(p) - r);
   return c;
 }

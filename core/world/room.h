@@ -41,8 +41,9 @@ struct Cylinder {
 struct World {
   Room room;
   std::vector<Cylinder> cylinders;
-  // Signed clearance of a sphere of radius r centred at p from every wall and cylinder, m.
-  double clearance(const Vec3& p, double r) const;
+  // Signed clearance of a sphere of radius r centred at p from every wall and cylinder, m;
+  // with floor = false the floor plane is left out (a drone resting on it or taking off).
+  double clearance(const Vec3& p, double r, bool floor = true) const;
 };
 
 }  // namespace derg::world

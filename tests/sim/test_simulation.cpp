@@ -183,6 +183,33 @@ TEST(Simulation, LandedAgentsStayDownThenTakeOffWithoutAFloorViolation) {
   EXPECT_EQ(s.violation_count(), 0u);
 }
 
+// The clearance metric leaves the floor out during take-off (its clearance is 0 by construction
+// when the body clears it) and counts it again once the climb has ended: a later descent
+// towards the floor shows up.
+TEST(Simulation, TakeOffIsNoFloorNearMissButALaterDescentIs) {
+  sim::SimConfig c = four_in_a_room(true);
+  for (auto& a : c.agents) a.landed = true;
+  sim::Simulation s(c);
+  for (int i = 0; i < 4; ++i) s.set_target(i, s.states()[i].p + Vec3(0, 0, 0.8));
+  double min_clear = 1e9;
+  while (s.time() < 6.0) {
+    s.step();
+    min_clear = std::min(min_clear, s.record().min_clearance);
+  }
+  // Walls 1 m away minus R, floor 0.8 m minus R: nothing near the take-off's 0.
+  EXPECT_GT(min_clear, 0.6);
+  // Down to 0.15 m: the floor counts again (0.15 − R = 0.05 m, the governor's floor margin
+  // keeps the reference above R + δ_w = 0.14 m).
+  for (int i = 0; i < 4; ++i) s.set_target(i, Vec3(s.states()[i].p.x(), s.states()[i].p.y(), 0.15));
+  while (s.time() < 12.0) {
+    s.step();
+    min_clear = std::min(min_clear, s.record().min_clearance);
+  }
+  EXPECT_LT(min_clear, 0.1);
+  EXPECT_GT(min_clear, 0.0);
+  EXPECT_EQ(s.violation_count(), 0u);
+}
+
 TEST(Simulation, SixtySecondsWithNoiseStayFinite) {
   sim::SimConfig c = four_in_a_room(true);
   c.noise.position_std = 0.005;
