@@ -91,6 +91,14 @@ inline constexpr std::array<const char*, kNfCount> kNfNames{
 inline constexpr double kDsmInactive = 1e9;  // value of a DSM term that does not constrain
 inline constexpr int kPredDiagPoints = 32;   // predicted positions kept for drawing
 
+// N zero vectors (Eigen's default constructor leaves a Vec3 uninitialised, also inside `{}`).
+template <std::size_t N>
+std::array<Vec3, N> zero_vec3s() {
+  std::array<Vec3, N> a;
+  for (Vec3& x : a) x.setZero();
+  return a;
+}
+
 struct Diagnostics {
   std::array<double, kDsmCount> dsm{};     // each DSM term before clipping, m/s (kDsmInactive when inactive)
   std::array<double, 6> dsm_planes{};      // wall DSM per room plane (world::Room::kPlaneNames order), m/s
@@ -98,7 +106,7 @@ struct Diagnostics {
   int active_plane = -1;                   // most constraining room plane (0..5), -1 if none
   int active_neighbour = -1;               // sender id of the most constraining neighbour, -1 if none
   double delta = 0.0;                      // Δ = max(0, min dsm), m/s
-  std::array<Vec3, kNfCount> nf{};         // each navigation-field term, 1
+  std::array<Vec3, kNfCount> nf = zero_vec3s<kNfCount>();  // each navigation-field term, 1
   Vec3 rho = Vec3::Zero();                 // total navigation field ρ after projection and cap, 1
   bool projected = false;                  // the δ-boundary projection changed ρ (§2.5)
   int n_projection = 0;                    // number of constraints inside their δ layer
@@ -123,7 +131,7 @@ struct Diagnostics {
   double V = 0.0;                          // Lyapunov value of that term (full 6-D state)
   double Gamma = 0.0;                      // its level Γ
   // Trajectory prediction (trajectory DSM only) for drawing, subsampled evenly over the horizon.
-  std::array<Vec3, kPredDiagPoints> pred{};  // predicted positions, m
+  std::array<Vec3, kPredDiagPoints> pred = zero_vec3s<kPredDiagPoints>();  // predicted positions, m
   int n_pred = 0;                            // valid entries of pred
 };
 
