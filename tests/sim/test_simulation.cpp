@@ -292,6 +292,40 @@ TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
   }
 }
 
+// A neighbour that flies beyond the interaction radius leaves no message behind on a complete
+// channel (a fresh one would have been delivered and could not interact): nothing ages into a
+// stale neighbour that freezes the receiver. With a limited range the last message is kept
+// (what was heard before contact was lost), as §6.3's conservative handling needs.
+TEST(Channel, ANeighbourBeyondTheInteractionRadiusLeavesNoStaleMessage) {
+  sim::SimConfig c;
+  for (const Vec3& p : {Vec3(-1.6, 0.0, 1.0), Vec3(-1.0, 0.0, 1.0)}) {
+    sim::AgentSetup a;
+    a.p0 = p;
+    c.agents.push_back(a);
+  }
+  for (const double range : {1e9, 0.8}) {  // 0.8 m: inside the interaction radius (about 1.3 m)
+    SCOPED_TRACE(range);
+    c.channel.range = range;
+    sim::Simulation s(c);
+    s.run_until(0.1);
+    ASSERT_EQ(s.inbox(0).size(), 1u);  // heard while close
+    s.set_target(1, Vec3(1.7, 0.0, 1.0));
+    int stale_steps = 0;
+    while (s.time() < 4.0) {
+      s.step();
+      stale_steps += s.record().agents[0].gov.n_stale > 0;
+    }
+    ASSERT_GT(s.states()[1].p.x(), 1.5);  // 3 m away: beyond the interaction radius and the range
+    if (range > 1e8) {
+      EXPECT_EQ(s.inbox(0).size(), 0u);
+      EXPECT_EQ(stale_steps, 0);
+    } else {
+      // Out of range: the old message is kept until it expires (1 s), and it is stale.
+      EXPECT_GT(stale_steps, 0);
+    }
+  }
+}
+
 TEST(Simulation, CollisionsAreDetectedAtPhysicsSubstepsNotOnlyAtStepEnds) {
   sim::SimConfig c;
   c.use_governor = false;
