@@ -435,8 +435,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
     const double slack = dist - cyl.radius - m.Ra;
-    nf[kNfObstacles] += nf_ramp(slack, c.zeta_o, c.delta_o) * u;
-    const double ramp_o = nf_ramp(slack, c.zeta_o, c.delta_o);  // circulation faded as for agents
+    const double ramp_o = nf_ramp(slack, c.zeta_o, c.delta_o);
+    nf[kNfObstacles] += ramp_o * u;
+    // Circulation faded as for agents.
     nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp_o) * circ_scale * nf_circulation_dir(u);
     if (slack <= c.delta_o) add_normal(u);
   }

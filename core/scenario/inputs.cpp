@@ -114,6 +114,23 @@ TargetCommand governor_command(double t, int setting, double value) {
   return c;
 }
 
+TargetCommand agent_command(double t, CommandKind kind, int agent) {
+  TargetCommand c;
+  c.t = t;
+  c.kind = kind;
+  c.agent = agent;
+  return c;
+}
+
+TargetCommand script_command(double t, bool on) {
+  TargetCommand c;
+  c.t = t;
+  c.agent = -1;
+  c.kind = CommandKind::Script;
+  c.value = on ? 1.0 : 0.0;
+  return c;
+}
+
 std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
                                             const governor::GovernorConfig& to, bool to_on) {
   std::vector<TargetCommand> out;

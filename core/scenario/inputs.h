@@ -75,6 +75,10 @@ int governor_setting_index(const std::string& name);
 double governor_setting_value(const sim::SimConfig& cfg, int setting);
 // A Governor command that sets `setting` to `value` at time t.
 TargetCommand governor_command(double t, int setting, double value);
+// A Land, EmergencyStop or Arm command for `agent` at time t.
+TargetCommand agent_command(double t, CommandKind kind, int agent);
+// A Script command: the scenario's target script on or off from time t.
+TargetCommand script_command(double t, bool on);
 // The Governor commands that turn `from` into `to`, one per differing setting, in table order.
 std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
                                             const governor::GovernorConfig& to, bool to_on);

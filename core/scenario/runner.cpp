@@ -364,7 +364,7 @@ std::string summary_json(const RunSummary& s) {
   kv("sim_time_s", json_num(s.sim_time));
   kv("violations", std::to_string(s.violations));
   kv("min_separation_m", sep_json(s.min_separation));
-  kv("min_wall_clearance_m", sep_json(s.min_clearance));
+  kv("min_wall_clearance_m", json_num(s.min_clearance));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
   kv("log_rows", std::to_string(s.log_rows));
@@ -382,7 +382,7 @@ std::string summary_json(const RunSummary& s) {
     o += "    {\"agent\": " + std::to_string(i) + ", \"name\": " + json_str(a.name) +
          ", \"violations\": " + std::to_string(a.violations) +
          ", \"min_separation_m\": " + sep_json(a.min_separation) +
-         ", \"min_wall_clearance_m\": " + sep_json(a.min_clearance) +
+         ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) +
          ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
          ", \"governor_time_max_s\": " + json_num(a.gov_time_max) + ", \"settling\": [";
     for (std::size_t k = 0; k < a.settles.size(); ++k) {
@@ -409,11 +409,6 @@ std::string summary_text(const RunSummary& s) {
         worst = std::max(worst, *st.time);
       }
     }
-  char clear[64];
-  if (s.min_clearance >= 1e8)
-    std::snprintf(clear, sizeof clear, "none (no drone airborne)");
-  else
-    std::snprintf(clear, sizeof clear, "%.3f m", s.min_clearance);
   char sep[64];
   if (s.min_separation >= 1e8)
     std::snprintf(sep, sizeof sep, "no pair within search radius");
@@ -421,11 +416,11 @@ std::string summary_text(const RunSummary& s) {
     std::snprintf(sep, sizeof sep, "%.3f m", s.min_separation);
   std::snprintf(buf, sizeof buf,
                 "scenario %s: %d agents, %.2f s simulated in %.2f s wall (real-time factor %.1fx)\n"
-                "  violations: %llu   min separation: %s   min wall clearance: %s\n"
+                "  violations: %llu   min separation: %s   min wall clearance: %.3f m\n"
                 "  target changes settled within %.3f m: %d of %d (slowest %.2f s)\n"
                 "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
                 s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
-                static_cast<unsigned long long>(s.violations), sep, clear,
+                static_cast<unsigned long long>(s.violations), sep, s.min_clearance,
                 s.settle_tolerance, settled, changes, worst, s.gov_time_mean * 1e6,
                 s.gov_time_max * 1e6, s.step_time_mean * 1e3);
   return buf;

@@ -65,9 +65,8 @@ Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
 
 Simulation::~Simulation() = default;
 
-std::string Simulation::set_governor_config(const governor::GovernorConfig& g_in) {
+std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   std::string err;
-  const governor::GovernorConfig& g = g_in;
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err);
   if (!m) return err;
@@ -333,20 +332,21 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     thread_local std::vector<int> heard;
     thread_local std::vector<std::size_t> kept;  // entries of out to copy into held_
     heard.clear();
-    // Sender j's message of sent_step reaches receiver i: within range and not lost.
+    // Sender j's message of sent_step is lost on its way to receiver rcv (counter-based draw).
+    auto lost = [&](int j, int rcv) {
+      return loss > 0.0 &&
+             u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + rcv, sent_step)) < loss;
+    };
+    // ... or reaches it: within range and not lost.
     auto not_lost = [&](int j, int rcv) {
-      if ((positions_[j] - positions_[rcv]).squaredNorm() > cfg_.channel.range * cfg_.channel.range) return false;
-      return !(loss > 0.0 && u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + rcv,
-                                          sent_step)) < loss);
+      return (positions_[j] - positions_[rcv]).squaredNorm() <= cfg_.channel.range * cfg_.channel.range && !lost(j, rcv);
     };
     for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
       // Distance first (positions and extents are compact; the message is read only if near).
       const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
       if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
       if (key_of(j).sender < 0) return;
-      if (!initial && loss > 0.0 &&
-          u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + i, sent_step)) < loss)
-        return;
+      if (!initial && lost(j, i)) return;
       heard.push_back(j);
     });
     // heard is sorted by sender (the neighbour loop visits increasing indices).
@@ -512,7 +512,8 @@ void Simulation::detect_violations(double t, bool final_substep) {
     // at the instant of clearing is 0 by construction and every take-off would read as a near miss.
     const double c = cfg_.world.clearance(x.p, R, floor_cleared_[i] != 0);
     AgentRecord& rec = record_.agents[i];
-    rec.wall_clearance = std::min(rec.wall_clearance, floor_cleared_[i] == 2 ? c : cfg_.world.clearance(x.p, R, false));
+    rec.wall_clearance =
+        std::min(rec.wall_clearance, floor_cleared_[i] == 1 ? cfg_.world.clearance(x.p, R, false) : c);
     pair_flag_[i] = c < 0.0;
   }
   for (int i = 0; i < n; ++i)

@@ -172,18 +172,24 @@ TEST(Safety, NineAgentLettersTubesNoViolationAllFormed) { nine_agent_letters({Pr
 // and a neighbour that left the delivery radius left a message that aged into a stale one.
 TEST(Safety, NineAgentLettersSpheresNoViolationAllFormed) { nine_agent_letters({Protocol::Spheres}, 4); }
 
+// A channel with delay (s) and loss (probability), a 0.1 s timeout the governor uses too, and a seed.
+sim::SimConfig lossy_config(DsmType d, Protocol p, const std::vector<Vec3>& starts, double delay, double loss,
+                            std::uint64_t seed) {
+  sim::SimConfig c = base_config(d, p, starts);
+  c.channel.delay = delay;
+  c.channel.loss = loss;
+  c.channel.timeout = 0.1;
+  c.governor.neighbour_timeout = c.channel.timeout;
+  c.seed = seed;
+  return c;
+}
+
 // (vi) Delay and loss on the channel: zero violations with the conservative handling (§6.3).
 TEST(Safety, DelayAndLossStaySafe) {
   const std::vector<Vec3> four{Vec3(-1.3, -1.3, 1.0), Vec3(1.3, -1.3, 1.0), Vec3(1.3, 1.3, 1.0), Vec3(-1.3, 1.3, 1.0)};
   for (DsmType d : kDsms)
     for (Protocol p : kProtos) {
-      sim::SimConfig c = base_config(d, p, four);
-      c.channel.delay = 0.03;
-      c.channel.loss = 0.3;
-      c.channel.timeout = 0.1;
-      c.governor.neighbour_timeout = c.channel.timeout;
-      c.seed = 7;
-      sim::Simulation s(c);
+      sim::Simulation s(lossy_config(d, p, four, 0.03, 0.3, 7));
       std::vector<Vec3> goal(4);
       for (int i = 0; i < 4; ++i) goal[i] = four[(i + 2) % 4];
       for (int i = 0; i < 4; ++i) s.set_target(i, goal[i]);
@@ -201,13 +207,7 @@ TEST(Safety, NearlyDeadChannelStaysSafe) {
   const std::vector<Vec3> four{Vec3(-1.0, -1.0, 1.0), Vec3(1.0, -1.0, 1.0), Vec3(1.0, 1.0, 1.0), Vec3(-1.0, 1.0, 1.0)};
   for (DsmType d : kDsms)
     for (Protocol p : kProtos) {
-      sim::SimConfig c = base_config(d, p, four);
-      c.channel.delay = 0.02;
-      c.channel.loss = 0.95;
-      c.channel.timeout = 0.1;
-      c.governor.neighbour_timeout = c.channel.timeout;
-      c.seed = 11;
-      sim::Simulation s(c);
+      sim::Simulation s(lossy_config(d, p, four, 0.02, 0.95, 11));
       for (int i = 0; i < 4; ++i) s.set_target(i, four[(i + 2) % 4]);
       Metrics m;
       int stale_steps = 0;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 using namespace derg;
 
@@ -259,6 +260,33 @@ teleop::InputEvents key_down(int key, bool press) {
 
 }  // namespace
 
+// Saves the GUI session's inputs to `file`, reads them back and replays them through
+// run_scenario for exactly as many steps as the GUI ran; `check` gets the replayed simulation
+// (then `compared` is set). `n_read` returns how many commands were read back.
+void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, const std::string& file,
+                             const std::function<void(const sim::Simulation&)>& check, bool& compared,
+                             std::size_t& n_read) {
+  const auto p = (std::filesystem::temp_directory_path() / file).string();
+  std::string err;
+  ASSERT_TRUE(app.save_inputs(p, err)) << err;
+  scenario::LoadError le;
+  scenario::Scenario sc = scenario::load_scenario(scen, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  const sim::Simulation& gs = app.simulation();
+  sc.duration = static_cast<double>(gs.step_count()) / sc.sim.control_rate;
+  scenario::RunOptions ro;
+  ro.inputs = scenario::read_inputs(p, gs.num_agents(), le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  n_read = ro.inputs.size();
+  ro.on_finish = [&](const sim::Simulation& rep) {
+    compared = true;
+    ASSERT_EQ(rep.step_count(), gs.step_count());
+    check(rep);
+  };
+  scenario::RunSummary sum;
+  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+}
+
 // A session with target drags AND live governor changes (G key, DSM type, protocol, sliders),
 // an emergency stop (X X), a take-off (hold T) and a landing (hold L), saved from the GUI and
 // replayed by the headless run path (run_scenario, as `derg run --inputs`): same final state.
@@ -347,21 +375,9 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
   EXPECT_EQ(kinds[static_cast<int>(scenario::CommandKind::Land)], 2);
 
   // Save, read back and replay through run_scenario for exactly as many steps.
-  const auto p = (std::filesystem::temp_directory_path() / "derg_gui_session_inputs.csv").string();
-  std::string err;
-  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
-  scenario::Scenario sc = scenario::load_scenario(scen, le);
-  ASSERT_TRUE(le.ok()) << le.str();
-  sc.duration = static_cast<double>(gs.step_count()) / sc.sim.control_rate;
-  scenario::RunOptions ro;
-  ro.inputs = scenario::read_inputs(p, 2, le);
-  ASSERT_TRUE(le.ok()) << le.str();
-  ASSERT_EQ(ro.inputs.size(), o.app.recorded_inputs().size());
   bool compared = false;
-  ro.on_finish = [&](const sim::Simulation& rep) {
-    compared = true;
-    ASSERT_EQ(rep.step_count(), gs.step_count());
+  std::size_t n_read = 0;
+  replay_through_run_path(o.app, scen, "derg_gui_session_inputs.csv", [&](const sim::Simulation& rep) {
     EXPECT_EQ(rep.config().use_governor, gs.config().use_governor);
     EXPECT_EQ(rep.config().governor.dsm, gs.config().governor.dsm);
     EXPECT_EQ(rep.config().governor.protocol, gs.config().governor.protocol);
@@ -379,9 +395,8 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
       EXPECT_EQ(rep.record().agents[k].v, gs.record().agents[k].v) << "agent " << i;
     }
     EXPECT_EQ(rep.violation_count(), gs.violation_count());
-  };
-  scenario::RunSummary sum;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  }, compared, n_read);
+  ASSERT_EQ(n_read, o.app.recorded_inputs().size());
   EXPECT_TRUE(compared);
 }
 
@@ -414,27 +429,14 @@ TEST(GuiHeadless, ScriptSwitchedOffAndOnReplaysThroughTheRunPath) {
   run_until(3.0);
   ASSERT_EQ(o.app.recorded_inputs().size(), 3u);
 
-  const auto p = (std::filesystem::temp_directory_path() / "derg_gui_script_inputs.csv").string();
-  std::string err;
-  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
-  scenario::Scenario sc = scenario::load_scenario(scen, le);
-  ASSERT_TRUE(le.ok()) << le.str();
   const sim::Simulation& gs = o.app.simulation();
-  sc.duration = static_cast<double>(gs.step_count()) / sc.sim.control_rate;
-  scenario::RunOptions ro;
-  ro.inputs = scenario::read_inputs(p, 1, le);
-  ASSERT_TRUE(le.ok()) << le.str();
   bool compared = false;
-  ro.on_finish = [&](const sim::Simulation& rep) {
-    compared = true;
-    ASSERT_EQ(rep.step_count(), gs.step_count());
+  std::size_t n_read = 0;
+  replay_through_run_path(o.app, scen, "derg_gui_script_inputs.csv", [&](const sim::Simulation& rep) {
     EXPECT_EQ(rep.targets()[0], gs.targets()[0]);
     EXPECT_EQ(rep.states()[0].p, gs.states()[0].p);
     EXPECT_EQ(rep.states()[0].v, gs.states()[0].v);
-  };
-  scenario::RunSummary sum;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  }, compared, n_read);
   EXPECT_TRUE(compared);
 }
 

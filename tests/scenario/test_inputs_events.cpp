@@ -26,13 +26,7 @@ agents:
 )";
 
 TargetCommand target(double t, int a, const Vec3& r) { return TargetCommand{t, a, r}; }
-TargetCommand action(double t, CommandKind k, int a) {
-  TargetCommand c;
-  c.t = t;
-  c.kind = k;
-  c.agent = a;
-  return c;
-}
+TargetCommand action(double t, CommandKind k, int a) { return agent_command(t, k, a); }
 TargetCommand gov(double t, const char* name, double v) { return governor_command(t, governor_setting_index(name), v); }
 
 TEST(InputEvents, EveryKindFormatsAndReadsBackExactly) {
@@ -237,14 +231,7 @@ TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
   LoadError le;
   const Scenario sc = load_scenario_from_string(yaml, "script.yaml", le);
   ASSERT_TRUE(le.ok()) << le.str();
-  TargetCommand off;
-  off.kind = CommandKind::Script;
-  off.agent = -1;
-  off.t = 1.0;
-  off.value = 0.0;
-  TargetCommand on = off;
-  on.t = 5.0;
-  on.value = 1.0;
+  const TargetCommand off = script_command(1.0, false), on = script_command(5.0, true);
   EXPECT_EQ(format_command(off), "1,script,off");
   EXPECT_EQ(format_command(on), "5,script,on");
   const auto back = read_inputs_from_string(std::string("t_s,agent,x_m,y_m,z_m\n") + format_command(off) + "\n",

@@ -235,13 +235,8 @@ void GuiApp::end_compare() {
 void GuiApp::after_load() {
   recorded_.clear();
   script_queue_ = scenario::CommandQueue(scenario_.script);
-  if (!play_script_) {  // the script stays off across a reset or load: the recording says so
-    scenario::TargetCommand c;
-    c.kind = scenario::CommandKind::Script;
-    c.agent = -1;
-    c.value = 0.0;
-    recorded_.push_back(c);
-  }
+  // The script stays off across a reset or load: the recording says so.
+  if (!play_script_) recorded_.push_back(scenario::script_command(0.0, false));
   selection_.clear();
   if (sim_->num_agents() > 0) selection_ = {0};
   estop_ = false;
@@ -563,13 +558,8 @@ void GuiApp::set_play_script(bool on) {
   // Due script commands first, as command() does; the runner applies the script before the
   // inputs of a step and the backlog right after a `script,on` (runner.cpp).
   if (play_script_) script_queue_.apply_due(*sim_);
-  scenario::TargetCommand c;
-  c.kind = scenario::CommandKind::Script;
-  c.agent = -1;
-  c.value = on ? 1.0 : 0.0;
-  c.t = sim_->time();
   play_script_ = on;
-  recorded_.push_back(c);
+  recorded_.push_back(scenario::script_command(sim_->time(), on));
   if (on) script_queue_.apply_due(*sim_);
 }
 
@@ -583,12 +573,7 @@ void GuiApp::take_off_all() {
   // Motors on again for drones that landed or were stopped, then a target above each.
   const double z = sim_->config().world.room.min.z() + operator_.mapping().take_off_height;
   for (int i = 0; i < sim_->num_agents(); ++i) {
-    if (sim_->mode(i) != sim::FlightMode::Flying) {
-      scenario::TargetCommand arm;
-      arm.kind = scenario::CommandKind::Arm;
-      arm.agent = i;
-      command(arm);
-    }
+    if (sim_->mode(i) != sim::FlightMode::Flying) command(scenario::agent_command(0.0, scenario::CommandKind::Arm, i));
     const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
     set_target(i, Vec3(p.x(), p.y(), std::max(z, p.z())));
   }
@@ -599,12 +584,7 @@ void GuiApp::take_off_all() {
 void GuiApp::land_all() {
   // Each drone lands under its reference: the governor takes it down to its floor margin, then
   // it goes straight down at a bounded speed and its motors stop on the floor.
-  for (int i = 0; i < sim_->num_agents(); ++i) {
-    scenario::TargetCommand c;
-    c.kind = scenario::CommandKind::Land;
-    c.agent = i;
-    command(c);
-  }
+  for (int i = 0; i < sim_->num_agents(); ++i) command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
   notice_ = "land: all drones down to the floor, motors off on touch-down (take off to fly again)";
   notice_time_ = 4.0;
 }
@@ -613,12 +593,8 @@ void GuiApp::emergency_stop() {
   // Motors off at once (as on a real Crazyflie): the drones fall and stay disarmed on the floor
   // until a take-off; teleop stays locked until the stop is released.
   estop_ = true;
-  for (int i = 0; i < sim_->num_agents(); ++i) {
-    scenario::TargetCommand c;
-    c.kind = scenario::CommandKind::EmergencyStop;
-    c.agent = i;
-    command(c);
-  }
+  for (int i = 0; i < sim_->num_agents(); ++i)
+    command(scenario::agent_command(0.0, scenario::CommandKind::EmergencyStop, i));
   notice_ = "EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)";
   notice_time_ = 6.0;
 }

@@ -491,9 +491,7 @@ void Panels::plots(GuiApp& a) {
   ImGui::Text("closest pair (distance - 2R) and wall clearance, m");
   char sep_txt[32] = "none in range";
   if (a.min_sep_seen_ < 1e8) std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_sep_seen_ - 2.0 * s.config().agent_radius);
-  char clear_txt[32] = "none airborne";
-  if (a.min_clear_seen_ < 1e8) std::snprintf(clear_txt, sizeof clear_txt, "%.3f", a.min_clear_seen_);
-  ImGui::TextDisabled("lowest so far: pairs %s, walls %s", sep_txt, clear_txt);
+  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clear_seen_);
   std::vector<Series> ser(2);
   ser[0] = {{}, IM_COL32(255, 120, 140, 255), "pairs"};
   ser[1] = {{}, IM_COL32(90, 170, 255, 255), "walls"};
