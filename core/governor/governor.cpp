@@ -186,14 +186,41 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   return mp;
 }
 
+namespace {
+constexpr double kDiscover = 0.02;  // time allowed to hear a neighbour on a lossy channel, s
+}  // namespace
+
 double interaction_radius(const Model& m, double max_extent, double max_age) {
   // A delivered message is inflated by up to neighbour_growth·u_max·age (§6.3); and an agent that
   // comes into range must be heard before it interacts: with a lossy channel allow kDiscover for
   // that, during which the pair closes by at most 2·u_max·kDiscover. Beyond the radius the agents
   // are still ζ_a apart, so a neighbour heard late is repelled late, never missed.
-  constexpr double kDiscover = 0.02;  // s
   const double infl = m.cfg.neighbour_growth * m.u_max * std::max(0.0, max_age) + 2.0 * m.u_max * kDiscover;
   return 1.2 * (m.interaction_base + infl + 2.0 * std::max(0.0, max_extent)) + 0.1;
+}
+
+namespace {
+// §6.3 inflation of a sphere neighbour's message: its reference moved by ≤ u_max·age since the
+// stamp and moves once more during this step.
+double sphere_inflation(const Model& m, double age, double Ts) { return m.u_max * (age + Ts); }
+}  // namespace
+
+SphereReach sphere_reach(const Model& m, double Ts, bool lossy) {
+  SphereReach r;
+  r.exact = m.cfg.protocol == Protocol::Spheres;
+  r.metric = m.metric;
+  r.u_max = m.u_max;
+  // g = d − 2R − 2S − u_max (age + Ts) ≤ ζ_a + margin; 1e-9 m covers rounding.
+  const double margin = 1e-9 + (lossy ? 2.0 * m.u_max * kDiscover : 0.0);
+  r.base = 2.0 * m.Ra + 2.0 * m.cfg.sphere_radius + sphere_inflation(m, 0.0, Ts) + m.cfg.zeta_a + margin;
+  return r;
+}
+
+bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read,
+                       double Ts, bool lossy) {
+  const SphereReach r = sphere_reach(m, Ts, lossy);
+  if (!r.exact) return true;
+  return r.can_act(r.metric.cwiseProduct(v_own), r.metric.cwiseProduct(v_nb), t_read - stamp);
 }
 
 double message_extent(const Message& msg) {
@@ -457,21 +484,22 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     n_stale += stale;
     // §6.3: since its stamp the neighbour's reference moved by ≤ u_max·age (and moves once more
     // during this step); a tube may also grow, bounded by neighbour_growth × that.
-    double s_ij, infl;
-    Vec3 b0, b1;
+    double s_ij, infl, dist;
+    Vec3 wd;  // towards the neighbour, in the metric space
     if (!tubes) {
+      // Spheres: both objects are points (the references), no segment search.
       s_ij = 2.0 * c.sphere_radius;
-      infl = m.u_max * (age + in.Ts);
-      b0 = b1 = W.cwiseProduct(msg.v);
+      infl = sphere_inflation(m, age, in.Ts);
+      wd = W.cwiseProduct(msg.v) - a0;
+      dist = wd.norm();
     } else {
       s_ij = own_rad + std::max(0.0, msg.radius);
       infl = c.neighbour_growth * m.u_max * (age + in.Ts);
-      b0 = W.cwiseProduct(msg.p0);
-      b1 = W.cwiseProduct(msg.p1);
+      const SegmentPair sp = closest_segments(a0, a1, W.cwiseProduct(msg.p0), W.cwiseProduct(msg.p1));
+      wd = sp.qb - sp.qa;
+      dist = sp.dist;
     }
-    const SegmentPair sp = closest_segments(a0, a1, b0, b1);
-    const Vec3 wd = sp.qb - sp.qa;  // towards the neighbour, in the metric space
-    const double g = sp.dist - 2.0 * m.Ra - s_ij - infl;
+    const double g = dist - 2.0 * m.Ra - s_ij - infl;
     if (g < min_slack) {
       min_slack = g;
       worst_nb = msg.sender;
@@ -481,7 +509,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     // objects get a deterministic direction by agent id (§11 item 3).
     Vec3 n = -W.cwiseProduct(wd);
     const double nn = n.norm();
-    if (sp.dist > 1e-6 && nn > 1e-9) n /= nn;
+    if (dist > 1e-6 && nn > 1e-9) n /= nn;
     else n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
     const double ramp = nf_ramp(g, c.zeta_a, c.delta_a);
     nf[kNfAgents] += ramp * n;

@@ -72,6 +72,30 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
 // extents. The simulation delivers messages only from agents within min(channel range, this)
 // and sizes its neighbour grid by it.
 double interaction_radius(const Model& m, double max_extent, double max_age);
+// Whether a neighbour's message can act in the update of an agent whose reference is `v_own`,
+// read at time `t_read` with period `Ts`: false only when its pair slack g (§2.4 with §6.3's
+// inflation for the message's age) exceeds ζ_a (plus, on a `lossy` channel, the closing distance
+// of the time allowed to hear a neighbour, as in interaction_radius()). The update skips such a
+// neighbour; leaving it out of the inbox changes only the diagnostics n_neighbours, n_stale,
+// min_agent_slack and active_neighbour. Exact for the sphere protocol, where an agent's own object
+// is its reference; with tubes the own tube of that update is not known in advance: always true.
+// `v_nb` and `stamp` are the message's reference and stamp.
+bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read,
+                       double Ts, bool lossy);
+// The same test in a form for many pairs: with the sphere protocol (`exact`), a message of age a
+// can act iff ‖W(v_nb − v_own)‖ ≤ reach(a), W = diag(metric) the agent metric (§2.4).
+struct SphereReach {
+  bool exact = false;          // sphere protocol (otherwise every message can act)
+  Vec3 metric = Vec3::Ones();  // W
+  double base = 0.0;           // reach of a message of age 0, m
+  double u_max = 0.0;          // growth of the reach with age, m/s
+  double reach(double age) const { return base + u_max * std::max(0.0, age); }
+  bool can_act(const Vec3& w_own, const Vec3& w_nb, double age) const {  // w = W·v
+    const double r = reach(age);
+    return !((w_nb - w_own).squaredNorm() > r * r);  // NaN: can act
+  }
+};
+SphereReach sphere_reach(const Model& m, double Ts, bool lossy);
 // The object an agent broadcast reaches this far from its position p (radius included), m.
 double message_extent(const Message& msg);
 

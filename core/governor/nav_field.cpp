@@ -12,7 +12,7 @@ Vec3 nf_attraction(const Vec3& r, const Vec3& v, double eta) {
 }
 
 Vec3 nf_circulation_dir(const Vec3& u) {
-  const double h = std::hypot(u.x(), u.y());
+  const double h = std::sqrt(u.x() * u.x() + u.y() * u.y());  // hypot is several times slower
   if (h < 1e-9) return Vec3::Zero();
   return Vec3(-u.y() / h, u.x() / h, 0.0);
 }

@@ -72,6 +72,7 @@ std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   if (!m) return err;
   gov_model_ = std::move(m);
   cfg_.governor = g;
+  redeliver_ = true;  // which messages can act depends on the configuration
   return {};
 }
 
@@ -104,6 +105,7 @@ bool Simulation::arm(int agent) {
   governor::reset(*gov_model_, gov_[i], states_[i].p);
   gov_[i].last_msg.sender = agent;
   gov_[i].last_msg.stamp = time();
+  redeliver_ = true;  // its inbox was chosen for its old reference
   return true;
 }
 
@@ -142,6 +144,7 @@ void Simulation::reset() {
   delay_steps_ = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
   sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
   sent_key_.assign(sent_.size(), std::vector<InboxKey>(n, InboxKey{-1, -1.0}));
+  sent_v_.assign(sent_.size(), std::vector<Vec3>(n, Vec3::Zero()));
   for (int b = 0; b < 2; ++b) {
     inbox_[b].assign(n, {});
     inbox_key_[b].assign(n, {});
@@ -152,7 +155,7 @@ void Simulation::reset() {
   inbox_copy_at_.assign(n, 0);
   ++deliveries_;  // copies made by inbox() before the reset are out of date
   positions_.resize(n);
-  list_radius_ = -1.0;  // agents moved: the neighbour list is rebuilt at its first use
+  pos_list_.radius = ref_list_.radius = -1.0;  // agents moved: the lists are rebuilt at their first use
   step_count_ = 0;
   violations_total_ = 0;
   record_ = StepRecord{};
@@ -164,7 +167,8 @@ void Simulation::reset() {
     m.stamp = 0.0;
     m.v = m.p = m.p0 = m.p1 = gov_[i].v;
   }
-  if (cfg_.use_governor) deliver(0, /*initial=*/true);
+  redeliver_ = false;
+  if (cfg_.use_governor) deliver(0, /*initial=*/true, time());
   refresh_pairs(0.0, false);
 }
 
@@ -184,7 +188,8 @@ void Simulation::set_use_governor(bool on) {
       for (auto& box : held_[b]) box.clear();
     }
     cfg_.use_governor = true;
-    deliver(step_count_, /*initial=*/true);
+    redeliver_ = false;
+    deliver(step_count_, /*initial=*/true, time());
   }
   cfg_.use_governor = on;
 }
@@ -215,6 +220,8 @@ void Simulation::step() {
       measured_[i].v[a] += cfg_.noise.velocity_std * nv;
     }
   }
+  if (redeliver_ && cfg_.use_governor) deliver(last_sent_step_, last_initial_, time());
+  redeliver_ = false;
   phase_governor();
   if (cfg_.use_governor) exchange();
   phase_physics();
@@ -276,10 +283,11 @@ void Simulation::exchange() {
   for (int i = 0; i < n; ++i) {
     now[i] = gov_[i].last_msg;
     now_key[i] = InboxKey{now[i].sender, now[i].stamp};
+    sent_v_[k % slots][i] = now[i].v;
   }
   // Deliver the messages sent delay steps ago (visible to the governors from the next step).
   const std::size_t d = static_cast<std::size_t>(delay_steps_);
-  if (k >= d) deliver(k - d, false);
+  if (k >= d) deliver(k - d, false, static_cast<double>(step_count_ + 1) * dt_control_);
 }
 
 const std::vector<governor::Message>& Simulation::inbox(int agent) const {
@@ -293,37 +301,68 @@ const std::vector<governor::Message>& Simulation::inbox(int agent) const {
   return inbox_copy_[i];
 }
 
-void Simulation::deliver(std::uint64_t sent_step, bool initial) {
+void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
   const int n = num_agents();
   const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
   const InboxKey* keys = initial ? nullptr : sent_key_[sent_step % sent_.size()].data();
+  const Vec3* sent_v = initial ? nullptr : sent_v_[sent_step % sent_.size()].data();
+  last_sent_step_ = sent_step;
+  last_initial_ = initial;
   // Sender and stamp of j's message being delivered, from the compact key array.
   auto key_of = [&](int j) {
     return initial ? InboxKey{gov_[j].last_msg.sender, gov_[j].last_msg.stamp} : keys[j];
   };
-  // Each agent's object extent (its own newest and the one being delivered), plus how far it may
-  // have moved since it broadcast (delay + a step). A pair is delivered when within the
-  // governor's interaction radius for the mean of the two extents; the grid uses the largest.
-  const double age = cfg_.channel.delay + 2.0 * dt_control_;
-  double ext_max = 0.0;
-  extent_.resize(n);
-  // Without delay the message delivered is the newest one (one extent to compute).
-  const bool same = initial || delay_steps_ == 0;
-#pragma omp parallel for schedule(static) reduction(max : ext_max) if (n > kParallelMin)
-  for (int j = 0; j < n; ++j) {
-    double e = governor::message_extent(gov_[j].last_msg);
-    if (!same) e = std::max(e, governor::message_extent(msgs[j]));
-    extent_[j] = e + states_[j].v.norm() * age;
-    ext_max = std::max(ext_max, extent_[j]);
-    positions_[j] = states_[j].p;
-  }
-  const double radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_, ext_max, age));
-  const double r_base = governor::interaction_radius(*gov_model_, 0.0, age);
-  const double r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
   const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
   const double t_now = time();
-  if (!cfg_.brute_force_neighbours) ensure_list(radius);
   const double loss = cfg_.channel.loss;
+  const double range2 = cfg_.channel.range * cfg_.channel.range;
+  const bool lossy = loss > 0.0 || cfg_.channel.range < 1e8;  // a neighbour may be heard late
+  const bool brute = cfg_.brute_force_neighbours;
+  governor::SphereReach reach = governor::sphere_reach(*gov_model_, dt_control_, lossy);
+  reach.exact = reach.exact && !cfg_.deliver_all_in_radius;
+  double radius = 0.0, r_base = 0.0, r_slope = 0.0;
+  if (reach.exact) {
+    // Spheres: j's message can act in i's next update iff ‖W(v_j,sent − v_i)‖ ≤ reach(age), with
+    // v_i the reference i has now (its next update starts from it). Candidates come from a list
+    // over the current references W·v; a sender's delivered reference is at most shift_max from
+    // its current one.
+    double shift_max = 0.0, age_max = 0.0;
+    ref_pts_.resize(n);
+    sent_w_.resize(n);
+#pragma omp parallel for schedule(static) reduction(max : shift_max, age_max) if (n > kParallelMin)
+    for (int j = 0; j < n; ++j) {
+      ref_pts_[j] = reach.metric.cwiseProduct(gov_[j].v);
+      sent_w_[j] = reach.metric.cwiseProduct(initial ? gov_[j].last_msg.v : sent_v[j]);
+      shift_max = std::max(shift_max, (sent_w_[j] - ref_pts_[j]).norm());
+      const InboxKey kj = key_of(j);
+      if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
+      positions_[j] = states_[j].p;
+    }
+    radius = reach.reach(age_max) + shift_max;
+    if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
+  } else {
+    // Tubes: each agent's object extent (its own newest and the one being delivered), plus how
+    // far it may have moved since it broadcast (delay + a step). A pair is delivered when within
+    // the governor's interaction radius for the mean of the two extents; the list uses the
+    // largest.
+    const double age = cfg_.channel.delay + 2.0 * dt_control_;
+    double ext_max = 0.0;
+    extent_.resize(n);
+    // Without delay the message delivered is the newest one (one extent to compute).
+    const bool same = initial || delay_steps_ == 0;
+#pragma omp parallel for schedule(static) reduction(max : ext_max) if (n > kParallelMin)
+    for (int j = 0; j < n; ++j) {
+      double e = governor::message_extent(gov_[j].last_msg);
+      if (!same) e = std::max(e, governor::message_extent(msgs[j]));
+      extent_[j] = e + states_[j].v.norm() * age;
+      ext_max = std::max(ext_max, extent_[j]);
+      positions_[j] = states_[j].p;
+    }
+    radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_, ext_max, age));
+    r_base = governor::interaction_radius(*gov_model_, 0.0, age);
+    r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
+    if (!brute) pos_list_.ensure(positions_, radius, grid_);
+  }
   const int nb = box_ ^ 1;  // the buffer this delivery writes
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
@@ -339,16 +378,26 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial) {
     };
     // ... or reaches it: within range and not lost.
     auto not_lost = [&](int j, int rcv) {
-      return (positions_[j] - positions_[rcv]).squaredNorm() <= cfg_.channel.range * cfg_.channel.range && !lost(j, rcv);
+      return (positions_[j] - positions_[rcv]).squaredNorm() <= range2 && !lost(j, rcv);
     };
-    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
-      // Distance first (positions and extents are compact; the message is read only if near).
-      const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
-      if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
-      if (key_of(j).sender < 0) return;
-      if (!initial && lost(j, i)) return;
-      heard.push_back(j);
-    });
+    if (reach.exact) {
+      for_each_neighbour(brute, ref_list_.start, ref_list_.idx, ref_pts_, i, radius, [&](int j) {
+        const InboxKey kj = key_of(j);
+        if (kj.sender < 0 || !reach.can_act(ref_pts_[i], sent_w_[j], t_read - kj.stamp)) return;
+        if ((positions_[j] - positions_[i]).squaredNorm() > range2) return;
+        if (!initial && lost(j, i)) return;
+        heard.push_back(j);
+      });
+    } else {
+      for_each_neighbour(brute, pos_list_.start, pos_list_.idx, positions_, i, radius, [&](int j) {
+        // Distance first (positions and extents are compact; the message is read only if near).
+        const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
+        if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
+        if (key_of(j).sender < 0) return;
+        if (!initial && lost(j, i)) return;
+        heard.push_back(j);
+      });
+    }
     // heard is sorted by sender (the neighbour loop visits increasing indices).
     // Merge into the other buffer: fresh messages by pointer into the ring slot being delivered;
     // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
@@ -558,13 +607,13 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   const double dt = dt_control_;
   const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
   const double radius = std::max(kNearestRadius, reach);
-  if (!cfg_.brute_force_neighbours) ensure_list(radius);
+  if (!cfg_.brute_force_neighbours) pos_list_.ensure(positions_, radius, grid_);
   // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
     bool close = false;
-    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, radius, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, pos_list_.start, pos_list_.idx, positions_, i, radius, [&](int j) {
       const double d = (positions_[j] - positions_[i]).norm();
       if (d < rec.nearest || (d == rec.nearest && j < rec.nearest_id)) {
         rec.nearest = d;
@@ -577,7 +626,7 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   candidates_.clear();
   for (int i = 0; i < n; ++i) {
     if (!pair_flag_[i]) continue;
-    for_each_neighbour(cfg_.brute_force_neighbours, list_start_, list_, positions_, i, reach, [&](int j) {
+    for_each_neighbour(cfg_.brute_force_neighbours, pos_list_.start, pos_list_.idx, positions_, i, reach, [&](int j) {
       if (j <= i) return;
       candidates_.emplace_back(i, j);
       const double d = (positions_[j] - positions_[i]).norm();
@@ -589,42 +638,42 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   }
 }
 
-void Simulation::ensure_list(double r) {
-  const int n = num_agents();
-  // Valid while r + 2·(largest displacement since the build) ≤ list_radius_: a pair within r now
-  // was within list_radius_ at the build. Non-finite positions force a rebuild.
-  bool valid = list_radius_ >= 0.0 && static_cast<int>(list_pos_.size()) == n;
+void Simulation::NeighbourList::ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid) {
+  const int n = static_cast<int>(pts.size());
+  // Valid while r + 2·(largest displacement since the build) ≤ radius: a pair within r now was
+  // within radius at the build. Non-finite points force a rebuild.
+  bool valid = radius >= 0.0 && static_cast<int>(at.size()) == n;
   double d2_max = 0.0;
   int bad = 0;
   if (valid) {
 #pragma omp parallel for schedule(static) reduction(max : d2_max) reduction(+ : bad) if (n > kParallelMin)
     for (int i = 0; i < n; ++i) {
-      const double d2 = (positions_[i] - list_pos_[i]).squaredNorm();
+      const double d2 = (pts[i] - at[i]).squaredNorm();
       bad += !(d2 <= 1e300);
       d2_max = std::max(d2_max, d2);
     }
   }
   valid = valid && bad == 0;
-  if (valid && r + 2.0 * std::sqrt(d2_max) + 1e-9 <= list_radius_) return;
-  // Rebuild through the grid: each agent's neighbours within list_radius_, sorted by index.
-  ++list_builds_;
-  list_radius_ = r + list_skin(r);
-  list_pos_ = positions_;
-  grid_.build(positions_, 2.0 * list_radius_);  // queries of radius ≤ cell/2 visit 8 cells
-  list_start_.assign(n + 1, 0);
+  if (valid && r + 2.0 * std::sqrt(d2_max) + 1e-9 <= radius) return;
+  // Rebuild through the grid: each point's neighbours within radius, sorted by index.
+  ++builds;
+  radius = r + list_skin(r);
+  at = pts;
+  grid.build(pts, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
+  start.assign(n + 1, 0);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     int c = 0;
-    grid_.for_each_within(i, list_radius_, [&](int) { ++c; });
-    list_start_[i + 1] = c;
+    grid.for_each_within(i, radius, [&](int) { ++c; });
+    start[i + 1] = c;
   }
-  for (int i = 0; i < n; ++i) list_start_[i + 1] += list_start_[i];
-  list_.resize(static_cast<std::size_t>(list_start_[n]));
+  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
+  idx.resize(static_cast<std::size_t>(start[n]));
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
-    int s = list_start_[i];
-    grid_.for_each_within(i, list_radius_, [&](int j) { list_[s++] = j; });
-    std::sort(list_.begin() + list_start_[i], list_.begin() + list_start_[i + 1]);
+    int k = start[i];
+    grid.for_each_within(i, radius, [&](int j) { idx[k++] = j; });
+    std::sort(idx.begin() + start[i], idx.begin() + start[i + 1]);
   }
 }
 

@@ -57,6 +57,10 @@ struct SimConfig {
   ChannelConfig channel;  // the scenario loader copies its timeout into governor.neighbour_timeout
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
+  // Benchmarks and tests only: with spheres, deliver every message within the interaction radius
+  // (as with tubes) instead of only those that can act in the receiver's next update (same
+  // states; larger inboxes, and the diagnostics count the neighbours that cannot act too).
+  bool deliver_all_in_radius = false;
   // Returns an empty string when valid, else a message naming the field.
   std::string validate() const;
 };
@@ -125,17 +129,28 @@ class Simulation {
   const StepRecord& record() const { return record_; }
   // Total violations (pairs or agents) recorded since the start.
   std::uint64_t violation_count() const { return violations_total_; }
-  // How often the neighbour list was rebuilt since construction (cost diagnostics).
-  std::uint64_t neighbour_list_builds() const { return list_builds_; }
+  // How often the neighbour lists were rebuilt since construction (cost diagnostics).
+  std::uint64_t neighbour_list_builds() const { return pos_list_.builds + ref_list_.builds; }
 
  private:
   void phase_governor();
   void exchange();
   void phase_physics();
   void detect_violations(double t, bool final_substep);
-  void deliver(std::uint64_t sent_step, bool initial);
+  // Delivers the messages sent at sent_step (initial: the current ones) for the updates at t_read.
+  void deliver(std::uint64_t sent_step, bool initial, double t_read);
   void refresh_pairs(double t, bool record_violations);
-  void ensure_list(double r);
+  // Neighbour (Verlet) list over a set of points: for each point the others within `radius` of
+  // it at the points `at` of the build, by increasing index (idx[start[i] .. start[i+1])). Serves
+  // every query of radius r ≤ radius − 2·(largest displacement since); ensure() rebuilds it
+  // through the grid when that fails.
+  struct NeighbourList {
+    std::vector<int> start, idx;
+    std::vector<Vec3> at;
+    double radius = -1.0;      // m (< 0: not built)
+    std::uint64_t builds = 0;  // rebuilds since construction
+    void ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid);
+  };
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
@@ -157,6 +172,7 @@ class Simulation {
   };
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<InboxKey>> sent_key_;       // [slot][agent]: sender and stamp of sent_
+  std::vector<std::vector<Vec3>> sent_v_;             // [slot][agent]: the reference v of sent_
   std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
   std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
                                                      // pointer chase when merging)
@@ -165,6 +181,13 @@ class Simulation {
   mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
   mutable std::vector<std::uint64_t> inbox_copy_at_;                // delivery they were made at (+1)
   std::uint64_t deliveries_ = 0;                                    // deliveries since construction
+  // The inboxes hold only messages that can act in the receiver's next update
+  // (governor::neighbour_can_act for its reference v). When a reference or the governor
+  // configuration changes between steps (arm(), set_governor_config()), the last delivery is
+  // made again before the next update.
+  std::uint64_t last_sent_step_ = 0;  // sent_step of the last delivery
+  bool last_initial_ = true;          // ... and whether it was an initial one
+  bool redeliver_ = false;
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
@@ -174,14 +197,13 @@ class Simulation {
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
-  world::NeighborGrid grid_;  // builds the neighbour list
-  // Neighbour (Verlet) list: for each agent the agents within list_radius_ of it at positions
-  // list_pos_, by increasing index (list_[list_start_[i] .. list_start_[i+1])). Serves every
-  // query of radius r ≤ list_radius_ − 2·(largest displacement since); rebuilt when that fails.
-  std::vector<int> list_start_, list_;
-  std::vector<Vec3> list_pos_;
-  double list_radius_ = -1.0;      // m (< 0: not built)
-  std::uint64_t list_builds_ = 0;  // rebuilds since construction
+  world::NeighborGrid grid_;  // builds the neighbour lists
+  // Over positions: the step-end pair search and, with tubes, the delivery (at the interaction
+  // radius). With spheres the delivery uses a list over the references in the agent metric (W·v),
+  // where whether a message can act is a distance (governor::SphereReach).
+  NeighbourList pos_list_, ref_list_;
+  std::vector<Vec3> ref_pts_;   // W·v of each agent (sphere delivery)
+  std::vector<Vec3> sent_w_;    // W·v of the message being delivered from each agent
   StepRecord record_;
   std::uint64_t violations_total_ = 0;
 };

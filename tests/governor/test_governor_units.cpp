@@ -574,3 +574,63 @@ TEST(Update, NonFiniteInputFreezes) {
   EXPECT_EQ(st.v, Vec3(0, 0, 1));
   EXPECT_EQ(d.delta, 0.0);
 }
+
+// neighbour_can_act (used by the channel to deliver only what matters): a neighbour it rejects
+// leaves the update unchanged but for the neighbour diagnostics, with every DSM type and metric;
+// one it accepts and that sits inside ζ_a does change it; with tubes it accepts everything.
+TEST(Update, ANeighbourThatCannotActLeavesTheUpdateUnchanged) {
+  Fixture f;
+  std::uint64_t k = 77;
+  int rejected = 0, acting = 0;
+  for (int dsm = 0; dsm < 3; ++dsm)
+    for (int metric = 0; metric < 3; ++metric) {
+      GovernorConfig c = cfg_of(dsm, 0);
+      c.agent_xy_only = metric == 1;
+      c.agent_z_scale = metric == 2 ? 2.0 : 1.0;
+      ModelPtr m = f.make(c);
+      for (int trial = 0; trial < 60; ++trial) {
+        model::QuadState x = hover(Vec3(0, 0, 1.2) + vrand(k, -0.1, 0.1));
+        x.v = vrand(k, -0.5, 0.5);
+        State st;
+        reset(*m, st, Vec3(0, 0, 1.2));
+        Message nb;
+        nb.sender = 1;
+        nb.stamp = urand(k, 0.0, 0.02);
+        nb.v = nb.p = nb.p0 = nb.p1 = Vec3(0, 0, 1.2) + vrand(k, -1.1, 1.1);
+        nb.radius = c.sphere_radius;
+        Input in;
+        in.x = &x;
+        in.r = Vec3(0.4, -0.3, 1.0);
+        in.t = 0.02;
+        State st_with = st, st_without = st;
+        Diagnostics dw, dn;
+        in.inbox = std::span<const Message>(&nb, 1);
+        update(*m, st_with, in, &dw);
+        in.inbox = {};
+        update(*m, st_without, in, &dn);
+        const bool can = neighbour_can_act(*m, st.v, nb.v, nb.stamp, in.t, in.Ts, false);
+        if (!can) {
+          ++rejected;
+          EXPECT_EQ(st_with.v, st_without.v) << dsm << metric << trial;
+          EXPECT_EQ(dw.rho, dn.rho);
+          EXPECT_GT(dw.min_agent_slack, c.zeta_a);
+        } else if (dw.min_agent_slack < c.zeta_a - 0.01) {
+          ++acting;
+          EXPECT_NE(dw.nf[kNfAgents], dn.nf[kNfAgents]) << dsm << metric << trial;
+        }
+        // The boundary itself: accepted exactly when the update's slack is within ζ_a.
+        EXPECT_EQ(can, dw.min_agent_slack <= c.zeta_a + 1e-9) << dw.min_agent_slack;
+      }
+    }
+  EXPECT_GT(rejected, 50);
+  EXPECT_GT(acting, 50);
+  // Tubes: the own tube of the next update is not known in advance, so nothing is filtered.
+  ModelPtr mt = f.make(cfg_of(1, 1));
+  EXPECT_TRUE(neighbour_can_act(*mt, Vec3(0, 0, 1), Vec3(5, 0, 1), 0.0, 0.0, 0.002, false));
+  // A lossy channel widens what is delivered by the closing distance of the time to hear it.
+  ModelPtr ms = f.make(cfg_of(1, 0));
+  const double d = 2 * 0.1 + 2 * 0.2 + ms->u_max * 0.002 + 0.3;  // slack exactly ζ_a
+  EXPECT_TRUE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d - 1e-6, 0, 1), 0.0, 0.0, 0.002, false));
+  EXPECT_FALSE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d + 1e-6, 0, 1), 0.0, 0.0, 0.002, false));
+  EXPECT_TRUE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d + 0.05, 0, 1), 0.0, 0.0, 0.002, true));
+}

@@ -365,9 +365,14 @@ TEST(Simulation, CollisionsAreDetectedAtPhysicsSubstepsNotOnlyAtStepEnds) {
 // gives exactly what the naive O(N²) loop gives: states, inboxes, distances and violations, step
 // by step, while agents cross the lattice so the list must be rebuilt several times.
 TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
-  for (const bool governor : {true, false}) {
+  // Direct mode, and the governor with tubes (a list over positions) and with spheres (a list
+  // over the references).
+  for (const int mode : {0, 1, 2}) {
+    SCOPED_TRACE(mode);
+    const bool governor = mode > 0;
     sim::SimConfig c;
     c.use_governor = governor;
+    if (mode == 2) c.governor.protocol = governor::Protocol::Spheres;
     c.channel.delay = 0.004;
     c.channel.loss = 0.1;
     c.channel.range = 1.5;
@@ -419,5 +424,79 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
     EXPECT_LT(a.neighbour_list_builds(), 200u);
     if (!governor) EXPECT_GT(violations, 0u);  // direct mode: the crossing collides
     else EXPECT_EQ(violations, 0u);
+  }
+}
+
+// With spheres the channel delivers only the messages that can act in the receiver's next update
+// (governor::neighbour_can_act). Leaving the others out changes nothing but the inboxes: the same
+// flight as with every message in the interaction radius delivered, bit for bit, on a delayed
+// channel with a run-time change of the governor and an agent landed and re-armed mid-flight (both
+// make the last delivery again for the new references), and on a lossy one. (On a lossy channel
+// the two may part when a message that could not act is followed by more than ten lost ones in a
+// row: the full inbox keeps the old message, inflated, and the filtered one has nothing; here, as
+// in most flights, that does not happen.)
+TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
+  for (const double loss : {0.0, 0.1}) {
+    SCOPED_TRACE(loss);
+    sim::SimConfig c;
+    c.governor.protocol = governor::Protocol::Spheres;
+    c.channel.delay = 0.004;
+    c.channel.loss = loss;
+    c.world.room.min = Vec3(-3.5, -3.5, 0.0);
+    c.world.room.max = Vec3(3.5, 3.5, 2.5);
+    for (int i = 0; i < 144; ++i) {
+      sim::AgentSetup a;
+      a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
+      c.agents.push_back(a);
+    }
+    sim::SimConfig all_cfg = c;
+    all_cfg.deliver_all_in_radius = true;
+    sim::Simulation a(c), b(all_cfg);
+    for (int i = 0; i < a.num_agents(); ++i) {
+      const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
+      a.set_target(i, r);
+      b.set_target(i, r);
+    }
+    const bool events = loss == 0.0;
+    std::size_t in_a = 0, in_b = 0;
+    for (int k = 0; k < 600; ++k) {
+      if (events && k == 200) {  // a run-time change that widens the influence margin
+        governor::GovernorConfig g = c.governor;
+        g.zeta_a = 0.5;
+        ASSERT_EQ(a.set_governor_config(g), "");
+        ASSERT_EQ(b.set_governor_config(g), "");
+      }
+      if (events && k == 300) {  // land one agent, then re-arm it where it is
+        a.land(5);
+        b.land(5);
+      }
+      if (events && k == 400) {
+        a.arm(5);
+        b.arm(5);
+        a.set_target(5, Vec3(0.0, 0.0, 1.5));
+        b.set_target(5, Vec3(0.0, 0.0, 1.5));
+      }
+      a.step();
+      b.step();
+      ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+      ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
+      for (int i = 0; i < a.num_agents(); ++i) {
+        const auto& ia = a.inbox(i);
+        const auto& ib = b.inbox(i);
+        in_a += ia.size();
+        in_b += ib.size();
+        // What was delivered is a subset of everything in radius.
+        std::size_t m = 0;
+        for (const auto& msg : ia) {
+          while (m < ib.size() && ib[m].sender < msg.sender) ++m;
+          ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
+          ASSERT_EQ(ib[m].sender, msg.sender);
+          ASSERT_EQ(ib[m].stamp, msg.stamp);
+        }
+      }
+    }
+    // The filter leaves out most of the interaction radius, but not everything.
+    EXPECT_GT(in_a, 0u);
+    EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
   }
 }
