@@ -34,10 +34,11 @@ Vec3 nf_agent_circulation_dir(const Vec3& u);
 // Up to this many half-spaces take part in the δ-boundary projection.
 inline constexpr int kMaxProjection = 64;
 
-// §2.5 generalised to several active constraints at once: returns the ρ' closest to ρ found by
-// cyclic projection onto the half-spaces {ρ·n_k ≥ 0} (n_k unit normals of the constraints whose
-// slack is inside their δ layer, pointing into free space). If the cycles do not reach a point
-// of the cone (conflicting constraints) ρ' = 0, which keeps every δ layer forward invariant.
+// §2.5 generalised to several active constraints at once: replaces ρ by its Euclidean projection
+// onto the cone {ρ·n_k ≥ 0} (n_k the normals of the constraints whose slack is inside their δ
+// layer, pointing into free space; need not be unit), i.e. the admissible field closest to ρ,
+// found exactly (faces, edges, apex; at most the first kMaxProjection normals). When the
+// constraints conflict the cone is {0} and ρ' = 0, which keeps every δ layer forward invariant.
 // Returns true if ρ was changed.
 bool nf_project(Vec3& rho, const Vec3* normals, int n);
 

@@ -101,6 +101,53 @@ TEST(NavField, ProjectionRemovesInwardComponent) {
     nf_project(r, nn, 3);
     for (const Vec3& q : nn) EXPECT_GE(r.dot(q), -1e-9);
   }
+  // The result is the projection: the closest point of the cone. Reference: the closest of all
+  // feasible candidates (ρ, every face projection, every edge-line projection, the apex), for 1
+  // to 7 random normals, including coplanar sets (a horizontal ring of neighbours, as in a crowded
+  // layer, where the cone is a vertical line); and no random feasible point is closer.
+  int changed = 0, apex = 0, line = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const int m = 1 + i % 7;
+    std::vector<Vec3> nn(m);
+    for (auto& q : nn) {
+      q = vrand(k, -1, 1);
+      if (i % 3 == 0) q.z() = 0.0;  // coplanar normals
+      q *= urand(k, 0.5, 2.0);       // not unit
+    }
+    const Vec3 r0 = vrand(k, -2, 2);
+    Vec3 r = r0;
+    changed += nf_project(r, nn.data(), m);
+    apex += r.isZero(0.0) && !r0.isZero(0.0);
+    auto feasible = [&](const Vec3& c) {
+      for (const Vec3& q : nn)
+        if (c.dot(q) < -1e-9) return false;
+      return true;
+    };
+    ASSERT_TRUE(feasible(r)) << i;
+    std::vector<Vec3> cand{r0, Vec3::Zero()};
+    for (const Vec3& q : nn) cand.push_back(r0 - (r0.dot(q) / q.squaredNorm()) * q);
+    for (int a = 0; a < m; ++a)
+      for (int b = a + 1; b < m; ++b) {
+        const Vec3 d = nn[a].cross(nn[b]);
+        if (d.squaredNorm() > 1e-12) cand.push_back((r0.dot(d) / d.squaredNorm()) * d);
+      }
+    double best = 1e9;
+    Vec3 best_c = Vec3::Zero();
+    for (const Vec3& c : cand)
+      if (feasible(c) && (c - r0).norm() < best) {
+        best = (c - r0).norm();
+        best_c = c;
+      }
+    EXPECT_LT((r - best_c).norm(), 1e-9) << i << " m=" << m << " exact " << r.transpose() << " best " << best_c.transpose();
+    line += i % 3 == 0 && !r.isZero(0.0) && std::abs(r.x()) + std::abs(r.y()) < 1e-12 && r != r0;
+    for (int t = 0; t < 50; ++t) {
+      const Vec3 q = vrand(k, -2, 2);
+      if (feasible(q)) EXPECT_GE((q - r0).norm(), (r - r0).norm() - 1e-12) << i;
+    }
+  }
+  EXPECT_GT(changed, 1000);
+  EXPECT_GT(apex, 50);
+  EXPECT_GT(line, 50);
   // Opposite constraints (squeezed): only motion in the common tangent plane survives.
   Vec3 s(0.4, 0.3, 0.0);
   const Vec3 opp[2] = {Vec3(1, 0, 0), Vec3(-1, 0, 0)};
