@@ -1,1 +1,1 @@
-target_sources(derg_core PRIVATE rng.cpp)
+target_sources(derg_core PRIVATE rng.cpp tick_clock.cpp)

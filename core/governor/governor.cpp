@@ -516,7 +516,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
     // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on
     // at g = ζ_a makes v chatter on that boundary).
-    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * nf_agent_circulation_dir(n);
+    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * nf_agent_circulation_dir_unit(n);
     if (g <= c.delta_a) add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
     if (tubes) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);

@@ -34,13 +34,14 @@ Deriv derivative(const CrazyflieParams& prm, const Vec4& f_cmd, const Y& y) {
   const bool lag = prm.motor_tau > 0.0;
   const Vec4& f = lag ? y.f : f_cmd;
   const Wrench wr = mix(prm, f);
-  // Rotation from the (possibly slightly non-unit) quaternion; normalised inside the step.
-  const Quat q(y.q[0], y.q[1], y.q[2], y.q[3]);
-  const Mat3 R = q.normalized().toRotationMatrix();
-  d.dp = y.v;
-  d.dv = (wr.thrust / prm.mass) * R.col(2) - Vec3(0.0, 0.0, prm.gravity);
-  // q̇ = ½ q ⊗ (0, ω)
+  // Body z axis (third column of R) of the (possibly slightly non-unit) quaternion, which is
+  // normalised inside the step: R = I + s [..] with s = 2/‖q‖², only the column the thrust needs.
   const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
+  const double s2 = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
+  const Vec3 bz(s2 * (qx * qz + qw * qy), s2 * (qy * qz - qw * qx), 1.0 - s2 * (qx * qx + qy * qy));
+  d.dp = y.v;
+  d.dv = (wr.thrust / prm.mass) * bz - Vec3(0.0, 0.0, prm.gravity);
+  // q̇ = ½ q ⊗ (0, ω)
   const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
   d.dq = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz,
                     qw * wx + qy * wz - qz * wy,

@@ -2,9 +2,9 @@
 #include "core/sim/simulation.h"
 
 #include "core/common/rng.h"
+#include "core/common/tick_clock.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -265,10 +265,10 @@ void Simulation::phase_governor() {
     in.x = &measured_[i];
     in.r = r_i;
     in.inbox_refs = inbox_[box_][i];
-    const auto t0 = std::chrono::steady_clock::now();
+    const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
-    rec.gov_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rec.gov_seconds = ticks_to_seconds(t0, ticks_now());
   }
 }
 

@@ -142,7 +142,9 @@ TEST(NavField, ProjectionRemovesInwardComponent) {
     line += i % 3 == 0 && !r.isZero(0.0) && std::abs(r.x()) + std::abs(r.y()) < 1e-12 && r != r0;
     for (int t = 0; t < 50; ++t) {
       const Vec3 q = vrand(k, -2, 2);
-      if (feasible(q)) EXPECT_GE((q - r0).norm(), (r - r0).norm() - 1e-12) << i;
+      if (feasible(q)) {
+        EXPECT_GE((q - r0).norm(), (r - r0).norm() - 1e-12) << i;
+      }
     }
   }
   EXPECT_GT(changed, 1000);

@@ -48,6 +48,29 @@ TEST(Model, OpenLoopHoverWithQuarterWeightPerMotorHoldsStill) {
   EXPECT_LT(s.w.norm(), 1e-12);
 }
 
+// With equal motor thrusts (no torque) and no rotation the attitude stays put and the
+// acceleration is the thrust along the body z axis (third column of R) minus gravity: one RK4
+// step from rest gives v = a·dt exactly. Any attitude, including upside down.
+TEST(Model, ThrustActsAlongTheBodyZAxisAtAnyAttitude) {
+  model::CrazyflieParams prm;
+  for (int k = 0; k < 200; ++k) {
+    const double a = 0.37 * k, b = 0.61 * k + 0.2, c = 1.13 * k;
+    const Quat q = Quat(Eigen::AngleAxisd(a, Vec3::UnitZ())) * Quat(Eigen::AngleAxisd(b, Vec3::UnitY())) *
+                   Quat(Eigen::AngleAxisd(c, Vec3::UnitX()));
+    model::QuadState s;
+    s.p = Vec3(0, 0, 1);
+    s.q = q;
+    const Vec4 f = Vec4::Constant(0.1 + 0.001 * k);
+    s.f = f;
+    const double dt = 1e-3;
+    model::rk4_step(prm, f, dt, -100.0, s);
+    const Vec3 acc = (f.sum() / prm.mass) * q.toRotationMatrix().col(2) - Vec3(0, 0, prm.gravity);
+    EXPECT_LT((s.v - acc * dt).norm(), 1e-12) << k;
+    EXPECT_LT((s.p - Vec3(0, 0, 1) - 0.5 * acc * dt * dt).norm(), 1e-12) << k;
+    EXPECT_LT(s.q.angularDistance(q), 1e-12) << k;
+  }
+}
+
 TEST(Model, ClosedLoopHoverCommandsQuarterWeightOnEachMotor) {
   model::CrazyflieParams prm;
   control::LeeGains g;
