@@ -69,6 +69,27 @@ BENCHMARK(BM_SimulationStepDirect)
     ->ArgsProduct({{1, 16, 256, 4096}, {1, 2}})
     ->Unit(benchmark::kMicrosecond);
 
+// The same swarm governed (Lyapunov DSM, sphere protocol: the configuration of the 4096-agent
+// real-time target), after half a second of flight.
+void BM_SimulationStepGovernedSpheres(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  omp_set_num_threads(threads);
+  sim::SimConfig c = grid_swarm(n, true);
+  c.governor.dsm = governor::DsmType::Lyapunov;
+  c.governor.protocol = governor::Protocol::Spheres;
+  sim::Simulation s(c);
+  for (int i = 0; i < n; ++i) s.set_target(i, s.states()[i].p + Vec3(0.2, 0.1, 0.0));
+  s.run_until(0.5);
+  for (auto _ : state) s.step();
+  state.counters["us_per_agent"] = benchmark::Counter(
+      static_cast<double>(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["realtime_factor"] = benchmark::Counter(0.002, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SimulationStepGovernedSpheres)
+    ->ArgsProduct({{256, 4096}, {1, 2}})
+    ->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -165,6 +165,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   m.u_max = c.kappa * c.rho_max;
   m.isotropic = gains.kp_xy == gains.kp_z && gains.kd_xy == gains.kd_z;
   m.metric = c.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / c.agent_z_scale);
+  m.metric_euclidean = m.metric == Vec3::Ones();
 
   // Interaction radius: two agents interact when their objects (sphere or tube) come within
   // 2R_a + ζ_a + inflation of each other; the objects' radii and lengths are in the extent the
@@ -507,9 +508,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     if (g > c.zeta_a) continue;
     // Direction away from the neighbour: −W·wd (gradient of the metric distance); coincident
     // objects get a deterministic direction by agent id (§11 item 3).
-    Vec3 n = -W.cwiseProduct(wd);
-    const double nn = n.norm();
-    if (dist > 1e-6 && nn > 1e-9) n /= nn;
+    Vec3 n = m.metric_euclidean ? Vec3(-wd) : Vec3(-W.cwiseProduct(wd));
+    const double nn = m.metric_euclidean ? dist : n.norm();
+    if (dist > 1e-6 && nn > 1e-9) n *= 1.0 / nn;
     else n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
     const double ramp = nf_ramp(g, c.zeta_a, c.delta_a);
     nf[kNfAgents] += ramp * n;

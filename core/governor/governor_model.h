@@ -32,6 +32,7 @@ class Model {
   double u_max = 2.25;                      // bound on ‖v̇‖ = κ · rho_max, m/s
   bool isotropic = true;                    // equal gains on all axes (capsule tubes under Lyapunov DSMs)
   Vec3 metric = Vec3::Ones();               // agent metric weights W = diag(metric) (xy-only: z = 0)
+  bool metric_euclidean = true;             // W = I (the gradient direction is the separation itself)
   double interaction_base = 3.0;            // interaction_radius() without the objects' extents, m
   PredictionSetup pred;                     // trajectory DSM prediction setup
 };

@@ -28,7 +28,15 @@ Y axpy(const Y& y, double h, const Deriv& d) {
   return Y{y.p + h * d.dp, y.v + h * d.dv, y.q + h * d.dq, y.w + h * d.dw, y.f + h * d.df};
 }
 
-Deriv derivative(const CrazyflieParams& prm, const Vec4& f_cmd, const Y& y) {
+// Reciprocals of the parameters the derivative divides by, computed once per RK4 step.
+struct Inverses {
+  double mass, tau;
+  Vec3 inertia;
+  explicit Inverses(const CrazyflieParams& prm)
+      : mass(1.0 / prm.mass), tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0), inertia(prm.inertia.cwiseInverse()) {}
+};
+
+Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Y& y) {
   Deriv d;
   // Motor thrust actually produced: the lagged state, or the command directly.
   const bool lag = prm.motor_tau > 0.0;
@@ -40,7 +48,7 @@ Deriv derivative(const CrazyflieParams& prm, const Vec4& f_cmd, const Y& y) {
   const double s2 = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
   const Vec3 bz(s2 * (qx * qz + qw * qy), s2 * (qy * qz - qw * qx), 1.0 - s2 * (qx * qx + qy * qy));
   d.dp = y.v;
-  d.dv = (wr.thrust / prm.mass) * bz - Vec3(0.0, 0.0, prm.gravity);
+  d.dv = (wr.thrust * inv.mass) * bz - Vec3(0.0, 0.0, prm.gravity);
   // q̇ = ½ q ⊗ (0, ω)
   const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
   d.dq = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz,
@@ -49,8 +57,8 @@ Deriv derivative(const CrazyflieParams& prm, const Vec4& f_cmd, const Y& y) {
                     qw * wz + qx * wy - qy * wx);
   // J ω̇ = −ω × Jω + τ (principal axes)
   const Vec3 Jw = prm.inertia.cwiseProduct(y.w);
-  d.dw = (wr.torque - y.w.cross(Jw)).cwiseQuotient(prm.inertia);
-  d.df = lag ? Vec4((f_cmd - y.f) / prm.motor_tau) : Vec4::Zero();
+  d.dw = (wr.torque - y.w.cross(Jw)).cwiseProduct(inv.inertia);
+  d.df = lag ? Vec4((f_cmd - y.f) * inv.tau) : Vec4::Zero();
   return d;
 }
 
@@ -97,10 +105,11 @@ void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double f
     }
     s.landed = false;
   }
-  const Deriv k1 = derivative(prm, f_cmd, y0);
-  const Deriv k2 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k1));
-  const Deriv k3 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k2));
-  const Deriv k4 = derivative(prm, f_cmd, axpy(y0, dt, k3));
+  const Inverses inv(prm);
+  const Deriv k1 = derivative(prm, inv, f_cmd, y0);
+  const Deriv k2 = derivative(prm, inv, f_cmd, axpy(y0, 0.5 * dt, k1));
+  const Deriv k3 = derivative(prm, inv, f_cmd, axpy(y0, 0.5 * dt, k2));
+  const Deriv k4 = derivative(prm, inv, f_cmd, axpy(y0, dt, k3));
   const double h6 = dt / 6.0;
   s.p = y0.p + h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
   s.v = y0.v + h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);

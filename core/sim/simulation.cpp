@@ -364,6 +364,9 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
     if (!brute) pos_list_.ensure(positions_, radius, grid_);
   }
   const int nb = box_ ^ 1;  // the buffer this delivery writes
+  // A complete channel (no loss, unlimited range; an agent whose position is not finite counts as
+  // in range): the merge below keeps nothing from the old inbox.
+  const bool complete = !initial && loss == 0.0 && cfg_.channel.range >= 1e8;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):
@@ -409,6 +412,16 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
     out.clear();
     out_key.clear();
     kept.clear();
+    if (complete) {
+      // Nothing lost and everyone in range: every old message is either replaced by a newer one
+      // or dropped (see below), so the inbox is exactly what was heard; no merge, no copies.
+      for (const int j : heard) {
+        out.push_back(&msgs[j]);
+        out_key.push_back(keys[j]);
+      }
+      held_[nb][i].clear();
+      continue;
+    }
     std::size_t a = 0, h = 0;
     while (a < box.size() || h < heard.size()) {
       const int sa = a < box.size() ? box_key[a].sender : INT32_MAX;

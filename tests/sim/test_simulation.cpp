@@ -500,3 +500,44 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
     EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
   }
 }
+
+// On a complete channel (no loss, unlimited range) the delivery skips merging with the old inbox.
+// The same flight with a finite range that every pair is within (which takes the merge) gives the
+// same states and inboxes, step by step.
+TEST(Channel, ACompleteChannelNeedsNoMerge) {
+  sim::SimConfig c;  // tubes: the range does not change what can act
+  c.channel.delay = 0.004;
+  c.world.room.min = Vec3(-2.5, -2.5, 0.0);
+  c.world.room.max = Vec3(2.5, 2.5, 2.5);
+  for (int i = 0; i < 64; ++i) {
+    sim::AgentSetup a;
+    a.p0 = Vec3(-2.0 + 0.55 * (i % 8), -2.0 + 0.55 * (i / 8), 1.0 + 0.3 * (i % 2));
+    c.agents.push_back(a);
+  }
+  sim::SimConfig merged = c;
+  merged.channel.range = 1e7;  // finite, but beyond every pair
+  sim::Simulation a(c), b(merged);
+  for (int i = 0; i < a.num_agents(); ++i) {
+    const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 1.2);
+    a.set_target(i, r);
+    b.set_target(i, r);
+  }
+  std::size_t total = 0;
+  for (int k = 0; k < 400; ++k) {
+    a.step();
+    b.step();
+    ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+    for (int i = 0; i < a.num_agents(); ++i) {
+      const auto& ia = a.inbox(i);
+      const auto& ib = b.inbox(i);
+      ASSERT_EQ(ia.size(), ib.size()) << "agent " << i << " step " << k;
+      for (std::size_t m = 0; m < ia.size(); ++m) {
+        ASSERT_EQ(ia[m].sender, ib[m].sender);
+        ASSERT_EQ(ia[m].stamp, ib[m].stamp);
+        ASSERT_EQ(ia[m].p0, ib[m].p0);
+      }
+      total += ia.size();
+    }
+  }
+  EXPECT_GT(total, 400u * 64u);  // neighbours were heard
+}
