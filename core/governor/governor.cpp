@@ -510,14 +510,21 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     // objects get a deterministic direction by agent id (§11 item 3).
     Vec3 n = m.metric_euclidean ? Vec3(-wd) : Vec3(-W.cwiseProduct(wd));
     const double nn = m.metric_euclidean ? dist : n.norm();
-    if (dist > 1e-6 && nn > 1e-9) n *= 1.0 / nn;
-    else n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
+    Vec3 circ_dir;  // circulation direction of the unit normal (from n before it is scaled)
+    if (dist > 1e-6 && nn > 1e-9) {
+      const double inv = 1.0 / nn;
+      circ_dir = nf_agent_circulation_dir_scaled(n, inv);
+      n *= inv;
+    } else {
+      n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
+      circ_dir = nf_agent_circulation_dir_scaled(n, 1.0);
+    }
     const double ramp = nf_ramp(g, c.zeta_a, c.delta_a);
     nf[kNfAgents] += ramp * n;
     // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
     // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on
     // at g = ζ_a makes v chatter on that boundary).
-    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * nf_agent_circulation_dir_unit(n);
+    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * circ_dir;
     if (g <= c.delta_a) add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
     if (tubes) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);

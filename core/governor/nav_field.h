@@ -30,8 +30,8 @@ Vec3 nf_circulation_dir(const Vec3& u);
 inline constexpr double kPoleBlend0 = 0.80;  // |u_z| where the blend starts (53° elevation), 1
 inline constexpr double kPoleBlend1 = 0.95;  // |u_z| where u × a takes over (72° elevation), 1
 Vec3 nf_agent_circulation_dir(const Vec3& u);
-// The same for a unit u (no normalisation).
-Vec3 nf_agent_circulation_dir_unit(const Vec3& u);
+// The same given inv_norm = 1/‖u‖ (u ≠ 0), without normalising u.
+Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm);
 
 // Up to this many half-spaces take part in the δ-boundary projection.
 inline constexpr int kMaxProjection = 64;

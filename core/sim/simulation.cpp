@@ -374,6 +374,19 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
     thread_local std::vector<int> heard;
     thread_local std::vector<std::size_t> kept;  // entries of out to copy into held_
     heard.clear();
+    std::vector<const governor::Message*>& out = inbox_[nb][i];
+    std::vector<InboxKey>& out_key = inbox_key_[nb][i];
+    out.clear();
+    out_key.clear();
+    // A complete channel fills the new inbox at once (see below); otherwise `heard` is merged.
+    auto hear = [&](int j) {
+      if (complete) {
+        out.push_back(&msgs[j]);
+        out_key.push_back(keys[j]);
+      } else {
+        heard.push_back(j);
+      }
+    };
     // Sender j's message of sent_step is lost on its way to receiver rcv (counter-based draw).
     auto lost = [&](int j, int rcv) {
       return loss > 0.0 &&
@@ -389,7 +402,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
         if (kj.sender < 0 || !reach.can_act(ref_pts_[i], sent_w_[j], t_read - kj.stamp)) return;
         if ((positions_[j] - positions_[i]).squaredNorm() > range2) return;
         if (!initial && lost(j, i)) return;
-        heard.push_back(j);
+        hear(j);
       });
     } else {
       for_each_neighbour(brute, pos_list_.start, pos_list_.idx, positions_, i, radius, [&](int j) {
@@ -398,7 +411,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
         if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
         if (key_of(j).sender < 0) return;
         if (!initial && lost(j, i)) return;
-        heard.push_back(j);
+        hear(j);
       });
     }
     // heard is sorted by sender (the neighbour loop visits increasing indices).
@@ -407,18 +420,10 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
     // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
     const std::vector<const governor::Message*>& box = inbox_[box_][i];
     const std::vector<InboxKey>& box_key = inbox_key_[box_][i];
-    std::vector<const governor::Message*>& out = inbox_[nb][i];
-    std::vector<InboxKey>& out_key = inbox_key_[nb][i];
-    out.clear();
-    out_key.clear();
     kept.clear();
     if (complete) {
       // Nothing lost and everyone in range: every old message is either replaced by a newer one
       // or dropped (see below), so the inbox is exactly what was heard; no merge, no copies.
-      for (const int j : heard) {
-        out.push_back(&msgs[j]);
-        out_key.push_back(keys[j]);
-      }
       held_[nb][i].clear();
       continue;
     }

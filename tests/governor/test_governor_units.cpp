@@ -80,6 +80,16 @@ TEST(NavField, AgentCirculationCoversVerticalPairs) {
     const Vec3 a(h, 0.0, z - 1e-7), b(h, 0.0, z + 1e-7);
     EXPECT_LT((nf_agent_circulation_dir(a) - nf_agent_circulation_dir(b)).norm(), 1e-5);
   }
+  // The scaled form (as the update calls it, with 1/‖u‖ computed alongside) is the same direction
+  // at any length of u, on both sides of the band.
+  std::uint64_t k = 3;
+  for (int i = 0; i < 500; ++i) {
+    Vec3 u = vrand(k, -1, 1);
+    if (i % 2) u.head<2>() *= 0.1;  // steep: inside or beyond the blend band
+    const double len = urand(k, 1e-3, 5.0);
+    const Vec3 w = len * u.normalized();
+    EXPECT_LT((nf_agent_circulation_dir_scaled(w, 1.0 / w.norm()) - nf_agent_circulation_dir(u)).norm(), 1e-12) << i;
+  }
 }
 
 TEST(NavField, ProjectionRemovesInwardComponent) {
