@@ -24,22 +24,6 @@ Vec3 nf_agent_circulation_dir(const Vec3& u) {
   return nf_agent_circulation_dir_scaled(u, 1.0 / un);
 }
 
-Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm) {
-  // Everything but the elevation is scale-free, so the square roots below do not wait for the
-  // caller's 1/‖u‖ (they run alongside it).
-  const double uz = std::abs(u.z()) * inv_norm;
-  const double h2 = u.x() * u.x() + u.y() * u.y();
-  const double tiny = 1e-18 / (inv_norm * inv_norm);  // ‖u_xy‖ < 1e-9 ‖u‖: no horizontal part
-  const Vec3 t_xy = h2 < tiny ? Vec3::Zero() : Vec3(Vec3(-u.y(), u.x(), 0.0) * (1.0 / std::sqrt(h2)));
-  if (uz <= kPoleBlend0) return t_xy;
-  const Vec3 a(M_SQRT1_2, M_SQRT1_2, 0.0);
-  Vec3 t_pole = u.cross(a);
-  t_pole *= 1.0 / t_pole.norm();  // ‖u × a‖ ≥ kPoleBlend0 ‖u‖ > 0 here: a is horizontal
-  const double x = std::min(1.0, (uz - kPoleBlend0) / (kPoleBlend1 - kPoleBlend0));
-  const double lam = x * x * (3.0 - 2.0 * x);  // smoothstep: continuous direction field
-  return (1.0 - lam) * t_xy + lam * t_pole;
-}
-
 bool nf_project(Vec3& rho, const Vec3* normals, int n) {
   if (n <= 0) return false;
   n = std::min(n, kMaxProjection);

@@ -3,6 +3,9 @@
 
 #include "core/common/types.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace derg::governor {
 
 // §2.1: (r − v)/max(‖r − v‖, η): unit norm outside the η ball, linear (r − v)/η inside.
@@ -30,8 +33,23 @@ Vec3 nf_circulation_dir(const Vec3& u);
 inline constexpr double kPoleBlend0 = 0.80;  // |u_z| where the blend starts (53° elevation), 1
 inline constexpr double kPoleBlend1 = 0.95;  // |u_z| where u × a takes over (72° elevation), 1
 Vec3 nf_agent_circulation_dir(const Vec3& u);
-// The same given inv_norm = 1/‖u‖ (u ≠ 0), without normalising u.
-Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm);
+// The same given inv_norm = 1/‖u‖ (u ≠ 0), without normalising u. Inline: the governor calls it
+// for every neighbour, and everything but the elevation is scale-free, so its square roots run
+// alongside the caller's 1/‖u‖ instead of after it.
+inline Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm) {
+  const double uz = std::abs(u.z()) * inv_norm;
+  const double h2 = u.x() * u.x() + u.y() * u.y();
+  // ‖u_xy‖ < 1e-9 ‖u‖: no horizontal part.
+  const Vec3 t_xy = h2 * inv_norm * inv_norm < 1e-18 ? Vec3::Zero()
+                                                     : Vec3(Vec3(-u.y(), u.x(), 0.0) * (1.0 / std::sqrt(h2)));
+  if (uz <= kPoleBlend0) return t_xy;
+  const Vec3 a(M_SQRT1_2, M_SQRT1_2, 0.0);
+  Vec3 t_pole = u.cross(a);
+  t_pole *= 1.0 / t_pole.norm();  // ‖u × a‖ ≥ kPoleBlend0 ‖u‖ > 0 here: a is horizontal
+  const double x = std::min(1.0, (uz - kPoleBlend0) / (kPoleBlend1 - kPoleBlend0));
+  const double lam = x * x * (3.0 - 2.0 * x);  // smoothstep: continuous direction field
+  return (1.0 - lam) * t_xy + lam * t_pole;
+}
 
 // Up to this many half-spaces take part in the δ-boundary projection.
 inline constexpr int kMaxProjection = 64;
