@@ -265,6 +265,8 @@ void Simulation::phase_governor() {
     in.x = &measured_[i];
     in.r = r_i;
     in.inbox_refs = inbox_[box_][i];
+    // Each receiver's inbox is its own allocation: ask for the next one while this one is used.
+    if (i + 1 < n) __builtin_prefetch(inbox_[box_][i + 1].data());
     const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
