@@ -36,12 +36,13 @@ struct Inverses {
       : mass(1.0 / prm.mass), tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0), inertia(prm.inertia.cwiseInverse()) {}
 };
 
-Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Y& y) {
+// `fixed`: the wrench of the command when there is no motor lag (constant over the step).
+Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed,
+                 const Y& y) {
   Deriv d;
   // Motor thrust actually produced: the lagged state, or the command directly.
   const bool lag = prm.motor_tau > 0.0;
-  const Vec4& f = lag ? y.f : f_cmd;
-  const Wrench wr = mix(prm, f);
+  const Wrench wr = fixed ? *fixed : mix(prm, lag ? y.f : f_cmd);
   // Body z axis (third column of R) of the (possibly slightly non-unit) quaternion, which is
   // normalised inside the step: R = I + s [..] with s = 2/‖q‖², only the column the thrust needs.
   const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
@@ -106,10 +107,13 @@ void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double f
     s.landed = false;
   }
   const Inverses inv(prm);
-  const Deriv k1 = derivative(prm, inv, f_cmd, y0);
-  const Deriv k2 = derivative(prm, inv, f_cmd, axpy(y0, 0.5 * dt, k1));
-  const Deriv k3 = derivative(prm, inv, f_cmd, axpy(y0, 0.5 * dt, k2));
-  const Deriv k4 = derivative(prm, inv, f_cmd, axpy(y0, dt, k3));
+  // Without motor lag the thrusts are the command throughout the step: one wrench for all stages.
+  const Wrench cmd = mix(prm, f_cmd);
+  const Wrench* fixed = prm.motor_tau > 0.0 ? nullptr : &cmd;
+  const Deriv k1 = derivative(prm, inv, f_cmd, fixed, y0);
+  const Deriv k2 = derivative(prm, inv, f_cmd, fixed, axpy(y0, 0.5 * dt, k1));
+  const Deriv k3 = derivative(prm, inv, f_cmd, fixed, axpy(y0, 0.5 * dt, k2));
+  const Deriv k4 = derivative(prm, inv, f_cmd, fixed, axpy(y0, dt, k3));
   const double h6 = dt / 6.0;
   s.p = y0.p + h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
   s.v = y0.v + h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
