@@ -472,6 +472,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
 
   // ---- neighbours (§2.4, §6, §7) ----
   const Vec3 W = m.metric;
+  const double inv_width_a = 1.0 / (c.zeta_a - c.delta_a);
   const Vec3 a0 = W.cwiseProduct(own0), a1 = W.cwiseProduct(own1);
   int n_nb = 0, n_stale = 0, worst_nb = -1;
   double min_slack = 1e9;
@@ -519,7 +520,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       n = Vec3::UnitX() * (in.id < msg.sender ? -1.0 : 1.0);
       circ_dir = nf_agent_circulation_dir_scaled(n, 1.0);
     }
-    const double ramp = nf_ramp(g, c.zeta_a, c.delta_a);
+    const double ramp = nf_ramp_inv(g, c.zeta_a, inv_width_a);
     nf[kNfAgents] += ramp * n;
     // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
     // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on

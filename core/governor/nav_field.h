@@ -16,6 +16,11 @@ inline double nf_ramp(double slack, double zeta, double delta) {
   const double m = (zeta - slack) / (zeta - delta);
   return m > 0.0 ? m : 0.0;
 }
+// The same with inv_width = 1/(ζ − δ) precomputed (no division per call).
+inline double nf_ramp_inv(double slack, double zeta, double inv_width) {
+  const double m = (zeta - slack) * inv_width;
+  return m > 0.0 ? m : 0.0;
+}
 
 // §2.3/§2.4 circulation direction: the unit vector u (pointing away from the obstacle or
 // neighbour) rotated by +90° about z, i.e. (−u_y, u_x, 0)/‖u_xy‖: every agent turns the same

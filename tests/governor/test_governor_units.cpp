@@ -47,6 +47,10 @@ TEST(NavField, RepulsionRampIsOneAtDeltaZeroBeyondZeta) {
   EXPECT_EQ(nf_ramp(1.0, zeta, delta), 0.0);
   EXPECT_GT(nf_ramp(0.0, zeta, delta), 1.0);
   EXPECT_NEAR(nf_ramp(0.5 * (zeta + delta), zeta, delta), 0.5, 1e-12);  // linear in between
+  // The form with the reciprocal width (as the neighbour loop calls it) agrees to rounding.
+  for (double s = -0.5; s < 1.0; s += 0.01)
+    EXPECT_NEAR(nf_ramp_inv(s, zeta, 1.0 / (zeta - delta)), nf_ramp(s, zeta, delta), 1e-14) << s;
+  EXPECT_EQ(nf_ramp_inv(zeta, zeta, 1.0 / (zeta - delta)), 0.0);
 }
 
 TEST(NavField, CirculationIsTangentAndCounterClockwise) {
