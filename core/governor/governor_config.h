@@ -117,7 +117,7 @@ struct Diagnostics {
   Vec3 tube_p0 = Vec3::Zero();             // own tube axis start (sphere: v), m
   Vec3 tube_p1 = Vec3::Zero();             // own tube axis end (sphere: v), m
   double tube_radius = 0.0;                // own sphere / tube radius as broadcast, m
-  int n_neighbours = 0;                    // neighbours in the inbox (self excluded)
+  int n_neighbours = 0;                    // neighbours in the inbox (self excluded; with spheres the simulation delivers only those that can act)
   int n_stale = 0;                         // of which older than neighbour_timeout
   double min_agent_slack = 1e9;            // smallest pair slack g = d − 2R − s_ij − inflation, m
   bool floor_ignored = false;              // floor DSM ignored: body not yet clear of the floor (take-off)

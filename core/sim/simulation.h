@@ -120,7 +120,8 @@ class Simulation {
   const std::vector<model::QuadState>& states() const { return states_; }
   const std::vector<Vec3>& targets() const { return targets_; }
   const std::vector<governor::State>& governor_states() const { return gov_; }
-  // Latest message received by `agent` from each neighbour (sorted by sender), by pointer into the
+  // Latest message received by `agent` from each neighbour (sorted by sender; with spheres only
+  // from neighbours whose message can act in its next update), by pointer into the
   // simulation's message store: valid until the next step() / reset() / set_use_governor().
   std::span<const governor::Message* const> inbox_refs(int agent) const { return inbox_[box_][agent]; }
   // The same messages as copies (built on demand, kept until the next step; not thread-safe).
