@@ -45,8 +45,12 @@ Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_
   const Wrench wr = fixed ? *fixed : mix(prm, lag ? y.f : f_cmd);
   // Body z axis (third column of R) of the (possibly slightly non-unit) quaternion, which is
   // normalised inside the step: R = I + s [..] with s = 2/‖q‖², only the column the thrust needs.
+  // A stage's quaternion is q₀ + h·k with q₀ unit and k ⊥ q₀ (q̇ = ½ q ⊗ ω), so e = ‖q‖² − 1 =
+  // (h‖ω‖/2)² ≤ 1e-4 for h ≤ 1 ms and ‖ω‖ ≤ 20 rad/s: 1/‖q‖² = 1 − e + e² − … is taken to second
+  // order (relative error e³ ≤ 1e-12), without a division on the critical path.
   const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
-  const double s2 = 2.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
+  const double e = (qw * qw + qx * qx + qy * qy + qz * qz) - 1.0;
+  const double s2 = std::abs(e) < 1e-4 ? 2.0 * (1.0 - e * (1.0 - e)) : 2.0 / (1.0 + e);
   const Vec3 bz(s2 * (qx * qz + qw * qy), s2 * (qy * qz - qw * qx), 1.0 - s2 * (qx * qx + qy * qy));
   d.dp = y.v;
   d.dv = (wr.thrust * inv.mass) * bz - Vec3(0.0, 0.0, prm.gravity);

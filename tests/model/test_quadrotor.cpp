@@ -71,6 +71,27 @@ TEST(Model, ThrustActsAlongTheBodyZAxisAtAnyAttitude) {
   }
 }
 
+// A tumbling drone (uneven thrusts, body rates up to 40 rad/s): 1 ms RK4 steps agree with 1 µs
+// steps to far below anything physical, so the stage normalisation costs no accuracy.
+TEST(Model, OneMillisecondStepsMatchFineStepsWhileTumbling) {
+  model::CrazyflieParams prm;
+  for (const double rate : {3.0, 15.0, 40.0}) {
+    model::QuadState a;
+    a.p = Vec3(0, 0, 1);
+    a.w = Vec3(rate, -0.6 * rate, 0.3 * rate);
+    a.q = Quat(Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()));
+    const Vec4 f(0.09, 0.07, 0.08, 0.06);
+    a.f = f;
+    model::QuadState b = a;
+    for (int k = 0; k < 20; ++k) model::rk4_step(prm, f, 1e-3, -100.0, a);      // 20 ms
+    for (int k = 0; k < 20000; ++k) model::rk4_step(prm, f, 1e-6, -100.0, b);  // the same, fine
+    EXPECT_LT((a.p - b.p).norm(), 1e-9) << rate;
+    EXPECT_LT((a.v - b.v).norm(), 1e-7) << rate;
+    EXPECT_LT(a.q.angularDistance(b.q), 1e-7) << rate;
+    EXPECT_LT((a.w - b.w).norm(), 1e-6 * rate) << rate;
+  }
+}
+
 TEST(Model, ClosedLoopHoverCommandsQuarterWeightOnEachMotor) {
   model::CrazyflieParams prm;
   control::LeeGains g;
