@@ -51,19 +51,29 @@ Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_
   const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
   const double e = (qw * qw + qx * qx + qy * qy + qz * qz) - 1.0;
   const double s2 = std::abs(e) < 1e-4 ? 2.0 * (1.0 - e * (1.0 - e)) : 2.0 / (1.0 + e);
-  const Vec3 bz(s2 * (qx * qz + qw * qy), s2 * (qy * qz - qw * qx), 1.0 - s2 * (qx * qx + qy * qy));
+  // Written out in scalars: Eigen's small vectors built from scalars and then used as packets
+  // cost store-forwarding stalls here (this runs 8 times per agent per control step).
+  const double a_t = wr.thrust * inv.mass;
   d.dp = y.v;
-  d.dv = (wr.thrust * inv.mass) * bz - Vec3(0.0, 0.0, prm.gravity);
+  d.dv.x() = a_t * (s2 * (qx * qz + qw * qy));
+  d.dv.y() = a_t * (s2 * (qy * qz - qw * qx));
+  d.dv.z() = a_t * (1.0 - s2 * (qx * qx + qy * qy)) - prm.gravity;
   // q̇ = ½ q ⊗ (0, ω)
   const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
-  d.dq = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz,
-                    qw * wx + qy * wz - qz * wy,
-                    qw * wy - qx * wz + qz * wx,
-                    qw * wz + qx * wy - qy * wx);
+  d.dq[0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  d.dq[1] = 0.5 * (qw * wx + qy * wz - qz * wy);
+  d.dq[2] = 0.5 * (qw * wy - qx * wz + qz * wx);
+  d.dq[3] = 0.5 * (qw * wz + qx * wy - qy * wx);
   // J ω̇ = −ω × Jω + τ (principal axes)
-  const Vec3 Jw = prm.inertia.cwiseProduct(y.w);
-  d.dw = (wr.torque - y.w.cross(Jw)).cwiseProduct(inv.inertia);
-  d.df = lag ? Vec4((f_cmd - y.f) * inv.tau) : Vec4::Zero();
+  const double jx = prm.inertia.x() * wx, jy = prm.inertia.y() * wy, jz = prm.inertia.z() * wz;
+  d.dw.x() = (wr.torque.x() - (wy * jz - wz * jy)) * inv.inertia.x();
+  d.dw.y() = (wr.torque.y() - (wz * jx - wx * jz)) * inv.inertia.y();
+  d.dw.z() = (wr.torque.z() - (wx * jy - wy * jx)) * inv.inertia.z();
+  if (lag) {
+    for (int k = 0; k < 4; ++k) d.df[k] = (f_cmd[k] - y.f[k]) * inv.tau;
+  } else {
+    d.df.setZero();
+  }
   return d;
 }
 
