@@ -61,6 +61,28 @@ std::vector<unsigned char> run_noisy(int threads, std::uint64_t seed) {
   return snapshot(s);
 }
 
+// Sends every agent of both simulations to its mirror image through the vertical axis at height
+// z: they fly across the swarm.
+void mirror_targets(sim::Simulation& a, sim::Simulation& b, double z) {
+  for (int i = 0; i < a.num_agents(); ++i) {
+    const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), z);
+    a.set_target(i, r);
+    b.set_target(i, r);
+  }
+}
+
+// Agent i's inbox holds the same messages (sender, stamp, tube) in both simulations.
+::testing::AssertionResult same_inbox(const sim::Simulation& a, const sim::Simulation& b, int i) {
+  const auto& ia = a.inbox(i);
+  const auto& ib = b.inbox(i);
+  if (ia.size() != ib.size())
+    return ::testing::AssertionFailure() << "agent " << i << ": " << ia.size() << " vs " << ib.size() << " messages";
+  for (std::size_t m = 0; m < ia.size(); ++m)
+    if (ia[m].sender != ib[m].sender || ia[m].stamp != ib[m].stamp || ia[m].p0 != ib[m].p0)
+      return ::testing::AssertionFailure() << "agent " << i << ", message " << m;
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace
 
 TEST(Simulation, SameSeedGivesBitIdenticalRuns) {
@@ -386,12 +408,7 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
     sim::SimConfig naive_cfg = c;
     naive_cfg.brute_force_neighbours = true;
     sim::Simulation a(c), b(naive_cfg);
-    for (int i = 0; i < a.num_agents(); ++i) {
-      // Mirror targets: agents fly across the swarm (direct mode: they collide).
-      const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 1.2);
-      a.set_target(i, r);
-      b.set_target(i, r);
-    }
+    mirror_targets(a, b, 1.2);  // direct mode: they collide
     std::uint64_t violations = 0;
     for (int k = 0; k < 600; ++k) {
       a.step();
@@ -403,13 +420,7 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
         ASSERT_EQ(ra.nearest, rb.nearest);
         ASSERT_EQ(ra.nearest_id, rb.nearest_id);
         ASSERT_EQ(ra.violation, rb.violation);
-        const auto& ia = a.inbox(i);
-        const auto& ib = b.inbox(i);
-        ASSERT_EQ(ia.size(), ib.size()) << "agent " << i << " step " << k;
-        for (std::size_t m = 0; m < ia.size(); ++m) {
-          ASSERT_EQ(ia[m].sender, ib[m].sender);
-          ASSERT_EQ(ia[m].stamp, ib[m].stamp);
-        }
+        ASSERT_TRUE(same_inbox(a, b, i)) << "step " << k;
       }
       ASSERT_EQ(a.record().violations.size(), b.record().violations.size());
       for (std::size_t v = 0; v < a.record().violations.size(); ++v) {
@@ -517,26 +528,15 @@ TEST(Channel, ACompleteChannelNeedsNoMerge) {
   sim::SimConfig merged = c;
   merged.channel.range = 1e7;  // finite, but beyond every pair
   sim::Simulation a(c), b(merged);
-  for (int i = 0; i < a.num_agents(); ++i) {
-    const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 1.2);
-    a.set_target(i, r);
-    b.set_target(i, r);
-  }
+  mirror_targets(a, b, 1.2);
   std::size_t total = 0;
   for (int k = 0; k < 400; ++k) {
     a.step();
     b.step();
     ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
     for (int i = 0; i < a.num_agents(); ++i) {
-      const auto& ia = a.inbox(i);
-      const auto& ib = b.inbox(i);
-      ASSERT_EQ(ia.size(), ib.size()) << "agent " << i << " step " << k;
-      for (std::size_t m = 0; m < ia.size(); ++m) {
-        ASSERT_EQ(ia[m].sender, ib[m].sender);
-        ASSERT_EQ(ia[m].stamp, ib[m].stamp);
-        ASSERT_EQ(ia[m].p0, ib[m].p0);
-      }
-      total += ia.size();
+      ASSERT_TRUE(same_inbox(a, b, i)) << "step " << k;
+      total += a.inbox(i).size();
     }
   }
   EXPECT_GT(total, 400u * 64u);  // neighbours were heard
