@@ -116,6 +116,7 @@ void Simulation::reset() {
   targets_.resize(n);
   gov_.assign(n, governor::State{});
   ctrl_.assign(n, control::ControlOutput{});
+  ref_.assign(n, Vec3::Zero());
   floor_cleared_.assign(n, 2);
   mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
   land_point_.assign(n, Vec3::Zero());
@@ -490,6 +491,7 @@ void Simulation::phase_physics() {
     const auto mode = static_cast<FlightMode>(mode_[i]);
     if (mode == FlightMode::Disarmed) {
       ctrl_[i] = control::ControlOutput{};
+      ref_[i] = gov_[i].v;
       continue;
     }
     Vec3 ref = gov_[i].v;
@@ -518,6 +520,7 @@ void Simulation::phase_physics() {
       }
     }
     ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], ref);
+    ref_[i] = ref;
   }
   record_.violations.clear();
   record_.min_separation = 1e9;
@@ -546,7 +549,7 @@ void Simulation::phase_physics() {
     rec.vel = x.v;
     rec.q = x.q;
     rec.w = x.w;
-    rec.v = gov_[i].v;
+    rec.v = ref_[i];  // = the governor's v, except in the last part of a landing
     rec.r = targets_[i];
     rec.f = x.f;
     rec.f_cmd = ctrl_[i].f_cmd;

@@ -162,6 +162,7 @@ class Simulation {
   std::vector<Vec3> targets_;
   std::vector<governor::State> gov_;
   std::vector<control::ControlOutput> ctrl_;
+  std::vector<Vec3> ref_;  // the reference the controller tracked this step (the record's v)
   // Channel: history of broadcast messages (ring of delay+2 steps: the slot delivered last step
   // is still intact while the next one is delivered) and per-receiver inboxes, which point into
   // the ring or, for messages kept from earlier deliveries, into per-receiver copies. Both are

@@ -15,7 +15,7 @@ struct AgentRecord {
   Vec3 vel = Vec3::Zero();    // velocity, m/s
   Quat q = Quat::Identity();  // attitude body→world, (w, x, y, z)
   Vec3 w = Vec3::Zero();      // body rates, rad/s
-  Vec3 v = Vec3::Zero();      // applied reference, m
+  Vec3 v = Vec3::Zero();      // applied reference (what the controller tracked: the governor's v, or the touch-down reference in the last part of a landing), m
   Vec3 r = Vec3::Zero();      // operator target, m
   Vec4 f = Vec4::Zero();      // motor thrusts, N (actual, after saturation and lag)
   Vec4 f_cmd = Vec4::Zero();  // motor thrust commands, N (after saturation)

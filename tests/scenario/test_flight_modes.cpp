@@ -84,10 +84,16 @@ double land_and_check(sim::Simulation& sim, int agent, double max_time) {
   double window[50] = {};
   int k = 0;
   const double t_end = sim.time() + max_time;
+  double ref_low = 1e9;  // lowest applied reference recorded
   while (sim.time() < t_end && !sim.states()[static_cast<std::size_t>(agent)].landed) {
     sim.step();
-    window[k++ % 50] = -sim.record().agents[static_cast<std::size_t>(agent)].vel.z();
+    const sim::AgentRecord& rec = sim.record().agents[static_cast<std::size_t>(agent)];
+    window[k++ % 50] = -rec.vel.z();
+    ref_low = std::min(ref_low, rec.v.z());
   }
+  // The record's reference is what the controller tracked: it goes down to the floor with the
+  // drone (not held at the governor's floor margin).
+  EXPECT_LT(ref_low, floor_z + sim.config().agent_radius) << "reference held above the floor";
   for (double v : window) v_touch = std::max(v_touch, v);
   EXPECT_TRUE(sim.states()[static_cast<std::size_t>(agent)].landed) << "not on the floor after " << max_time << " s";
   EXPECT_DOUBLE_EQ(sim.states()[static_cast<std::size_t>(agent)].p.z(), floor_z);
