@@ -51,6 +51,29 @@ Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); 
 
 }  // namespace
 
+bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int self,
+                          std::span<const governor::Message* const> msgs) {
+  const Eigen::Vector2d c = ref.head<2>();
+  // Horizontal distance from the column to the part of segment [a, b] below `top` (none: 1e9).
+  auto dist_below = [&](const Vec3& a, const Vec3& b) {
+    Vec3 lo = a, hi = b;
+    if (lo.z() > hi.z()) std::swap(lo, hi);
+    if (lo.z() >= top) return 1e9;
+    if (hi.z() > top) hi = lo + (hi - lo) * ((top - lo.z()) / (hi.z() - lo.z()));
+    const Eigen::Vector2d p = lo.head<2>(), d = (hi - lo).head<2>();
+    const double dd = d.squaredNorm();
+    const double t = dd > 1e-18 ? std::clamp((c - p).dot(d) / dd, 0.0, 1.0) : 0.0;
+    return (p + t * d - c).norm();
+  };
+  for (const governor::Message* mp : msgs) {
+    const governor::Message& m = *mp;
+    if (m.sender == self || m.sender < 0) continue;
+    const double need = 2.0 * agent_radius + std::max(0.0, m.radius) + 0.05;
+    if (dist_below(m.p, m.p) < need || dist_below(m.v, m.v) < need || dist_below(m.p0, m.p1) < need) return false;
+  }
+  return true;
+}
+
 Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
   if (const std::string e = cfg_.validate(); !e.empty()) throw std::invalid_argument(e);
   dt_control_ = 1.0 / cfg_.control_rate;
@@ -506,15 +529,7 @@ void Simulation::phase_physics() {
       if (std::isnan(zt) && (!cfg_.use_governor || (ref.z() <= zone && near)))
         zt = std::min(ref.z(), measured_[i].p.z());
       if (!std::isnan(zt)) {
-        bool clear = true;
-        for (const governor::Message* mp : inbox_[box_][i]) {
-          const governor::Message& m = *mp;
-          if (m.sender == i || m.sender < 0) continue;
-          for (const Vec3& q : {m.p, m.v, m.p0, m.p1}) {
-            const double dxy = (q - ref).head<2>().norm();
-            if (dxy < 2.0 * cfg_.agent_radius + m.radius + 0.05 && q.z() < zt + cfg_.agent_radius) clear = false;
-          }
-        }
+        const bool clear = landing_column_clear(ref, zt + cfg_.agent_radius, cfg_.agent_radius, i, inbox_[box_][i]);
         if (clear) zt = std::max(zt - kTouchdownSpeed * dt_control_, floor_z - 0.05);
         ref.z() = zt;
       }

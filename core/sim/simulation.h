@@ -76,6 +76,13 @@ enum class FlightMode : std::uint8_t {
 // margin), m/s.
 inline constexpr double kTouchdownSpeed = 0.25;
 
+// Landing column check: true when no object a neighbour broadcast (its position, its reference and
+// its sphere or tube axis of radius msg.radius) comes within 2R + radius + 5 cm, horizontally, of
+// the vertical line through `ref` anywhere below the height `top` (the landing body's top). A
+// tube counts along its whole axis, not only at its ends. Messages from `self` are skipped.
+bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int self,
+                          std::span<const governor::Message* const> msgs);
+
 class Simulation {
  public:
   // Throws std::invalid_argument with a message naming the bad field when cfg is invalid.

@@ -541,3 +541,35 @@ TEST(Channel, ACompleteChannelNeedsNoMerge) {
   }
   EXPECT_GT(total, 400u * 64u);  // neighbours were heard
 }
+
+// The landing column check counts a neighbour's tube along its whole axis below the landing body,
+// not only at its ends and position.
+TEST(Landing, ColumnCheckSeesATubePassingUnderneath) {
+  governor::Message m;
+  m.sender = 1;
+  m.stamp = 0.0;
+  m.radius = 0.05;
+  m.p = m.v = Vec3(0.8, 0.0, 0.3);
+  m.p0 = Vec3(-0.8, 0.0, 0.3);  // axis from -0.8 to 0.8 m in x, right under the column at x = 0
+  m.p1 = Vec3(0.8, 0.0, 0.3);
+  const governor::Message* box[1] = {&m};
+  const Vec3 ref(0.0, 0.0, 0.4);
+  EXPECT_FALSE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  // The same tube above the landing body's top does not block the descent.
+  m.p0.z() = m.p1.z() = m.p.z() = m.v.z() = 0.7;
+  EXPECT_TRUE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  // A slanted tube: only its part below the top counts (here it leaves the column's reach).
+  m.p0 = Vec3(-0.1, 0.0, 0.9);
+  m.p1 = Vec3(1.0, 0.0, 0.1);
+  m.p = m.v = m.p1;
+  EXPECT_TRUE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  m.p0 = Vec3(0.0, 0.0, 0.1);  // now its low end is under the column
+  EXPECT_FALSE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  // Far to the side: clear; its own message: skipped.
+  m.p0 = m.p1 = m.p = m.v = Vec3(0.0, 0.6, 0.2);
+  EXPECT_TRUE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  m.p0 = m.p1 = m.p = m.v = Vec3(0.0, 0.1, 0.2);
+  EXPECT_FALSE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
+  EXPECT_TRUE(sim::landing_column_clear(ref, 0.5, 0.1, 1, box));
+}
+
