@@ -36,13 +36,14 @@ struct Inverses {
       : mass(1.0 / prm.mass), tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0), inertia(prm.inertia.cwiseInverse()) {}
 };
 
-// `fixed`: the wrench of the command when there is no motor lag (constant over the step).
+// `fixed`: the wrench of the command when there is no motor lag (constant over the step); with
+// lag (fixed = null) the wrench of the lagged thrusts y.f.
 Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed,
                  const Y& y) {
   Deriv d;
   // Motor thrust actually produced: the lagged state, or the command directly.
   const bool lag = prm.motor_tau > 0.0;
-  const Wrench wr = fixed ? *fixed : mix(prm, lag ? y.f : f_cmd);
+  const Wrench wr = fixed ? *fixed : mix(prm, y.f);
   // Body z axis (third column of R) of the (possibly slightly non-unit) quaternion, which is
   // normalised inside the step: R = I + s [..] with s = 2/‖q‖², only the column the thrust needs.
   // A stage's quaternion is q₀ + h·k with q₀ unit and k ⊥ q₀ (q̇ = ½ q ⊗ ω), so e = ‖q‖² − 1 =

@@ -168,7 +168,6 @@ void Simulation::reset() {
   delay_steps_ = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
   sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
   sent_key_.assign(sent_.size(), std::vector<InboxKey>(n, InboxKey{-1, -1.0}));
-  sent_v_.assign(sent_.size(), std::vector<Vec3>(n, Vec3::Zero()));
   for (int b = 0; b < 2; ++b) {
     inbox_[b].assign(n, {});
     inbox_key_[b].assign(n, {});
@@ -289,8 +288,6 @@ void Simulation::phase_governor() {
     in.x = &measured_[i];
     in.r = r_i;
     in.inbox_refs = inbox_[box_][i];
-    // Each receiver's inbox is its own allocation: ask for the next one while this one is used.
-    if (i + 1 < n) __builtin_prefetch(inbox_[box_][i + 1].data());
     const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
@@ -309,7 +306,6 @@ void Simulation::exchange() {
   for (int i = 0; i < n; ++i) {
     now[i] = gov_[i].last_msg;
     now_key[i] = InboxKey{now[i].sender, now[i].stamp};
-    sent_v_[k % slots][i] = now[i].v;
   }
   // Deliver the messages sent delay steps ago (visible to the governors from the next step).
   const std::size_t d = static_cast<std::size_t>(delay_steps_);
@@ -331,7 +327,6 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
   const int n = num_agents();
   const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
   const InboxKey* keys = initial ? nullptr : sent_key_[sent_step % sent_.size()].data();
-  const Vec3* sent_v = initial ? nullptr : sent_v_[sent_step % sent_.size()].data();
   last_sent_step_ = sent_step;
   last_initial_ = initial;
   // Sender and stamp of j's message being delivered, from the compact key array.
@@ -358,7 +353,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
 #pragma omp parallel for schedule(static) reduction(max : shift_max, age_max) if (n > kParallelMin)
     for (int j = 0; j < n; ++j) {
       ref_pts_[j] = reach.metric.cwiseProduct(gov_[j].v);
-      sent_w_[j] = reach.metric.cwiseProduct(initial ? gov_[j].last_msg.v : sent_v[j]);
+      sent_w_[j] = reach.metric.cwiseProduct(initial ? gov_[j].last_msg.v : msgs[j].v);
       shift_max = std::max(shift_max, (sent_w_[j] - ref_pts_[j]).norm());
       const InboxKey kj = key_of(j);
       if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
@@ -392,7 +387,7 @@ void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
   const int nb = box_ ^ 1;  // the buffer this delivery writes
   // A complete channel (no loss, unlimited range; an agent whose position is not finite counts as
   // in range): the merge below keeps nothing from the old inbox.
-  const bool complete = !initial && loss == 0.0 && cfg_.channel.range >= 1e8;
+  const bool complete = !initial && !lossy;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):

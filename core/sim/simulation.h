@@ -181,7 +181,6 @@ class Simulation {
   };
   std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
   std::vector<std::vector<InboxKey>> sent_key_;       // [slot][agent]: sender and stamp of sent_
-  std::vector<std::vector<Vec3>> sent_v_;             // [slot][agent]: the reference v of sent_
   std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
   std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
                                                      // pointer chase when merging)
