@@ -39,6 +39,9 @@ std::string SimConfig::validate() const {
   range("channel.delay", channel.delay, 0.0, 1.0, false);
   range("channel.loss", channel.loss, 0.0, 0.999, false);
   range("channel.timeout", channel.timeout, 0.0, 10.0, true);
+  range("stall.time", stall.time, 0.0, 3600.0, true);
+  range("stall.progress", stall.progress, 0.0, 1.0, true);
+  range("stall.away", stall.away, 0.0, 10.0, true);
   if (const std::string e = gains.validate(); !e.empty()) fail("controller: " + e);
   if (agents.empty()) fail("there must be at least one agent");
   if (agents.size() > 100000) fail("at most 100000 agents are supported");

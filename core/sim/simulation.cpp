@@ -144,6 +144,9 @@ void Simulation::reset() {
   mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
   land_point_.assign(n, Vec3::Zero());
   touchdown_z_.assign(n, std::nan(""));
+  stall_target_.assign(n, Vec3::Constant(std::nan("")));
+  stall_best_.assign(n, 0.0);
+  stall_since_.assign(n, 0.0);
   pair_flag_.assign(n, 0);
   a_max_ = 0.0;
   for (const AgentSetup& a : cfg_.agents)
@@ -567,12 +570,29 @@ void Simulation::phase_physics() {
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
     rec.motors_off = mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed);
+    update_stall(i, rec);
     min_sep = std::min(min_sep, rec.nearest);
     min_clear = std::min(min_clear, rec.wall_clearance);
   }
   violations_total_ += record_.violations.size();
   record_.min_separation = min_sep;
   record_.min_clearance = min_clear;
+}
+
+void Simulation::update_stall(int i, AgentRecord& rec) {
+  const StallConfig& c = cfg_.stall;
+  const double t = record_.t;
+  const bool governed = cfg_.use_governor && mode_[i] == static_cast<std::uint8_t>(FlightMode::Flying);
+  const Vec3& r = rec.gov.r_clamped;
+  const double d = (gov_[i].v - r).norm();
+  // Progress (or a new target, or none to reach) restarts the clock.
+  if (!governed || !(d > c.away) || r != stall_target_[i] || d < stall_best_[i] - c.progress) {
+    stall_target_[i] = r;
+    stall_best_[i] = d;
+    stall_since_[i] = t;
+  }
+  rec.stalled_for = t - stall_since_[i];
+  rec.stalled = rec.stalled_for > c.time;
 }
 
 void Simulation::detect_violations(double t, bool final_substep) {

@@ -35,6 +35,15 @@ struct NoiseConfig {
   double velocity_std = 0.0;  // measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
 };
 
+// When an agent counts as stalled (AgentRecord::stalled): governed and flying, its reference is
+// farther than `away` from its (clamped) target and has not come `progress` closer to it for
+// longer than `time`.
+struct StallConfig {
+  double time = 1.0;       // s; valid (0, 3600]
+  double progress = 0.01;  // m; valid (0, 1]
+  double away = 0.1;       // m; valid (0, 10]
+};
+
 struct AgentSetup {
   Vec3 p0 = Vec3::Zero();  // initial position, m
   double yaw0 = 0.0;       // initial yaw, rad
@@ -55,6 +64,7 @@ struct SimConfig {
   std::uint64_t seed = 1;                // seeds noise and channel loss
   NoiseConfig noise;
   ChannelConfig channel;  // the scenario loader copies its timeout into governor.neighbour_timeout
+  StallConfig stall;      // stall diagnostic (AgentRecord::stalled)
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
   // Benchmarks and tests only: with spheres, deliver every message within the interaction radius
@@ -145,6 +155,8 @@ class Simulation {
   void exchange();
   void phase_physics();
   void detect_violations(double t, bool final_substep);
+  // The stall diagnostic of agent i at the end of the step (rec.gov holds its update).
+  void update_stall(int i, AgentRecord& rec);
   // Delivers the messages sent at sent_step (initial: the current ones) for the updates at t_read.
   void deliver(std::uint64_t sent_step, bool initial, double t_read);
   void refresh_pairs(double t, bool record_violations);
@@ -205,6 +217,10 @@ class Simulation {
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
+  // Stall diagnostic: per agent the target last seen, the closest its reference has come to it
+  // since, and when that closest approach was last improved by StallConfig::progress.
+  std::vector<Vec3> stall_target_;
+  std::vector<double> stall_best_, stall_since_;
   world::NeighborGrid grid_;  // builds the neighbour lists
   // Over positions: the step-end pair search and, with tubes, the delivery (at the interaction
   // radius). With spheres the delivery uses a list over the references in the agent metric (W·v),

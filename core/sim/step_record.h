@@ -27,6 +27,8 @@ struct AgentRecord {
   int nearest_id = -1;        // that agent (-1: none within range of the search)
   double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m; the floor is left out while landed, taking off (until the climb after clearing it ends), landing's last part or motors off
   bool violation = false;     // collided or left the room during this step
+  bool stalled = false;       // governed, flying, reference farther than StallConfig::away from the target and not approaching it for longer than StallConfig::time
+  double stalled_for = 0.0;   // time since the reference last approached its target (while away from it), s
   double gov_seconds = 0.0;   // wall time of this agent's governor update, s (not deterministic)
   governor::Diagnostics gov;  // governor diagnostics (zero in direct mode)
 };
