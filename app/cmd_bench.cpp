@@ -142,12 +142,22 @@ void usage(std::FILE* f) {
                "Defaults: --agents 4,16,64,256,1024,4096,16384 --dsm all --protocol spheres --threads 1,2\n"
                "--reps 5 --warmup 0. --warmup S first flies S simulated seconds untimed (agents moving,\n"
                "larger neighbour sets: the cost in steady flight). Swarm: a 0.6 m lattice in two layers\n"
-               "(0.9 m, 1.7 m), targets 0.4 m away.\n");
+               "(0.9 m, 1.7 m), targets 0.4 m away (--workload lattice, the default).\n"
+               "derg bench --workload swap: the crowd benchmark (antipodal swaps; see its --help).\n");
 }
 
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
+  // The crowd workload has its own options (cmd_bench_swap.cpp).
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--workload") == 0) {
+      if (i + 1 < argc && std::strcmp(argv[i + 1], "swap") == 0) return cmd_bench_swap(argc, argv);
+      if (i + 1 < argc && std::strcmp(argv[i + 1], "lattice") == 0) break;
+      std::fprintf(stderr, "derg bench: --workload expects lattice (the default) or swap, got '%s'\n",
+                   i + 1 < argc ? argv[i + 1] : "nothing");
+      return 2;
+    }
   BenchOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -161,6 +171,8 @@ int cmd_bench(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
+    } else if (a == "--workload") {
+      ++i;  // lattice (checked above)
     } else if (a == "--json") {
       o.json = true;
     } else if (a == "--agents" || a == "--threads") {

@@ -1,0 +1,330 @@
+// derg bench --workload swap: the crowd benchmark. Every (N, layout, DSM, protocol) flies the
+// antipodal swap (core/scenario/swap_workload.h) with full Crazyflie dynamics until every agent
+// is within 0.1 m of its goal at once (the makespan) or the duration ends, and reports arrival,
+// safety (violations, minimum separation), stalls and cost (governor time per agent update,
+// real-time factor).
+#include "app/commands.h"
+#include "core/scenario/swap_workload.h"
+#include "core/sim/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace derg::app {
+
+namespace {
+
+constexpr double kArriveTol = 0.1;  // an agent has arrived within this distance of its goal, m
+
+struct SwapOptions {
+  std::vector<int> agents{8, 64, 512};
+  std::vector<scenario::SwapLayout> layouts{scenario::SwapLayout::Sphere, scenario::SwapLayout::Room};
+  std::vector<governor::DsmType> dsms{governor::DsmType::Lyapunov, governor::DsmType::OptimalLyapunov,
+                                      governor::DsmType::Trajectory};
+  std::vector<governor::Protocol> protocols{governor::Protocol::Spheres, governor::Protocol::Tubes};
+  int threads = 2;
+  double duration = 60.0;  // simulated seconds at most, s
+  bool json = false;
+  std::string write_scenario;  // write the first configuration's scenario file here and stop
+  std::vector<std::pair<std::string, std::string>> sets;  // --set NAME=VALUE governor overrides
+};
+
+// Applies one --set override; false when the name or value is not known.
+bool apply_set(governor::GovernorConfig& g, const std::string& name, const std::string& value) {
+  if (name == "sphere_adaptive" && (value == "true" || value == "false")) {
+    g.sphere_adaptive = value == "true";
+    return true;
+  }
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0') return false;
+  if (name == "alpha_a") g.alpha_a = x;
+  else if (name == "zeta_a") g.zeta_a = x;
+  else if (name == "delta_a") g.delta_a = x;
+  else if (name == "sphere_radius") g.sphere_radius = x;
+  else if (name == "dsm_length") g.dsm_length = x;
+  else if (name == "neighbour_growth") g.neighbour_growth = x;
+  else if (name == "rho_max") g.rho_max = x;
+  else if (name == "tube_radius_max") g.tube_radius_max = x;
+  else return false;
+  return true;
+}
+
+struct SwapRow {
+  int agents = 0;
+  std::string layout, dsm, protocol;
+  double makespan = -1.0;            // s (< 0: not all arrived within the duration)
+  double arrived30 = 0, arrived60 = 0;  // fraction of agents within kArriveTol of the goal at 30 s / 60 s
+  double sim_time = 0;               // simulated time flown, s
+  std::uint64_t violations = 0;
+  double min_separation = 1e9;       // m
+  double gov_us = 0;                 // governor wall time per agent update, µs
+  double rtf = 0;                    // real-time factor (simulated / wall time)
+  double stalled_max = 0;            // largest number of agents stalled at once
+  double stall_time = 0;             // total agent-seconds spent stalled, s
+};
+
+int arrived(const sim::Simulation& s, const std::vector<Vec3>& goals) {
+  int k = 0;
+  for (int i = 0; i < s.num_agents(); ++i) k += (s.states()[i].p - goals[i]).norm() <= kArriveTol;
+  return k;
+}
+
+SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o) {
+  using clock = std::chrono::steady_clock;
+  scenario::SwapWorkload w = scenario::make_swap(spec);
+  for (const auto& [k, v] : o.sets) apply_set(w.sim.governor, k, v);
+  omp_set_num_threads(o.threads);
+  sim::Simulation s(w.sim);
+  for (int i = 0; i < s.num_agents(); ++i) s.set_target(i, w.goals[i]);
+  SwapRow row;
+  row.agents = s.num_agents();
+  row.layout = scenario::kSwapLayoutNames[static_cast<int>(spec.layout)];
+  row.dsm = governor::kDsmTypeNames[static_cast<int>(spec.dsm)];
+  row.protocol = governor::kProtocolNames[static_cast<int>(spec.protocol)];
+  const double n = s.num_agents();
+  double gov_sum = 0;
+  std::uint64_t steps = 0;
+  bool done30 = false;
+  const auto t0 = clock::now();
+  while (s.time() < o.duration - 1e-9) {
+    s.step();
+    ++steps;
+    const sim::StepRecord& rec = s.record();
+    row.min_separation = std::min(row.min_separation, rec.min_separation);
+    int stalled = 0;
+    for (const sim::AgentRecord& a : rec.agents) {
+      gov_sum += a.gov_seconds;
+      stalled += a.stalled;
+    }
+    row.stalled_max = std::max(row.stalled_max, static_cast<double>(stalled));
+    row.stall_time += stalled * (1.0 / w.sim.control_rate);
+    if (!done30 && s.time() >= 30.0 - 1e-9) {
+      row.arrived30 = arrived(s, w.goals) / n;
+      done30 = true;
+    }
+    if (steps % 10 == 0 && arrived(s, w.goals) == s.num_agents()) {
+      row.makespan = s.time();
+      break;
+    }
+  }
+  const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+  row.sim_time = s.time();
+  const double frac = arrived(s, w.goals) / n;
+  if (row.makespan >= 0) {
+    // The run stops once every agent is there: it has arrived by 30 s and by 60 s too.
+    if (!done30) row.arrived30 = 1.0;
+    row.arrived60 = 1.0;
+  } else {
+    if (!done30) row.arrived30 = frac;
+    row.arrived60 = frac;
+  }
+  row.violations = s.violation_count();
+  row.gov_us = steps > 0 ? 1e6 * gov_sum / (static_cast<double>(steps) * n) : 0.0;
+  row.rtf = wall > 0 ? row.sim_time / wall : 0.0;
+  return row;
+}
+
+void usage(std::FILE* f) {
+  std::fprintf(f,
+               "usage: derg bench --workload swap [--layout sphere|room|all] [--agents N[,N...]]\n"
+               "                  [--dsm lyapunov|optimal_lyapunov|trajectory|all] [--protocol spheres|tubes|all]\n"
+               "                  [--threads T] [--duration S] [--json] [--write-scenario FILE]\n"
+               "Antipodal swap with full Crazyflie dynamics: agents on a Fibonacci sphere of radius\n"
+               "max(1, sqrt(N*0.36/(4*pi))) m (goal: the antipodal point) or on a cubic lattice of 0.6 m\n"
+               "(goal: the point reflection through its centre), 1.5 m from every wall; R = 0.15 m,\n"
+               "kappa = 1 m/s, every other setting default. Each run flies until every agent is within\n"
+               "0.1 m of its goal (the makespan) or --duration (default 60 s) ends, and reports arrival at\n"
+               "30 s and 60 s, violations, minimum separation, stalls, governor time per agent update and\n"
+               "the real-time factor. --write-scenario writes the first configuration as a scenario file\n"
+               "(derg run / derg gui open it) and runs nothing.\n"
+               "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
+}
+
+bool parse_list(const char* arg, std::vector<int>& out) {
+  out.clear();
+  std::string s(arg);
+  std::size_t pos = 0;
+  while (pos <= s.size()) {
+    const std::size_t comma = s.find(',', pos);
+    const std::string tok = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    char* end = nullptr;
+    const long v = std::strtol(tok.c_str(), &end, 10);
+    if (tok.empty() || *end != '\0' || v < 1 || v > 10000) return false;
+    out.push_back(static_cast<int>(v));
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return !out.empty();
+}
+
+}  // namespace
+
+int cmd_bench_swap(int argc, char** argv) {
+  SwapOptions o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto need = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "derg bench: %s needs a value\n", what);
+        return nullptr;
+      }
+      return argv[++i];
+    };
+    if (a == "--workload") {
+      if (!need("--workload")) return 2;  // checked by the caller
+    } else if (a == "--help" || a == "-h") {
+      usage(stdout);
+      return 0;
+    } else if (a == "--json") {
+      o.json = true;
+    } else if (a == "--agents") {
+      const char* v = need("--agents");
+      if (!v) return 2;
+      if (!parse_list(v, o.agents)) {
+        std::fprintf(stderr, "derg bench: --agents expects whole numbers in [1, 10000] separated by commas, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--layout") {
+      const char* v = need("--layout");
+      if (!v) return 2;
+      const std::string l = v;
+      o.layouts.clear();
+      if (l == "sphere" || l == "all") o.layouts.push_back(scenario::SwapLayout::Sphere);
+      if (l == "room" || l == "all") o.layouts.push_back(scenario::SwapLayout::Room);
+      if (o.layouts.empty()) {
+        std::fprintf(stderr, "derg bench: --layout expects sphere, room or all, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--dsm") {
+      const char* v = need("--dsm");
+      if (!v) return 2;
+      const std::string d = v;
+      o.dsms.clear();
+      for (int k = 0; k < 3; ++k)
+        if (d == "all" || d == governor::kDsmTypeNames[k]) o.dsms.push_back(static_cast<governor::DsmType>(k));
+      if (o.dsms.empty()) {
+        std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--protocol") {
+      const char* v = need("--protocol");
+      if (!v) return 2;
+      const std::string p = v;
+      o.protocols.clear();
+      if (p == "spheres" || p == "all") o.protocols.push_back(governor::Protocol::Spheres);
+      if (p == "tubes" || p == "all") o.protocols.push_back(governor::Protocol::Tubes);
+      if (o.protocols.empty()) {
+        std::fprintf(stderr, "derg bench: --protocol expects spheres, tubes or all, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--threads") {
+      const char* v = need("--threads");
+      if (!v) return 2;
+      char* end = nullptr;
+      const long t = std::strtol(v, &end, 10);
+      if (*end != '\0' || t < 1 || t > 256) {
+        std::fprintf(stderr, "derg bench: --threads expects a whole number in [1, 256], got '%s'\n", v);
+        return 2;
+      }
+      o.threads = static_cast<int>(t);
+    } else if (a == "--duration") {
+      const char* v = need("--duration");
+      if (!v) return 2;
+      char* end = nullptr;
+      o.duration = std::strtod(v, &end);
+      if (*end != '\0' || !(o.duration > 0.0 && o.duration <= 3600.0)) {
+        std::fprintf(stderr, "derg bench: --duration expects simulated seconds in (0, 3600], got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--set") {
+      const char* v = need("--set");
+      if (!v) return 2;
+      const std::string kv = v;
+      const std::size_t eq = kv.find('=');
+      governor::GovernorConfig probe;
+      if (eq == std::string::npos || !apply_set(probe, kv.substr(0, eq), kv.substr(eq + 1))) {
+        std::fprintf(stderr, "derg bench: --set expects NAME=VALUE with a governor setting, got '%s'\n", v);
+        return 2;
+      }
+      o.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else if (a == "--write-scenario") {
+      const char* v = need("--write-scenario");
+      if (!v) return 2;
+      o.write_scenario = v;
+    } else {
+      std::fprintf(stderr, "derg bench: unknown option '%s' for --workload swap\n", a.c_str());
+      usage(stderr);
+      return 2;
+    }
+  }
+  if (!o.write_scenario.empty()) {
+    scenario::SwapSpec spec;
+    spec.layout = o.layouts.front();
+    spec.agents = o.agents.front();
+    spec.dsm = o.dsms.front();
+    spec.protocol = o.protocols.front();
+    const std::string text = scenario::swap_scenario_yaml(spec, scenario::make_swap(spec), o.duration);
+    std::ofstream f(o.write_scenario, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) {
+      std::fprintf(stderr, "derg bench: cannot write '%s'\n", o.write_scenario.c_str());
+      return 1;
+    }
+    std::printf("wrote %s\n", o.write_scenario.c_str());
+    return 0;
+  }
+  std::vector<SwapRow> rows;
+  if (!o.json)
+    std::printf("%6s %-6s %-16s %-8s %9s %6s %6s %5s %8s %8s %8s %9s %7s\n", "agents", "layout", "dsm", "protocol",
+                "makespan", "arr30", "arr60", "viol", "min sep", "stall", "stall s", "gov us", "x rt");
+  for (int n : o.agents)
+    for (scenario::SwapLayout layout : o.layouts)
+      for (governor::Protocol protocol : o.protocols)
+        for (governor::DsmType dsm : o.dsms) {
+          scenario::SwapSpec spec;
+          spec.layout = layout;
+          spec.agents = n;
+          spec.dsm = dsm;
+          spec.protocol = protocol;
+          const SwapRow r = run_one(spec, o);
+          rows.push_back(r);
+          if (!o.json) {
+            char mk[32] = "-";
+            if (r.makespan >= 0) std::snprintf(mk, sizeof mk, "%.2f s", r.makespan);
+            std::printf("%6d %-6s %-16s %-8s %9s %6.3f %6.3f %5llu %8.3f %8.0f %8.1f %9.2f %7.2f\n", r.agents,
+                        r.layout.c_str(), r.dsm.c_str(), r.protocol.c_str(), mk, r.arrived30, r.arrived60,
+                        static_cast<unsigned long long>(r.violations), r.min_separation, r.stalled_max, r.stall_time,
+                        r.gov_us, r.rtf);
+            std::fflush(stdout);
+          }
+        }
+  if (o.json) {
+    std::printf("[\n");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const SwapRow& r = rows[k];
+      std::printf("  {\"workload\": \"swap\", \"agents\": %d, \"layout\": \"%s\", \"dsm\": \"%s\", \"protocol\": \"%s\", "
+                  "\"threads\": %d, \"makespan_s\": %s, \"arrived_30s\": %.4f, \"arrived_60s\": %.4f, "
+                  "\"sim_time_s\": %.3f, \"violations\": %llu, \"min_separation_m\": %.4f, \"stalled_max\": %.0f, "
+                  "\"stall_time_s\": %.3f, \"governor_us_per_agent\": %.3f, \"realtime_factor\": %.4f}%s\n",
+                  r.agents, r.layout.c_str(), r.dsm.c_str(), r.protocol.c_str(), o.threads,
+                  r.makespan >= 0 ? std::to_string(r.makespan).c_str() : "null", r.arrived30, r.arrived60,
+                  r.sim_time, static_cast<unsigned long long>(r.violations), r.min_separation, r.stalled_max,
+                  r.stall_time, r.gov_us, r.rtf, k + 1 < rows.size() ? "," : "");
+    }
+    std::printf("]\n");
+  }
+  return 0;
+}
+
+}  // namespace derg::app
