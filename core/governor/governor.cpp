@@ -380,6 +380,8 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
     if (!tubes) {
       dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
+      // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
+      if (c.sphere_adaptive) own_rad = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P));
     } else if (!m.isotropic) {
       // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
       dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
@@ -422,6 +424,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
       const double q = pr.ball_max / c.sphere_radius;
       dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+      if (c.sphere_adaptive) own_rad = std::min(c.sphere_radius, std::max(pr.ball_max, reachT));
     } else {
       // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
       // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
@@ -490,8 +493,12 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     Vec3 wd;  // towards the neighbour, in the metric space
     if (!tubes) {
       // Spheres: both objects are points (the references), no segment search.
-      s_ij = 2.0 * c.sphere_radius;
       infl = sphere_inflation(m, age, in.Ts);
+      // Adaptive spheres (§6.4): the neighbour's radius may have grown since its stamp, at most
+      // by (neighbour_growth − 1)·u_max per second, never beyond S.
+      s_ij = !c.sphere_adaptive ? 2.0 * c.sphere_radius
+                                : own_rad + std::min(c.sphere_radius, std::max(0.0, msg.radius) +
+                                                                          (c.neighbour_growth - 1.0) * infl);
       wd = W.cwiseProduct(msg.v) - a0;
       dist = wd.norm();
     } else {
@@ -528,7 +535,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * circ_dir;
     if (g <= c.delta_a) add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
-    if (tubes) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
+    if (tubes || c.sphere_adaptive) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
     // §6.3: a stale neighbour this close freezes v (its motion is no longer bounded by data).
     if (stale) dsm[kDsmStale] = 0.0;
   }
@@ -558,7 +565,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   out.p = x.p;
   if (!tubes) {
     out.p0 = out.p1 = v_new;
-    out.radius = c.sphere_radius;
+    out.radius = own_rad;
   } else {
     out.p0 = own0;
     out.p1 = own1;

@@ -47,7 +47,7 @@ struct GovernorConfig {
   double alpha_a = 0.15;   // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
 
   // --- agent separation geometry (§2.4, §6, §7) ---
-  double sphere_radius = 0.2;     // fixed sphere radius S of the sphere protocol (§6.1), m; default 0.2, valid (0, 2]
+  double sphere_radius = 0.4;     // sphere radius S of the sphere protocol (§6.1; adaptive spheres: the largest, §6.4), m; default 0.4, valid (0, 2]
   double tube_radius_max = 0.3;   // cap S⊥_max on the adaptive tube / level-ball radius (§7 step 2), m; default 0.3, valid (0, 2]
   bool agent_xy_only = false;     // agent distance measured in xy only (vertical-cylinder separation, §2.4), default false
   double agent_z_scale = 1.0;     // vertical distances divided by this in the agent metric (downwash; ≥ 1 keeps it conservative), 1; default 1, valid [1, 10]
@@ -59,6 +59,9 @@ struct GovernorConfig {
   // --- exchange robustness (§6.3) ---
   double neighbour_timeout = 0.1;  // a message older than this is stale (pass ChannelConfig::timeout), s; default 0.1, valid (0, 100]
   double neighbour_growth = 2.5;   // a neighbour's tube may grow by this × (κ·rho_max) × age since its stamp, 1; default 2.5, valid [1, 10]
+
+  // --- adaptive spheres (§6.4) ---
+  bool sphere_adaptive = true;  // sphere protocol: broadcast the own level ball (≤ sphere_radius) instead of S and add the pair DSM; default true
 };
 
 // Names of the DSM terms, in the order of Diagnostics::dsm.
@@ -66,7 +69,7 @@ enum DsmTerm : int {
   kDsmThrust = 0,  // total-thrust interval (Lyapunov Γ_T, §3.2/3.3, or predicted thrust, §3.5)
   kDsmWalls,       // room walls, floor and ceiling (min over the six planes)
   kDsmObstacles,   // vertical cylinders
-  kDsmAgents,      // pairwise tube separation (tube protocol, §7 step 5)
+  kDsmAgents,      // pairwise separation of tubes (§7 step 5) or adaptive spheres (§6.4)
   kDsmOwnSet,      // own sphere S (§6.1) or own tube/level ball ≤ S⊥_max (§7 step 2)
   kDsmTerminal,    // terminal invariant-set check of the prediction (§3.5 last paragraph)
   kDsmStale,       // 0 when a nearby neighbour's message is older than the timeout (§6.3)

@@ -3,6 +3,7 @@ if(TARGET derg::scenario)
   derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_flight_modes.cpp test_inputs_events.cpp
                 LIBS derg::scenario TIMEOUT 120)
   derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
+  derg_add_test(test_arrival test_arrival.cpp LIBS derg::scenario TIMEOUT 600)
   # Shipped scenarios. OpenMP threads sleep instead of spinning while they wait: on a shared
   # machine with more runnable threads than cores, spinning makes the large swarm 5-10x slower.
   add_executable(test_scenario_shipped test_shipped.cpp)

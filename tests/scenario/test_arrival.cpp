@@ -1,0 +1,209 @@
+// Liveness: the shipped scenarios complete with both exchange protocols, and the antipodal-swap
+// workload (core/scenario/swap_workload.h) arrives, with zero violations, measured in the closed
+// loop with full Crazyflie dynamics.
+#include "core/scenario/loader.h"
+#include "core/scenario/runner.h"
+#include "core/scenario/swap_workload.h"
+#include "core/sim/simulation.h"
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <tuple>
+
+namespace derg::scenario {
+namespace {
+
+using governor::DsmType;
+using governor::Protocol;
+
+// ---- shipped scenarios, both protocols --------------------------------------------------------
+
+class ShippedArrival : public ::testing::TestWithParam<std::tuple<const char*, Protocol>> {};
+
+TEST_P(ShippedArrival, EveryTargetIsReachedWithZeroViolations) {
+  const auto [file, protocol] = GetParam();
+  LoadError err;
+  Scenario sc = load_scenario(test::asset(file), err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  sc.sim.governor.protocol = protocol;
+  // The scripts end soon after their last target (the default scenario 4 s after a jump across
+  // the room): fly on long enough to see whether every agent gets there.
+  sc.duration += 20.0;
+  RunOptions o;
+  RunSummary s;
+  std::string rerr;
+  ASSERT_TRUE(run_scenario(sc, o, s, rerr)) << rerr;
+  std::printf("%s", summary_text(s).c_str());
+  EXPECT_EQ(s.violations, 0u) << "min separation " << s.min_separation << " m";
+  // Every agent reaches its last target before the end (within the settle tolerance, for good).
+  for (const AgentSummary& a : s.per_agent) {
+    ASSERT_FALSE(a.settles.empty()) << a.name;
+    const Settle& last = a.settles.back();
+    EXPECT_TRUE(last.time.has_value()) << a.name << " never settled at its last target (" << last.target.transpose()
+                                       << "), set at " << last.t_change << " s";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Assets, ShippedArrival,
+    ::testing::Combine(::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml", "swap32.yaml"),
+                       ::testing::Values(Protocol::Spheres, Protocol::Tubes)),
+    [](const ::testing::TestParamInfo<std::tuple<const char*, Protocol>>& i) {
+      std::string n = std::get<0>(i.param);
+      n = n.substr(0, n.find('.'));
+      return n + "_" + governor::kProtocolNames[static_cast<int>(std::get<1>(i.param))];
+    });
+
+// ---- the swap workload ------------------------------------------------------------------------
+
+TEST(SwapWorkload, SphereLayoutFollowsTheDefinition) {
+  SwapSpec spec;
+  spec.layout = SwapLayout::Sphere;
+  spec.agents = 512;
+  const SwapWorkload w = make_swap(spec);
+  ASSERT_EQ(w.sim.agents.size(), 512u);
+  const double rs = std::sqrt(512 * 0.36 / (4 * M_PI));
+  EXPECT_NEAR(w.sphere_radius, rs, 1e-12);
+  const Vec3 c = 0.5 * (w.sim.world.room.min + w.sim.world.room.max);
+  EXPECT_NEAR(w.sim.world.room.min.z(), 0.0, 1e-12);
+  double min_d = 1e9;
+  for (std::size_t i = 0; i < w.sim.agents.size(); ++i) {
+    const Vec3 p = w.sim.agents[i].p0;
+    EXPECT_NEAR((p - c).norm(), rs, 1e-9);  // on the sphere
+    EXPECT_LT((w.goals[i] + p - 2.0 * c).norm(), 1e-9);  // goal antipodal
+    // 1.5 m from every side of the room.
+    EXPECT_NEAR(w.sim.world.room.max.x() - c.x(), rs + 1.5, 1e-9);
+    for (std::size_t j = 0; j < i; ++j) min_d = std::min(min_d, (p - w.sim.agents[j].p0).norm());
+  }
+  EXPECT_GT(min_d, 2.0 * spec.agent_radius);  // no agent starts overlapping another
+  // Point 0: z = 1 − 1/N at azimuth 0.
+  EXPECT_NEAR(w.sim.agents[0].p0.z() - c.z(), rs * (1.0 - 1.0 / 512), 1e-9);
+  EXPECT_NEAR(w.sim.agents[0].p0.y(), 0.0, 1e-12);
+}
+
+TEST(SwapWorkload, SmallSwarmsUseASphereOfOneMetre) {
+  SwapSpec spec;
+  spec.agents = 8;
+  EXPECT_DOUBLE_EQ(make_swap(spec).sphere_radius, 1.0);
+}
+
+TEST(SwapWorkload, RoomLayoutIsAFullLatticeReflectedThroughItsCentre) {
+  SwapSpec spec;
+  spec.layout = SwapLayout::Room;
+  spec.agents = 60;  // rounded up to 4 × 4 × 4
+  const SwapWorkload w = make_swap(spec);
+  ASSERT_EQ(w.sim.agents.size(), 64u);
+  const Vec3 c = 0.5 * (w.sim.world.room.min + w.sim.world.room.max);
+  for (std::size_t i = 0; i < w.sim.agents.size(); ++i) {
+    const Vec3 p = w.sim.agents[i].p0;
+    EXPECT_LT((w.goals[i] + p - 2.0 * c).norm(), 1e-9);
+    for (int a = 0; a < 3; ++a) {
+      const double k = (p[a] - c[a]) / 0.6 + 1.5;  // lattice index 0..3
+      EXPECT_NEAR(k, std::round(k), 1e-9);
+    }
+  }
+  EXPECT_NEAR(w.sim.world.room.max.x() - c.x(), 0.9 + 1.5, 1e-9);
+}
+
+TEST(SwapWorkload, ScenarioFileLoadsBackToTheSameSwap) {
+  SwapSpec spec;
+  spec.layout = SwapLayout::Sphere;
+  spec.agents = 16;
+  spec.protocol = Protocol::Spheres;
+  spec.dsm = DsmType::OptimalLyapunov;
+  const SwapWorkload w = make_swap(spec);
+  test::TempDir dir("swap");
+  const std::string path = dir.write("swap.yaml", swap_scenario_yaml(spec, w, 40.0));
+  LoadError err;
+  const Scenario sc = load_scenario(path, err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  ASSERT_EQ(sc.sim.agents.size(), w.sim.agents.size());
+  EXPECT_EQ(sc.duration, 40.0);
+  EXPECT_EQ(sc.sim.agent_radius, spec.agent_radius);
+  EXPECT_EQ(sc.sim.governor.protocol, Protocol::Spheres);
+  EXPECT_EQ(sc.sim.governor.dsm, DsmType::OptimalLyapunov);
+  EXPECT_EQ(sc.sim.governor.kappa, 1.0);
+  EXPECT_EQ(sc.sim.world.room.min, w.sim.world.room.min);
+  EXPECT_EQ(sc.sim.world.room.max, w.sim.world.room.max);
+  for (std::size_t i = 0; i < w.sim.agents.size(); ++i) EXPECT_EQ(sc.sim.agents[i].p0, w.sim.agents[i].p0);
+  ASSERT_EQ(sc.script.size(), w.goals.size());
+  for (const TargetCommand& c : sc.script) {
+    EXPECT_EQ(c.t, 0.0);
+    EXPECT_EQ(c.r, w.goals[static_cast<std::size_t>(c.agent)]);
+  }
+}
+
+struct SwapResult {
+  double makespan = -1;  // s (< 0: not all arrived)
+  std::uint64_t violations = 0;
+  double min_separation = 1e9;
+  double stalled_time = 0;  // agent-seconds stalled
+};
+
+SwapResult fly_swap(const SwapSpec& spec, double t_max) {
+  const SwapWorkload w = make_swap(spec);
+  sim::Simulation s(w.sim);
+  for (int i = 0; i < s.num_agents(); ++i) s.set_target(i, w.goals[static_cast<std::size_t>(i)]);
+  SwapResult r;
+  while (s.time() < t_max) {
+    s.step();
+    r.min_separation = std::min(r.min_separation, s.record().min_separation);
+    for (const sim::AgentRecord& a : s.record().agents) r.stalled_time += a.stalled ? 0.002 : 0.0;
+    int in = 0;
+    for (int i = 0; i < s.num_agents(); ++i) in += (s.states()[i].p - w.goals[static_cast<std::size_t>(i)]).norm() <= 0.1;
+    if (in == s.num_agents()) {
+      r.makespan = s.time();
+      break;
+    }
+  }
+  r.violations = s.violation_count();
+  return r;
+}
+
+// Eight agents, both layouts: with tubes every agent arrives sooner than ORCA's makespan on the
+// same benchmark (9.8 s, kinematic agents); with spheres within twice the tube makespan.
+TEST(SwapArrival, EightAgentsArriveWithBothProtocols) {
+  for (SwapLayout layout : {SwapLayout::Sphere, SwapLayout::Room}) {
+    SwapSpec spec;
+    spec.layout = layout;
+    spec.agents = 8;
+    spec.protocol = Protocol::Tubes;
+    const SwapResult tubes = fly_swap(spec, 30.0);
+    spec.protocol = Protocol::Spheres;
+    const SwapResult spheres = fly_swap(spec, 30.0);
+    const char* name = kSwapLayoutNames[static_cast<int>(layout)];
+    std::printf("%s: tubes %.2f s (min separation %.3f m), spheres %.2f s (%.3f m)\n", name, tubes.makespan,
+                tubes.min_separation, spheres.makespan, spheres.min_separation);
+    EXPECT_EQ(tubes.violations, 0u) << name;
+    EXPECT_EQ(spheres.violations, 0u) << name;
+    EXPECT_GE(tubes.min_separation, 0.3) << name;
+    EXPECT_GE(spheres.min_separation, 0.3) << name;
+    EXPECT_GT(tubes.makespan, 0.0) << name << ": not every agent arrived with tubes within 30 s";
+    EXPECT_LE(tubes.makespan, 9.8) << name;
+    EXPECT_GT(spheres.makespan, 0.0) << name << ": not every agent arrived with spheres within 30 s";
+    EXPECT_LE(spheres.makespan, 2.0 * tubes.makespan) << name;
+  }
+}
+
+// Sixty-four agents on the sphere with tubes: everyone arrives, nobody touches.
+TEST(SwapArrival, SixtyFourAgentsOnASphereArriveWithTubes) {
+  SwapSpec spec;
+  spec.layout = SwapLayout::Sphere;
+  spec.agents = 64;
+  spec.protocol = Protocol::Tubes;
+  const SwapResult r = fly_swap(spec, 40.0);
+  std::printf("64 on the sphere, tubes: makespan %.2f s, min separation %.3f m, %.1f agent-s stalled\n", r.makespan,
+              r.min_separation, r.stalled_time);
+  EXPECT_EQ(r.violations, 0u);
+  EXPECT_GE(r.min_separation, 0.3);
+  EXPECT_GT(r.makespan, 0.0) << "not every agent arrived within 40 s";
+}
+
+}  // namespace
+}  // namespace derg::scenario
