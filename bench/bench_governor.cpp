@@ -1,4 +1,4 @@
-// One governor update (erg-theory.md §11) per DSM type and protocol with 0, 8 and 32 neighbours.
+// One governor update (docs/theory.md §11) per DSM type and protocol with 0, 8 and 32 neighbours.
 // Neighbours sit on a ring around the agent, half of them inside the influence region.
 // DSM index 3 is the trajectory DSM with the early stop disabled: always the full horizon
 // (2 s at 10 ms, 200 RK4 + controller steps), the worst case.

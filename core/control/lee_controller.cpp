@@ -1,4 +1,4 @@
-// Lee SE(3) geometric controller without integral term (erg-theory.md §4.2).
+// Lee SE(3) geometric controller without integral term (docs/theory.md §4.2).
 #include "core/control/lee_controller.h"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Primary (pre-stabilising) controller: Lee–Leok–McClamroch SE(3) geometric controller without
-// integral term, as in the Crazyflie firmware's controller_lee.c (erg-theory.md §4.2).
+// integral term, as in the Crazyflie firmware's controller_lee.c (docs/theory.md §4.2).
 //
 //   F_d = g e₃ + K_p (v_ref − p) − K_d ṗ                 (acceleration, per unit mass, m/s²)
 //   T   = m F_d · R e₃,      z_d = F_d / ‖F_d‖,  yaw ψ_d
@@ -8,7 +8,7 @@
 //   motor thrusts = unmix(T, τ), saturated to [f_min, f_max]
 //
 // With a fast attitude loop the translational error e = p − v_ref follows ë = −k_p e − k_d ė,
-// the model the governor assumes (erg-theory.md §3.2, §4.3).
+// the model the governor assumes (docs/theory.md §3.2, §4.3).
 #pragma once
 
 #include "core/common/types.h"
@@ -21,7 +21,7 @@ namespace derg::control {
 
 struct LeeGains {
   // Position gains per unit mass (s^-2) and velocity gains per unit mass (s^-1).
-  // Defaults 7 / 4 (a published Lee variant for the Crazyflie, erg-theory.md §4.2):
+  // Defaults 7 / 4 (a published Lee variant for the Crazyflie, docs/theory.md §4.2):
   // damping ratio 4 / (2√7) = 0.76. Valid kp in (0, 100], kd in (0, 50].
   double kp_xy = 7.0;
   double kp_z = 7.0;

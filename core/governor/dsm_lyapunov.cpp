@@ -1,4 +1,4 @@
-// Quadratic Lyapunov functions of the translational loop (erg-theory.md §3.1–§3.3).
+// Quadratic Lyapunov functions of the translational loop (docs/theory.md §3.1–§3.3).
 #include "core/governor/dsm_lyapunov.h"
 
 #include <Eigen/LU>

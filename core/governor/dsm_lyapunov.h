@@ -1,5 +1,5 @@
 // Quadratic Lyapunov functions of the translational loop and their closed-form thresholds
-// (erg-theory.md §3.1–§3.3).
+// (docs/theory.md §3.1–§3.3).
 //
 // State x = (e, ė) per axis with e = p − v, ė = ṗ (v frozen); axes x, y use the xy gains, z the
 // z gains. V(x) = Σ_axis [e_a ė_a] P_a [e_a ė_a]ᵀ with one 2x2 P_a per axis (block diagonal).

@@ -1,4 +1,4 @@
-// Forward prediction of the nonlinear closed loop (erg-theory.md §3.5, §7).
+// Forward prediction of the nonlinear closed loop (docs/theory.md §3.5, §7).
 #include "core/governor/dsm_trajectory.h"
 
 #include <algorithm>

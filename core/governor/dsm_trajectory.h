@@ -1,5 +1,5 @@
 // Trajectory-based DSM: forward prediction of the full nonlinear closed loop with the applied
-// reference frozen (erg-theory.md §3.5, §7 steps 1–3).
+// reference frozen (docs/theory.md §3.5, §7 steps 1–3).
 //
 // The prediction runs the same Lee controller (control::lee_control, motor saturation included)
 // and the same rigid-body model (model::rk4_step, landing included) as the simulation, with

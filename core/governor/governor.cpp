@@ -1,4 +1,4 @@
-// The per-agent D-ERG update (erg-theory.md §1, §11): v ← v + Ts · Δ · ρ, Δ = max(0, min_j Δ_j).
+// The per-agent D-ERG update (docs/theory.md §1, §11): v ← v + Ts · Δ · ρ, Δ = max(0, min_j Δ_j).
 //
 // [SECTION] 1 make_model: validation and precomputation (thrust interval §4.4, Lyapunov P §3.2/3.3)
 // [SECTION] 2 update: target clamp, DSM terms (Lyapunov §3.1–3.3 or trajectory §3.5),

@@ -1,4 +1,4 @@
-// The per-agent Explicit Reference Governor (erg-theory.md §1, §11): the interface the
+// The per-agent Explicit Reference Governor (docs/theory.md §1, §11): the interface the
 // simulation calls. One shared, read-only Model (configuration and everything precomputed from
 // it, e.g. Lyapunov matrices) and one small State per agent.
 //
@@ -18,7 +18,7 @@
 
 namespace derg::governor {
 
-// What an agent broadcasts each governor step (erg-theory.md §6, §7).
+// What an agent broadcasts each governor step (docs/theory.md §6, §7).
 struct Message {
   int sender = -1;           // agent index
   double stamp = -1.0;       // simulation time the message was made, s (< 0: never received)
@@ -45,7 +45,7 @@ struct State {
   bool started = false;   // v initialised to the measured position
 };
 
-// Starts the governor at the measured position (erg-theory.md §11 item 5).
+// Starts the governor at the measured position (docs/theory.md §11 item 5).
 void reset(const Model& m, State& st, const Vec3& p0);
 
 // Everything one update needs from this agent.

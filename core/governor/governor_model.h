@@ -1,5 +1,5 @@
 // The governor's read-only Model: configuration plus everything precomputed from it
-// (erg-theory.md §3.2–§3.5, §4.4). Internal to core/governor and its tests.
+// (docs/theory.md §3.2–§3.5, §4.4). Internal to core/governor and its tests.
 #pragma once
 
 #include "core/governor/dsm_lyapunov.h"

@@ -1,4 +1,4 @@
-// Navigation field terms (erg-theory.md §2).
+// Navigation field terms (docs/theory.md §2).
 #include "core/governor/nav_field.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Navigation field ρ(r, v) terms (erg-theory.md §2).
+// Navigation field ρ(r, v) terms (docs/theory.md §2).
 #pragma once
 
 #include "core/common/types.h"

@@ -1,4 +1,4 @@
-// Optimally aligned Lyapunov matrix by a 1-D convex search (erg-theory.md §3.3; method in the header).
+// Optimally aligned Lyapunov matrix by a 1-D convex search (docs/theory.md §3.3; method in the header).
 #include "core/governor/optimal_p.h"
 
 #include <Eigen/Eigenvalues>

@@ -1,4 +1,4 @@
-// Optimally aligned quadratic Lyapunov function of one PD axis (erg-theory.md §3.3).
+// Optimally aligned quadratic Lyapunov function of one PD axis (docs/theory.md §3.3).
 //
 // Per axis the translational error x = (e, ė) follows ẋ = A x, A = [[0, 1], [−k_p, −k_d]]
 // (§3.2, §4.3). For a constraint whose active part is |wᵀx| ≤ m (thrust: w = (k_p, k_d);

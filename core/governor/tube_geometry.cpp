@@ -1,4 +1,4 @@
-// Segment geometry for the tube protocol (erg-theory.md §7).
+// Segment geometry for the tube protocol (docs/theory.md §7).
 #include "core/governor/tube_geometry.h"
 
 #include <algorithm>

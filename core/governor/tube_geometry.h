@@ -1,4 +1,4 @@
-// Segment geometry for the tube protocol (erg-theory.md §7 steps 2, 3, 5).
+// Segment geometry for the tube protocol (docs/theory.md §7 steps 2, 3, 5).
 #pragma once
 
 #include "core/common/types.h"

@@ -1,4 +1,4 @@
-// Crazyflie 2.1 physical parameters (erg-theory.md §9). A scenario may override any field.
+// Crazyflie 2.1 physical parameters (docs/theory.md §9). A scenario may override any field.
 #pragma once
 
 #include "core/common/types.h"

@@ -1,4 +1,4 @@
-// Rigid-body quadrotor dynamics, X mixer and RK4 integration (erg-theory.md §4.1).
+// Rigid-body quadrotor dynamics, X mixer and RK4 integration (docs/theory.md §4.1).
 #include "core/model/quadrotor.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Rigid-body quadrotor dynamics with an X-configuration mixer (erg-theory.md §4.1).
+// Rigid-body quadrotor dynamics with an X-configuration mixer (docs/theory.md §4.1).
 //
 //   ṗ = v;  m v̇ = −m g e₃ + T R e₃;  q̇ = ½ q ⊗ (0, ω);  J ω̇ = −ω × Jω + τ;  ḟ = (f_cmd − f)/τ_m
 //   T  = f₁+f₂+f₃+f₄

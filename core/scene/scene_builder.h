@@ -41,7 +41,7 @@ struct Layers {
   bool hud = true;         // time, mode, violations, per-agent DSM bars (Δ/κ)
 };
 
-// Evaluates the navigation field ρ (unitless, erg-theory.md §2.5) that agent `agent` would
+// Evaluates the navigation field ρ (unitless, docs/theory.md §2.5) that agent `agent` would
 // follow with its applied reference at `v`; false when unavailable.
 using FieldFn = std::function<bool(int agent, const Vec3& v, Vec3& rho)>;
 

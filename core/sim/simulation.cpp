@@ -1,4 +1,4 @@
-// The swarm simulation's fixed-step loop (architecture.md "One step, as data").
+// The swarm simulation's fixed-step loop (docs/architecture.md "One step, as data").
 #include "core/sim/simulation.h"
 
 #include "core/common/rng.h"

@@ -1,5 +1,5 @@
 // The swarm simulation: fixed-step loop decoupled from wall time, two-phase per step
-// (architecture.md "One step, as data"):
+// (docs/architecture.md "One step, as data"):
 //   phase 1, agents in parallel, reading only the previous step's snapshot:
 //       measured state (optionally noisy) + target + inbox -> governor -> applied reference v
 //   exchange: each agent's message -> channel (range, delay, loss) -> neighbours' inboxes
@@ -65,7 +65,7 @@ struct SimConfig {
   std::string validate() const;
 };
 
-// Flight mode of one agent: the operator's land / emergency stop / take-off (users.md).
+// Flight mode of one agent: the operator's land / emergency stop / take-off (README.md, "derg gui").
 enum class FlightMode : std::uint8_t {
   Flying,    // governed (or direct) flight towards the target
   Landing,   // going down to the floor under the landing point, then Disarmed

@@ -1,4 +1,4 @@
-// Arrival times per DSM type (erg-theory.md §3.3 / seed: optimally aligned and trajectory DSMs
+// Arrival times per DSM type (docs/theory.md §3.3: optimally aligned and trajectory DSMs
 // settle faster than the traditional Lyapunov DSM). Also closed-loop tests (i) and (ii).
 #include "tests/governor/sim_helpers.h"
 

@@ -1,4 +1,4 @@
-// The trajectory DSM's prediction (erg-theory.md §3.5) against the real closed loop: the
+// The trajectory DSM's prediction (docs/theory.md §3.5) against the real closed loop: the
 // simulation's 500 Hz Lee controller over 1 kHz RK4 physics, with the reference frozen.
 #include "core/governor/dsm_trajectory.h"
 #include "core/governor/governor.h"

@@ -1,5 +1,5 @@
 // Lee controller: the full nonlinear closed loop against the linear model ë = −k_p e − k_d ė
-// the governor assumes (erg-theory.md §3.2, §4.3).
+// the governor assumes (docs/theory.md §3.2, §4.3).
 #include "core/control/lee_controller.h"
 #include "core/model/quadrotor.h"
 

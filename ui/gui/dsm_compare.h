@@ -1,6 +1,6 @@
 // The "DSM types compared" lesson: three copies of one scenario run side by side, each with
 // its own DSM type (traditional Lyapunov §3.2, optimally aligned Lyapunov §3.3, trajectory
-// prediction §3.5 of erg-theory.md), stepped together and sent the same operator commands, so
+// prediction §3.5 of docs/theory.md), stepped together and sent the same operator commands, so
 // the same target drag reaches all three at once. GuiApp's own simulation is the first copy;
 // this class owns the other two and measures each copy's arrival time after a target change.
 #pragma once

@@ -533,7 +533,7 @@ void Panels::phase(GuiApp& a) {
     ImGui::End();
     return;
   }
-  // Level set {x : xᵀ P x ≤ Γ} of the term along `phase_dir` (erg-theory.md §3.1/3.2).
+  // Level set {x : xᵀ P x ≤ Γ} of the term along `phase_dir` (docs/theory.md §3.1/3.2).
   const double p00 = g.phase_P[0], p01 = 0.5 * (g.phase_P[1] + g.phase_P[2]), p11 = g.phase_P[3];
   const double det = p00 * p11 - p01 * p01;
   const double Gam = std::max(g.Gamma, 0.0);
