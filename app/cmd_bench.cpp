@@ -1,4 +1,4 @@
-// derg bench: how the cost of one simulation step grows with the swarm (issue "scale and speed").
+// derg bench: how the cost of one simulation step grows with the swarm.
 // For each swarm size, DSM type and thread count it times whole Simulation::step() calls at the
 // default rates (governor and controller 500 Hz, physics 1 kHz) after a warm-up, and reports the
 // median of several repetitions. In the same run it times the same swarm with the naive O(N²)

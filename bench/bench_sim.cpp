@@ -1,4 +1,4 @@
-// Physics + controller cost (issue "foundation", item 7): one control period (controller once,
+// Physics + controller cost: one control period (controller once,
 // two RK4 physics substeps at 1 kHz) for N agents, bare and inside the full Simulation::step()
 // in direct mode (adds the measured-state copy, violation detection and the step record).
 #include "core/control/lee_controller.h"

@@ -1,5 +1,5 @@
 // Governor configuration and per-step diagnostics (docs/theory.md §2, §3, §6, §7, §11).
-// The governor issue owns this file; the simulation only stores and forwards these structs.
+// The governor owns these structs; the simulation only stores and forwards them.
 // Every GovernorConfig field says unit, default and valid range; make_model() checks them and
 // names the offending field.
 #pragma once

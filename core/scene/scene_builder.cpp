@@ -189,7 +189,7 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
       const std::size_t stride = pts.size() > share + 1 ? (pts.size() - 1 + share - 1) / share : 1;
       const std::size_t m = pts.size();
       for (std::size_t b = m > 0 ? (m - 1) % stride + stride : 1; b < m; b += stride) {
-        const float age = static_cast<float>(b) / static_cast<float>(m);  // oldest first, as before
+        const float age = static_cast<float>(b) / static_cast<float>(m);  // oldest first (fainter)
         out.lines.push_back({pts[b - stride], pts[b], with_alpha(col, 0.08f + 0.6f * age), 2.0f});
       }
     }

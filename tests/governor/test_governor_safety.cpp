@@ -166,10 +166,10 @@ void nine_agent_letters(const std::vector<Protocol>& protos, int expect_formed) 
 
 TEST(Safety, NineAgentLettersTubesNoViolationAllFormed) { nine_agent_letters({Protocol::Tubes}, 4); }
 
-// The sphere protocol forms all four letters too. It used to stop at three: the U swaps the top
-// and bottom of the column next to the −x wall, and §2.4's xy circulation vanishes for a
-// neighbour straight above, so the two sat in a limit cycle (nf_agent_circulation_dir fixes it);
-// and a neighbour that left the delivery radius left a message that aged into a stale one.
+// The sphere protocol forms all four letters too. The U is the hard one: it swaps the top and
+// bottom of the column next to the −x wall, where §2.4's xy circulation vanishes for a neighbour
+// straight above (without nf_agent_circulation_dir's pole blend the two sit in a limit cycle),
+// and a neighbour leaving the delivery radius must not leave a message that ages into a stale one.
 TEST(Safety, NineAgentLettersSpheresNoViolationAllFormed) { nine_agent_letters({Protocol::Spheres}, 4); }
 
 // A channel with delay (s) and loss (probability), a 0.1 s timeout the governor uses too, and a seed.
