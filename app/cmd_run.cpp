@@ -10,15 +10,12 @@
 #include <string>
 #include <unistd.h>
 
-#ifdef DERG_HAVE_SCENARIO
 #include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
-#endif
 
-#if defined(DERG_HAVE_RENDER) && __has_include("ui/render/frame_output.h")
+#ifdef DERG_HAVE_RENDER
 #include "ui/render/frame_output.h"
-#define DERG_RUN_FRAMES 1
 #endif
 
 namespace derg::app {
@@ -46,23 +43,15 @@ void run_usage(std::FILE* out) {
                "exit: 0 ok, 1 run/output error, 2 invalid scenario or usage, 3 violation (--fail-on-violation)\n");
 }
 
-#ifdef DERG_HAVE_SCENARIO
 bool parse_double(const char* s, double& out) {
   char* end = nullptr;
   out = std::strtod(s, &end);
   return end && *end == '\0' && end != s;
 }
-#endif
 
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-#ifndef DERG_HAVE_SCENARIO
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "derg run: this build has no scenario support (derg::scenario missing)\n");
-  return 2;
-#else
   std::string scenario_path, out_dir = "derg-out", inputs_path, record_path, frames_dir, video;
   bool fail_on_violation = false, no_script = false, quiet = false;
   double fps = 30.0, duration = 0.0;
@@ -165,11 +154,11 @@ int cmd_run(int argc, char** argv) {
   }
 
   // Frames and video through the EGL renderer.
-#ifdef DERG_RUN_FRAMES
+#ifdef DERG_HAVE_RENDER
   std::unique_ptr<ui::FrameOutput> frames;
 #endif
   if (!frames_dir.empty() || !video.empty()) {
-#ifdef DERG_RUN_FRAMES
+#ifdef DERG_HAVE_RENDER
     ui::FrameOptions fo;
     fo.frames_dir = frames_dir;
     fo.video_path = video;
@@ -209,7 +198,7 @@ int cmd_run(int argc, char** argv) {
   std::string rerr;
   const bool ok = scenario::run_scenario(sc, opts, sum, rerr);
   if (tty) std::printf("\n");
-#ifdef DERG_RUN_FRAMES
+#ifdef DERG_HAVE_RENDER
   if (frames) {
     std::string ferr;
     if (!frames->close(ferr) && ok) {
@@ -232,7 +221,6 @@ int cmd_run(int argc, char** argv) {
     return 3;
   }
   return 0;
-#endif
 }
 
 }  // namespace derg::app

@@ -6,17 +6,11 @@
 #include <cstdio>
 #include <string>
 
-#ifdef DERG_HAVE_SCENARIO
 #include "core/scenario/loader.h"
-#endif
 
 namespace derg::app {
 
 int cmd_validate(int argc, char** argv) {
-#ifndef DERG_HAVE_SCENARIO
-  std::fprintf(stderr, "derg validate: this build has no scenario support (derg::scenario missing)\n");
-  return 2;
-#else
   if (argc < 2) {
     std::fprintf(stderr, "usage: derg validate SCENARIO.yaml [SCENARIO.yaml ...]\n");
     return 2;
@@ -43,7 +37,6 @@ int cmd_validate(int argc, char** argv) {
                 sc.sim.world.cylinders.size());
   }
   return bad ? 1 : 0;
-#endif
 }
 
 }  // namespace derg::app

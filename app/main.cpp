@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "--version") {
-    std::printf("derg 0.1.0\n");
+    std::printf("derg %s\n", DERG_VERSION);
     return 0;
   }
   if (cmd == "run") return derg::app::cmd_run(argc - 1, argv + 1);

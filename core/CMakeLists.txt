@@ -10,8 +10,12 @@ add_custom_target(derg_check_core_includes
   COMMENT "Checking that core/ includes no graphics headers")
 add_dependencies(derg_core derg_check_core_includes)
 
-foreach(sub common model control world governor sim scenario scene)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+add_subdirectory(common)
+add_subdirectory(model)
+add_subdirectory(control)
+add_subdirectory(world)
+add_subdirectory(governor)
+add_subdirectory(sim)
+add_subdirectory(scene)
+# derg::scenario: a library of its own over derg::core (adds yaml-cpp).
+add_subdirectory(scenario)

@@ -3,12 +3,7 @@
 add_library(derg_scenario STATIC
   yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp runner.cpp default_scenario.cpp)
 add_library(derg::scenario ALIAS derg_scenario)
-if(TARGET yaml-cpp::yaml-cpp)
-  set(DERG_YAML_TARGET yaml-cpp::yaml-cpp)
-else()
-  set(DERG_YAML_TARGET yaml-cpp)
-endif()
-target_link_libraries(derg_scenario PUBLIC derg::core ${DERG_YAML_TARGET} PRIVATE derg_warnings)
+target_link_libraries(derg_scenario PUBLIC derg::core yaml-cpp::yaml-cpp PRIVATE derg_warnings)
 
 # The default scenario is embedded from assets/scenarios/default.yaml (regenerated when it changes).
 set(DERG_DEFAULT_YAML ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml)
