@@ -11,11 +11,5 @@ add_library(derg_gui STATIC ${DERG_GUI_SOURCES})
 add_library(derg::gui ALIAS derg_gui)
 target_compile_definitions(derg_gui PRIVATE GL_GLEXT_PROTOTYPES=1
                            DERG_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(derg_gui PUBLIC derg::core derg::render PkgConfig::IMGUI glfw OpenGL::GL
-                      yaml-cpp::yaml-cpp PRIVATE derg_warnings)
-target_link_libraries(derg_gui PUBLIC derg::teleop)
-foreach(lib derg::scenario)
-  if(TARGET ${lib})
-    target_link_libraries(derg_gui PUBLIC ${lib})
-  endif()
-endforeach()
+target_link_libraries(derg_gui PUBLIC derg::core derg::render derg::teleop derg::scenario PkgConfig::IMGUI glfw
+                      OpenGL::GL yaml-cpp::yaml-cpp PRIVATE derg_warnings)
