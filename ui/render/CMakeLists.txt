@@ -15,7 +15,3 @@ target_include_directories(derg_render PRIVATE ${DERG_STB_INCLUDE_DIR})
 target_compile_definitions(derg_render PRIVATE GL_GLEXT_PROTOTYPES=1)
 target_link_libraries(derg_render PUBLIC derg::core OpenGL::GL OpenGL::EGL
                       PRIVATE ${DERG_STB_LIBRARY} derg_warnings)
-
-# Stand-alone check of the headless path: 4 drones for 2 s, one PNG.
-add_executable(derg_render_demo render_demo.cpp)
-target_link_libraries(derg_render_demo PRIVATE derg::render derg_warnings)
