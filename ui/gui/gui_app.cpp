@@ -1031,9 +1031,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   notice_time_ = std::max(0.0, notice_time_ - dt);
   ++frame_;
   if (quit_after_frame_ || ev.close_requested) res.quit = true;
-  if (have_script_ && script_pos_ >= script_.actions.size() && script_.last_frame() < frame_ && !res.quit) {
-    // A script without `quit` leaves the app running for the user.
-  }
+  // A script without `quit` leaves the app running for the user once its last action is done.
   res.idle = paused_ && !mouse_.dragging() && step_requests_ == 0 && !video_ && !have_script_;
 
   const auto t5 = clock::now();
