@@ -14,7 +14,7 @@
 
 #include "core/governor/governor.h"
 #include "core/governor/governor_config.h"
-#include "core/world/neighbor_grid.h"
+#include "core/world/neighbour_grid.h"
 
 #include <algorithm>
 #include <array>
@@ -321,7 +321,7 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
       }
   } else if (n > 400 && range < 0.5 * diag) {
     // Sparse: neighbour grid, O(N).
-    world::NeighborGrid grid;
+    world::NeighbourGrid grid;
     grid.build(pts, range);
     for (int i = 0; i < n; ++i)
       grid.for_each_within(i, range, [&](int j) {

@@ -67,7 +67,7 @@ std::string SimConfig::validate() const {
       p0[i] = agents[i].p0;
       if (agents[i].landed) p0[i].z() = world.room.min.z();
     }
-    world::NeighborGrid grid;
+    world::NeighbourGrid grid;
     grid.build(p0, 2.0 * agent_radius);
     std::vector<int> nb;
     int reported = 0;

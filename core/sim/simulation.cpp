@@ -671,7 +671,7 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   }
 }
 
-void Simulation::NeighbourList::ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid) {
+void Simulation::NeighbourList::ensure(const std::vector<Vec3>& pts, double r, world::NeighbourGrid& grid) {
   const int n = static_cast<int>(pts.size());
   // Valid while r + 2·(largest displacement since the build) ≤ radius: a pair within r now was
   // within radius at the build. Non-finite points force a rebuild.

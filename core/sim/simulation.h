@@ -13,7 +13,7 @@
 #include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
 #include "core/sim/step_record.h"
-#include "core/world/neighbor_grid.h"
+#include "core/world/neighbour_grid.h"
 #include "core/world/room.h"
 
 #include <cstdint>
@@ -157,7 +157,7 @@ class Simulation {
     std::vector<Vec3> at;
     double radius = -1.0;      // m (< 0: not built)
     std::uint64_t builds = 0;  // rebuilds since construction
-    void ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid);
+    void ensure(const std::vector<Vec3>& pts, double r, world::NeighbourGrid& grid);
   };
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
@@ -205,7 +205,7 @@ class Simulation {
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
-  world::NeighborGrid grid_;  // builds the neighbour lists
+  world::NeighbourGrid grid_;  // builds the neighbour lists
   // Over positions: the step-end pair search and, with tubes, the delivery (at the interaction
   // radius). With spheres the delivery uses a list over the references in the agent metric (W·v),
   // where whether a message can act is a distance (governor::SphereReach).

@@ -1,1 +1,1 @@
-target_sources(derg_core PRIVATE room.cpp neighbor_grid.cpp)
+target_sources(derg_core PRIVATE room.cpp neighbour_grid.cpp)

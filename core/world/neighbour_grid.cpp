@@ -1,19 +1,19 @@
 // Uniform hashed grid, built by a counting sort (deterministic order).
-#include "core/world/neighbor_grid.h"
+#include "core/world/neighbour_grid.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace derg::world {
 
-std::int64_t NeighborGrid::coord(double x) const {
+std::int64_t NeighbourGrid::coord(double x) const {
   // Non-finite or far-away coordinates share one clamped cell instead of overflowing the cast.
   const double c = std::floor(x / cell_);
   if (!(c > -1e15 && c < 1e15)) return c > 0 ? 1000000000000000 : -1000000000000000;
   return static_cast<std::int64_t>(c);
 }
 
-std::uint64_t NeighborGrid::bucket_of(std::int64_t cx, std::int64_t cy, std::int64_t cz) const {
+std::uint64_t NeighbourGrid::bucket_of(std::int64_t cx, std::int64_t cy, std::int64_t cz) const {
   // Large primes (Teschner et al. 2003 spatial hashing), masked to the table size.
   const std::uint64_t h = static_cast<std::uint64_t>(cx) * 73856093ull ^
                           static_cast<std::uint64_t>(cy) * 19349663ull ^
@@ -21,7 +21,7 @@ std::uint64_t NeighborGrid::bucket_of(std::int64_t cx, std::int64_t cy, std::int
   return h & mask_;
 }
 
-void NeighborGrid::build(const std::vector<Vec3>& points, double cell) {
+void NeighbourGrid::build(const std::vector<Vec3>& points, double cell) {
   pts_ = &points;
   cell_ = cell > 0.0 && std::isfinite(cell) ? cell : 1.0;
   const std::size_t n = points.size();
@@ -50,7 +50,7 @@ void NeighborGrid::build(const std::vector<Vec3>& points, double cell) {
   }
 }
 
-void NeighborGrid::query(int i, double radius, std::vector<int>& out) const {
+void NeighbourGrid::query(int i, double radius, std::vector<int>& out) const {
   out.clear();
   for_each_within(i, radius, [&](int j) { out.push_back(j); });
   std::sort(out.begin(), out.end());

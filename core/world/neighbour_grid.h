@@ -12,7 +12,7 @@
 
 namespace derg::world {
 
-class NeighborGrid {
+class NeighbourGrid {
  public:
   // Rebuilds the grid over `points` with cell edge `cell` (m, > 0).
   void build(const std::vector<Vec3>& points, double cell);
@@ -45,7 +45,7 @@ class NeighborGrid {
 };
 
 template <class Fn>
-void NeighborGrid::for_each_within(int i, double radius, Fn&& fn) const {
+void NeighbourGrid::for_each_within(int i, double radius, Fn&& fn) const {
   const Vec3& pi = (*pts_)[i];
   const std::int64_t c[3] = {coord(pi.x()), coord(pi.y()), coord(pi.z())};
   // A ball of radius ≤ cell/2 touches at most 2 cells per axis: the point's own and the one on
