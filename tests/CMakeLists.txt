@@ -33,9 +33,15 @@ function(derg_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
-add_subdirectory(model)
-add_subdirectory(governor)
-add_subdirectory(sim)
-add_subdirectory(scenario)
-add_subdirectory(render)
-add_subdirectory(gui)
+add_subdirectory(common)    # core/common
+add_subdirectory(model)     # core/model
+add_subdirectory(control)   # core/control
+add_subdirectory(world)     # core/world
+add_subdirectory(governor)  # core/governor
+add_subdirectory(sim)       # core/sim
+add_subdirectory(scenario)  # core/scenario
+add_subdirectory(scene)     # core/scene
+add_subdirectory(teleop)    # teleop
+add_subdirectory(render)    # ui/render
+add_subdirectory(gui)       # ui/gui
+add_subdirectory(app)       # app

@@ -1,6 +1,5 @@
-# GUI and teleop tests: teleop maths (no GL), the GuiApp offscreen through EGL (no window
-# system), and the real `derg` window under Xvfb.
-derg_add_test(test_teleop test_teleop.cpp LIBS derg::teleop TIMEOUT 60)
+# GUI tests: the GuiApp offscreen through EGL (no window system), and the real `derg` window
+# under Xvfb.
 if(TARGET derg::gui)
   derg_add_test(test_gui_headless test_gui_headless.cpp LIBS derg::gui TIMEOUT 300)
   derg_add_test(test_gui_window test_gui_window.cpp LIBS derg::gui TIMEOUT 300)

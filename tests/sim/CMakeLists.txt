@@ -1,1 +1,3 @@
-derg_add_test(test_sim test_simulation.cpp test_neighbour_grid.cpp test_tick_clock.cpp TIMEOUT 300)
+# Simulation loop, channel, violations, neighbour lists; flight modes and landing (scenarios
+# built through the loader).
+derg_add_test(test_sim test_simulation.cpp test_flight_modes.cpp LIBS derg::scenario TIMEOUT 300)

@@ -1,0 +1,21 @@
+# The command line (app/): validate, run and --version through the derg executable.
+file(GLOB DERG_SHIPPED_SCENARIOS ${PROJECT_SOURCE_DIR}/assets/scenarios/*.yaml)
+add_test(NAME cli_validate_shipped COMMAND derg validate ${DERG_SHIPPED_SCENARIOS})
+add_test(NAME cli_validate_rejects_bad
+         COMMAND derg validate ${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml)
+set_tests_properties(cli_validate_rejects_bad PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_run_default
+         COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-default --duration 3 --quiet
+                 --fail-on-violation)
+add_test(NAME cli_run_inputs_v2
+         COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-inputs --duration 4 --quiet
+                 --inputs ${CMAKE_CURRENT_SOURCE_DIR}/inputs_v2.csv --fail-on-violation)
+add_test(NAME cli_run_invalid_writes_nothing
+         COMMAND ${CMAKE_COMMAND} -DDERG=$<TARGET_FILE:derg>
+                 -DSCENARIO=${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli-invalid
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_invalid.cmake)
+# `derg --version` prints the project version of CMakeLists.txt's project(VERSION).
+string(REPLACE "." "\\." DERG_VERSION_RE "${PROJECT_VERSION}")
+add_test(NAME cli_version COMMAND derg --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "^derg ${DERG_VERSION_RE}\n$")
