@@ -1,5 +1,5 @@
 // The swarm simulation: fixed-step loop decoupled from wall time, two-phase per step
-// (architecture.md "One step, as data"):
+// (docs/architecture.md "One step, as data"):
 //   phase 1, agents in parallel, reading only the previous step's snapshot:
 //       measured state (optionally noisy) + target + inbox -> governor -> applied reference v
 //   exchange: each agent's message -> channel (range, delay, loss) -> neighbours' inboxes
@@ -13,7 +13,7 @@
 #include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
 #include "core/sim/step_record.h"
-#include "core/world/neighbor_grid.h"
+#include "core/world/neighbour_grid.h"
 #include "core/world/room.h"
 
 #include <cstdint>
@@ -75,7 +75,7 @@ struct SimConfig {
   std::string validate() const;
 };
 
-// Flight mode of one agent: the operator's land / emergency stop / take-off (users.md).
+// Flight mode of one agent: the operator's land / emergency stop / take-off (README.md, "derg gui").
 enum class FlightMode : std::uint8_t {
   Flying,    // governed (or direct) flight towards the target
   Landing,   // going down to the floor under the landing point, then Disarmed
@@ -169,7 +169,7 @@ class Simulation {
     std::vector<Vec3> at;
     double radius = -1.0;      // m (< 0: not built)
     std::uint64_t builds = 0;  // rebuilds since construction
-    void ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid);
+    void ensure(const std::vector<Vec3>& pts, double r, world::NeighbourGrid& grid);
   };
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
@@ -221,7 +221,7 @@ class Simulation {
   // since, and when that closest approach was last improved by StallConfig::progress.
   std::vector<Vec3> stall_target_;
   std::vector<double> stall_best_, stall_since_;
-  world::NeighborGrid grid_;  // builds the neighbour lists
+  world::NeighbourGrid grid_;  // builds the neighbour lists
   // Over positions: the step-end pair search and, with tubes, the delivery (at the interaction
   // radius). With spheres the delivery uses a list over the references in the agent metric (W·v),
   // where whether a message can act is a distance (governor::SphereReach).
