@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -297,7 +298,14 @@ int cmd_bench_swap(int argc, char** argv) {
           spec.agents = n;
           spec.dsm = dsm;
           spec.protocol = protocol;
-          const SwapRow r = run_one(spec, o);
+          SwapRow r;
+          try {
+            r = run_one(spec, o);
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "derg bench: %d agents, %s layout: %s\n", n,
+                         scenario::kSwapLayoutNames[static_cast<int>(layout)], e.what());
+            return 1;
+          }
           rows.push_back(r);
           if (!o.json) {
             char mk[32] = "-";

@@ -60,6 +60,24 @@ INSTANTIATE_TEST_SUITE_P(
       return n + "_" + governor::kProtocolNames[static_cast<int>(std::get<1>(i.param))];
     });
 
+// A start that fixed spheres cannot leave is refused, naming the agents and the spacing needed;
+// adaptive spheres (the default) fly it.
+TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
+  LoadError err;
+  Scenario sc = load_scenario(test::asset("swap16.yaml"), err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  sc.sim.governor.protocol = Protocol::Spheres;
+  EXPECT_EQ(sc.sim.validate(), "");
+  sc.sim.governor.sphere_adaptive = false;
+  sc.sim.governor.sphere_radius = 0.2;  // ring spacing 0.624 m < 2·0.1 + 2·0.2 + 0.03 + 1.5·1.5/500
+  const std::string e = sc.sim.validate();
+  EXPECT_NE(e.find("agents 0 and 1 start 0.62"), std::string::npos) << e;
+  EXPECT_NE(e.find("at least 0.634"), std::string::npos) << e;
+  EXPECT_NE(e.find("sphere_adaptive"), std::string::npos) << e;
+  sc.sim.governor.sphere_radius = 0.19;  // 0.6145 m needed: fits
+  EXPECT_EQ(sc.sim.validate(), "");
+}
+
 // ---- the swap workload ------------------------------------------------------------------------
 
 TEST(SwapWorkload, SphereLayoutFollowsTheDefinition) {
