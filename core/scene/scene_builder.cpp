@@ -53,6 +53,42 @@ Color margin_color(double m) {
   return {0.95f - 0.75f * u, 0.85f, 0.12f + 0.13f * u, 1.0f};
 }
 
+std::string stall_reason(const sim::AgentRecord& a) {
+  if (!a.stalled) return {};
+  const governor::Diagnostics& g = a.gov;
+  char buf[160];
+  // Δ is the speed allowed to v: near 0, a margin holds the reference.
+  if (g.delta < 0.02) {
+    const char* term = g.active >= 0 && g.active < governor::kDsmCount ? governor::kDsmNames[static_cast<std::size_t>(g.active)]
+                                                                      : "a margin";
+    std::snprintf(buf, sizeof buf, "margin: %s holds Delta = %.3f m/s", term, g.delta);
+    return buf;
+  }
+  // Otherwise the field: the largest term opposing the attraction, or the projection.
+  const Vec3 att = g.nf[governor::kNfAttraction];
+  int worst = -1;
+  double worst_against = 0.0;
+  for (int k = 1; k < governor::kNfCount; ++k) {
+    const double against = -g.nf[static_cast<std::size_t>(k)].dot(att);
+    if (against > worst_against) {
+      worst_against = against;
+      worst = k;
+    }
+  }
+  if (g.projected && g.rho.norm() < 0.05) {
+    std::snprintf(buf, sizeof buf, "field: projection onto %d delta layer(s) leaves |rho| = %.2f", g.n_projection,
+                  g.rho.norm());
+    return buf;
+  }
+  if (worst > 0) {
+    std::snprintf(buf, sizeof buf, "field: %s cancels attraction (|rho| = %.2f)",
+                  governor::kNfNames[static_cast<std::size_t>(worst)], g.rho.norm());
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "field: |rho| = %.2f, circling (Delta = %.2f m/s)", g.rho.norm(), g.delta);
+  return buf;
+}
+
 double agent_margin(const sim::SimConfig& cfg, const sim::AgentRecord& a) {
   if (a.violation) return 0.0;
   if (!cfg.use_governor) {
@@ -229,6 +265,10 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     }
     if (L.labels || sel)
       out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + 0.04), agent_name(cfg, i), sel ? kText : kDim, 1.5f});
+    // A stalled drone says so, whatever the label layer (docs/theory.md §14).
+    if (a.stalled)
+      out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + (L.labels || sel ? 0.12 : 0.04)), "stalled",
+                            Color{1.0f, 0.65f, 0.2f, 1.0f}, 1.5f});
   }
 }
 

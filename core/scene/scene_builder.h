@@ -94,6 +94,10 @@ Color agent_color(int i);
 Color margin_color(double m);
 // Normalised margin of one agent in [0, 1]: Δ/κ of its governor (1 when far from constraints).
 double agent_margin(const sim::SimConfig& cfg, const sim::AgentRecord& a);
+// Why a stalled agent waits (docs/theory.md §14), in a few words: the margin that holds Δ near 0
+// (with its DSM term), or the field terms that cancel (attraction against agent or wall repulsion,
+// or the δ-boundary projection). Empty when the agent is not stalled.
+std::string stall_reason(const sim::AgentRecord& a);
 
 class SceneBuilder {
  public:

@@ -422,6 +422,11 @@ void Panels::safety(GuiApp& a) {
       std::snprintf(id, sizeof id, "term%d", k);
       bar(id, d >= 0.5 * governor::kDsmInactive ? 1.0f : static_cast<float>(d / kappa), c, txt, w, k == g.active);
     }
+    // Why it waits (docs/theory.md §14).
+    const sim::AgentRecord& sr = rec.agents[static_cast<std::size_t>(i)];
+    if (sr.stalled)
+      ImGui::TextColored(ImVec4(1.0f, 0.65f, 0.2f, 1.0f), "stalled %.1f s: %s", sr.stalled_for,
+                         scene::stall_reason(sr).c_str());
     ImGui::Separator();
   }
   // Every drone (clipped list for large swarms).
@@ -438,7 +443,7 @@ void Panels::safety(GuiApp& a) {
         std::snprintf(txt, sizeof txt, "%-5s    --  [motors off]%s", agent_name(s.config(), i).c_str(),
                       ar.violation ? "  VIOLATION" : "");
       } else {
-        const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : "";
+        const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : ar.stalled ? "  [stalled]" : "";
         std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
                       active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
       }
@@ -731,6 +736,12 @@ void Panels::status(GuiApp& a, int w, int h) {
   if (landing) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1), "| landing: %d", landing);
+  }
+  int stalled = 0;
+  for (const sim::AgentRecord& r : s.record().agents) stalled += r.stalled;
+  if (stalled) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.0f, 0.65f, 0.2f, 1), "| stalled: %d", stalled);
   }
   if (a.video_) {
     ImGui::SameLine();
