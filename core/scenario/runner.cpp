@@ -71,25 +71,6 @@ class AtomicFile {
   fs::path final_, tmp_;
 };
 
-// Per-agent settling tracker: from a target change, the last step end at which ‖p − r‖ > tol.
-struct SettleTrack {
-  bool active = false;
-  Vec3 r = Vec3::Zero();
-  double t_change = 0.0;
-  double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
-  bool inside = false;         // inside at the latest step
-};
-
-void close_settle(SettleTrack& st, AgentSummary& a) {
-  if (!st.active) return;
-  Settle s;
-  s.t_change = st.t_change;
-  s.target = st.r;
-  if (st.inside) s.time = st.last_outside < 0.0 ? 0.0 : st.last_outside - st.t_change;
-  a.settles.push_back(s);
-  st.active = false;
-}
-
 void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
   num(s, t);
   s += ',';
@@ -174,14 +155,14 @@ std::string log_csv_header() {
 
 bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, std::string& error) {
   out = RunSummary{};
-  std::unique_ptr<sim::Simulation> simp;
+  std::unique_ptr<Session> session;
   try {
-    simp = std::make_unique<sim::Simulation>(sc.sim);
+    session = std::make_unique<Session>(sc, SessionOptions{opts.use_script, opts.inputs});
   } catch (const std::exception& ex) {
     error = std::string("cannot start the simulation: ") + ex.what();
     return false;
   }
-  sim::Simulation& sim = *simp;
+  const sim::Simulation& sim = session->sim();
   const int n = sim.num_agents();
   const double rate = sc.sim.control_rate;
   const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
@@ -204,21 +185,7 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   }
   InputRecorder rec;
   if (!opts.record_inputs.empty() && !rec.open(opts.record_inputs, error)) return false;
-
-  CommandQueue script(opts.use_script ? sc.script : std::vector<TargetCommand>{});
-  CommandQueue inputs(opts.inputs);
-  bool script_on = true;  // a recorded `script,off` (inputs) turns it off
-
-  out.scenario = sc.name;
-  out.source = sc.source;
-  out.agents = n;
-  out.settle_tolerance = sc.outputs.settle_tolerance;
-  out.per_agent.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) out.per_agent[i].name = sc.sim.agents[i].name;
-  std::vector<SettleTrack> settle(static_cast<std::size_t>(n));
-  std::vector<double> gov_sum(static_cast<std::size_t>(n), 0.0);
-  std::vector<Vec3> prev_r = sim.targets();  // targets before any command
-  const double tol = sc.outputs.settle_tolerance;
+  if (rec.is_open()) session->set_recorder(&rec);
 
   // Frames at t = k / fps.
   std::uint64_t next_frame = 0;
@@ -234,67 +201,16 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
 
   std::string buf;
   buf.reserve(1 << 20);
-  double step_sum = 0.0, gov_step_sum = 0.0, gov_all_sum = 0.0;
   int last_progress = -1;
+  std::uint64_t log_rows = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < steps; ++k) {
-    // Commands due at this step's start (script first, then recorded inputs). A recorded
-    // `script,off` stops the script; `script,on` applies its backlog at once (as GuiApp does).
-    InputRecorder* const rp = rec.is_open() ? &rec : nullptr;
-    if (script_on) out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rp));
-    out.commands_applied += static_cast<std::uint64_t>(inputs.apply_due(sim, rp, [&](const TargetCommand& c) {
-      if (c.kind != CommandKind::Script) return;
-      script_on = c.value != 0.0;
-      if (script_on) out.commands_applied += static_cast<std::uint64_t>(script.apply_due(sim, rp));
-    }));
-    const double t_start = sim.time();
-    const auto s0 = std::chrono::steady_clock::now();
-    sim.step();
-    const double st = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-    step_sum += st;
-    out.step_time_max = std::max(out.step_time_max, st);
-
-    // Metrics from this step's record.
+    session->step();
     const sim::StepRecord& r = sim.record();
-    out.violations += r.violations.size();
-    out.min_separation = std::min(out.min_separation, r.min_separation);
-    out.min_clearance = std::min(out.min_clearance, r.min_clearance);
-    for (const sim::Violation& v : r.violations) {
-      if (v.a >= 0 && v.a < n) ++out.per_agent[v.a].violations;
-      if (v.b >= 0 && v.b < n) ++out.per_agent[v.b].violations;
-    }
-    double gov_step = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const sim::AgentRecord& a = r.agents[static_cast<std::size_t>(i)];
-      AgentSummary& as = out.per_agent[static_cast<std::size_t>(i)];
-      as.min_separation = std::min(as.min_separation, a.nearest);
-      as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
-      gov_sum[i] += a.gov_seconds;
-      as.gov_time_max = std::max(as.gov_time_max, a.gov_seconds);
-      gov_step += a.gov_seconds;
-      // Settling: a target change opens a new interval.
-      SettleTrack& tr = settle[static_cast<std::size_t>(i)];
-      if (a.r != prev_r[static_cast<std::size_t>(i)]) {
-        prev_r[static_cast<std::size_t>(i)] = a.r;
-        close_settle(tr, as);
-        tr.active = true;
-        tr.r = a.r;
-        tr.t_change = t_start;
-        tr.last_outside = -1.0;
-      }
-      if (tr.active) {
-        tr.inside = (a.p - tr.r).norm() <= tol;
-        if (!tr.inside) tr.last_outside = r.t;
-      }
-    }
-    gov_step_sum += gov_step;
-    gov_all_sum += gov_step;
-    out.gov_step_max = std::max(out.gov_step_max, gov_step);
-
     // Log rows.
     if (write_log && (k + 1) % decim == 0) {
       for (int i = 0; i < n; ++i) append_row(buf, r.agents[static_cast<std::size_t>(i)], r.t, i);
-      out.log_rows += static_cast<std::uint64_t>(n);
+      log_rows += static_cast<std::uint64_t>(n);
       if (buf.size() > (1u << 20)) {
         if (!log_file.write(buf)) {
           error = "write to log.csv failed";
@@ -312,22 +228,14 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
       }
     }
   }
-  out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (opts.on_finish) opts.on_finish(sim);
-  out.steps = steps;
-  out.sim_time = sim.time();
+  out = session->summary();
+  out.scenario = sc.name;
+  out.source = sc.source;
+  out.wall_time = wall;
   out.real_time_factor = out.wall_time > 0.0 ? out.sim_time / out.wall_time : 0.0;
-  if (steps > 0) {
-    out.step_time_mean = step_sum / static_cast<double>(steps);
-    out.gov_step_mean = gov_step_sum / static_cast<double>(steps);
-    if (n > 0) out.gov_time_mean = gov_all_sum / (static_cast<double>(steps) * n);
-  }
-  for (int i = 0; i < n; ++i) {
-    AgentSummary& as = out.per_agent[static_cast<std::size_t>(i)];
-    if (steps > 0) as.gov_time_mean = gov_sum[i] / static_cast<double>(steps);
-    out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
-    close_settle(settle[static_cast<std::size_t>(i)], as);
-  }
+  out.log_rows = log_rows;
 
   // Commit the outputs.
   if (!rec.close(error)) return false;

@@ -4,30 +4,32 @@
 
 namespace derg::gui {
 
-DsmCompare::DsmCompare(const scenario::Scenario& sc, sim::Simulation& main) : main_(&main), script_(sc.script) {
-  main_view_ = static_cast<int>(main.config().governor.dsm);
+DsmCompare::DsmCompare(const scenario::Scenario& sc, scenario::Session& main) : main_(&main) {
+  main_view_ = static_cast<int>(main.sim().config().governor.dsm);
   for (int k = 0; k < kViews; ++k) {
     dsm_[static_cast<std::size_t>(k)] = static_cast<governor::DsmType>(k);
     if (k == main_view_) continue;
-    sim::SimConfig cfg = main.config();
-    cfg.governor.dsm = static_cast<governor::DsmType>(k);
-    copies_[static_cast<std::size_t>(k)] = std::make_unique<sim::Simulation>(cfg);
+    scenario::Scenario copy = sc;
+    copy.sim = main.sim().config();
+    copy.sim.governor.dsm = static_cast<governor::DsmType>(k);
+    auto& s = copies_[static_cast<std::size_t>(k)];
+    s = std::make_unique<scenario::Session>(copy);
+    if (!main.script_on()) s->set_script(false);
   }
   reset();
 }
 
 sim::Simulation& DsmCompare::sim(int k) {
-  return k == main_view_ ? *main_ : *copies_[static_cast<std::size_t>(k)];
+  return k == main_view_ ? main_->sim() : copies_[static_cast<std::size_t>(k)]->sim();
 }
 
 const sim::Simulation& DsmCompare::sim(int k) const {
-  return k == main_view_ ? *main_ : *copies_[static_cast<std::size_t>(k)];
+  return k == main_view_ ? main_->sim() : copies_[static_cast<std::size_t>(k)]->sim();
 }
 
 void DsmCompare::reset() {
   for (int k = 0; k < kViews; ++k) {
     if (k != main_view_) copies_[static_cast<std::size_t>(k)]->reset();
-    scripts_[static_cast<std::size_t>(k)] = scenario::CommandQueue(script_);
     builders_[static_cast<std::size_t>(k)].reset();
     track_[static_cast<std::size_t>(k)] = Track{};
     track_[static_cast<std::size_t>(k)].r = sim(k).targets();
@@ -38,16 +40,17 @@ void DsmCompare::command(const scenario::TargetCommand& c) {
   if (c.kind == scenario::CommandKind::Governor && c.setting == scenario::governor_setting_index("dsm")) return;
   std::string err;
   for (int k = 0; k < kViews; ++k)
-    if (k != main_view_) scenario::apply_command(*copies_[static_cast<std::size_t>(k)], c, err);
+    if (k != main_view_) copies_[static_cast<std::size_t>(k)]->command(c, err);
 }
 
-void DsmCompare::step_copies(bool play_script) {
-  for (int k = 0; k < kViews; ++k) {
-    if (k == main_view_) continue;
-    sim::Simulation& s = *copies_[static_cast<std::size_t>(k)];
-    if (play_script) scripts_[static_cast<std::size_t>(k)].apply_due(s);
-    s.step();
-  }
+void DsmCompare::set_script(bool on) {
+  for (int k = 0; k < kViews; ++k)
+    if (k != main_view_) copies_[static_cast<std::size_t>(k)]->set_script(on);
+}
+
+void DsmCompare::step_copies() {
+  for (int k = 0; k < kViews; ++k)
+    if (k != main_view_) copies_[static_cast<std::size_t>(k)]->step();
 }
 
 void DsmCompare::observe() {

@@ -1,13 +1,15 @@
 // The "DSM types compared" lesson: three copies of one scenario run side by side, each with
 // its own DSM type (traditional Lyapunov §3.2, optimally aligned Lyapunov §3.3, trajectory
 // prediction §3.5 of erg-theory.md), stepped together and sent the same operator commands, so
-// the same target drag reaches all three at once. GuiApp's own simulation is the first copy;
+// the same target drag reaches all three at once. Each copy is a scenario::Session (script, gate
+// and commands applied as GuiApp's own session applies them); GuiApp's session is the first copy,
 // this class owns the other two and measures each copy's arrival time after a target change.
 #pragma once
 
 #include "core/governor/governor_config.h"
 #include "core/scenario/inputs.h"
 #include "core/scenario/scenario.h"
+#include "core/scenario/session.h"
 #include "core/scene/scene_builder.h"
 #include "core/sim/simulation.h"
 
@@ -22,9 +24,10 @@ class DsmCompare {
  public:
   static constexpr int kViews = 3;  // one view per DSM type, in DsmType order
 
-  // Copies of `sc` with the DSM types other than main's (which is sim 0, owned by the caller).
-  // Throws std::invalid_argument (from the simulation) if a copy cannot be built.
-  DsmCompare(const scenario::Scenario& sc, sim::Simulation& main);
+  // Copies of `sc` (with main's present configuration and script gate) with the DSM types
+  // other than main's (main is owned by the caller). Throws std::invalid_argument (from the
+  // simulation) if a copy cannot be built.
+  DsmCompare(const scenario::Scenario& sc, scenario::Session& main);
 
   // The simulation of view k (0 = the caller's). Views are ordered by DSM type.
   sim::Simulation& sim(int k);
@@ -35,8 +38,10 @@ class DsmCompare {
   // Mirrors an operator command given to the main simulation onto the copies (a change of the
   // DSM type itself is not mirrored: each copy keeps its own).
   void command(const scenario::TargetCommand& c);
-  // Steps the copies once (after the main simulation stepped), applying their script first.
-  void step_copies(bool play_script);
+  // Mirrors the script gate of the main session onto the copies.
+  void set_script(bool on);
+  // Steps the copies' sessions once (after the main one stepped).
+  void step_copies();
   // Watches arrival of every copy (call after each step, main included).
   void observe();
   void reset();  // the copies back to time 0 (the caller resets the main one)
@@ -54,14 +59,12 @@ class DsmCompare {
     std::optional<double> arrival;    // s after t_change
     bool changed = false;             // a change was seen
   };
-  sim::Simulation* main_;
+  scenario::Session* main_;
   std::array<governor::DsmType, kViews> dsm_{};
   int main_view_ = 0;                                  // the view the caller's sim shows
-  std::array<std::unique_ptr<sim::Simulation>, kViews> copies_;  // null at main_view_
-  std::array<scenario::CommandQueue, kViews> scripts_;
+  std::array<std::unique_ptr<scenario::Session>, kViews> copies_;  // null at main_view_
   std::array<scene::SceneBuilder, kViews> builders_;
   std::array<Track, kViews> track_;
-  std::vector<scenario::TargetCommand> script_;
 };
 
 }  // namespace derg::gui

@@ -173,16 +173,19 @@ bool GuiApp::open_scenario(const std::string& path, std::string& error) {
     error = le.str();
     return false;
   }
-  std::unique_ptr<sim::Simulation> s;
+  std::unique_ptr<scenario::Session> s;
   try {
-    s = std::make_unique<sim::Simulation>(sc.sim);
+    s = std::make_unique<scenario::Session>(sc);
   } catch (const std::exception& e) {
     error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + e.what();
     return false;
   }
+  // The script stays off across a load: the new recording starts with `0,script,off`.
+  const bool script_on = !session_ || session_->script_on();
   end_compare();
   scenario_ = std::move(sc);
-  sim_ = std::move(s);
+  session_ = std::move(s);
+  if (!script_on) session_->set_script(false);
   scenario_path_ = path;
   lesson_ = -1;
   lesson_text_.clear();
@@ -207,10 +210,10 @@ bool GuiApp::open_lesson(int index, std::string& error) {
   lesson_ = index;
   lesson_text_ = ls[index].text;
   settings_.show_lesson = true;
-  if (ls[index].governor_off) set_governor(sim_->config().governor, false);
+  if (ls[index].governor_off) set_governor(simulation().config().governor, false);
   if (ls[index].compare_dsm) {
     try {
-      dsm_compare_ = std::make_unique<DsmCompare>(scenario_, *sim_);
+      dsm_compare_ = std::make_unique<DsmCompare>(scenario_, *session_);
     } catch (const std::exception& e) {
       error = std::string("DSM comparison: ") + e.what();
       return false;
@@ -233,18 +236,13 @@ void GuiApp::end_compare() {
 }
 
 void GuiApp::after_load() {
-  recorded_.clear();
-  script_queue_ = scenario::CommandQueue(scenario_.script);
-  // The script stays off across a reset or load: the recording says so.
-  if (!play_script_) recorded_.push_back(scenario::script_command(0.0, false));
   selection_.clear();
-  if (sim_->num_agents() > 0) selection_ = {0};
+  if (simulation().num_agents() > 0) selection_ = {0};
   estop_ = false;
   accum_ = 0.0;
-  violations_seen_ = 0;
-  min_sep_seen_ = min_clear_seen_ = 1e9;
+  min_sep_sampled_ = 1e9;
   hist_.clear();
-  hist_dsm_.assign(static_cast<std::size_t>(sim_->num_agents()), {});
+  hist_dsm_.assign(static_cast<std::size_t>(simulation().num_agents()), {});
   next_sample_t_ = 0.0;
   phase_trail_.clear();
   builder_.reset();
@@ -252,11 +250,9 @@ void GuiApp::after_load() {
 }
 
 void GuiApp::reset() {
-  sim_->reset();
+  session_->reset();
   if (dsm_compare_) dsm_compare_->reset();
-  const auto cmds = std::move(recorded_);
   after_load();
-  (void)cmds;
   notice_ = "reset: time 0, recording restarted";
   notice_time_ = 3.0;
 }
@@ -265,7 +261,7 @@ void GuiApp::select(std::vector<int> agents) {
   std::sort(agents.begin(), agents.end());
   agents.erase(std::unique(agents.begin(), agents.end()), agents.end());
   agents.erase(std::remove_if(agents.begin(), agents.end(),
-                              [&](int a) { return a < 0 || a >= sim_->num_agents(); }),
+                              [&](int a) { return a < 0 || a >= simulation().num_agents(); }),
                agents.end());
   selection_ = std::move(agents);
 }
@@ -273,7 +269,7 @@ void GuiApp::select(std::vector<int> agents) {
 bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
   scenario::InputRecorder rec;
   if (!rec.open(path, error)) return false;
-  for (const auto& c : recorded_)
+  for (const auto& c : session_->recorded())
     if (!rec.record(c, error)) return false;
   return rec.close(error);
 }
@@ -294,10 +290,10 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
     ss << f.rdbuf();
     text = ss.str();
   }
-  const auto& g = sim_->config().governor;
+  const auto& g = simulation().config().governor;
   std::ostringstream gov;
   gov.precision(17);
-  gov << "governor:\n  enabled: " << (sim_->config().use_governor ? "true" : "false") << "\n  dsm: "
+  gov << "governor:\n  enabled: " << (simulation().config().use_governor ? "true" : "false") << "\n  dsm: "
       << governor::kDsmTypeNames[static_cast<int>(g.dsm)] << "\n  protocol: "
       << governor::kProtocolNames[static_cast<int>(g.protocol)] << "\n";
   const std::pair<const char*, double> fields[] = {
@@ -444,8 +440,8 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.ctrl) {
     if (ev.pressed(kKeyP)) screenshot_request_ = shot_buf_;
     if (ev.pressed(kKeyA)) {
-      std::vector<int> all(static_cast<std::size_t>(sim_->num_agents()));
-      for (int i = 0; i < sim_->num_agents(); ++i) all[static_cast<std::size_t>(i)] = i;
+      std::vector<int> all(static_cast<std::size_t>(simulation().num_agents()));
+      for (int i = 0; i < simulation().num_agents(); ++i) all[static_cast<std::size_t>(i)] = i;
       select(all);
     }
     return;
@@ -460,8 +456,8 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.pressed(kKeyF1)) settings_.show_help = !settings_.show_help;
   if (ev.pressed(kKeyBackspace)) reset();
   if (ev.pressed(kKeyG)) {
-    set_governor(sim_->config().governor, !sim_->config().use_governor);
-    notice_ = sim_->config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets";
+    set_governor(simulation().config().governor, !simulation().config().use_governor);
+    notice_ = simulation().config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets";
     notice_time_ = 4.0;
   }
   if (ev.pressed(kKeyEscape)) select({});
@@ -482,7 +478,7 @@ void GuiApp::global_keys(const InputEvents& ev) {
 }
 
 void GuiApp::set_camera_preset(int which, int w, int h) {
-  const auto& room = sim_->config().world.room;
+  const auto& room = simulation().config().world.room;
   const Vec3 c = room.centre();
   const double extent = room.size().maxCoeff();
   const int vw = dsm_compare_ ? w / DsmCompare::kViews : w;  // one view of the comparison
@@ -491,7 +487,7 @@ void GuiApp::set_camera_preset(int which, int w, int h) {
     case 1: camera_ = scene::Camera::top(c, extent); break;
     case 2: camera_ = scene::Camera::front(c, extent); break;
     case 3: camera_ = scene::Camera::side(c, extent); break;
-    default: camera_ = scene::SceneBuilder::default_camera(sim_->config(), aspect); break;
+    default: camera_ = scene::SceneBuilder::default_camera(simulation().config(), aspect); break;
   }
 }
 
@@ -536,45 +532,35 @@ void GuiApp::set_target(int agent, const Vec3& r) {
 }
 
 bool GuiApp::command(scenario::TargetCommand c) {
-  // Script commands due now are applied first, as the headless runner applies the script
-  // before the recorded inputs of the same step: the replay then sees the same order.
-  if (play_script_) script_queue_.apply_due(*sim_);
-  c.t = sim_->time();
   std::string e;
-  if (!scenario::apply_command(*sim_, c, e)) {
+  if (!session_->command(c, e)) {
     if (c.kind != scenario::CommandKind::Target) {
       notice_ = e;
       notice_time_ = 6.0;
     }
     return false;
   }
-  recorded_.push_back(c);
   if (dsm_compare_) dsm_compare_->command(c);
   return true;
 }
 
 void GuiApp::set_play_script(bool on) {
-  if (on == play_script_) return;
-  // Due script commands first, as command() does; the runner applies the script before the
-  // inputs of a step and the backlog right after a `script,on` (runner.cpp).
-  if (play_script_) script_queue_.apply_due(*sim_);
-  play_script_ = on;
-  recorded_.push_back(scenario::script_command(sim_->time(), on));
-  if (on) script_queue_.apply_due(*sim_);
+  session_->set_script(on);
+  if (dsm_compare_) dsm_compare_->set_script(on);
 }
 
 void GuiApp::set_governor(const governor::GovernorConfig& g, bool on) {
   // One command per changed setting, each applied and recorded as `derg run --inputs` replays it.
-  for (const auto& c : scenario::governor_changes(sim_->time(), sim_->config(), sim_->config().use_governor, g, on))
+  for (const auto& c : scenario::governor_changes(simulation().time(), simulation().config(), simulation().config().use_governor, g, on))
     if (!command(c)) break;
 }
 
 void GuiApp::take_off_all() {
   // Motors on again for drones that landed or were stopped, then a target above each.
-  const double z = sim_->config().world.room.min.z() + operator_.mapping().take_off_height;
-  for (int i = 0; i < sim_->num_agents(); ++i) {
-    if (sim_->mode(i) != sim::FlightMode::Flying) command(scenario::agent_command(0.0, scenario::CommandKind::Arm, i));
-    const Vec3 p = sim_->states()[static_cast<std::size_t>(i)].p;
+  const double z = simulation().config().world.room.min.z() + operator_.mapping().take_off_height;
+  for (int i = 0; i < simulation().num_agents(); ++i) {
+    if (simulation().mode(i) != sim::FlightMode::Flying) command(scenario::agent_command(0.0, scenario::CommandKind::Arm, i));
+    const Vec3 p = simulation().states()[static_cast<std::size_t>(i)].p;
     set_target(i, Vec3(p.x(), p.y(), std::max(z, p.z())));
   }
   notice_ = "take off: all drones to at least " + std::to_string(z).substr(0, 4) + " m";
@@ -584,7 +570,7 @@ void GuiApp::take_off_all() {
 void GuiApp::land_all() {
   // Each drone lands under its reference: the governor takes it down to its floor margin, then
   // it goes straight down at a bounded speed and its motors stop on the floor.
-  for (int i = 0; i < sim_->num_agents(); ++i) command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
+  for (int i = 0; i < simulation().num_agents(); ++i) command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
   notice_ = "land: all drones down to the floor, motors off on touch-down (take off to fly again)";
   notice_time_ = 4.0;
 }
@@ -593,7 +579,7 @@ void GuiApp::emergency_stop() {
   // Motors off at once (as on a real Crazyflie): the drones fall and stay disarmed on the floor
   // until a take-off; teleop stays locked until the stop is released.
   estop_ = true;
-  for (int i = 0; i < sim_->num_agents(); ++i)
+  for (int i = 0; i < simulation().num_agents(); ++i)
     command(scenario::agent_command(0.0, scenario::CommandKind::EmergencyStop, i));
   notice_ = "EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)";
   notice_time_ = 6.0;
@@ -610,11 +596,11 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
     w = vw;
   }
   const InputEvents& ev = dsm_compare_ ? ev_view : ev_in;
-  const int n = sim_->num_agents();
+  const int n = simulation().num_agents();
   std::vector<Vec3> bodies(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) bodies[static_cast<std::size_t>(i)] = sim_->states()[static_cast<std::size_t>(i)].p;
-  const std::vector<Vec3>& targets = sim_->targets();
-  const auto& room = sim_->config().world.room;
+  for (int i = 0; i < n; ++i) bodies[static_cast<std::size_t>(i)] = simulation().states()[static_cast<std::size_t>(i)].p;
+  const std::vector<Vec3>& targets = simulation().targets();
+  const auto& room = simulation().config().world.room;
 
   teleop::MouseTeleop::View view;
   view.cam = &camera_;
@@ -622,7 +608,7 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   view.height = h;
   view.bodies = bodies;
   view.targets = targets;
-  view.body_radius = std::max(0.08, 1.2 * sim_->config().agent_radius);
+  view.body_radius = std::max(0.08, 1.2 * simulation().config().agent_radius);
   view.target_radius = 0.07;
   view.bound_min = room.min - Vec3::Constant(1.5);
   view.bound_max = room.max + Vec3::Constant(1.5);
@@ -671,28 +657,24 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
 // [SECTION] stepping
 
 void GuiApp::step_sim(double wall_dt) {
-  const double dt_c = 1.0 / sim_->config().control_rate;
+  const double dt_c = 1.0 / simulation().config().control_rate;
   const auto t0 = std::chrono::steady_clock::now();
   int steps = 0;
   auto one = [&]() {
-    if (play_script_) script_queue_.apply_due(*sim_);
-    sim_->step();
+    session_->step();
     if (dsm_compare_) {
-      dsm_compare_->step_copies(play_script_);
+      dsm_compare_->step_copies();
       dsm_compare_->observe();
     }
     ++steps;
-    const sim::StepRecord& rec = sim_->record();
-    violations_seen_ += rec.violations.size();
-    min_sep_seen_ = std::min(min_sep_seen_, rec.min_separation);
-    min_clear_seen_ = std::min(min_clear_seen_, rec.min_clearance);
+    const sim::StepRecord& rec = simulation().record();
     builder_.observe(rec);
     if (rec.t + 1e-12 >= next_sample_t_) {
       sample_history();
       next_sample_t_ = rec.t + history_dt_;
     }
   };
-  const double sim_before = sim_->time();
+  const double sim_before = simulation().time();
   if (paused_) {
     accum_ = 0.0;
     for (; step_requests_ > 0; --step_requests_) one();
@@ -711,7 +693,7 @@ void GuiApp::step_sim(double wall_dt) {
     }
   }
   // Real-time factor over the last ~0.5 s of wall time.
-  rtf_sim_ += sim_->time() - sim_before;
+  rtf_sim_ += simulation().time() - sim_before;
   rtf_wall_ += wall_dt;
   if (rtf_wall_ >= 0.5) {
     rtf_ = rtf_sim_ / rtf_wall_;
@@ -720,8 +702,8 @@ void GuiApp::step_sim(double wall_dt) {
 }
 
 void GuiApp::sample_history() {
-  const sim::StepRecord& rec = sim_->record();
-  const double two_r = 2.0 * sim_->config().agent_radius;
+  const sim::StepRecord& rec = simulation().record();
+  const double two_r = 2.0 * simulation().config().agent_radius;
   // The record's separation covers the pairs the simulation checks (near ones); for a
   // classroom-size swarm the closest pair is computed here so the plot is never empty.
   double sep = rec.min_separation;
@@ -730,7 +712,7 @@ void GuiApp::sample_history() {
       for (std::size_t j = i + 1; j < rec.agents.size(); ++j)
         sep = std::min(sep, (rec.agents[i].p - rec.agents[j].p).norm());
   }
-  min_sep_seen_ = std::min(min_sep_seen_, sep);
+  min_sep_sampled_ = std::min(min_sep_sampled_, sep);
   hist_.push_back({rec.t, sep >= 1e8 ? 1e9 : sep - two_r, rec.min_clearance});
   const std::size_t keep = static_cast<std::size_t>(settings_.plot_seconds / history_dt_) + 1;
   while (hist_.size() > keep) hist_.pop_front();
@@ -765,33 +747,33 @@ void GuiApp::build_scene(int w, int h) {
   o.selected = selection_.empty() ? -1 : selection_.front();
   o.field_agent = o.selected >= 0 ? o.selected : 0;
   {
-    const Vec3 size = sim_->config().world.room.size();
+    const Vec3 size = simulation().config().world.room.size();
     o.field_spacing = std::max(size.x(), size.y()) / std::clamp(settings_.field_resolution, 3, 25);
   }
   // The field arrows are left out of the DSM comparison (three views: clutter and cost).
   o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0 && !dsm_compare_;
-  o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(sim_->config().governor.dsm)])
+  o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(simulation().config().governor.dsm)])
                          : scenario_.name;
   // Large swarms: the nearest communication links only, and names only up to 30 drones, so
   // the picture stays readable (and cheap to draw in software GL).
-  const int n = sim_->num_agents();
+  const int n = simulation().num_agents();
   o.max_graph_edges = n > 20 ? static_cast<std::size_t>(3 * n) : 4000;
   o.layers.labels = settings_.layers.labels && n <= 30;
-  builder_.build(*sim_, w, h, list_);
+  builder_.build(simulation(), w, h, list_);
   // GUI overlays: selection rings, hover ring, the grabbed target's height guide.
-  const double ring = std::max(0.12, 1.6 * sim_->config().agent_radius);
+  const double ring = std::max(0.12, 1.6 * simulation().config().agent_radius);
   for (int a : selection_) {
-    const Vec3 p = sim_->states()[static_cast<std::size_t>(a)].p;
+    const Vec3 p = simulation().states()[static_cast<std::size_t>(a)].p;
     list_.spheres.push_back({p, ring, {1.0f, 1.0f, 1.0f, 1.0f}, true});
-    list_.spheres.push_back({sim_->targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
+    list_.spheres.push_back({simulation().targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
   }
   if (mouse_.hover() >= 0 && !mouse_.dragging()) {
-    const Vec3 p = sim_->states()[static_cast<std::size_t>(mouse_.hover())].p;
+    const Vec3 p = simulation().states()[static_cast<std::size_t>(mouse_.hover())].p;
     list_.spheres.push_back({p, ring * 1.15, {0.6f, 0.9f, 1.0f, 1.0f}, true});
   }
   if (mouse_.dragging()) {
     const Vec3 a = mouse_.drag_anchor();
-    const double floor = sim_->config().world.room.min.z();
+    const double floor = simulation().config().world.room.min.z();
     list_.lines.push_back({a, Vec3(a.x(), a.y(), floor), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
     // A cross on the drag plane under the cursor.
     const double s = 0.15;
@@ -860,7 +842,7 @@ void GuiApp::render_scene(int w, int h) {
   for (int k = 0; k < DsmCompare::kViews; ++k) {
     const sim::Simulation& s = dsm_compare_->sim(k);
     const scene::DrawList* list = &list_;
-    if (&s != sim_.get()) {
+    if (&s != &simulation()) {
       scene::SceneBuilder& b = dsm_compare_->builder(k);
       b.options = builder_.options;
       b.options.title = governor::kDsmTypeNames[static_cast<std::size_t>(s.config().governor.dsm)];

@@ -15,6 +15,7 @@
 #include "core/governor/governor_config.h"
 #include "core/scenario/inputs.h"
 #include "core/scenario/scenario.h"
+#include "core/scenario/session.h"
 #include "core/scene/camera.h"
 #include "core/scene/draw_list.h"
 #include "core/scene/scene_builder.h"
@@ -26,6 +27,7 @@
 #include "ui/gui/dsm_compare.h"
 #include "ui/gui/gui_settings.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -102,17 +104,17 @@ class GuiApp {
   // Switches the scenario's target script on or off, as a recorded command (`t,script,off`), so
   // that `derg run --inputs` gates the script the same way.
   void set_play_script(bool on);
-  bool play_script() const { return play_script_; }
+  bool play_script() const { return session_->script_on(); }
   void take_off_all();
   void land_all();
   void emergency_stop();
   bool screenshot(const std::string& path, std::string& error);  // of the last drawn frame
 
   // [SECTION] state for tests and the window adapter
-  sim::Simulation& simulation() { return *sim_; }
-  const sim::Simulation& simulation() const { return *sim_; }
+  sim::Simulation& simulation() { return session_->sim(); }
+  const sim::Simulation& simulation() const { return session_->sim(); }
   const scenario::Scenario& scenario() const { return scenario_; }
-  const std::vector<scenario::TargetCommand>& recorded_inputs() const { return recorded_; }
+  const std::vector<scenario::TargetCommand>& recorded_inputs() const { return session_->recorded(); }
   const std::vector<int>& selection() const { return selection_; }
   void select(std::vector<int> agents);
   scene::Camera& camera() { return camera_; }
@@ -127,9 +129,9 @@ class GuiApp {
   const ImDrawData* draw_data() const;
   // Pixel rectangle of a panel window drawn last frame (false if not drawn).
   bool panel_rect(const char* window_name, float& x, float& y, float& w, float& h) const;
-  std::uint64_t violations_seen() const { return violations_seen_; }
-  double min_separation_seen() const { return min_sep_seen_; }
-  double min_clearance_seen() const { return min_clear_seen_; }
+  std::uint64_t violations_seen() const { return session_->violations(); }
+  double min_separation_seen() const { return std::min(session_->min_separation(), min_sep_sampled_); }
+  double min_clearance_seen() const { return session_->min_clearance(); }
   const std::string& notice() const { return notice_; }
   // The DSM comparison of lesson 4 (null otherwise): three simulations side by side.
   const DsmCompare* dsm_compare() const { return dsm_compare_.get(); }
@@ -176,7 +178,9 @@ class GuiApp {
   std::unique_ptr<ui::GlRenderer> renderer_;
 
   scenario::Scenario scenario_;
-  std::unique_ptr<sim::Simulation> sim_;
+  // The simulation with the scenario's script, its gate and the operator commands recorded
+  // (session.h): the same unit `derg run --inputs` replays a recording with.
+  std::unique_ptr<scenario::Session> session_;
   int lesson_ = -1;                 // open lesson, −1: none
   std::string scenario_path_;       // where the scenario came from ("" embedded / lesson)
 
@@ -194,8 +198,6 @@ class GuiApp {
   teleop::Intent intent_;
   std::vector<int> selection_;
   bool estop_ = false;              // emergency stop given: motors off, teleop locked until released
-  std::vector<scenario::TargetCommand> recorded_;  // every operator command of the session, with sim time
-  scenario::CommandQueue script_queue_;  // the scenario's target script, applied as time passes
   std::unique_ptr<DsmCompare> dsm_compare_;  // lesson 4: the copies with the other DSM types
   std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
   scene::DrawList compare_list_;    // scratch list of a copy's view
@@ -203,7 +205,6 @@ class GuiApp {
   // background draw list in its third of the window (works with any window framebuffer, MSAA too).
   std::array<unsigned, 3> view_fbo_{}, view_tex_{}, view_depth_{};
   int view_w_ = 0, view_h_ = 0;       // size of each view texture, px
-  bool play_script_ = true;         // apply the scenario's target script
   governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
   teleop::GamepadState last_pad_;   // gamepad seen last frame (status bar)
   bool wheel_used_ = false;         // the wheel moved a target this frame (no zoom)
@@ -214,8 +215,7 @@ class GuiApp {
   double accum_ = 0.0;              // s of sim time owed to real time
   double rtf_ = 1.0;                // measured real-time factor
   double rtf_sim_ = 0.0, rtf_wall_ = 0.0;
-  std::uint64_t violations_seen_ = 0;
-  double min_sep_seen_ = 1e9, min_clear_seen_ = 1e9;
+  double min_sep_sampled_ = 1e9;    // closest pair of the plot samples (all pairs of a small swarm), m
 
   // history for plots (ring of the last settings_.plot_seconds)
   double history_dt_ = 0.02;        // s between samples

@@ -241,7 +241,7 @@ void Panels::controls(GuiApp& a) {
     ImGui::End();
     return;
   }
-  sim::Simulation& s = *a.sim_;
+  sim::Simulation& s = a.simulation();
   // Simulation.
   if (ImGui::CollapsingHeader("Simulation", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Text("%s  (%d drones)", a.scenario_.name.c_str(), s.num_agents());
@@ -289,7 +289,7 @@ void Panels::controls(GuiApp& a) {
     if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
     if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
     if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
-    bool script_on = a.play_script_;
+    bool script_on = a.play_script();
     if (ImGui::Checkbox("scenario's scripted targets", &script_on)) a.set_play_script(script_on);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets\n"
@@ -360,13 +360,13 @@ void Panels::controls(GuiApp& a) {
     if (ImGui::Button("Save recorded inputs")) {
       std::string e;
       a.notice_ = a.save_inputs(a.inputs_buf_, e)
-                      ? std::to_string(a.recorded_.size()) + " commands saved to " + a.inputs_buf_ +
+                      ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + a.inputs_buf_ +
                             " (replay: derg run SCENARIO --inputs " + a.inputs_buf_ + ")"
                       : e;
       a.notice_time_ = 8.0;
     }
     ImGui::SameLine();
-    ImGui::Text("%zu recorded", a.recorded_.size());
+    ImGui::Text("%zu recorded", a.recorded_inputs().size());
     ImGui::InputText("screenshot", a.shot_buf_, sizeof a.shot_buf_);
     ImGui::InputText("video", a.video_buf_, sizeof a.video_buf_);
     if (ImGui::Button(a.video_ ? "Stop video (F9)" : "Start video (F9)")) {
@@ -389,7 +389,7 @@ void Panels::safety(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const sim::StepRecord rec = scene::current_record(s);
   const double kappa = s.config().governor.kappa;
   const bool on = s.config().use_governor;
@@ -464,7 +464,7 @@ void Panels::plots(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const double kappa = s.config().governor.kappa;
   const double t1 = a.hist_.empty() ? s.time() : a.hist_.back().t;
   const double t0 = a.hist_.empty() ? s.time() : a.hist_.front().t;
@@ -490,8 +490,9 @@ void Panels::plots(GuiApp& a) {
   }
   ImGui::Text("closest pair (distance - 2R) and wall clearance, m");
   char sep_txt[32] = "none in range";
-  if (a.min_sep_seen_ < 1e8) std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_sep_seen_ - 2.0 * s.config().agent_radius);
-  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clear_seen_);
+  if (a.min_separation_seen() < 1e8)
+    std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_separation_seen() - 2.0 * s.config().agent_radius);
+  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clearance_seen());
   std::vector<Series> ser(2);
   ser[0] = {{}, IM_COL32(255, 120, 140, 255), "pairs"};
   ser[1] = {{}, IM_COL32(90, 170, 255, 255), "walls"};
@@ -517,7 +518,7 @@ void Panels::phase(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const int sel = a.selection_.empty() ? -1 : a.selection_.front();
   const sim::StepRecord rec = scene::current_record(s);
   if (sel < 0 || sel >= static_cast<int>(rec.agents.size())) {
@@ -623,7 +624,7 @@ void Panels::lesson(GuiApp& a) {
     ImGui::SameLine();
     if (ImGui::Button("Reset (Backspace)")) a.reset();
     ImGui::SameLine();
-    ImGui::Text("t = %.2f s", a.sim_->time());
+    ImGui::Text("t = %.2f s", a.simulation().time());
   }
   ImGui::End();
 }
@@ -697,7 +698,7 @@ void Panels::status(GuiApp& a, int w, int h) {
   ImGui::Begin("##status", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const auto& g = s.config().governor;
   ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.rtf_, a.settings_.speed, a.paused_ ? " PAUSED" : "");
   ImGui::SameLine();
@@ -792,7 +793,7 @@ void Panels::overlays(GuiApp& a) {
     std::snprintf(buf, sizeof buf, "%s (%.2f, %.2f, %.2f) m", a.mouse_.altitude_mode() ? "altitude" : "target", p.x(), p.y(), p.z());
     dl->AddText(ImVec2(m.x + 16, m.y + 8), IM_COL32(255, 240, 120, 255), buf);
   } else if (a.mouse_.hover() >= 0 && !ImGui::GetIO().WantCaptureMouse) {
-    const std::string nm = agent_name(a.sim_->config(), a.mouse_.hover());
+    const std::string nm = agent_name(a.simulation().config(), a.mouse_.hover());
     dl->AddText(ImVec2(m.x + 16, m.y + 8), IM_COL32(200, 230, 255, 255), nm.c_str());
   }
 }

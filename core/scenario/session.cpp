@@ -1,0 +1,187 @@
+#include "core/scenario/session.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace derg::scenario {
+
+Session::Session(const Scenario& sc, SessionOptions opt)
+    : sim_(std::make_unique<sim::Simulation>(sc.sim)),
+      base_(sc.sim),
+      script_cmds_(opt.use_script ? sc.script : std::vector<TargetCommand>{}),
+      script_(script_cmds_),
+      inputs_(std::move(opt.inputs)) {
+  const int n = sim_->num_agents();
+  acc_.agents = n;
+  acc_.settle_tolerance = sc.outputs.settle_tolerance;
+  acc_.per_agent.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) acc_.per_agent[static_cast<std::size_t>(i)].name = sc.sim.agents[static_cast<std::size_t>(i)].name;
+  clear_metrics();
+}
+
+void Session::clear_metrics() {
+  const std::size_t n = acc_.per_agent.size();
+  RunSummary fresh;
+  fresh.agents = acc_.agents;
+  fresh.settle_tolerance = acc_.settle_tolerance;
+  fresh.per_agent.resize(n);
+  for (std::size_t i = 0; i < n; ++i) fresh.per_agent[i].name = acc_.per_agent[i].name;
+  acc_ = std::move(fresh);
+  settle_.assign(n, SettleTrack{});
+  gov_sum_.assign(n, 0.0);
+  prev_r_ = sim_->targets();  // targets before any command
+  step_sum_ = gov_all_sum_ = 0.0;
+}
+
+void Session::reset() {
+  const bool was_on = script_on_;
+  sim_->reset();
+  script_.rewind();
+  inputs_.rewind();
+  recorded_.clear();
+  clear_metrics();
+  script_on_ = true;
+  // Governor settings changed during the session stay in force; they start the new recording
+  // (at 0), so that it replays from the scenario's own settings to the same states.
+  const sim::SimConfig& now = sim_->config();
+  for (const TargetCommand& c : governor_changes(0.0, base_, base_.use_governor, now.governor, now.use_governor)) {
+    recorded_.push_back(c);
+    if (rec_) {
+      std::string e;
+      rec_->record(c, e);
+    }
+  }
+  // The gate stays closed across a reset, as a recorded `0,script,off` after the script's
+  // commands of time 0 (which a replay applies before it reads that line).
+  if (!was_on) set_script(false);
+}
+
+int Session::apply_script_due() {
+  if (!script_on_) return 0;
+  const int k = script_.apply_due(*sim_, rec_);
+  acc_.commands_applied += static_cast<std::uint64_t>(k);
+  return k;
+}
+
+int Session::apply_due() {
+  int k = apply_script_due();
+  // A replayed `script,off` closes the gate; `script,on` opens it and applies the backlog.
+  const int m = inputs_.apply_due(*sim_, rec_, [&](const TargetCommand& c) {
+    if (c.kind != CommandKind::Script) return;
+    script_on_ = c.value != 0.0;
+    k += apply_script_due();
+  });
+  acc_.commands_applied += static_cast<std::uint64_t>(m);
+  return k + m;
+}
+
+bool Session::command(TargetCommand c, std::string& error) {
+  apply_due();
+  c.t = sim_->time();
+  if (!apply_command(*sim_, c, error)) return false;
+  if (c.kind == CommandKind::Script) {
+    set_script(c.value != 0.0);
+    return true;
+  }
+  recorded_.push_back(c);
+  if (rec_) {
+    std::string e;
+    rec_->record(c, e);
+  }
+  ++acc_.commands_applied;
+  return true;
+}
+
+void Session::set_script(bool on) {
+  if (on == script_on_) return;
+  apply_due();
+  script_on_ = on;
+  const TargetCommand c = script_command(sim_->time(), on);
+  recorded_.push_back(c);
+  if (rec_) {
+    std::string e;
+    rec_->record(c, e);
+  }
+  if (on) apply_script_due();
+}
+
+void Session::step() {
+  apply_due();
+  const double t_start = sim_->time();
+  const auto s0 = std::chrono::steady_clock::now();
+  sim_->step();
+  const double st = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+  metrics_of_step(t_start, st);
+}
+
+void Session::metrics_of_step(double t_start, double step_seconds) {
+  ++acc_.steps;
+  step_sum_ += step_seconds;
+  acc_.step_time_max = std::max(acc_.step_time_max, step_seconds);
+  const sim::StepRecord& r = sim_->record();
+  const int n = acc_.agents;
+  acc_.violations += r.violations.size();
+  acc_.min_separation = std::min(acc_.min_separation, r.min_separation);
+  acc_.min_clearance = std::min(acc_.min_clearance, r.min_clearance);
+  for (const sim::Violation& v : r.violations) {
+    if (v.a >= 0 && v.a < n) ++acc_.per_agent[static_cast<std::size_t>(v.a)].violations;
+    if (v.b >= 0 && v.b < n) ++acc_.per_agent[static_cast<std::size_t>(v.b)].violations;
+  }
+  const double tol = acc_.settle_tolerance;
+  double gov_step = 0.0;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    const sim::AgentRecord& a = r.agents[i];
+    AgentSummary& as = acc_.per_agent[i];
+    as.min_separation = std::min(as.min_separation, a.nearest);
+    as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
+    gov_sum_[i] += a.gov_seconds;
+    as.gov_time_max = std::max(as.gov_time_max, a.gov_seconds);
+    gov_step += a.gov_seconds;
+    // Settling: a target change opens a new interval.
+    SettleTrack& tr = settle_[i];
+    if (a.r != prev_r_[i]) {
+      prev_r_[i] = a.r;
+      close_settle(tr, as);
+      tr.active = true;
+      tr.r = a.r;
+      tr.t_change = t_start;
+      tr.last_outside = -1.0;
+    }
+    if (tr.active) {
+      tr.inside = (a.p - tr.r).norm() <= tol;
+      if (!tr.inside) tr.last_outside = r.t;
+    }
+  }
+  gov_all_sum_ += gov_step;
+  acc_.gov_step_max = std::max(acc_.gov_step_max, gov_step);
+}
+
+void Session::close_settle(const SettleTrack& st, AgentSummary& a) {
+  if (!st.active) return;
+  Settle s;
+  s.t_change = st.t_change;
+  s.target = st.r;
+  if (st.inside) s.time = st.last_outside < 0.0 ? 0.0 : st.last_outside - st.t_change;
+  a.settles.push_back(s);
+}
+
+RunSummary Session::summary() const {
+  RunSummary out = acc_;
+  const std::uint64_t steps = acc_.steps;
+  const int n = acc_.agents;
+  out.sim_time = sim_->time();
+  if (steps > 0) {
+    out.step_time_mean = step_sum_ / static_cast<double>(steps);
+    out.gov_step_mean = gov_all_sum_ / static_cast<double>(steps);
+    if (n > 0) out.gov_time_mean = gov_all_sum_ / (static_cast<double>(steps) * n);
+  }
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    AgentSummary& as = out.per_agent[i];
+    if (steps > 0) as.gov_time_mean = gov_sum_[i] / static_cast<double>(steps);
+    out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
+    close_settle(settle_[i], as);
+  }
+  return out;
+}
+
+}  // namespace derg::scenario

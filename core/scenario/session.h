@@ -1,0 +1,142 @@
+// One run of a scenario, stepped by one function: the simulation, the scenario's target script,
+// recorded inputs being replayed, the script gate (`t,script,off|on`), operator commands given
+// live, an optional input recorder and the run's metrics. The headless runner (runner.h), the GUI
+// and the GUI's DSM comparison all drive a Session, so a session recorded in the GUI replays
+// through `derg run --inputs` to the same states: both apply the same commands in the same order
+// before the same steps.
+//
+// Order of commands before each step (and before an operator command): the script's due commands
+// (while the gate is open), then the due recorded inputs; a `script,on` among them applies the
+// script's backlog at once. A command of time t applies before the first step whose start time
+// is ≥ t (CommandQueue).
+#pragma once
+
+#include "core/scenario/inputs.h"
+#include "core/scenario/scenario.h"
+#include "core/sim/simulation.h"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace derg::scenario {
+
+// Settling after one target change of one agent.
+struct Settle {
+  double t_change = 0.0;         // start time of the step the new target took effect, s
+  Vec3 target = Vec3::Zero();    // the new target, m
+  std::optional<double> time;    // time from the change until ‖p − r‖ ≤ tol for good, s; none: never
+};
+
+struct AgentSummary {
+  std::string name;
+  double min_separation = 1e9;   // smallest centre distance to any other agent, m
+  double min_clearance = 1e9;    // smallest body clearance to walls and obstacles, m
+  std::uint64_t violations = 0;  // violation events involving this agent
+  double gov_time_mean = 0.0;    // wall time of one governor update, s
+  double gov_time_max = 0.0;     // s
+  std::vector<Settle> settles;   // one per target change
+};
+
+struct RunSummary {
+  std::string scenario;          // scenario name
+  std::string source;            // scenario file
+  int agents = 0;
+  std::uint64_t steps = 0;       // control steps run
+  double sim_time = 0.0;         // simulated time, s
+  double wall_time = 0.0;        // wall-clock time of the stepping loop, s
+  double real_time_factor = 0.0; // sim_time / wall_time
+  double step_time_mean = 0.0, step_time_max = 0.0;  // wall time of one sim.step(), s
+  double gov_time_mean = 0.0, gov_time_max = 0.0;    // one agent's governor update, s
+  double gov_step_mean = 0.0, gov_step_max = 0.0;    // all agents' governor updates in one step, s
+  std::uint64_t violations = 0;  // violation events (pairs or agent-room), whole run
+  double min_separation = 1e9;   // m
+  double min_clearance = 1e9;    // m
+  double settle_tolerance = 0.05;  // m
+  std::uint64_t commands_applied = 0;
+  std::uint64_t log_rows = 0;
+  std::vector<AgentSummary> per_agent;
+};
+
+struct SessionOptions {
+  bool use_script = true;             // the scenario's target script (and take-off) is played
+  std::vector<TargetCommand> inputs;  // recorded commands replayed at their times
+};
+
+class Session {
+ public:
+  // Builds the simulation of sc.sim; throws std::invalid_argument (from the simulation) when
+  // it cannot be built. The script gate starts open.
+  explicit Session(const Scenario& sc, SessionOptions opt = {});
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  sim::Simulation& sim() { return *sim_; }
+  const sim::Simulation& sim() const { return *sim_; }
+
+  // One control step: the commands due now (apply_due), sim.step(), then the step's metrics.
+  void step();
+  // Applies the commands due now: the script's (gate open), then the recorded inputs'. Returns
+  // the number applied. step() and command() call it first.
+  int apply_due();
+  // An operator command given now: the due commands first, then c with its t replaced by the
+  // simulation time. Recorded (recorded()) when the simulation accepts it; false + `error` if not.
+  bool command(TargetCommand c, std::string& error);
+  // Opens or closes the script gate now, as a recorded `script,on|off` command: the script's due
+  // commands first (while open), and on opening its backlog at once. No-op when unchanged.
+  void set_script(bool on);
+  bool script_on() const { return script_on_; }
+
+  // Every applied command (script, inputs, operator) is also written to `rec` (null: none), with
+  // the time it took effect. The recorder must outlive its use here.
+  void set_recorder(InputRecorder* rec) { rec_ = rec; }
+
+  // Back to time 0: the simulation reset (its governor settings stay), script and inputs from
+  // their start, metrics cleared, the operator recording restarted with the governor settings
+  // that differ from the scenario's and, if closed, the gate (all at time 0).
+  void reset();
+
+  // Operator commands (command(), set_script()) with the simulation time they were applied at.
+  const std::vector<TargetCommand>& recorded() const { return recorded_; }
+  // Metrics so far, means computed and open settling intervals closed (scenario, source,
+  // wall_time, real_time_factor and log_rows are the caller's).
+  RunSummary summary() const;
+  // Running extrema of the whole session (cheap, for per-frame display).
+  std::uint64_t violations() const { return acc_.violations; }
+  double min_separation() const { return acc_.min_separation; }
+  double min_clearance() const { return acc_.min_clearance; }
+  std::uint64_t steps() const { return acc_.steps; }
+
+ private:
+  // Per-agent settling tracker: from a target change, the last step end at which ‖p − r‖ > tol.
+  struct SettleTrack {
+    bool active = false;
+    Vec3 r = Vec3::Zero();
+    double t_change = 0.0;
+    double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
+    bool inside = false;         // inside at the latest step
+  };
+  static void close_settle(const SettleTrack& st, AgentSummary& a);
+  void clear_metrics();
+  int apply_script_due();
+  void metrics_of_step(double t_start, double step_seconds);
+
+  std::unique_ptr<sim::Simulation> sim_;
+  sim::SimConfig base_;             // the scenario's configuration (governor settings at the start)
+  std::vector<TargetCommand> script_cmds_;
+  CommandQueue script_, inputs_;
+  bool script_on_ = true;
+  InputRecorder* rec_ = nullptr;
+  std::vector<TargetCommand> recorded_;
+
+  // metrics
+  RunSummary acc_;                  // extrema and counts; means are filled by summary()
+  std::vector<SettleTrack> settle_;
+  std::vector<double> gov_sum_;     // per agent, s
+  std::vector<Vec3> prev_r_;        // targets after the latest step
+  double step_sum_ = 0.0, gov_all_sum_ = 0.0;
+};
+
+}  // namespace derg::scenario
