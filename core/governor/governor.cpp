@@ -6,6 +6,7 @@
 #include "core/governor/governor.h"
 
 #include "core/governor/governor_model.h"
+#include "core/governor/governor_settings.h"
 #include "core/governor/nav_field.h"
 #include "core/governor/optimal_p.h"
 #include "core/governor/tube_geometry.h"
@@ -42,7 +43,6 @@ struct Checker {
 double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v);
 
 bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
-bool in_open_lo(double x, double lo, double hi) { return std::isfinite(x) && x > lo && x <= hi; }
 
 }  // namespace
 
@@ -52,39 +52,36 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   error.clear();
   Checker ck;
   const GovernorConfig& c = cfg;
-  ck.need(static_cast<int>(c.dsm) <= 2, "dsm", static_cast<int>(c.dsm), "{lyapunov, optimal_lyapunov, trajectory}");
-  ck.need(static_cast<int>(c.protocol) <= 1, "protocol", static_cast<int>(c.protocol), "{spheres, tubes}");
-  ck.need(in_open_lo(c.kappa, 0.0, 10.0), "kappa", c.kappa, "(0, 10]");
-  ck.need(in(c.rho_max, 1.0, 10.0), "rho_max", c.rho_max, "[1, 10]");
-  ck.need(in_open_lo(c.dsm_length, 0.0, 10.0), "dsm_length", c.dsm_length, "(0, 10]");
-  ck.need(std::isfinite(c.epsilon) && c.epsilon > 0.0 && c.epsilon < 1.0, "epsilon", c.epsilon, "(0, 1)");
-  ck.need(in_open_lo(c.eta, 0.0, 1.0), "eta", c.eta, "(0, 1]");
-  ck.need(in_open_lo(c.delta_w, 0.0, 5.0) && c.delta_w < c.zeta_w, "delta_w", c.delta_w, "(0, zeta_w)");
-  ck.need(in_open_lo(c.zeta_w, 0.0, 5.0), "zeta_w", c.zeta_w, "(delta_w, 5]");
-  ck.need(in_open_lo(c.delta_o, 0.0, 5.0) && c.delta_o < c.zeta_o, "delta_o", c.delta_o, "(0, zeta_o)");
-  ck.need(in_open_lo(c.zeta_o, 0.0, 5.0), "zeta_o", c.zeta_o, "(delta_o, 5]");
-  ck.need(in(c.alpha_o, 0.0, 1.0), "alpha_o", c.alpha_o, "[0, 1]");
-  ck.need(in_open_lo(c.delta_a, 0.0, 5.0) && c.delta_a < c.zeta_a, "delta_a", c.delta_a, "(0, zeta_a)");
-  ck.need(in_open_lo(c.zeta_a, 0.0, 5.0), "zeta_a", c.zeta_a, "(delta_a, 5]");
-  ck.need(in(c.alpha_a, 0.0, 1.0), "alpha_a", c.alpha_a, "[0, 1]");
-  ck.need(in_open_lo(c.sphere_radius, 0.0, 2.0), "sphere_radius", c.sphere_radius, "(0, 2]");
-  ck.need(in_open_lo(c.tube_radius_max, 0.0, 2.0), "tube_radius_max", c.tube_radius_max, "(0, 2]");
-  ck.need(in(c.agent_z_scale, 1.0, 10.0), "agent_z_scale", c.agent_z_scale, "[1, 10]");
-  ck.need(in(c.pred_horizon, 0.05, 10.0), "pred_horizon", c.pred_horizon, "[0.05, 10]");
-  ck.need(in(c.pred_dt, 0.0005, 0.05), "pred_dt", c.pred_dt, "[0.0005, 0.05]");
+  // Each setting against its descriptor (governor_settings.h): its interval and cross-field bound.
+  const double kd_min = std::min(gains.kd_xy, gains.kd_z);
+  const double span = prm.f_max - prm.f_min;
+  for (const Setting& s : kSettings) {
+    if (s.kind == SettingKind::Switch || s.kind == SettingKind::Bool) continue;
+    const double x = s.get(c);
+    if (s.kind == SettingKind::Enum) {
+      std::string names = "{";
+      names += names_text(s);
+      names += '}';
+      ck.need(x < s.n_names, s.name, x, names.c_str());
+      continue;
+    }
+    const SettingInterval& r = s.interval;
+    bool ok = in_interval(r, x);
+    switch (s.bound) {
+      case SettingBound::Interval: break;
+      case SettingBound::BelowSetting:
+        ok = ok && x < kSettings[static_cast<std::size_t>(setting_index(s.below))].get(c);
+        break;
+      case SettingBound::TwiceMinKd: ok = std::isfinite(x) && x >= r.lo && x < 2.0 * kd_min; break;
+      case SettingBound::HalfThrustSpan: ok = std::isfinite(x) && x >= r.lo && x < 0.5 * span; break;
+    }
+    ck.need(ok, s.name, x, valid_text(s).c_str());
+  }
   if (in(c.pred_horizon, 0.05, 10.0) && in(c.pred_dt, 0.0005, 0.05) && c.pred_horizon / c.pred_dt > 2000.0 + 1e-9)
     ck.fail("governor.pred_horizon / governor.pred_dt = " + std::to_string(c.pred_horizon / c.pred_dt) +
             " steps exceeds 2000");
-  ck.need(in_open_lo(c.neighbour_timeout, 0.0, 100.0), "neighbour_timeout", c.neighbour_timeout, "(0, 100]");
-  ck.need(in(c.neighbour_growth, 1.0, 10.0), "neighbour_growth", c.neighbour_growth, "[1, 10]");
-  const double kd_min = std::min(gains.kd_xy, gains.kd_z);
-  ck.need(std::isfinite(c.lyap_decay) && c.lyap_decay >= 0.0 && c.lyap_decay < 2.0 * kd_min, "lyap_decay",
-          c.lyap_decay, "[0, 2·min(kd_xy, kd_z))");
   ck.need(std::isfinite(agent_radius) && agent_radius > 0.0 && agent_radius <= 2.0, "agent_radius (R_a)",
           agent_radius, "(0, 2]");
-  const double span = prm.f_max - prm.f_min;
-  ck.need(std::isfinite(c.motor_torque_reserve) && c.motor_torque_reserve >= 0.0 && c.motor_torque_reserve < 0.5 * span,
-          "motor_torque_reserve", c.motor_torque_reserve, "[0, (f_max − f_min)/2)");
   if (const std::string e = prm.validate(); !e.empty()) ck.fail("vehicle parameters: " + e);
   if (const std::string e = gains.validate(); !e.empty()) ck.fail("controller gains: " + e);
   if (const std::string e = world.room.validate(); !e.empty()) ck.fail("room: " + e);

@@ -24,66 +24,23 @@ constexpr const char* kHeader = "t_s,agent,x_m,y_m,z_m";
 
 }  // namespace
 
-int governor_setting_index(const std::string& name) {
-  for (int k = 0; k < kGovernorSettingCount; ++k)
-    if (name == kGovernorSettings[k]) return k;
-  return -1;
-}
+int governor_setting_index(const std::string& name) { return governor::setting_index(name); }
 
 namespace {
 
-// The numeric field of a setting (nullptr for enabled, dsm, protocol, agent_xy_only).
-double* setting_field(governor::GovernorConfig& g, int k) {
-  double* const f[] = {nullptr, nullptr, nullptr, &g.kappa, &g.rho_max, &g.dsm_length, &g.epsilon,
-                       &g.lyap_decay, &g.motor_torque_reserve, &g.eta, &g.zeta_w, &g.delta_w,
-                       &g.zeta_o, &g.delta_o, &g.alpha_o, &g.zeta_a, &g.delta_a, &g.alpha_a,
-                       &g.sphere_radius, &g.tube_radius_max, nullptr, &g.agent_z_scale,
-                       &g.pred_horizon, &g.pred_dt, &g.neighbour_timeout, &g.neighbour_growth};
-  static_assert(std::size(f) == std::size(kGovernorSettings));
-  return k >= 0 && k < kGovernorSettingCount ? f[k] : nullptr;
-}
+const governor::Setting& setting(int k) { return governor::kSettings[static_cast<std::size_t>(k)]; }
 
-double setting_of(const governor::GovernorConfig& g_in, bool on, int k) {
-  governor::GovernorConfig g = g_in;
-  if (k == 0) return on ? 1.0 : 0.0;
-  if (k == 1) return static_cast<double>(static_cast<int>(g.dsm));
-  if (k == 2) return static_cast<double>(static_cast<int>(g.protocol));
-  if (k == 20) return g.agent_xy_only ? 1.0 : 0.0;
-  const double* f = setting_field(g, k);
-  return f ? *f : 0.0;
-}
-
-// Writes `value` of setting k into g; false if the value does not fit the setting's type.
-bool set_setting(governor::GovernorConfig& g, int k, double value) {
-  if (!std::isfinite(value)) return false;
-  if (k == 1 || k == 2) {
-    const int n = k == 1 ? static_cast<int>(governor::kDsmTypeNames.size())
-                         : static_cast<int>(governor::kProtocolNames.size());
-    if (value != std::floor(value) || value < 0 || value >= n) return false;
-    if (k == 1) g.dsm = static_cast<governor::DsmType>(static_cast<int>(value));
-    else g.protocol = static_cast<governor::Protocol>(static_cast<int>(value));
-    return true;
-  }
-  if (k == 20) {
-    if (value != 0.0 && value != 1.0) return false;
-    g.agent_xy_only = value != 0.0;
-    return true;
-  }
-  double* f = setting_field(g, k);
-  if (!f) return false;
-  *f = value;
-  return true;
+double setting_of(const governor::GovernorConfig& g, bool on, int k) {
+  if (k < 0 || k >= kGovernorSettingCount) return 0.0;
+  const governor::Setting& s = setting(k);
+  if (s.kind == governor::SettingKind::Switch) return on ? 1.0 : 0.0;
+  return s.get(g);
 }
 
 // The value column of a Governor line: true/false, an enum name or a number.
 std::string format_setting(int k, double value) {
-  if (k == 0 || k == 20) return value != 0.0 ? "true" : "false";
-  const int i = static_cast<int>(value);
-  if (k == 1 && i >= 0 && i < static_cast<int>(governor::kDsmTypeNames.size())) return governor::kDsmTypeNames[static_cast<std::size_t>(i)];
-  if (k == 2 && i >= 0 && i < static_cast<int>(governor::kProtocolNames.size())) return governor::kProtocolNames[static_cast<std::size_t>(i)];
-  std::string s;
-  append_num(s, value);
-  return s;
+  if (k < 0 || k >= kGovernorSettingCount) return governor::setting_number_text(value);
+  return governor::setting_value_text(setting(k), value);
 }
 
 const char* kind_word(CommandKind k) {
@@ -162,7 +119,7 @@ bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& er
       else sim.arm(c.agent);
       return true;
     case CommandKind::Script:
-      // Gates the script queue of whoever runs it (GuiApp, run_scenario); the simulation is untouched.
+      // Gates the script queue of the Session that runs it (session.h); the simulation is untouched.
       if (c.value != 0.0 && c.value != 1.0) {
         error = "script must be on or off";
         return false;
@@ -173,23 +130,25 @@ bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& er
         error = "unknown governor setting index " + std::to_string(c.setting);
         return false;
       }
-      if (c.setting == 0) {
-        if (c.value != 0.0 && c.value != 1.0) {
+      const governor::Setting& s = setting(c.setting);
+      if (s.kind == governor::SettingKind::Switch) {
+        if (!governor::setting_fits(s, c.value)) {
           error = "governor enabled must be true or false";
           return false;
         }
         sim.set_use_governor(c.value != 0.0);
         return true;
       }
-      governor::GovernorConfig g = sim.config().governor;
-      if (!set_setting(g, c.setting, c.value)) {
-        error = std::string("governor ") + kGovernorSettings[c.setting] + ": value " + format_setting(c.setting, c.value) +
+      if (!governor::setting_fits(s, c.value)) {
+        error = std::string("governor ") + s.name + ": value " + format_setting(c.setting, c.value) +
                 " does not fit the setting";
         return false;
       }
+      governor::GovernorConfig g = sim.config().governor;
+      s.set(g, c.value);
       const std::string e = sim.set_governor_config(g);
       if (!e.empty()) {
-        error = std::string("governor ") + kGovernorSettings[c.setting] + ": " + e;
+        error = std::string("governor ") + s.name + ": " + e;
         return false;
       }
       return true;
@@ -351,20 +310,15 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
           return fail(line_no, col[2], "setting", "unknown governor setting '" + f[2] + "' (expected one of " + all + ")");
         }
         const std::string& v = f[3];
-        const int k = c.setting;
-        if (k == 0 || k == 20) {
+        const governor::Setting& s = setting(c.setting);
+        if (s.kind == governor::SettingKind::Switch || s.kind == governor::SettingKind::Bool) {
           if (v != "true" && v != "false") return fail(line_no, col[3], "value", "expected true or false");
           c.value = v == "true" ? 1.0 : 0.0;
-        } else if (k == 1 || k == 2) {
+        } else if (s.kind == governor::SettingKind::Enum) {
           int idx = -1;
-          const int n = k == 1 ? static_cast<int>(governor::kDsmTypeNames.size()) : static_cast<int>(governor::kProtocolNames.size());
-          std::string names;
-          for (int j = 0; j < n; ++j) {
-            const char* nm = k == 1 ? governor::kDsmTypeNames[static_cast<std::size_t>(j)] : governor::kProtocolNames[static_cast<std::size_t>(j)];
-            if (v == nm) idx = j;
-            names += std::string(j ? ", " : "") + nm;
-          }
-          if (idx < 0) return fail(line_no, col[3], "value", "expected one of " + names);
+          for (int j = 0; j < s.n_names; ++j)
+            if (v == s.names[j]) idx = j;
+          if (idx < 0) return fail(line_no, col[3], "value", "expected one of " + governor::names_text(s));
           c.value = idx;
         } else {
           double x = 0.0;

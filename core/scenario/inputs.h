@@ -18,6 +18,7 @@
 // unchanged.
 #pragma once
 
+#include "core/governor/governor_settings.h"
 #include "core/scenario/load_error.h"
 #include "core/scenario/scenario.h"
 
@@ -60,15 +61,13 @@ class InputRecorder {
   std::size_t count_ = 0;
 };
 
-// Governor settings a command may change: the keys of the scenario's `governor:` section.
-// "enabled" and "agent_xy_only" are booleans (value 0/1), "dsm" and "protocol" enums (value =
-// index into governor::kDsmTypeNames / kProtocolNames), the others numbers in their unit.
-inline constexpr const char* kGovernorSettings[] = {
-    "enabled", "dsm", "protocol", "kappa", "rho_max", "dsm_length", "epsilon", "lyap_decay",
-    "motor_torque_reserve", "eta", "zeta_w", "delta_w", "zeta_o", "delta_o", "alpha_o", "zeta_a",
-    "delta_a", "alpha_a", "sphere_radius", "tube_radius_max", "agent_xy_only", "agent_z_scale",
-    "pred_horizon", "pred_dt", "neighbour_timeout", "neighbour_growth"};
-inline constexpr int kGovernorSettingCount = static_cast<int>(std::size(kGovernorSettings));
+// Governor settings a command may change: the keys of the scenario's `governor:` section, in
+// the order of their descriptors (core/governor/governor_settings.h); TargetCommand::setting is
+// an index into it. "enabled" and "agent_xy_only" are booleans (value 0/1), "dsm" and
+// "protocol" enums (value = index into governor::kDsmTypeNames / kProtocolNames), the others
+// numbers in their unit.
+inline constexpr const auto& kGovernorSettings = governor::kSettingNames;
+inline constexpr int kGovernorSettingCount = static_cast<int>(governor::kSettingCount);
 // Index of a setting name, -1 when unknown.
 int governor_setting_index(const std::string& name);
 // Current value of a setting in a configuration (same encoding as TargetCommand::value).
@@ -97,15 +96,15 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
                                                    int num_agents, LoadError& err);
 
 // Applies time-ordered commands to a simulation: before each step, every pending command with
-// t ≤ sim.time() (the step's start time) is applied in order (apply_command). GUI and headless
-// runner share it.
+// t ≤ sim.time() (the step's start time) is applied in order (apply_command). Session
+// (session.h) holds one for the script and one for recorded inputs.
 class CommandQueue {
  public:
   CommandQueue() = default;
   explicit CommandQueue(std::vector<TargetCommand> cmds);  // sorted stably by t here
   // Applies the due commands; each applied one is passed to `rec` if not null. Returns the
   // number applied.
-  // `after`, if set, is called after each applied command (the runner reacts to Script ones).
+  // `after`, if set, is called after each applied command (Session reacts to Script ones).
   int apply_due(sim::Simulation& sim, InputRecorder* rec = nullptr,
                 const std::function<void(const TargetCommand&)>& after = {});
   void rewind() { next_ = 0; }

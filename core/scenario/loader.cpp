@@ -4,6 +4,7 @@
 #include "core/scenario/loader.h"
 
 #include "core/governor/governor.h"
+#include "core/governor/governor_settings.h"
 #include "core/scenario/crazyflies.h"
 #include "core/scenario/sections.h"
 #include "core/scenario/yaml_read.h"
@@ -56,52 +57,41 @@ void read_controller(const Cur& c, control::LeeGains& g) {
 }
 
 void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor) {
-  c.expect_map({"enabled", "dsm", "protocol", "kappa", "rho_max", "dsm_length", "epsilon",
-                "lyap_decay", "motor_torque_reserve", "eta", "zeta_w", "delta_w", "zeta_o",
-                "delta_o", "alpha_o", "zeta_a", "delta_a", "alpha_a", "sphere_radius",
-                "tube_radius_max", "agent_xy_only", "agent_z_scale", "pred_horizon", "pred_dt",
-                "neighbour_timeout", "neighbour_growth"});
-  c.opt("enabled", use_governor);
-  using governor::kDsmTypeNames;
-  using governor::kProtocolNames;
-  if (auto d = c.get("dsm"))
-    g.dsm = static_cast<governor::DsmType>(
-        d->as_enum({kDsmTypeNames[0], kDsmTypeNames[1], kDsmTypeNames[2]}));
-  if (auto d = c.get("protocol"))
-    g.protocol = static_cast<governor::Protocol>(d->as_enum({kProtocolNames[0], kProtocolNames[1]}));
-  // Per-field ranges as documented in governor_config.h; cross-field rules (δ < ζ, decay below
-  // 2 min k_d, torque reserve below half the thrust range, horizon/step count) by make_model().
-  c.opt("kappa", g.kappa, open_closed(0.0, 10.0));
-  c.opt("rho_max", g.rho_max, closed(1.0, 10.0));
-  c.opt("dsm_length", g.dsm_length, open_closed(0.0, 10.0));
-  c.opt("epsilon", g.epsilon, Range{0.0, 1.0, true, true});
-  c.opt("lyap_decay", g.lyap_decay, closed(0.0, 100.0));
-  c.opt("motor_torque_reserve", g.motor_torque_reserve, closed_open(0.0, 1.0));
-  c.opt("eta", g.eta, open_closed(0.0, 1.0));
-  c.opt("zeta_w", g.zeta_w, open_closed(0.0, 5.0));
-  c.opt("delta_w", g.delta_w, Range{0.0, 5.0, true, true});
-  c.opt("zeta_o", g.zeta_o, open_closed(0.0, 5.0));
-  c.opt("delta_o", g.delta_o, Range{0.0, 5.0, true, true});
-  c.opt("alpha_o", g.alpha_o, closed(0.0, 1.0));
-  c.opt("zeta_a", g.zeta_a, open_closed(0.0, 5.0));
-  c.opt("delta_a", g.delta_a, Range{0.0, 5.0, true, true});
-  c.opt("alpha_a", g.alpha_a, closed(0.0, 1.0));
-  c.opt("sphere_radius", g.sphere_radius, open_closed(0.0, 2.0));
-  c.opt("tube_radius_max", g.tube_radius_max, open_closed(0.0, 2.0));
-  c.opt("agent_xy_only", g.agent_xy_only);
-  c.opt("agent_z_scale", g.agent_z_scale, closed(1.0, 10.0));
-  c.opt("pred_horizon", g.pred_horizon, closed(0.05, 10.0));
-  c.opt("pred_dt", g.pred_dt, closed(0.0005, 0.05));
-  c.opt("neighbour_timeout", g.neighbour_timeout, open_closed(0.0, 100.0));
-  c.opt("neighbour_growth", g.neighbour_growth, closed(1.0, 10.0));
-  for (auto [zeta, delta, zn, dn] : {std::tuple{g.zeta_w, g.delta_w, "zeta_w", "delta_w"},
-                                     std::tuple{g.zeta_o, g.delta_o, "zeta_o", "delta_o"},
-                                     std::tuple{g.zeta_a, g.delta_a, "zeta_a", "delta_a"}})
-    if (!(delta < zeta)) {
-      auto at = c.get(dn) ? c.get(dn) : c.get(zn);
-      (at ? *at : c).fail(std::string(dn) + " = " + fmt(delta) + " m must be below " + zn + " = " +
-                          fmt(zeta) + " m (static margin inside the influence margin, §2.2)");
+  c.expect_map(governor::kSettingNames);
+  // Each setting by its descriptor (core/governor/governor_settings.h): numbers inside their
+  // interval; the cross-field rules (δ < ζ, decay below 2 min k_d, torque reserve below half the
+  // thrust range, horizon/step count) by make_model() and below.
+  for (const governor::Setting& s : governor::kSettings) {
+    switch (s.kind) {
+      case governor::SettingKind::Switch: c.opt(s.name, use_governor); break;
+      case governor::SettingKind::Bool: {
+        bool b = s.get(g) != 0.0;
+        c.opt(s.name, b);
+        s.set(g, b ? 1.0 : 0.0);
+        break;
+      }
+      case governor::SettingKind::Enum:
+        if (auto d = c.get(s.name)) s.set(g, d->as_enum({s.names, static_cast<std::size_t>(s.n_names)}));
+        break;
+      case governor::SettingKind::Number: {
+        const governor::SettingInterval& r = s.interval;
+        double x = s.get(g);
+        c.opt(s.name, x, Range{r.lo, r.hi, r.lo_open, r.hi_open});
+        s.set(g, x);
+        break;
+      }
     }
+  }
+  for (const governor::Setting& s : governor::kSettings) {
+    if (s.bound != governor::SettingBound::BelowSetting) continue;
+    const governor::Setting& z = governor::kSettings[static_cast<std::size_t>(governor::setting_index(s.below))];
+    const double delta = s.get(g), zeta = z.get(g);
+    if (!(delta < zeta)) {
+      auto at = c.get(s.name) ? c.get(s.name) : c.get(z.name);
+      (at ? *at : c).fail(std::string(s.name) + " = " + fmt(delta) + " " + s.unit + " must be below " + z.name +
+                          " = " + fmt(zeta) + " " + z.unit + " (static margin inside the influence margin, §2.2)");
+    }
+  }
   if (g.pred_horizon / g.pred_dt > 2000.0 + 1e-9) {
     auto at = c.get("pred_horizon") ? c.get("pred_horizon") : c.get("pred_dt");
     (at ? *at : c).fail("pred_horizon / pred_dt = " + fmt(g.pred_horizon / g.pred_dt) +

@@ -101,7 +101,7 @@ void Cur::expect_map_any() const {
   }
 }
 
-void Cur::expect_map(std::initializer_list<const char*> allowed) const {
+void Cur::expect_map(std::span<const char* const> allowed) const {
   expect_map_any();
   for (auto it = node.begin(); it != node.end(); ++it) {
     const YAML::Node k = it->first;
@@ -223,7 +223,7 @@ Vec3 Cur::as_vec3(const Range& r) const {
   return Vec3(at(0).as_double(r), at(1).as_double(r), at(2).as_double(r));
 }
 
-int Cur::as_enum(std::initializer_list<const char*> names) const {
+int Cur::as_enum(std::span<const char* const> names) const {
   std::string list;
   for (const char* a : names) list += std::string(list.empty() ? "" : ", ") + a;
   if (node.IsScalar()) {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,7 +53,10 @@ struct Cur {
   std::string idx(std::size_t i) const { return path + "[" + std::to_string(i) + "]"; }
 
   // Requires a mapping whose keys are all in `allowed`, scalar and unique.
-  void expect_map(std::initializer_list<const char*> allowed) const;
+  void expect_map(std::span<const char* const> allowed) const;
+  void expect_map(std::initializer_list<const char*> allowed) const {
+    expect_map(std::span<const char* const>(allowed.begin(), allowed.size()));
+  }
   // Requires a mapping with unique scalar keys (any names).
   void expect_map_any() const;
   // Requires a sequence of at most max_len elements.
@@ -79,7 +83,10 @@ struct Cur {
   // A sequence of exactly three numbers in r.
   Vec3 as_vec3(const Range& r) const;
   // One of the names; returns its index.
-  int as_enum(std::initializer_list<const char*> names) const;
+  int as_enum(std::span<const char* const> names) const;
+  int as_enum(std::initializer_list<const char*> names) const {
+    return as_enum(std::span<const char* const>(names.begin(), names.size()));
+  }
 
   // Optional fields: leave `out` unchanged when the key is absent.
   void opt(const char* key, double& out, const Range& r) const;

@@ -1,6 +1,7 @@
 // GuiApp: see gui_app.h. Panels are in gui_panels.cpp, lessons in lessons.cpp.
 #include "ui/gui/gui_app.h"
 
+#include "core/governor/governor_settings.h"
 #include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "ui/gui/lessons.h"
@@ -290,22 +291,17 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
     ss << f.rdbuf();
     text = ss.str();
   }
-  const auto& g = simulation().config().governor;
+  const sim::SimConfig& cfg = simulation().config();
   std::ostringstream gov;
   gov.precision(17);
-  gov << "governor:\n  enabled: " << (simulation().config().use_governor ? "true" : "false") << "\n  dsm: "
-      << governor::kDsmTypeNames[static_cast<int>(g.dsm)] << "\n  protocol: "
-      << governor::kProtocolNames[static_cast<int>(g.protocol)] << "\n";
-  const std::pair<const char*, double> fields[] = {
-      {"kappa", g.kappa}, {"rho_max", g.rho_max}, {"dsm_length", g.dsm_length}, {"epsilon", g.epsilon},
-      {"lyap_decay", g.lyap_decay}, {"motor_torque_reserve", g.motor_torque_reserve}, {"eta", g.eta},
-      {"zeta_w", g.zeta_w}, {"delta_w", g.delta_w}, {"zeta_o", g.zeta_o}, {"delta_o", g.delta_o},
-      {"alpha_o", g.alpha_o}, {"zeta_a", g.zeta_a}, {"delta_a", g.delta_a}, {"alpha_a", g.alpha_a},
-      {"sphere_radius", g.sphere_radius}, {"tube_radius_max", g.tube_radius_max},
-      {"agent_z_scale", g.agent_z_scale}, {"pred_horizon", g.pred_horizon}, {"pred_dt", g.pred_dt},
-      {"neighbour_timeout", g.neighbour_timeout}, {"neighbour_growth", g.neighbour_growth}};
-  for (const auto& [name, value] : fields) gov << "  " << name << ": " << value << "\n";
-  gov << "  agent_xy_only: " << (g.agent_xy_only ? "true" : "false") << "\n";
+  gov << "governor:\n";
+  for (const governor::Setting& st : governor::kSettings) {
+    gov << "  " << st.name << ": ";
+    if (st.kind == governor::SettingKind::Switch) gov << (cfg.use_governor ? "true" : "false");
+    else if (st.kind == governor::SettingKind::Number) gov << st.get(cfg.governor);
+    else gov << governor::setting_value_text(st, st.get(cfg.governor));
+    gov << "\n";
+  }
   // Replace the top-level `governor:` block (up to the next top-level key) or append one.
   std::istringstream in(text);
   std::ostringstream out;

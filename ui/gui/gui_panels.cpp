@@ -9,6 +9,7 @@
 //   phase plane    error vs error rate along the most constraining direction, V ≤ Γ
 //   lesson, help   lesson text, F1 overlay
 //   status bar     time, real-time factor, mode, notices; viewport overlays
+#include "core/governor/governor_settings.h"
 #include "core/scene/scene_builder.h"
 #include "core/world/room.h"
 #include "ui/gui/gui_app.h"
@@ -21,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace derg::gui {
 
@@ -316,25 +318,26 @@ void Panels::controls(GuiApp& a) {
       g.protocol = static_cast<governor::Protocol>(pr);
       apply = true;
     }
-    // Sliders limited to the valid ranges of governor_config.h; applied on release.
-    auto slider = [&](const char* label, double& v, double lo, double hi, const char* fmt, const char* tip) {
-      float f = static_cast<float>(v);
-      if (ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi), fmt,
-                             ImGuiSliderFlags_AlwaysClamp))
-        v = f;
+    // One slider per setting that has one (governor_settings.h), inside its valid range and
+    // its cross-field rule; applied on release.
+    for (const governor::Setting& st : governor::kSettings) {
+      if (!st.slider.format) continue;
+      double lo = st.slider.lo, hi = st.slider.hi;
+      if (st.bound == governor::SettingBound::BelowSetting) {
+        const governor::Setting& above = governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
+        hi = std::max(lo + 0.001, above.get(g) - 0.01);
+      }
+      for (const governor::Setting& o : governor::kSettings)
+        if (o.bound == governor::SettingBound::BelowSetting && std::string_view(o.below) == st.name)
+          lo = o.get(g) + 0.01;
+      float f = static_cast<float>(st.get(g));
+      if (ImGui::SliderFloat(st.slider.label ? st.slider.label : st.name, &f, static_cast<float>(lo),
+                             static_cast<float>(hi), st.slider.format, ImGuiSliderFlags_AlwaysClamp))
+        st.set(g, f);
       if (ImGui::IsItemDeactivatedAfterEdit()) apply = true;
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tip);
-    };
-    slider("kappa", g.kappa, 0.05, 5.0, "%.2f m/s", "DSM gain: max reference speed along a unit field, m/s (0, 10]");
-    slider("zeta_w", g.zeta_w, g.delta_w + 0.01, 2.0, "%.2f m", "wall influence margin: repulsion starts here, m (delta_w, 5]");
-    slider("delta_w", g.delta_w, 0.005, std::max(0.006, g.zeta_w - 0.01), "%.3f m", "wall static margin: closest approach of v, m (0, zeta_w)");
-    slider("zeta_a", g.zeta_a, g.delta_a + 0.01, 2.0, "%.2f m", "agent influence margin, m (delta_a, 5]");
-    slider("delta_a", g.delta_a, 0.005, std::max(0.006, g.zeta_a - 0.01), "%.3f m", "agent static margin, m (0, zeta_a)");
-    slider("eta", g.eta, 0.005, 0.5, "%.3f m", "attraction smoothing radius, m (0, 1]");
-    slider("alpha_a", g.alpha_a, 0.0, 1.0, "%.2f", "agent circulation gain (roundabout), [0, 1]");
-    slider("alpha_o", g.alpha_o, 0.0, 1.0, "%.2f", "obstacle circulation gain, [0, 1]");
-    slider("S", g.sphere_radius, 0.02, 1.0, "%.2f m", "sphere radius S of the sphere protocol, m (0, 2]");
-    slider("S_perp_max", g.tube_radius_max, 0.02, 1.0, "%.2f m", "cap on the adaptive tube radius, m (0, 2]");
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s: %s, %s %s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str());
+    }
     if (apply) {
       // Applied and recorded one setting at a time (replayed the same way by derg run --inputs).
       a.set_governor(g, s.config().use_governor);
