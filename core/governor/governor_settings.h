@@ -168,6 +168,12 @@ constexpr Setting choice(const char* name, double (*g)(const GovernorConfig&), v
 #define DERG_GOVERNOR_FIELD(m) \
   #m, &::derg::governor::setting_detail::get<&GovernorConfig::m>, &::derg::governor::setting_detail::set<&GovernorConfig::m>
 
+// One entry per setting, one line each (long lines kept: the table reads as a table):
+//   number(DERG_GOVERNOR_FIELD(member), unit, interval the loader accepts, meaning)
+//   flag(DERG_GOVERNOR_FIELD(member), meaning)      choice(DERG_GOVERNOR_FIELD(member), names, meaning)
+// then, as needed: .must_be_below(other, valid) or .bounded(bound, valid) for a cross-field
+// bound, .valid(text) for the documented range alone, .default_is(text) for the documented
+// default, .ui(lo, hi, format[, label]) for a GUI slider.
 namespace setting_detail {
 // clang-format off
 inline constexpr std::array kTable{
