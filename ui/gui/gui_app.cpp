@@ -9,6 +9,7 @@
 #include "ui/render/gl_common.h"
 #include "ui/render/gl_renderer.h"
 #include "ui/render/png_writer.h"
+#include "ui/render/video_pipe.h"
 
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
@@ -18,7 +19,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -59,7 +59,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   // Settings first: they choose layers, panels, speed and the gamepad mapping.
   if (opt_.persist) {
     std::string e;
-    if (!settings_.load(config_path("gui.yaml"), e)) notice_ = e + " (defaults used)";
+    if (!settings_.load(config_path("gui.yaml"), e)) notify(e + " (defaults used)", 6.0);
     ini_path_ = config_path("imgui.ini");
     if (!ini_path_.empty()) {
       std::error_code ec;
@@ -129,7 +129,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
     teleop::GamepadMapping m;
     std::string e;
     if (teleop::load_gamepad_mapping(mapping, m, e)) operator_.set_mapping(m);
-    else notice_ = e + " (built-in gamepad mapping used)";
+    else notify(e + " (built-in gamepad mapping used)", 6.0);
   }
 
   // Event script (test hook).
@@ -254,8 +254,7 @@ void GuiApp::reset() {
   session_->reset();
   if (dsm_compare_) dsm_compare_->reset();
   after_load();
-  notice_ = "reset: time 0, recording restarted";
-  notice_time_ = 3.0;
+  notify("reset: time 0, recording restarted", 3.0);
 }
 
 void GuiApp::select(std::vector<int> agents) {
@@ -453,8 +452,7 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.pressed(kKeyBackspace)) reset();
   if (ev.pressed(kKeyG)) {
     set_governor(simulation().config().governor, !simulation().config().use_governor);
-    notice_ = simulation().config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets";
-    notice_time_ = 4.0;
+    notify(simulation().config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets", 4.0);
   }
   if (ev.pressed(kKeyEscape)) select({});
   if (ev.pressed(kKeyF9)) {
@@ -462,8 +460,7 @@ void GuiApp::global_keys(const InputEvents& ev) {
     else {
       std::string e;
       if (!start_video(video_buf_, fb_w_, fb_h_, e)) {
-        notice_ = e;
-        notice_time_ = 5.0;
+        notify(e, 5.0);
       }
     }
   }
@@ -531,8 +528,7 @@ bool GuiApp::command(scenario::TargetCommand c) {
   std::string e;
   if (!session_->command(c, e)) {
     if (c.kind != scenario::CommandKind::Target) {
-      notice_ = e;
-      notice_time_ = 6.0;
+      notify(e, 6.0);
     }
     return false;
   }
@@ -559,16 +555,14 @@ void GuiApp::take_off_all() {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(i)].p;
     set_target(i, Vec3(p.x(), p.y(), std::max(z, p.z())));
   }
-  notice_ = "take off: all drones to at least " + std::to_string(z).substr(0, 4) + " m";
-  notice_time_ = 3.0;
+  notify("take off: all drones to at least " + std::to_string(z).substr(0, 4) + " m", 3.0);
 }
 
 void GuiApp::land_all() {
   // Each drone lands under its reference: the governor takes it down to its floor margin, then
   // it goes straight down at a bounded speed and its motors stop on the floor.
   for (int i = 0; i < simulation().num_agents(); ++i) command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
-  notice_ = "land: all drones down to the floor, motors off on touch-down (take off to fly again)";
-  notice_time_ = 4.0;
+  notify("land: all drones down to the floor, motors off on touch-down (take off to fly again)", 4.0);
 }
 
 void GuiApp::emergency_stop() {
@@ -577,8 +571,7 @@ void GuiApp::emergency_stop() {
   estop_ = true;
   for (int i = 0; i < simulation().num_agents(); ++i)
     command(scenario::agent_command(0.0, scenario::CommandKind::EmergencyStop, i));
-  notice_ = "EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)";
-  notice_time_ = 6.0;
+  notify("EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)", 6.0);
 }
 
 void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
@@ -623,8 +616,7 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   if (intent_.emergency_stop) {
     if (estop_) {
       estop_ = false;
-      notice_ = "emergency stop released";
-      notice_time_ = 3.0;
+      notify("emergency stop released", 3.0);
     } else {
       emergency_stop();
     }
@@ -830,7 +822,7 @@ void GuiApp::render_scene(int w, int h) {
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
   std::string e;
   if (!ensure_view_targets(vw, h, e)) {
-    notice_ = "DSM comparison views: " + e + " (one view shown)";
+    notify("DSM comparison views: " + e + " (one view shown)", 6.0);
     glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
     renderer_->render(list_, camera_, w, h);
     return;
@@ -865,13 +857,7 @@ bool GuiApp::screenshot(const std::string& path, std::string& error) {
     return false;
   }
   pixels_.resize(static_cast<std::size_t>(fb_w_) * fb_h_ * 3);
-  // Reads the framebuffer this frame drew into (window back buffer or offscreen FBO); the
-  // helper flips GL's bottom-up rows.
-  GLint draw_fbo = 0;
-  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
-  if (draw_fbo == 0) glReadBuffer(GL_BACK);
-  ui::read_framebuffer_rgb(fb_w_, fb_h_, pixels_.data());
+  ui::read_drawn_framebuffer_rgb(fb_w_, fb_h_, pixels_.data());
   return ui::write_png(path, fb_w_, fb_h_, pixels_.data(), error);
 }
 
@@ -881,52 +867,49 @@ bool GuiApp::start_video(const std::string& path, int w, int h, std::string& err
     error = "video: no frame size yet";
     return false;
   }
-  // Raw RGB frames go to an ffmpeg child through a pipe; nothing is buffered here.
-  const int ew = w & ~1, eh = h & ~1;  // yuv420p needs even sizes
-  char cmd[1024];
-  std::snprintf(cmd, sizeof cmd,
-                "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgb24 -s %dx%d -r 30 -i - "
-                "-vf crop=%d:%d:0:0 -c:v libx264 -preset veryfast -pix_fmt yuv420p '%s'",
-                w, h, ew, eh, path.c_str());
-  std::signal(SIGPIPE, SIG_IGN);
-  video_ = popen(cmd, "w");
-  if (!video_) {
-    error = "video: cannot start ffmpeg (is it installed?)";
-    return false;
-  }
-  video_path_ = path;
-  video_w_ = w;
-  video_h_ = h;
-  notice_ = "recording video to " + path + " (F9 stops)";
-  notice_time_ = 3.0;
+  // Raw RGB frames go to an ffmpeg child through a pipe (ui/render/video_pipe.h); nothing is
+  // buffered here. An odd window size is cropped to even (yuv420p).
+  ui::VideoOptions vo;
+  vo.path = path;
+  vo.width = w;
+  vo.height = h;
+  vo.fps = 30;
+  vo.preset = "veryfast";
+  vo.crop_to_even = true;
+  video_ = ui::VideoPipe::open(vo, error);
+  if (!video_) return false;
+  notify("recording video to " + path + " (F9 stops)", 3.0);
   return true;
 }
 
 void GuiApp::stop_video() {
   if (!video_) return;
-  const int rc = pclose(video_);
-  video_ = nullptr;
-  notice_ = rc == 0 ? "video written to " + video_path_ : "ffmpeg failed writing " + video_path_;
-  notice_time_ = 5.0;
+  std::string e;
+  const bool ok = video_->close(e);
+  const std::string path = video_->path();
+  video_.reset();
+  notify(ok ? "video written to " + path : e, 5.0);
 }
 
 void GuiApp::write_video_frame(int w, int h) {
   if (!video_) return;
-  if (w != video_w_ || h != video_h_) {
+  if (w != video_->width() || h != video_->height()) {
     stop_video();
-    notice_ = "video stopped: the window size changed";
+    notify("video stopped: the window size changed", 5.0);
     return;
   }
   pixels_.resize(static_cast<std::size_t>(w) * h * 3);
-  GLint draw_fbo = 0;
-  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
-  if (draw_fbo == 0) glReadBuffer(GL_BACK);
-  ui::read_framebuffer_rgb(w, h, pixels_.data());
-  if (std::fwrite(pixels_.data(), 1, pixels_.size(), video_) != pixels_.size()) {
-    stop_video();
-    notice_ = "video stopped: ffmpeg stopped reading";
+  ui::read_drawn_framebuffer_rgb(w, h, pixels_.data());
+  std::string e;
+  if (!video_->write(pixels_.data(), e)) {
+    video_.reset();
+    notify("video stopped: " + e, 6.0);
   }
+}
+
+void GuiApp::notify(std::string text, double seconds) {
+  notice_ = std::move(text);
+  notice_time_ = seconds;
 }
 
 FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
@@ -986,7 +969,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   for (const std::string& p : pending_shots_) {
     std::string e;
     if (!screenshot(p, e)) {
-      notice_ = e;
+      notify(e, 6.0);
       res.exit_code = 1;
     }
   }
@@ -1000,8 +983,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
       std::strftime(buf, sizeof buf, "derg-%Y%m%d-%H%M%S.png", std::localtime(&now));
       path = buf;
     }
-    notice_ = screenshot(path, e) ? "screenshot saved to " + path : e;
-    notice_time_ = 4.0;
+    notify(screenshot(path, e) ? "screenshot saved to " + path : e, 4.0);
     screenshot_request_.clear();
   }
   write_video_frame(fb_w, fb_h);

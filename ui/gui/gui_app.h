@@ -42,6 +42,7 @@ struct ImDrawData;
 
 namespace derg::ui {
 class GlRenderer;
+class VideoPipe;
 }
 
 namespace derg::gui {
@@ -168,6 +169,7 @@ class GuiApp {
   bool start_video(const std::string& path, int w, int h, std::string& error);
   void stop_video();
   void set_camera_preset(int which, int w, int h);
+  void notify(std::string text, double seconds);  // the status bar's notice for `seconds` s
   std::string config_path(const char* file) const;
 
   GuiOptions opt_;
@@ -234,9 +236,7 @@ class GuiApp {
 
   // capture
   std::string screenshot_request_;
-  FILE* video_ = nullptr;
-  std::string video_path_;
-  int video_w_ = 0, video_h_ = 0;
+  std::unique_ptr<ui::VideoPipe> video_;  // recording (null: none)
   std::vector<unsigned char> pixels_;
 
   // UI transient state

@@ -172,14 +172,14 @@ void Panels::menu(GuiApp& a) {
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open default scenario")) {
       std::string e;
-      if (!a.open_scenario("", e)) a.notice_ = e;
+      if (!a.open_scenario("", e)) a.notify(e, 6.0);
     }
     if (ImGui::MenuItem("Screenshot", "Ctrl+P")) a.screenshot_request_ = a.shot_buf_;
     if (ImGui::MenuItem(a.video_ ? "Stop video" : "Start video", "F9")) {
       if (a.video_) a.stop_video();
       else {
         std::string e;
-        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notice_ = e;
+        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notify(e, 6.0);
       }
     }
     ImGui::Separator();
@@ -191,8 +191,7 @@ void Panels::menu(GuiApp& a) {
     for (int i = 0; i < static_cast<int>(ls.size()); ++i) {
       if (ImGui::MenuItem(ls[static_cast<std::size_t>(i)].title, nullptr, a.lesson_ == i)) {
         std::string e;
-        if (!a.open_lesson(i, e)) a.notice_ = e;
-        a.notice_time_ = 5.0;
+        if (!a.open_lesson(i, e)) a.notify(e, 5.0);
       }
     }
     ImGui::EndMenu();
@@ -349,24 +348,21 @@ void Panels::controls(GuiApp& a) {
     ImGui::InputText("scenario", a.path_buf_, sizeof a.path_buf_);
     if (ImGui::Button("Open")) {
       std::string e;
-      if (!a.open_scenario(a.path_buf_, e)) a.notice_ = e;
-      else a.notice_ = std::string("opened ") + a.path_buf_;
-      a.notice_time_ = 6.0;
+      a.notify(a.open_scenario(a.path_buf_, e) ? std::string("opened ") + a.path_buf_ : e, 6.0);
     }
     ImGui::SameLine();
     if (ImGui::Button("Save")) {
       std::string e;
-      a.notice_ = a.save_scenario(a.path_buf_, e) ? std::string("saved ") + a.path_buf_ : e;
-      a.notice_time_ = 6.0;
+      a.notify(a.save_scenario(a.path_buf_, e) ? std::string("saved ") + a.path_buf_ : e, 6.0);
     }
     ImGui::InputText("inputs", a.inputs_buf_, sizeof a.inputs_buf_);
     if (ImGui::Button("Save recorded inputs")) {
       std::string e;
-      a.notice_ = a.save_inputs(a.inputs_buf_, e)
-                      ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + a.inputs_buf_ +
-                            " (replay: derg run SCENARIO --inputs " + a.inputs_buf_ + ")"
-                      : e;
-      a.notice_time_ = 8.0;
+      a.notify(a.save_inputs(a.inputs_buf_, e)
+                   ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + a.inputs_buf_ +
+                         " (replay: derg run SCENARIO --inputs " + a.inputs_buf_ + ")"
+                   : e,
+               8.0);
     }
     ImGui::SameLine();
     ImGui::Text("%zu recorded", a.recorded_inputs().size());
@@ -376,7 +372,7 @@ void Panels::controls(GuiApp& a) {
       if (a.video_) a.stop_video();
       else {
         std::string e;
-        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notice_ = e;
+        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notify(e, 6.0);
       }
     }
   }

@@ -9,7 +9,8 @@ add_library(derg_render STATIC
   gl_renderer.cpp
   egl_context.cpp
   png_writer.cpp
-  frame_output.cpp)
+  frame_output.cpp
+  video_pipe.cpp)
 add_library(derg::render ALIAS derg_render)
 target_include_directories(derg_render PRIVATE ${DERG_STB_INCLUDE_DIR})
 target_compile_definitions(derg_render PRIVATE GL_GLEXT_PROTOTYPES=1)

@@ -246,4 +246,12 @@ void read_framebuffer_rgb(int w, int h, unsigned char* out) {
   }
 }
 
+void read_drawn_framebuffer_rgb(int w, int h, unsigned char* out) {
+  GLint draw_fbo = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
+  if (draw_fbo == 0) glReadBuffer(GL_BACK);
+  read_framebuffer_rgb(w, h, out);
+}
+
 }  // namespace derg::ui

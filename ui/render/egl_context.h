@@ -55,8 +55,11 @@ class OffscreenTarget {
 };
 
 // Reads the currently bound read framebuffer's w × h colour as RGB8, top row first (flipping
-// GL's bottom-up rows). Used by OffscreenTarget and by window screenshots.
+// GL's bottom-up rows). Used by OffscreenTarget and read_drawn_framebuffer_rgb.
 void read_framebuffer_rgb(int w, int h, unsigned char* out);
+// Reads what the last draw went to (the bound draw framebuffer: a window's back buffer or an
+// FBO) the same way. Used by the GUI's screenshots and video.
+void read_drawn_framebuffer_rgb(int w, int h, unsigned char* out);
 // glFinish(): waits until all submitted GL work is done (for timing).
 void gl_finish();
 

@@ -1,4 +1,5 @@
-// Headless frame output: EGL context + offscreen target + GL renderer, PNG files, ffmpeg pipe.
+// Headless frame output: EGL context + offscreen target + GL renderer, PNG files, ffmpeg pipe
+// (video_pipe.h).
 // GCC 12 reports a false -Wrestrict inside std::string concatenation (GCC bug 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
@@ -9,15 +10,8 @@
 #include "ui/render/png_writer.h"
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace derg::ui {
 
@@ -32,56 +26,11 @@ struct FrameOutput::Gl {
 
 namespace {
 
-// Single-quotes a string for /bin/sh.
-std::string sh_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string read_head(const std::string& path, std::size_t max_chars = 600) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  std::string s = ss.str();
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-  if (s.size() > max_chars) s = s.substr(0, max_chars) + "...";
-  return s;
-}
-
-// Output of a short shell command (first 64 KB).
-std::string run_capture(const std::string& cmd) {
-  std::string out;
-  if (std::FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0 && out.size() < 65536) out.append(buf, n);
-    pclose(p);
-  }
-  return out;
-}
-
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
-
-bool find_in_path(const std::string& name, std::string& found) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string p = dir + "/" + name;
-    if (::access(p.c_str(), X_OK) == 0 && fs::is_regular_file(p)) {
-      found = p;
-      return true;
-    }
-  }
-  return false;
-}
 
 FrameOutput::FrameOutput() : gl_(std::make_unique<Gl>()) {}
 
@@ -117,9 +66,8 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
     return nullptr;
   }
   std::string ffmpeg;
-  if (!opt.video_path.empty() && !find_in_path("ffmpeg", ffmpeg)) {
-    error = "video output " + opt.video_path +
-            " needs the ffmpeg program, which is not on PATH (install ffmpeg, or write PNG frames only)";
+  if (!opt.video_path.empty() && !VideoPipe::find_ffmpeg(opt.video_path, ffmpeg, error)) {
+    error += " (install ffmpeg, or write PNG frames only)";
     return nullptr;
   }
 
@@ -157,39 +105,15 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
 
   // Video: an ffmpeg child reading raw RGB frames on stdin.
   if (!opt.video_path.empty()) {
-    fo->codec_ = opt.codec;
-    if (fo->codec_.empty()) {
-      const std::string enc = run_capture(sh_quote(ffmpeg) + " -hide_banner -encoders 2>/dev/null");
-      fo->codec_ = enc.find(" libx264 ") != std::string::npos ? "libx264" : "mpeg4";
-    }
-    char tmpl[] = "/tmp/derg-ffmpeg-XXXXXX";
-    const int fd = mkstemp(tmpl);
-    if (fd < 0) {
-      error = std::string("cannot create a temporary file for ffmpeg's messages: ") + std::strerror(errno);
-      return nullptr;
-    }
-    ::close(fd);
-    fo->ffmpeg_log_ = tmpl;
-    char fps[32];
-    std::snprintf(fps, sizeof fps, "%.6g", opt.fps);
-    std::string cmd = sh_quote(ffmpeg) + " -nostdin -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgb24 -s " +
-                      std::to_string(opt.width) + "x" + std::to_string(opt.height) + " -r " + fps +
-                      " -i - -an -pix_fmt yuv420p -c:v " + sh_quote(fo->codec_);
-    if (fo->codec_ == "mpeg4") cmd += " -q:v 3";
-    cmd += " " + sh_quote(opt.video_path) + " 2>" + sh_quote(fo->ffmpeg_log_);
-    // A dead ffmpeg must give a write error, not kill us with SIGPIPE.
-    struct sigaction ign {}, old {};
-    ign.sa_handler = SIG_IGN;
-    sigemptyset(&ign.sa_mask);
-    if (sigaction(SIGPIPE, &ign, &old) == 0) {
-      fo->old_sigpipe_ = new struct sigaction(old);
-      fo->sigpipe_saved_ = true;
-    }
-    fo->ffmpeg_ = popen(cmd.c_str(), "w");
-    if (!fo->ffmpeg_) {
-      error = std::string("cannot start ffmpeg: ") + std::strerror(errno);
-      return nullptr;
-    }
+    VideoOptions vo;
+    vo.path = opt.video_path;
+    vo.width = opt.width;
+    vo.height = opt.height;
+    vo.fps = opt.fps;
+    vo.codec = opt.codec;
+    fo->video_ = VideoPipe::open(vo, error);
+    if (!fo->video_) return nullptr;
+    fo->codec_ = fo->video_->codec();
   }
   return fo;
 }
@@ -221,17 +145,9 @@ bool FrameOutput::write(const sim::Simulation& sim, std::string& error) {
     if (!write_png((fs::path(opt_.frames_dir) / name).string(), opt_.width, opt_.height, rgb_.data(), error))
       return false;
   }
-  if (ffmpeg_) {
-    const std::size_t n = std::fwrite(rgb_.data(), 1, rgb_.size(), ffmpeg_);
-    if (n != rgb_.size() || std::fflush(ffmpeg_) != 0) {
-      const std::string why = std::strerror(errno);
-      pclose(ffmpeg_);
-      ffmpeg_ = nullptr;
-      const std::string log = read_head(ffmpeg_log_);
-      error = "ffmpeg stopped accepting frames for " + opt_.video_path + " (" + why + ")" +
-              (log.empty() ? std::string() : ": " + log);
-      return false;
-    }
+  if (video_ && !video_->write(rgb_.data(), error)) {
+    video_.reset();
+    return false;
   }
   timing_.output = ms_since(t1);
   ++frames_;
@@ -243,28 +159,9 @@ bool FrameOutput::close(std::string& error) {
   if (closed_) return true;
   closed_ = true;
   bool ok = true;
-  if (ffmpeg_) {
-    const int st = pclose(ffmpeg_);
-    ffmpeg_ = nullptr;
-    if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-      const std::string log = read_head(ffmpeg_log_);
-      error = "ffmpeg failed to write " + opt_.video_path +
-              (st != -1 && WIFEXITED(st) ? " (exit status " + std::to_string(WEXITSTATUS(st)) + ")" : std::string()) +
-              (log.empty() ? std::string() : ": " + log);
-      ok = false;
-    }
-  }
-  if (!ffmpeg_log_.empty()) {
-    std::error_code ec;
-    fs::remove(ffmpeg_log_, ec);
-    ffmpeg_log_.clear();
-  }
-  if (sigpipe_saved_) {
-    auto* old = static_cast<struct sigaction*>(old_sigpipe_);
-    sigaction(SIGPIPE, old, nullptr);
-    delete old;
-    old_sigpipe_ = nullptr;
-    sigpipe_saved_ = false;
+  if (video_) {
+    ok = video_->close(error);
+    video_.reset();
   }
   return ok;
 }

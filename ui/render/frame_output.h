@@ -11,6 +11,7 @@
 #include "core/scene/camera.h"
 #include "core/scene/scene_builder.h"
 #include "core/sim/simulation.h"
+#include "ui/render/video_pipe.h"
 
 #include <cstdint>
 #include <memory>
@@ -82,17 +83,11 @@ class FrameOutput {
   scene::Camera camera_;
   scene::DrawList list_;
   std::vector<unsigned char> rgb_;
-  std::FILE* ffmpeg_ = nullptr;
-  std::string ffmpeg_log_;  // file that receives ffmpeg's stderr
+  std::unique_ptr<VideoPipe> video_;  // null: no video
   std::string codec_;
-  bool sigpipe_saved_ = false;
-  void* old_sigpipe_ = nullptr;
   int frames_ = 0;
   bool closed_ = false;
   Timing timing_;
 };
-
-// True when an executable `name` is found in a directory of $PATH (its full path in `found`).
-bool find_in_path(const std::string& name, std::string& found);
 
 }  // namespace derg::ui
