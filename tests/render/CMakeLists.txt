@@ -1,5 +1,5 @@
 # Headless image tests of the GL renderer through EGL + Mesa (llvmpipe): they FAIL, naming the
 # reason, when EGL cannot initialise.
 if(TARGET derg::render)
-  derg_add_test(test_render_image test_render_image.cpp LIBS derg::render TIMEOUT 300)
+  derg_add_test(test_render_image test_render_image.cpp test_video_pipe.cpp LIBS derg::render TIMEOUT 300)
 endif()

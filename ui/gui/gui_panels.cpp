@@ -9,6 +9,7 @@
 //   phase plane    error vs error rate along the most constraining direction, V ≤ Γ
 //   lesson, help   lesson text, F1 overlay
 //   status bar     time, real-time factor, mode, notices; viewport overlays
+#include "core/governor/governor_settings.h"
 #include "core/scene/scene_builder.h"
 #include "core/world/room.h"
 #include "ui/gui/gui_app.h"
@@ -21,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace derg::gui {
 
@@ -170,14 +172,14 @@ void Panels::menu(GuiApp& a) {
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open default scenario")) {
       std::string e;
-      if (!a.open_scenario("", e)) a.notice_ = e;
+      if (!a.open_scenario("", e)) a.notify(e, 6.0);
     }
     if (ImGui::MenuItem("Screenshot", "Ctrl+P")) a.screenshot_request_ = a.shot_buf_;
     if (ImGui::MenuItem(a.video_ ? "Stop video" : "Start video", "F9")) {
       if (a.video_) a.stop_video();
       else {
         std::string e;
-        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notice_ = e;
+        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notify(e, 6.0);
       }
     }
     ImGui::Separator();
@@ -189,8 +191,7 @@ void Panels::menu(GuiApp& a) {
     for (int i = 0; i < static_cast<int>(ls.size()); ++i) {
       if (ImGui::MenuItem(ls[static_cast<std::size_t>(i)].title, nullptr, a.lesson_ == i)) {
         std::string e;
-        if (!a.open_lesson(i, e)) a.notice_ = e;
-        a.notice_time_ = 5.0;
+        if (!a.open_lesson(i, e)) a.notify(e, 5.0);
       }
     }
     ImGui::EndMenu();
@@ -241,7 +242,7 @@ void Panels::controls(GuiApp& a) {
     ImGui::End();
     return;
   }
-  sim::Simulation& s = *a.sim_;
+  sim::Simulation& s = a.simulation();
   // Simulation.
   if (ImGui::CollapsingHeader("Simulation", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Text("%s  (%d drones)", a.scenario_.name.c_str(), s.num_agents());
@@ -289,7 +290,7 @@ void Panels::controls(GuiApp& a) {
     if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
     if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
     if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
-    bool script_on = a.play_script_;
+    bool script_on = a.play_script();
     if (ImGui::Checkbox("scenario's scripted targets", &script_on)) a.set_play_script(script_on);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets\n"
@@ -316,25 +317,26 @@ void Panels::controls(GuiApp& a) {
       g.protocol = static_cast<governor::Protocol>(pr);
       apply = true;
     }
-    // Sliders limited to the valid ranges of governor_config.h; applied on release.
-    auto slider = [&](const char* label, double& v, double lo, double hi, const char* fmt, const char* tip) {
-      float f = static_cast<float>(v);
-      if (ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi), fmt,
-                             ImGuiSliderFlags_AlwaysClamp))
-        v = f;
+    // One slider per setting that has one (governor_settings.h), inside its valid range and
+    // its cross-field rule; applied on release.
+    for (const governor::Setting& st : governor::kSettings) {
+      if (!st.slider.format) continue;
+      double lo = st.slider.lo, hi = st.slider.hi;
+      if (st.bound == governor::SettingBound::BelowSetting) {
+        const governor::Setting& above = governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
+        hi = std::max(lo + 0.001, above.get(g) - 0.01);
+      }
+      for (const governor::Setting& o : governor::kSettings)
+        if (o.bound == governor::SettingBound::BelowSetting && std::string_view(o.below) == st.name)
+          lo = o.get(g) + 0.01;
+      float f = static_cast<float>(st.get(g));
+      if (ImGui::SliderFloat(st.slider.label ? st.slider.label : st.name, &f, static_cast<float>(lo),
+                             static_cast<float>(hi), st.slider.format, ImGuiSliderFlags_AlwaysClamp))
+        st.set(g, f);
       if (ImGui::IsItemDeactivatedAfterEdit()) apply = true;
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tip);
-    };
-    slider("kappa", g.kappa, 0.05, 5.0, "%.2f m/s", "DSM gain: max reference speed along a unit field, m/s (0, 10]");
-    slider("zeta_w", g.zeta_w, g.delta_w + 0.01, 2.0, "%.2f m", "wall influence margin: repulsion starts here, m (delta_w, 5]");
-    slider("delta_w", g.delta_w, 0.005, std::max(0.006, g.zeta_w - 0.01), "%.3f m", "wall static margin: closest approach of v, m (0, zeta_w)");
-    slider("zeta_a", g.zeta_a, g.delta_a + 0.01, 2.0, "%.2f m", "agent influence margin, m (delta_a, 5]");
-    slider("delta_a", g.delta_a, 0.005, std::max(0.006, g.zeta_a - 0.01), "%.3f m", "agent static margin, m (0, zeta_a)");
-    slider("eta", g.eta, 0.005, 0.5, "%.3f m", "attraction smoothing radius, m (0, 1]");
-    slider("alpha_a", g.alpha_a, 0.0, 1.0, "%.2f", "agent circulation gain (roundabout), [0, 1]");
-    slider("alpha_o", g.alpha_o, 0.0, 1.0, "%.2f", "obstacle circulation gain, [0, 1]");
-    slider("S", g.sphere_radius, 0.02, 1.0, "%.2f m", "sphere radius S of the sphere protocol, m (0, 2]");
-    slider("S_perp_max", g.tube_radius_max, 0.02, 1.0, "%.2f m", "cap on the adaptive tube radius, m (0, 2]");
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s: %s, %s %s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str());
+    }
     if (apply) {
       // Applied and recorded one setting at a time (replayed the same way by derg run --inputs).
       a.set_governor(g, s.config().use_governor);
@@ -346,34 +348,31 @@ void Panels::controls(GuiApp& a) {
     ImGui::InputText("scenario", a.path_buf_, sizeof a.path_buf_);
     if (ImGui::Button("Open")) {
       std::string e;
-      if (!a.open_scenario(a.path_buf_, e)) a.notice_ = e;
-      else a.notice_ = std::string("opened ") + a.path_buf_;
-      a.notice_time_ = 6.0;
+      a.notify(a.open_scenario(a.path_buf_, e) ? std::string("opened ") + a.path_buf_ : e, 6.0);
     }
     ImGui::SameLine();
     if (ImGui::Button("Save")) {
       std::string e;
-      a.notice_ = a.save_scenario(a.path_buf_, e) ? std::string("saved ") + a.path_buf_ : e;
-      a.notice_time_ = 6.0;
+      a.notify(a.save_scenario(a.path_buf_, e) ? std::string("saved ") + a.path_buf_ : e, 6.0);
     }
     ImGui::InputText("inputs", a.inputs_buf_, sizeof a.inputs_buf_);
     if (ImGui::Button("Save recorded inputs")) {
       std::string e;
-      a.notice_ = a.save_inputs(a.inputs_buf_, e)
-                      ? std::to_string(a.recorded_.size()) + " commands saved to " + a.inputs_buf_ +
-                            " (replay: derg run SCENARIO --inputs " + a.inputs_buf_ + ")"
-                      : e;
-      a.notice_time_ = 8.0;
+      a.notify(a.save_inputs(a.inputs_buf_, e)
+                   ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + a.inputs_buf_ +
+                         " (replay: derg run SCENARIO --inputs " + a.inputs_buf_ + ")"
+                   : e,
+               8.0);
     }
     ImGui::SameLine();
-    ImGui::Text("%zu recorded", a.recorded_.size());
+    ImGui::Text("%zu recorded", a.recorded_inputs().size());
     ImGui::InputText("screenshot", a.shot_buf_, sizeof a.shot_buf_);
     ImGui::InputText("video", a.video_buf_, sizeof a.video_buf_);
     if (ImGui::Button(a.video_ ? "Stop video (F9)" : "Start video (F9)")) {
       if (a.video_) a.stop_video();
       else {
         std::string e;
-        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notice_ = e;
+        if (!a.start_video(a.video_buf_, a.fb_w_, a.fb_h_, e)) a.notify(e, 6.0);
       }
     }
   }
@@ -389,7 +388,7 @@ void Panels::safety(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const sim::StepRecord rec = scene::current_record(s);
   const double kappa = s.config().governor.kappa;
   const bool on = s.config().use_governor;
@@ -469,7 +468,7 @@ void Panels::plots(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const double kappa = s.config().governor.kappa;
   const double t1 = a.hist_.empty() ? s.time() : a.hist_.back().t;
   const double t0 = a.hist_.empty() ? s.time() : a.hist_.front().t;
@@ -495,8 +494,9 @@ void Panels::plots(GuiApp& a) {
   }
   ImGui::Text("closest pair (distance - 2R) and wall clearance, m");
   char sep_txt[32] = "none in range";
-  if (a.min_sep_seen_ < 1e8) std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_sep_seen_ - 2.0 * s.config().agent_radius);
-  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clear_seen_);
+  if (a.min_separation_seen() < 1e8)
+    std::snprintf(sep_txt, sizeof sep_txt, "%.3f", a.min_separation_seen() - 2.0 * s.config().agent_radius);
+  ImGui::TextDisabled("lowest so far: pairs %s, walls %.3f", sep_txt, a.min_clearance_seen());
   std::vector<Series> ser(2);
   ser[0] = {{}, IM_COL32(255, 120, 140, 255), "pairs"};
   ser[1] = {{}, IM_COL32(90, 170, 255, 255), "walls"};
@@ -522,7 +522,7 @@ void Panels::phase(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const int sel = a.selection_.empty() ? -1 : a.selection_.front();
   const sim::StepRecord rec = scene::current_record(s);
   if (sel < 0 || sel >= static_cast<int>(rec.agents.size())) {
@@ -628,7 +628,7 @@ void Panels::lesson(GuiApp& a) {
     ImGui::SameLine();
     if (ImGui::Button("Reset (Backspace)")) a.reset();
     ImGui::SameLine();
-    ImGui::Text("t = %.2f s", a.sim_->time());
+    ImGui::Text("t = %.2f s", a.simulation().time());
   }
   ImGui::End();
 }
@@ -702,7 +702,7 @@ void Panels::status(GuiApp& a, int w, int h) {
   ImGui::Begin("##status", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  const sim::Simulation& s = *a.sim_;
+  const sim::Simulation& s = a.simulation();
   const auto& g = s.config().governor;
   ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.rtf_, a.settings_.speed, a.paused_ ? " PAUSED" : "");
   ImGui::SameLine();
@@ -803,7 +803,7 @@ void Panels::overlays(GuiApp& a) {
     std::snprintf(buf, sizeof buf, "%s (%.2f, %.2f, %.2f) m", a.mouse_.altitude_mode() ? "altitude" : "target", p.x(), p.y(), p.z());
     dl->AddText(ImVec2(m.x + 16, m.y + 8), IM_COL32(255, 240, 120, 255), buf);
   } else if (a.mouse_.hover() >= 0 && !ImGui::GetIO().WantCaptureMouse) {
-    const std::string nm = agent_name(a.sim_->config(), a.mouse_.hover());
+    const std::string nm = agent_name(a.simulation().config(), a.mouse_.hover());
     dl->AddText(ImVec2(m.x + 16, m.y + 8), IM_COL32(200, 230, 255, 255), nm.c_str());
   }
 }
