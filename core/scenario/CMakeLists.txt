@@ -1,7 +1,7 @@
 # derg::scenario — scenario YAML, crazyflies.yaml import, target scripts, input recording and
 # replay, headless runner with CSV/JSON outputs. Links derg::core and yaml-cpp.
 add_library(derg_scenario STATIC
-  yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp runner.cpp default_scenario.cpp)
+  yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp runner.cpp default_scenario.cpp falsify.cpp soak.cpp)
 add_library(derg::scenario ALIAS derg_scenario)
 if(TARGET yaml-cpp::yaml-cpp)
   set(DERG_YAML_TARGET yaml-cpp::yaml-cpp)

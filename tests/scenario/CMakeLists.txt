@@ -3,6 +3,9 @@ if(TARGET derg::scenario)
   derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_flight_modes.cpp test_inputs_events.cpp
                 LIBS derg::scenario TIMEOUT 120)
   derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
+  # Falsifier and soak: each well under 30 s of wall time on one core.
+  derg_add_test(test_scenario_falsify test_falsify.cpp LIBS derg::scenario TIMEOUT 180)
+  derg_add_test(test_scenario_soak test_soak.cpp LIBS derg::scenario TIMEOUT 180)
   # Shipped scenarios. OpenMP threads sleep instead of spinning while they wait: on a shared
   # machine with more runnable threads than cores, spinning makes the large swarm 5-10x slower.
   add_executable(test_scenario_shipped test_shipped.cpp)
