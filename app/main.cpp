@@ -16,6 +16,11 @@ void usage(std::FILE* out) {
                "  derg gui [SCENARIO]        GUI on a scenario\n"
                "  derg run SCENARIO --out DIR [options]   headless replay (see derg run --help)\n"
                "  derg validate SCENARIO     check a scenario file; non-zero exit on error\n"
+               "  derg falsify SCENARIO [options]   search operator inputs for the smallest safety\n"
+               "                             margin; writes the worst case as an input file\n"
+               "                             (see derg falsify --help)\n"
+               "  derg soak [SCENARIO] [options]    long flight, looping script and random drags;\n"
+               "                             checks NaN, quaternion norm, violations, memory\n"
                "  derg bench [options]       scaling benchmark (see derg bench --help)\n"
                "  derg --help | --version\n");
 }
@@ -42,6 +47,8 @@ int main(int argc, char** argv) {
   if (cmd == "run") return derg::app::cmd_run(argc - 1, argv + 1);
   if (cmd == "validate") return derg::app::cmd_validate(argc - 1, argv + 1);
   if (cmd == "bench") return derg::app::cmd_bench(argc - 1, argv + 1);
+  if (cmd == "falsify") return derg::app::cmd_falsify(argc - 1, argv + 1);
+  if (cmd == "soak") return derg::app::cmd_soak(argc - 1, argv + 1);
   if (cmd == "gui") return derg::app::cmd_gui(argc - 1, argv + 1);
   std::fprintf(stderr, "derg: unknown command '%s'\n\n", cmd.c_str());
   usage(stderr);

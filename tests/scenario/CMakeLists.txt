@@ -27,6 +27,19 @@ if(TARGET derg::scenario)
     add_test(NAME cli_run_inputs_v2
              COMMAND derg run --out ${CMAKE_CURRENT_BINARY_DIR}/cli-inputs --duration 4 --quiet
                      --inputs ${CMAKE_CURRENT_SOURCE_DIR}/inputs_v2.csv --fail-on-violation)
+    # derg falsify: a tiny search, its file replayed by derg run; a bad option is refused.
+    add_test(NAME cli_falsify_default
+             COMMAND derg falsify ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml --budget-evals 2
+                     --duration 2 --quiet --out ${CMAKE_CURRENT_BINARY_DIR}/cli-falsify.csv)
+    add_test(NAME cli_falsify_replay
+             COMMAND derg run ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml --quiet --duration 3
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/cli-falsify-run
+                     --inputs ${CMAKE_CURRENT_BINARY_DIR}/cli-falsify.csv --fail-on-violation)
+    set_tests_properties(cli_falsify_replay PROPERTIES DEPENDS cli_falsify_default)
+    add_test(NAME cli_falsify_rejects_bad_dsm
+             COMMAND derg falsify ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml --dsm nope)
+    set_tests_properties(cli_falsify_rejects_bad_dsm PROPERTIES PASS_REGULAR_EXPRESSION "unknown DSM 'nope'")
+    add_test(NAME cli_soak_short COMMAND derg soak --duration 5 --quiet)
     add_test(NAME cli_run_invalid_writes_nothing
              COMMAND ${CMAKE_COMMAND} -DDERG=$<TARGET_FILE:derg>
                      -DSCENARIO=${PROJECT_SOURCE_DIR}/tests/data/bad/unknown_field.yaml
