@@ -38,6 +38,8 @@ void falsify_usage(std::FILE* out) {
                "  --protocol NAME       spheres | tubes (set at t = 0 in the file)\n"
                "  --governor on|off     off: direct mode (set at t = 0 in the file)\n"
                "  --moves N             operator moves per candidate, [1, 100] (default 6)\n"
+               "  --vary-seed           also search the scenario's seed (its noise and loss\n"
+               "                        realisation); the replay then needs derg run --seed K\n"
                "  --batch N             candidates per generation (default 8; results depend on it)\n"
                "  --threads N           OpenMP threads over candidates (default: all; results do not\n"
                "                        depend on it with an evaluation budget)\n"
@@ -142,6 +144,8 @@ int cmd_falsify(int argc, char** argv) {
     } else if (a == "--threads") {
       if (!integer("--threads", 1, 1024, iv)) return 2;
       fo.threads = static_cast<int>(iv);
+    } else if (a == "--vary-seed") {
+      fo.vary_seed = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {
@@ -199,8 +203,9 @@ int cmd_falsify(int argc, char** argv) {
   }
   if (!quiet) {
     std::printf("%s", scenario::falsify_summary_text(sc, res).c_str());
-    std::printf("  written: %s   replay: derg run %s --inputs %s\n", out_path.c_str(), scenario_path.c_str(),
-                out_path.c_str());
+    const std::string seed_opt = res.seed != sc.sim.seed ? " --seed " + std::to_string(res.seed) : "";
+    std::printf("  written: %s   replay: derg run %s --inputs %s%s\n", out_path.c_str(), scenario_path.c_str(),
+                out_path.c_str(), seed_opt.c_str());
   }
   return res.best.value < 0.0 ? 3 : 0;
 #endif

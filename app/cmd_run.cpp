@@ -37,6 +37,7 @@ void run_usage(std::FILE* out) {
                "  --no-script           ignore the scenario's target script and take-off targets\n"
                "  --record-inputs FILE  record every applied command to FILE\n"
                "  --duration S          override the scenario's duration, s, (0, 3600]\n"
+               "  --seed K              override the scenario's seed (noise and loss realisation)\n"
                "  --fail-on-violation   exit with code 3 if any safety violation occurred\n"
                "  --frames DIR          write PNG frames to DIR (needs the EGL renderer)\n"
                "  --video FILE.mp4      write a video through ffmpeg (needs the EGL renderer)\n"
@@ -66,6 +67,7 @@ int cmd_run(int argc, char** argv) {
   std::string scenario_path, out_dir = "derg-out", inputs_path, record_path, frames_dir, video;
   bool fail_on_violation = false, no_script = false, quiet = false;
   double fps = 30.0, duration = 0.0;
+  long long seed = -1;
   int width = 1280, height = 720;
   // Options.
   for (int i = 1; i < argc; ++i) {
@@ -114,6 +116,15 @@ int cmd_run(int argc, char** argv) {
         std::fprintf(stderr, "derg run: --duration expects seconds in (0, 3600], got '%s'\n", v);
         return 2;
       }
+    } else if (a == "--seed") {
+      const char* v = value("--seed");
+      if (!v) return 2;
+      char* end = nullptr;
+      seed = std::strtoll(v, &end, 10);
+      if (!end || *end != '\0' || end == v || seed < 0) {
+        std::fprintf(stderr, "derg run: --seed expects a non-negative integer, got '%s'\n", v);
+        return 2;
+      }
     } else if (a == "--size") {
       const char* v = value("--size");
       if (!v) return 2;
@@ -152,6 +163,7 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
   if (duration > 0.0) sc.duration = duration;
+  if (seed >= 0) sc.sim.seed = static_cast<std::uint64_t>(seed);
   scenario::RunOptions opts;
   opts.out_dir = out_dir;
   opts.use_script = !no_script;

@@ -354,6 +354,7 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
 
   const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
   Candidate incumbent, best;
+  std::uint64_t incumbent_seed = sc.sim.seed, best_seed = sc.sim.seed;  // scenario seeds (noise, loss)
   bool have_incumbent = false;
   double inc_margin = 1e18;
   out.search_best.value = 1e18;
@@ -366,13 +367,20 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     if (o.budget_evals > 0) count = std::min(count, o.budget_evals - out.evaluations);
     // Candidates of this generation (sequential, seeded by generation and index).
     std::vector<Candidate> cands(static_cast<std::size_t>(count));
+    std::vector<std::uint64_t> seeds(static_cast<std::size_t>(count), sc.sim.seed);
     for (int k = 0; k < count; ++k) {
       Rng g{hash_u64(o.seed, gen, static_cast<std::uint64_t>(k), 0x5a17)};
-      if (gen == 0 && k == 0) continue;  // the nominal run: no moves
-      if (!have_incumbent || k == count - 1)
+      if (gen == 0 && k == 0) continue;  // the nominal run: no moves, the scenario's seed
+      const bool fresh = !have_incumbent || k == count - 1;
+      if (fresh)
         cands[static_cast<std::size_t>(k)] = sp.random_candidate(g);
       else
         cands[static_cast<std::size_t>(k)] = sp.mutate(g, incumbent, sigma);
+      // Noise and loss realisation: drawn after the moves, so the moves do not depend on it.
+      if (o.vary_seed) {
+        seeds[static_cast<std::size_t>(k)] = incumbent_seed;
+        if (fresh || g.u() < 0.25) seeds[static_cast<std::size_t>(k)] = hash_u64(o.seed, gen, static_cast<std::uint64_t>(k), g.n++) >> 33;
+      }
     }
     std::vector<Margin> ms(static_cast<std::size_t>(count));
     std::vector<std::string> errs(static_cast<std::size_t>(count));
@@ -380,9 +388,15 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int k = 0; k < count; ++k) {
       try {
-        ok[static_cast<std::size_t>(k)] = evaluate_margin(sc, sp.commands(cands[static_cast<std::size_t>(k)], prefix),
-                                                          sp.horizon, ms[static_cast<std::size_t>(k)],
-                                                          errs[static_cast<std::size_t>(k)]);
+        const std::size_t kk = static_cast<std::size_t>(k);
+        const std::vector<TargetCommand> cmds = sp.commands(cands[kk], prefix);
+        if (seeds[kk] == sc.sim.seed) {
+          ok[kk] = evaluate_margin(sc, cmds, sp.horizon, ms[kk], errs[kk]);
+        } else {
+          Scenario other = sc;
+          other.sim.seed = seeds[kk];
+          ok[kk] = evaluate_margin(other, cmds, sp.horizon, ms[kk], errs[kk]);
+        }
       } catch (const std::exception& ex) {
         errs[static_cast<std::size_t>(k)] = ex.what();
       }
@@ -403,9 +417,11 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     if (mb.value < out.search_best.value) {
       out.search_best = mb;
       best = cands[static_cast<std::size_t>(gen_best)];
+      best_seed = seeds[static_cast<std::size_t>(gen_best)];
     }
     if (mb.value < inc_margin) {
       incumbent = cands[static_cast<std::size_t>(gen_best)];
+      incumbent_seed = seeds[static_cast<std::size_t>(gen_best)];
       inc_margin = mb.value;
       have_incumbent = true;
       sigma = std::min(3.0, sigma * 1.5);
@@ -429,9 +445,12 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     }
   }
   out.inputs = sp.commands(best, prefix);
+  out.seed = best_seed;
   // The worst case over the scenario's whole duration: what `derg run SCENARIO --inputs FILE` flies.
   if (sp.horizon < sc.duration) {
-    if (!evaluate_margin(sc, out.inputs, sc.duration, out.best, error)) return false;
+    Scenario full = sc;
+    full.sim.seed = best_seed;
+    if (!evaluate_margin(full, out.inputs, sc.duration, out.best, error)) return false;
   } else {
     out.best = out.search_best;
   }
@@ -445,7 +464,11 @@ bool write_falsify_inputs(const std::string& path, const Scenario& sc, const Fal
           " evaluations of " + fmt("%g", r.duration) + " s\n";
   text += "# worst margin over the whole " + fmt("%g", sc.duration) + " s run: " + margin_text(r.best) + "\n";
   text += "# nominal margin (no operator moves): " + margin_text(r.nominal) + "\n";
-  text += "# replay: derg run SCENARIO --inputs FILE (the scenario's script applies too)\n";
+  if (r.seed != sc.sim.seed)
+    text += "# replay: derg run SCENARIO --inputs FILE --seed " + std::to_string(r.seed) +
+            " (noise and loss realisation; the scenario's script applies too)\n";
+  else
+    text += "# replay: derg run SCENARIO --inputs FILE (the scenario's script applies too)\n";
   text += "t_s,agent,x_m,y_m,z_m\n";
   for (const TargetCommand& c : r.inputs) text += format_command(c) + "\n";
   const std::string tmp = path + ".part";
@@ -477,7 +500,9 @@ std::string falsify_summary_text(const Scenario& sc, const FalsifyResult& r) {
   if (r.duration < sc.duration) s += "  best in search: " + margin_text(r.search_best) + "\n";
   s += "  worst margin:   " + margin_text(r.best) + " over the whole " + fmt("%g", sc.duration) + " s run" +
        (r.best.value < 0.0 ? "  VIOLATION" : "") + "\n";
-  s += "  inputs: " + std::to_string(r.inputs.size()) + " commands\n";
+  s += "  inputs: " + std::to_string(r.inputs.size()) + " commands";
+  if (r.seed != sc.sim.seed) s += ", scenario seed " + std::to_string(r.seed) + " (replay with --seed)";
+  s += "\n";
   return s;
 }
 

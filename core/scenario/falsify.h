@@ -49,6 +49,9 @@ struct FalsifyOptions {
   int governor = -1;            // -1 keep the scenario's; 0 direct mode; 1 governor on
   int batch = 8;                // candidates per generation, ≥ 1 (results depend on it, not on threads)
   int max_moves = 6;            // operator moves per candidate, [1, 100]
+  // Also search the scenario's seed (its measurement-noise and message-loss realisation, within
+  // the scenario's noise and channel settings); the result's seed is then needed for a replay.
+  bool vary_seed = false;
   // Called after each generation (from the calling thread).
   std::function<void(const FalsifyProgress&)> progress;
 };
@@ -61,6 +64,7 @@ struct FalsifyResult {
   Margin search_best;                  // best margin found over `duration`
   Margin best;                         // the best candidate over the scenario's whole duration (what a replay reports)
   std::vector<TargetCommand> inputs;   // the worst case: governor overrides at t = 0, then the moves (sorted by t)
+  std::uint64_t seed = 0;              // the scenario seed of the worst case (the scenario's unless vary_seed)
 };
 
 // Empty when the options are valid for sc, else a message naming the option, its bound and value.

@@ -146,6 +146,47 @@ TEST(Falsify, ResultDoesNotDependOnTheThreadCount) {
   EXPECT_NE(file_lines(r1.inputs), file_lines(r3.inputs));
 }
 
+TEST(Falsify, SearchedSeedIsReportedAndReplays) {
+  // Measurement noise and a lossy channel: the seed picks their realisation.
+  Scenario sc = load_text(kPair);
+  sc.sim.noise.position_std = 0.01;
+  sc.sim.channel.loss = 0.5;
+  sc.duration = 3.0;
+  FalsifyOptions o;
+  o.budget_evals = 12;
+  o.batch = 4;
+  o.seed = 21;
+  o.governor = 1;
+  o.vary_seed = true;
+  FalsifyResult r;
+  std::string error;
+  ASSERT_TRUE(falsify(sc, o, r, error)) << error;
+  // The realisation matters: the nominal inputs under two seeds give different margins.
+  Margin m1, m2;
+  Scenario other = sc;
+  other.sim.seed = sc.sim.seed + 1;
+  ASSERT_TRUE(evaluate_margin(sc, {}, 0.0, m1, error)) << error;
+  ASSERT_TRUE(evaluate_margin(other, {}, 0.0, m2, error)) << error;
+  EXPECT_NE(m1.value, m2.value);
+  // The replay with the reported seed (derg run --seed) gives the reported margin.
+  Scenario replay = sc;
+  replay.sim.seed = r.seed;
+  RunOptions ro;
+  ro.inputs = r.inputs;
+  RunSummary sum;
+  ASSERT_TRUE(run_scenario(replay, ro, sum, error)) << error;
+  EXPECT_EQ(summary_margin(sc, sum), r.best.value);
+  // The text names the seed when it is not the scenario's.
+  if (r.seed != sc.sim.seed) {
+    EXPECT_NE(falsify_summary_text(sc, r).find("scenario seed " + std::to_string(r.seed)), std::string::npos);
+  }
+  // Without vary_seed the scenario's seed is kept.
+  o.vary_seed = false;
+  FalsifyResult fixed;
+  ASSERT_TRUE(falsify(sc, o, fixed, error)) << error;
+  EXPECT_EQ(fixed.seed, sc.sim.seed);
+}
+
 TEST(Falsify, BadOptionsGiveAClearMessage) {
   const Scenario sc = load_text(kPair);
   auto message = [&](FalsifyOptions o) {
