@@ -125,7 +125,8 @@ struct Space {
         break;
       }
       default: {  // through an obstacle
-        const world::Cylinder& cy = w.cylinders[static_cast<std::size_t>(g.below(static_cast<int>(w.cylinders.size())))];
+        const int which = g.below(static_cast<int>(w.cylinders.size()));
+        const world::Cylinder& cy = w.cylinders[static_cast<std::size_t>(which)];
         const Vec3 axis_pt(cy.x, cy.y, m.a.z() + g.u(-0.3, 0.3));
         m.b = axis_pt + (axis_pt - m.a) * g.u(0.0, 1.0);
         break;
@@ -302,16 +303,19 @@ std::string validate_falsify_options(const Scenario& sc, const FalsifyOptions& o
   if (o.budget_evals == 0 && o.budget_seconds == 0.0)
     return "no budget: give an evaluation budget (≥ 1) or a time budget (> 0 s)";
   if (!(o.duration >= 0.0) || o.duration > sc.duration)
-    return "duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " + fmt("%g", o.duration);
+    return "duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " +
+           fmt("%g", o.duration);
   if (o.threads < 0) return "threads must be ≥ 0, got " + std::to_string(o.threads);
   if (o.batch < 1) return "batch must be ≥ 1, got " + std::to_string(o.batch);
-  if (o.max_moves < 1 || o.max_moves > 100) return "moves per candidate must be in [1, 100], got " + std::to_string(o.max_moves);
+  if (o.max_moves < 1 || o.max_moves > 100)
+    return "moves per candidate must be in [1, 100], got " + std::to_string(o.max_moves);
   if (o.governor < -1 || o.governor > 1) return "governor must be -1 (keep), 0 (off) or 1 (on)";
-  if (!o.dsm.empty() && std::find_if(governor::kDsmTypeNames.begin(), governor::kDsmTypeNames.end(),
-                                     [&](const char* s) { return o.dsm == s; }) == governor::kDsmTypeNames.end())
+  auto known = [](const auto& names, const std::string& v) {
+    return std::find_if(names.begin(), names.end(), [&](const char* s) { return v == s; }) != names.end();
+  };
+  if (!o.dsm.empty() && !known(governor::kDsmTypeNames, o.dsm))
     return "unknown DSM '" + o.dsm + "' (lyapunov, optimal_lyapunov, trajectory)";
-  if (!o.protocol.empty() && std::find_if(governor::kProtocolNames.begin(), governor::kProtocolNames.end(),
-                                          [&](const char* s) { return o.protocol == s; }) == governor::kProtocolNames.end())
+  if (!o.protocol.empty() && !known(governor::kProtocolNames, o.protocol))
     return "unknown protocol '" + o.protocol + "' (spheres, tubes)";
   if (sc.sim.agents.empty()) return "the scenario has no agents";
   return "";
@@ -362,7 +366,7 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
   int stall = 0;
   for (std::uint64_t gen = 0;; ++gen) {
     if (o.budget_evals > 0 && out.evaluations >= o.budget_evals) break;
-    if (o.budget_seconds > 0.0 && elapsed() >= o.budget_seconds) break;
+    if (gen > 0 && o.budget_seconds > 0.0 && elapsed() >= o.budget_seconds) break;  // the first generation always runs
     int count = o.batch;
     if (o.budget_evals > 0) count = std::min(count, o.budget_evals - out.evaluations);
     // Candidates of this generation (sequential, seeded by generation and index).
@@ -379,7 +383,8 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
       // Noise and loss realisation: drawn after the moves, so the moves do not depend on it.
       if (o.vary_seed) {
         seeds[static_cast<std::size_t>(k)] = incumbent_seed;
-        if (fresh || g.u() < 0.25) seeds[static_cast<std::size_t>(k)] = hash_u64(o.seed, gen, static_cast<std::uint64_t>(k), g.n++) >> 33;
+        if (fresh || g.u() < 0.25)
+          seeds[static_cast<std::size_t>(k)] = hash_u64(o.seed, gen, static_cast<std::uint64_t>(k), g.n++) >> 33;
       }
     }
     std::vector<Margin> ms(static_cast<std::size_t>(count));

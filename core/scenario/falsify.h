@@ -40,7 +40,7 @@ struct FalsifyProgress {
 
 struct FalsifyOptions {
   int budget_evals = 200;       // candidate runs, ≥ 0; 0: no limit (budget_seconds must then be > 0)
-  double budget_seconds = 0.0;  // wall time, s, ≥ 0; 0: no limit. Checked between generations.
+  double budget_seconds = 0.0;  // wall time, s, ≥ 0; 0: no limit. Checked between generations (the first always runs)
   std::uint64_t seed = 1;       // seed of the search (not of the scenario's noise and loss)
   double duration = 0.0;        // simulated time of each candidate run, s, (0, scenario duration]; 0: the scenario's
   int threads = 0;              // OpenMP threads over candidates, ≥ 0; 0: the OpenMP default
@@ -48,7 +48,7 @@ struct FalsifyOptions {
   std::string protocol;         // "" keep the scenario's; else a governor::kProtocolNames entry
   int governor = -1;            // -1 keep the scenario's; 0 direct mode; 1 governor on
   int batch = 8;                // candidates per generation, ≥ 1 (results depend on it, not on threads)
-  int max_moves = 6;            // operator moves per candidate, [1, 100]
+  int max_moves = 6;            // operator moves per candidate, [1, 100] (a swap adds two: one more is possible)
   // Also search the scenario's seed (its measurement-noise and message-loss realisation, within
   // the scenario's noise and channel settings); the result's seed is then needed for a replay.
   bool vary_seed = false;
