@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -228,6 +229,13 @@ std::string fmt(const char* f, double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, x);
   return buf;
+}
+
+// Shortest text that reads back to the same double.
+std::string exact(double x) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
 }
 
 std::string margin_text(const Margin& m) {
@@ -468,6 +476,8 @@ bool write_falsify_inputs(const std::string& path, const Scenario& sc, const Fal
   text += "# derg falsify: scenario " + sc.name + " (" + sc.source + "), " + std::to_string(r.evaluations) +
           " evaluations of " + fmt("%g", r.duration) + " s\n";
   text += "# worst margin over the whole " + fmt("%g", sc.duration) + " s run: " + margin_text(r.best) + "\n";
+  text += "# margin_m = " + exact(r.best.value) +
+          " (summary.json: min_separation_m - 2 agent_radius or min_wall_clearance_m)\n";
   text += "# nominal margin (no operator moves): " + margin_text(r.nominal) + "\n";
   if (r.seed != sc.sim.seed)
     text += "# replay: derg run SCENARIO --inputs FILE --seed " + std::to_string(r.seed) +

@@ -100,6 +100,10 @@ TEST(Falsify, WrittenFileReplaysToTheSameMarginBitForBit) {
   const std::string text = test::read_file(path);
   EXPECT_NE(text.find("\n0,governor,enabled,true\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\n0,governor,dsm,trajectory\n"), std::string::npos) << text;
+  // The comment states the margin exactly (it reads back to the same double).
+  const std::size_t at = text.find("# margin_m = ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(std::stod(text.substr(at + 13)), r.best.value);
   LoadError err;
   const std::vector<TargetCommand> back = read_inputs(path, static_cast<int>(sc.sim.agents.size()), err);
   ASSERT_TRUE(err.ok()) << err.str();
