@@ -2,6 +2,9 @@
 derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_inputs_events.cpp test_session.cpp
               test_governor_settings.cpp LIBS derg::scenario TIMEOUT 120)
 derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
+# Falsifier and soak: each well under 30 s of wall time on one core.
+derg_add_test(test_scenario_falsify test_falsify.cpp LIBS derg::scenario TIMEOUT 180)
+derg_add_test(test_scenario_soak test_soak.cpp LIBS derg::scenario TIMEOUT 180)
 # Liveness: the swap workload and the shipped scenarios arrive with both protocols.
 derg_add_test(test_arrival test_arrival.cpp LIBS derg::scenario TIMEOUT 600)
 # Shipped scenarios. OpenMP threads sleep instead of spinning while they wait: on a shared
