@@ -10,10 +10,8 @@
 #include <string>
 #include <unistd.h>
 
-#ifdef DERG_HAVE_SCENARIO
 #include "core/scenario/falsify.h"
 #include "core/scenario/loader.h"
-#endif
 
 namespace derg::app {
 
@@ -47,7 +45,6 @@ void falsify_usage(std::FILE* out) {
                "exit: 0 no violation found, 1 run/output error, 2 invalid scenario or usage, 3 violation found\n");
 }
 
-#ifdef DERG_HAVE_SCENARIO
 bool parse_double(const char* s, double& out) {
   char* end = nullptr;
   out = std::strtod(s, &end);
@@ -58,17 +55,10 @@ bool parse_int(const char* s, long long& out) {
   out = std::strtoll(s, &end, 10);
   return end && *end == '\0' && end != s;
 }
-#endif
 
 }  // namespace
 
 int cmd_falsify(int argc, char** argv) {
-#ifndef DERG_HAVE_SCENARIO
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "derg falsify: this build has no scenario support (derg::scenario missing)\n");
-  return 2;
-#else
   std::string scenario_path, out_path = "falsify-inputs.csv";
   bool quiet = false;
   scenario::FalsifyOptions fo;
@@ -208,7 +198,6 @@ int cmd_falsify(int argc, char** argv) {
                 out_path.c_str(), seed_opt.c_str());
   }
   return res.best.value < 0.0 ? 3 : 0;
-#endif
 }
 
 }  // namespace derg::app

@@ -10,10 +10,8 @@
 #include <string>
 #include <unistd.h>
 
-#ifdef DERG_HAVE_SCENARIO
 #include "core/scenario/loader.h"
 #include "core/scenario/soak.h"
-#endif
 
 namespace derg::app {
 
@@ -36,12 +34,6 @@ void soak_usage(std::FILE* out) {
 }  // namespace
 
 int cmd_soak(int argc, char** argv) {
-#ifndef DERG_HAVE_SCENARIO
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "derg soak: this build has no scenario support (derg::scenario missing)\n");
-  return 2;
-#else
   std::string scenario_path;
   bool quiet = false;
   scenario::SoakOptions so;
@@ -117,7 +109,6 @@ int cmd_soak(int argc, char** argv) {
   }
   std::printf("%s", scenario::soak_summary_text(r).c_str());
   return (r.nan_states > 0 || r.violations > 0 || r.max_quat_error > 1e-9) ? 3 : 0;
-#endif
 }
 
 }  // namespace derg::app

@@ -195,7 +195,7 @@ inline constexpr std::array kTable{
   number(DERG_GOVERNOR_FIELD(zeta_a), "m", open_closed(0, 5), "ζ_a, agent influence margin (§2.4)").valid("(delta_a, 5]").ui(0.0, 2.0, "%.2f m"),
   number(DERG_GOVERNOR_FIELD(delta_a), "m", open(0, 5), "δ_a, agent static margin (§2.4)").must_be_below("zeta_a", "(0, zeta_a)").ui(0.005, 5.0, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(alpha_a), "1", closed(0, 1), "α_a, agent circulation gain: the roundabout (§2.4)").ui(0.0, 1.0, "%.2f"),
-  number(DERG_GOVERNOR_FIELD(sphere_radius), "m", open_closed(0, 2), "S of the sphere protocol (§6.1)").ui(0.02, 1.0, "%.2f m", "S"),
+  number(DERG_GOVERNOR_FIELD(sphere_radius), "m", open_closed(0, 2), "S of the sphere protocol (§6.1; adaptive: the largest, §6.4)").ui(0.02, 1.0, "%.2f m", "S"),
   number(DERG_GOVERNOR_FIELD(tube_radius_max), "m", open_closed(0, 2), "S⊥_max, cap on the tube radius of the tube protocol (§7)").ui(0.02, 1.0, "%.2f m", "S_perp_max"),
   flag(DERG_GOVERNOR_FIELD(agent_xy_only), "agent distance in xy only"),
   number(DERG_GOVERNOR_FIELD(agent_z_scale), "1", closed(1, 10), "vertical distances divided by this in the agent metric"),
@@ -203,6 +203,7 @@ inline constexpr std::array kTable{
   number(DERG_GOVERNOR_FIELD(pred_dt), "s", closed(0.0005, 0.05), "prediction step"),
   number(DERG_GOVERNOR_FIELD(neighbour_timeout), "s", open_closed(0, 100), "a message older than this is stale (§6.3)").default_is("`channel.timeout`"),
   number(DERG_GOVERNOR_FIELD(neighbour_growth), "1", closed(1, 10), "growth factor of a stale neighbour's tube (§6.3)"),
+  flag(DERG_GOVERNOR_FIELD(sphere_adaptive), "spheres: broadcast the own level ball, at most S, with a pair DSM (§6.4)"),
 };
 // clang-format on
 }  // namespace setting_detail

@@ -170,7 +170,7 @@ struct Loader {
       root.fail("the scenario is empty; expected a mapping starting with 'version: 1'");
     root.expect_map({"version", "name", "description", "duration", "seed", "room", "obstacles",
                      "agent_radius", "rates", "noise", "channel", "vehicle", "controller", "governor",
-                     "agents", "crazyflies", "takeoff", "targets", "formations", "outputs"});
+                     "agents", "crazyflies", "takeoff", "targets", "formations", "outputs", "stall"});
     const Cur ver = root.need("version");
     const std::int64_t v = ver.as_int(0, 1000000);
     if (v != 1) ver.fail("unsupported version " + std::to_string(v) + "; this derg reads version 1");
@@ -206,6 +206,12 @@ struct Loader {
       c->opt("delay", cfg.channel.delay, closed(0.0, 1.0));
       c->opt("loss", cfg.channel.loss, closed(0.0, 0.999));
       c->opt("timeout", cfg.channel.timeout, open_closed(0.0, 10.0));
+    }
+    if (auto c = root.get("stall")) {
+      c->expect_map({"time", "progress", "away"});
+      c->opt("time", cfg.stall.time, open_closed(0.0, 3600.0));
+      c->opt("progress", cfg.stall.progress, open_closed(0.0, 1.0));
+      c->opt("away", cfg.stall.away, open_closed(0.0, 10.0));
     }
     model::CrazyflieParams base;
     if (auto c = root.get("vehicle")) read_vehicle(*c, base);
@@ -491,7 +497,8 @@ struct Loader {
         {"agent_radius", "agent_radius"},  {"noise.position_std", "noise.position_std"},
         {"noise.velocity_std", "noise.velocity_std"}, {"channel.range", "channel.range"},
         {"channel.delay", "channel.delay"}, {"channel.loss", "channel.loss"},
-        {"channel.timeout", "channel.timeout"}, {"controller", "controller"},
+        {"channel.timeout", "channel.timeout"}, {"stall.time", "stall.time"},
+        {"stall.progress", "stall.progress"}, {"stall.away", "stall.away"}, {"controller", "controller"},
         {"room", "room"}, {"agent", "agents"}, {"obstacle", "obstacles"}};
     std::string path;
     for (const auto& [key, yaml] : kMap)

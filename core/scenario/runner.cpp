@@ -112,7 +112,8 @@ void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
   num(s, a.wall_clearance);
   s += a.landed ? ",1" : ",0";
   s += a.saturated ? ",1" : ",0";
-  s += a.violation ? ",1\n" : ",0\n";
+  s += a.violation ? ",1" : ",0";
+  s += a.stalled ? ",1\n" : ",0\n";
 }
 
 std::string json_str(const std::string& s) {
@@ -149,7 +150,7 @@ std::string log_csv_header() {
                   "r_x_m,r_y_m,r_z_m";
   for (int k = 0; k < governor::kDsmCount; ++k) h += ",dsm_" + dsm_name(k);
   h += ",dsm_active,delta_mps,f1_N,f2_N,f3_N,f4_N,nearest_m,nearest_agent,wall_clearance_m,landed,"
-       "saturated,violation\n";
+       "saturated,violation,stalled\n";
   return h;
 }
 
@@ -273,6 +274,9 @@ std::string summary_json(const RunSummary& s) {
   kv("violations", std::to_string(s.violations));
   kv("min_separation_m", sep_json(s.min_separation));
   kv("min_wall_clearance_m", json_num(s.min_clearance));
+  kv("stalls", std::to_string(s.stalls));
+  kv("stall_time_s", json_num(s.stall_time));
+  kv("stalled_max", std::to_string(s.stalled_max));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
   kv("log_rows", std::to_string(s.log_rows));
@@ -291,6 +295,7 @@ std::string summary_json(const RunSummary& s) {
          ", \"violations\": " + std::to_string(a.violations) +
          ", \"min_separation_m\": " + sep_json(a.min_separation) +
          ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) +
+         ", \"stalls\": " + std::to_string(a.stalls) + ", \"stall_time_s\": " + json_num(a.stall_time) +
          ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
          ", \"governor_time_max_s\": " + json_num(a.gov_time_max) + ", \"settling\": [";
     for (std::size_t k = 0; k < a.settles.size(); ++k) {
@@ -326,11 +331,12 @@ std::string summary_text(const RunSummary& s) {
                 "scenario %s: %d agents, %.2f s simulated in %.2f s wall (real-time factor %.1fx)\n"
                 "  violations: %llu   min separation: %s   min wall clearance: %.3f m\n"
                 "  target changes settled within %.3f m: %d of %d (slowest %.2f s)\n"
+                "  stalls: %llu (%.1f agent-s, at most %d agents at once)\n"
                 "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
                 s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
                 static_cast<unsigned long long>(s.violations), sep, s.min_clearance,
-                s.settle_tolerance, settled, changes, worst, s.gov_time_mean * 1e6,
-                s.gov_time_max * 1e6, s.step_time_mean * 1e3);
+                s.settle_tolerance, settled, changes, worst, static_cast<unsigned long long>(s.stalls), s.stall_time,
+                s.stalled_max, s.gov_time_mean * 1e6, s.gov_time_max * 1e6, s.step_time_mean * 1e3);
   return buf;
 }
 

@@ -29,6 +29,7 @@ void Session::clear_metrics() {
   acc_ = std::move(fresh);
   settle_.assign(n, SettleTrack{});
   gov_sum_.assign(n, 0.0);
+  was_stalled_.assign(n, 0);
   prev_r_ = sim_->targets();  // targets before any command
   step_sum_ = gov_all_sum_ = 0.0;
 }
@@ -129,9 +130,17 @@ void Session::metrics_of_step(double t_start, double step_seconds) {
   }
   const double tol = acc_.settle_tolerance;
   double gov_step = 0.0;
+  int stalled = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
     const sim::AgentRecord& a = r.agents[i];
     AgentSummary& as = acc_.per_agent[i];
+    // Stalls (docs/theory.md §14): an episode starts when the flag turns on.
+    if (a.stalled) {
+      ++stalled;
+      as.stall_time += 1.0 / sim_->config().control_rate;
+      if (!was_stalled_[i]) ++as.stalls;
+    }
+    was_stalled_[i] = a.stalled;
     as.min_separation = std::min(as.min_separation, a.nearest);
     as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
     gov_sum_[i] += a.gov_seconds;
@@ -154,6 +163,7 @@ void Session::metrics_of_step(double t_start, double step_seconds) {
   }
   gov_all_sum_ += gov_step;
   acc_.gov_step_max = std::max(acc_.gov_step_max, gov_step);
+  acc_.stalled_max = std::max(acc_.stalled_max, stalled);
 }
 
 void Session::close_settle(const SettleTrack& st, AgentSummary& a) {
@@ -179,6 +189,8 @@ RunSummary Session::summary() const {
     AgentSummary& as = out.per_agent[i];
     if (steps > 0) as.gov_time_mean = gov_sum_[i] / static_cast<double>(steps);
     out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
+    out.stalls += as.stalls;
+    out.stall_time += as.stall_time;
     close_settle(settle_[i], as);
   }
   return out;

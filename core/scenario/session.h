@@ -37,6 +37,8 @@ struct AgentSummary {
   std::uint64_t violations = 0;  // violation events involving this agent
   double gov_time_mean = 0.0;    // wall time of one governor update, s
   double gov_time_max = 0.0;     // s
+  std::uint64_t stalls = 0;      // stall episodes (sim::AgentRecord::stalled turning on)
+  double stall_time = 0.0;       // time spent stalled, s
   std::vector<Settle> settles;   // one per target change
 };
 
@@ -54,6 +56,9 @@ struct RunSummary {
   std::uint64_t violations = 0;  // violation events (pairs or agent-room), whole run
   double min_separation = 1e9;   // m
   double min_clearance = 1e9;    // m
+  std::uint64_t stalls = 0;      // stall episodes of all agents (docs/theory.md §14)
+  double stall_time = 0.0;       // agent-seconds spent stalled, s
+  int stalled_max = 0;           // most agents stalled at once
   double settle_tolerance = 0.05;  // m
   std::uint64_t commands_applied = 0;
   std::uint64_t log_rows = 0;
@@ -135,6 +140,7 @@ class Session {
   RunSummary acc_;                  // extrema and counts; means are filled by summary()
   std::vector<SettleTrack> settle_;
   std::vector<double> gov_sum_;     // per agent, s
+  std::vector<char> was_stalled_;   // per agent: stalled at the latest step
   std::vector<Vec3> prev_r_;        // targets after the latest step
   double step_sum_ = 0.0, gov_all_sum_ = 0.0;
 };

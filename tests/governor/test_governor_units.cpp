@@ -364,10 +364,14 @@ model::QuadState hover(const Vec3& p) {
   return s;
 }
 
+// The unit tests of the sphere protocol's pair terms are written for fixed spheres of 0.2 m
+// (docs/theory.md §6.1); the adaptive spheres of §6.4 have tests of their own below.
 GovernorConfig cfg_of(int dsm, int proto) {
   GovernorConfig c;
   c.dsm = static_cast<DsmType>(dsm);
   c.protocol = static_cast<Protocol>(proto);
+  c.sphere_adaptive = false;
+  c.sphere_radius = 0.2;
   return c;
 }
 
@@ -565,6 +569,80 @@ TEST(Update, DelayInflatesTheSeparation) {
   in.t = 0.052;
   update(*m, st, in, &d1);
   EXPECT_NEAR(d0.min_agent_slack - d1.min_agent_slack, m->u_max * 0.05, 1e-9);
+}
+
+// Adaptive spheres (§6.4): an agent at rest broadcasts a sphere of (almost) zero radius; the
+// neighbour's radius is taken as grown by (neighbour_growth − 1)·u_max·(age + Ts), capped at S, on
+// top of the reference's own u_max·(age + Ts); the pair DSM κ·g/ℓ acts.
+TEST(Update, AdaptiveSpheresInflateTheNeighboursRadiusWithAge) {
+  Fixture f;
+  GovernorConfig c = cfg_of(1, 0);
+  c.sphere_adaptive = true;
+  c.sphere_radius = 0.4;
+  ModelPtr m = f.make(c);
+  const model::QuadState x = hover(Vec3(0, 0, 1));
+  State st;
+  reset(*m, st, x.p);
+  Message nb;
+  nb.sender = 1;
+  nb.v = nb.p0 = nb.p1 = nb.p = Vec3(0.5, 0, 1);
+  nb.radius = 0.01;
+  nb.stamp = 0.0;
+  Input in;
+  in.x = &x;
+  in.r = x.p;
+  in.inbox = std::span<const Message>(&nb, 1);
+  Diagnostics d0, d1, d2;
+  in.t = 0.002;
+  update(*m, st, in, &d0);
+  EXPECT_EQ(st.last_msg.radius, 0.0);  // at rest on its reference: the level ball is a point
+  const double grow = c.neighbour_growth * m->u_max;
+  // g = 0.5 − 2R − (0 + 0.01 + (growth − 1)·infl) − infl, infl = u_max·(age + Ts)
+  EXPECT_NEAR(d0.min_agent_slack, 0.5 - 0.2 - 0.01 - grow * (0.002 + in.Ts), 1e-12);
+  EXPECT_NEAR(d0.dsm[kDsmAgents], c.kappa * d0.min_agent_slack / c.dsm_length, 1e-12);
+  reset(*m, st, x.p);
+  in.t = 0.022;
+  update(*m, st, in, &d1);
+  EXPECT_NEAR(d0.min_agent_slack - d1.min_agent_slack, grow * 0.02, 1e-12);
+  // Long ago: the neighbour's radius is taken at its cap S.
+  reset(*m, st, x.p);
+  in.t = 0.5;
+  update(*m, st, in, &d2);
+  EXPECT_NEAR(d2.min_agent_slack, 0.5 - 0.2 - c.sphere_radius - m->u_max * (0.5 + in.Ts), 1e-12);
+  // A fixed sphere would count 2S: the adaptive slack is never smaller.
+  EXPECT_GT(d0.min_agent_slack, 0.5 - 0.2 - 2 * c.sphere_radius - m->u_max * (0.002 + in.Ts));
+}
+
+// A moving agent's adaptive sphere is its level ball, never beyond S, and it holds the position.
+TEST(Update, AdaptiveSphereRadiusIsTheLevelBallCappedAtS) {
+  Fixture f;
+  GovernorConfig c = cfg_of(1, 0);
+  c.sphere_adaptive = true;
+  c.sphere_radius = 0.4;
+  ModelPtr m = f.make(c);
+  std::uint64_t k = 5;
+  int capped = 0, inside = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    model::QuadState x = hover(Vec3(0, 0, 1.2) + vrand(k, -0.5, 0.5));
+    x.v = vrand(k, -1.0, 1.0);
+    State st;
+    reset(*m, st, Vec3(0, 0, 1.2));
+    Input in;
+    in.x = &x;
+    in.r = Vec3(1, 0, 1.2);
+    in.t = 0.002;
+    update(*m, st, in, nullptr);
+    const double r = st.last_msg.radius;
+    EXPECT_LE(r, c.sphere_radius);
+    EXPECT_GE(r, 0.0);
+    if (r == c.sphere_radius) ++capped;
+    else {
+      ++inside;
+      EXPECT_GE(r + 1e-12, (x.p - Vec3(0, 0, 1.2)).norm());  // the ball holds the drone
+    }
+  }
+  EXPECT_GT(capped, 10);
+  EXPECT_GT(inside, 10);
 }
 
 TEST(Update, AgentMetricOptions) {

@@ -78,6 +78,23 @@ TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
   EXPECT_EQ(sc.sim.validate(), "");
 }
 
+// The stall settings are a scenario section, range-checked like every other.
+TEST(StallSection, LoadsAndNamesAnOutOfRangeField) {
+  const std::string base = "version: 1\nagents:\n  - {position: [0, 0, 1]}\n";
+  LoadError err;
+  Scenario sc = load_scenario_from_string(base + "stall: {time: 2.5, progress: 0.02, away: 0.3}\n", "s.yaml", err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  EXPECT_EQ(sc.sim.stall.time, 2.5);
+  EXPECT_EQ(sc.sim.stall.progress, 0.02);
+  EXPECT_EQ(sc.sim.stall.away, 0.3);
+  sc = load_scenario_from_string(base + "stall: {time: 0}\n", "s.yaml", err);
+  EXPECT_FALSE(err.ok());
+  EXPECT_EQ(err.field, "stall.time") << err.str();
+  sc = load_scenario_from_string(base + "stall: {tme: 1}\n", "s.yaml", err);
+  EXPECT_FALSE(err.ok());
+  EXPECT_NE(err.str().find("tme"), std::string::npos) << err.str();
+}
+
 // ---- the swap workload ------------------------------------------------------------------------
 
 TEST(SwapWorkload, SphereLayoutFollowsTheDefinition) {
