@@ -423,9 +423,11 @@ void Panels::safety(GuiApp& a) {
     }
     // Why it waits (docs/theory.md §14).
     const sim::AgentRecord& sr = rec.agents[static_cast<std::size_t>(i)];
-    if (sr.stalled)
-      ImGui::TextColored(ImVec4(1.0f, 0.65f, 0.2f, 1.0f), "stalled %.1f s: %s", sr.stalled_for,
-                         scene::stall_reason(sr).c_str());
+    if (sr.stalled) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.65f, 0.2f, 1.0f));
+      ImGui::TextWrapped("stalled %.1f s: %s", sr.stalled_for, scene::stall_reason(sr).c_str());
+      ImGui::PopStyleColor();
+    }
     ImGui::Separator();
   }
   // Every drone (clipped list for large swarms).
