@@ -3,6 +3,7 @@
 
 #include "core/common/rng.h"
 #include "core/common/tick_clock.h"
+#include "core/sim/neighbour_list.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,37 +16,9 @@ namespace {
 
 // Stream identifiers for the counter-based random numbers.
 constexpr std::uint64_t kNoiseStream = 0x6E6F697365ull;  // "noise"
-constexpr std::uint64_t kLossStream = 0x6C6F7373ull;     // "loss"
 
 // Neighbour radius used for the nearest-agent metric in step records, m.
 constexpr double kNearestRadius = 0.5;
-
-// Below this many agents the loops run on one thread (a parallel region costs more than it saves).
-constexpr int kParallelMin = 32;
-
-// Calls fn(j) for every agent j != i with ‖p_j − p_i‖ ≤ radius, in increasing j: from the
-// neighbour list (list_start/list, valid for this radius), or with the naive O(N²) loop
-// (benchmarks compare the two).
-template <class Fn>
-void for_each_neighbour(bool brute, const std::vector<int>& list_start, const std::vector<int>& list,
-                        const std::vector<Vec3>& pts, int i, double radius, Fn&& fn) {
-  const double r2 = radius * radius;
-  const Vec3& pi = pts[i];
-  if (!brute) {
-    for (int s = list_start[i]; s < list_start[i + 1]; ++s) {
-      const int j = list[s];
-      if ((pts[j] - pi).squaredNorm() <= r2) fn(j);
-    }
-    return;
-  }
-  const int n = static_cast<int>(pts.size());
-  for (int j = 0; j < n; ++j)
-    if (j != i && (pts[j] - pi).squaredNorm() <= r2) fn(j);
-}
-
-// Extra reach of the neighbour list beyond the radius asked for, m: a list built with radius
-// r + skin stays valid until agents have moved (skin)/2 (about 25 steps at 2 m/s).
-double list_skin(double r) { return 0.1 + 0.1 * r; }
 
 Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
 
@@ -74,8 +47,18 @@ bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int 
   return true;
 }
 
-Simulation::Simulation(SimConfig cfg) : cfg_(std::move(cfg)) {
-  if (const std::string e = cfg_.validate(); !e.empty()) throw std::invalid_argument(e);
+namespace {
+// The configuration, checked (the channel is built from it before the constructor's body runs).
+SimConfig checked(SimConfig cfg) {
+  if (const std::string e = cfg.validate(); !e.empty()) throw std::invalid_argument(e);
+  return cfg;
+}
+}  // namespace
+
+Simulation::Simulation(SimConfig cfg)
+    : cfg_(checked(std::move(cfg))),
+      channel_(cfg_.channel, 1.0 / cfg_.control_rate, cfg_.seed,
+               RadioOptions{cfg_.brute_force_neighbours, cfg_.deliver_all_in_radius}) {
   dt_control_ = 1.0 / cfg_.control_rate;
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_control_ / substeps_;
@@ -164,21 +147,11 @@ void Simulation::reset() {
     governor::reset(*gov_model_, gov_[i], s.p);
   }
   measured_ = states_;
-  // The channel: a ring of delay + 2 steps of broadcasts, and one inbox per receiver.
-  delay_steps_ = static_cast<int>(std::lround(cfg_.channel.delay / dt_control_));
-  sent_.assign(static_cast<std::size_t>(delay_steps_) + 2, std::vector<governor::Message>(n));
-  sent_key_.assign(sent_.size(), std::vector<InboxKey>(n, InboxKey{-1, -1.0}));
-  for (int b = 0; b < 2; ++b) {
-    inbox_[b].assign(n, {});
-    inbox_key_[b].assign(n, {});
-    held_[b].assign(n, {});
-  }
-  box_ = 0;
+  channel_.reset(static_cast<int>(n));
   inbox_copy_.assign(n, {});
   inbox_copy_at_.assign(n, 0);
-  ++deliveries_;  // copies made by inbox() before the reset are out of date
   positions_.resize(n);
-  pos_list_.radius = ref_list_.radius = -1.0;  // agents moved: the lists are rebuilt at their first use
+  pos_list_.radius = -1.0;  // agents moved: the lists are rebuilt at their first use
   step_count_ = 0;
   violations_total_ = 0;
   record_ = StepRecord{};
@@ -191,7 +164,7 @@ void Simulation::reset() {
     m.v = m.p = m.p0 = m.p1 = gov_[i].v;
   }
   redeliver_ = false;
-  if (cfg_.use_governor) deliver(0, /*initial=*/true, time());
+  if (cfg_.use_governor) channel_.seed(channel_input(), 0);
   refresh_pairs(0.0, false);
 }
 
@@ -205,14 +178,10 @@ void Simulation::set_use_governor(bool on) {
       m.stamp = time();
       m.v = m.p = m.p0 = m.p1 = gov_[i].v;
     }
-    for (int b = 0; b < 2; ++b) {
-      for (auto& box : inbox_[b]) box.clear();
-      for (auto& box : inbox_key_[b]) box.clear();
-      for (auto& box : held_[b]) box.clear();
-    }
+    channel_.clear_inboxes();
     cfg_.use_governor = true;
     redeliver_ = false;
-    deliver(step_count_, /*initial=*/true, time());
+    channel_.seed(channel_input(), step_count_);
   }
   cfg_.use_governor = on;
 }
@@ -243,7 +212,7 @@ void Simulation::step() {
       measured_[i].v[a] += cfg_.noise.velocity_std * nv;
     }
   }
-  if (redeliver_ && cfg_.use_governor) deliver(last_sent_step_, last_initial_, time());
+  if (redeliver_ && cfg_.use_governor) channel_.redeliver(channel_input(), step_count_);
   redeliver_ = false;
   phase_governor();
   if (cfg_.use_governor) exchange();
@@ -287,7 +256,7 @@ void Simulation::phase_governor() {
     in.Ts = dt_control_;
     in.x = &measured_[i];
     in.r = r_i;
-    in.inbox_refs = inbox_[box_][i];
+    in.inbox_refs = channel_.inbox(i);
     const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
@@ -295,203 +264,21 @@ void Simulation::phase_governor() {
   }
 }
 
-void Simulation::exchange() {
-  const std::size_t slots = sent_.size();
-  const std::size_t k = static_cast<std::size_t>(step_count_);
-  // Broadcast this step's messages into the ring.
-  std::vector<governor::Message>& now = sent_[k % slots];
-  std::vector<InboxKey>& now_key = sent_key_[k % slots];
-  const int n = num_agents();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    now[i] = gov_[i].last_msg;
-    now_key[i] = InboxKey{now[i].sender, now[i].stamp};
-  }
-  // Deliver the messages sent delay steps ago (visible to the governors from the next step).
-  const std::size_t d = static_cast<std::size_t>(delay_steps_);
-  if (k >= d) deliver(k - d, false, static_cast<double>(step_count_ + 1) * dt_control_);
+ChannelInput Simulation::channel_input() const {
+  return ChannelInput{gov_model_.get(), gov_, states_};
 }
+
+void Simulation::exchange() { channel_.exchange(channel_input(), step_count_); }
 
 const std::vector<governor::Message>& Simulation::inbox(int agent) const {
   const auto i = static_cast<std::size_t>(agent);
-  if (inbox_copy_at_[i] != deliveries_) {
+  if (inbox_copy_at_[i] != channel_.deliveries()) {
     std::vector<governor::Message>& c = inbox_copy_[i];
     c.clear();
-    for (const governor::Message* m : inbox_[box_][i]) c.push_back(*m);
-    inbox_copy_at_[i] = deliveries_;
+    for (const governor::Message* m : channel_.inbox(agent)) c.push_back(*m);
+    inbox_copy_at_[i] = channel_.deliveries();
   }
   return inbox_copy_[i];
-}
-
-void Simulation::deliver(std::uint64_t sent_step, bool initial, double t_read) {
-  const int n = num_agents();
-  const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
-  const InboxKey* keys = initial ? nullptr : sent_key_[sent_step % sent_.size()].data();
-  last_sent_step_ = sent_step;
-  last_initial_ = initial;
-  // Sender and stamp of j's message being delivered, from the compact key array.
-  auto key_of = [&](int j) {
-    return initial ? InboxKey{gov_[j].last_msg.sender, gov_[j].last_msg.stamp} : keys[j];
-  };
-  const double expire = std::max(1.0, 10.0 * cfg_.channel.timeout);
-  const double t_now = time();
-  const double loss = cfg_.channel.loss;
-  const double range2 = cfg_.channel.range * cfg_.channel.range;
-  const bool lossy = loss > 0.0 || cfg_.channel.range < 1e8;  // a neighbour may be heard late
-  const bool brute = cfg_.brute_force_neighbours;
-  governor::SphereReach reach = governor::sphere_reach(*gov_model_, dt_control_, lossy);
-  reach.exact = reach.exact && !cfg_.deliver_all_in_radius;
-  double radius = 0.0, r_base = 0.0, r_slope = 0.0;
-  if (reach.exact) {
-    // Spheres: j's message can act in i's next update iff ‖W(v_j,sent − v_i)‖ ≤ reach(age), with
-    // v_i the reference i has now (its next update starts from it). Candidates come from a list
-    // over the current references W·v; a sender's delivered reference is at most shift_max from
-    // its current one.
-    double shift_max = 0.0, age_max = 0.0;
-    ref_pts_.resize(n);
-    sent_w_.resize(n);
-#pragma omp parallel for schedule(static) reduction(max : shift_max, age_max) if (n > kParallelMin)
-    for (int j = 0; j < n; ++j) {
-      ref_pts_[j] = reach.metric.cwiseProduct(gov_[j].v);
-      sent_w_[j] = reach.metric.cwiseProduct(initial ? gov_[j].last_msg.v : msgs[j].v);
-      shift_max = std::max(shift_max, (sent_w_[j] - ref_pts_[j]).norm());
-      const InboxKey kj = key_of(j);
-      if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
-      positions_[j] = states_[j].p;
-    }
-    radius = reach.reach(age_max) + shift_max;
-    if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
-  } else {
-    // Tubes: each agent's object extent (its own newest and the one being delivered), plus how
-    // far it may have moved since it broadcast (delay + a step). A pair is delivered when within
-    // the governor's interaction radius for the mean of the two extents; the list uses the
-    // largest.
-    const double age = cfg_.channel.delay + 2.0 * dt_control_;
-    double ext_max = 0.0;
-    extent_.resize(n);
-    // Without delay the message delivered is the newest one (one extent to compute).
-    const bool same = initial || delay_steps_ == 0;
-#pragma omp parallel for schedule(static) reduction(max : ext_max) if (n > kParallelMin)
-    for (int j = 0; j < n; ++j) {
-      double e = governor::message_extent(gov_[j].last_msg);
-      if (!same) e = std::max(e, governor::message_extent(msgs[j]));
-      extent_[j] = e + states_[j].v.norm() * age;
-      ext_max = std::max(ext_max, extent_[j]);
-      positions_[j] = states_[j].p;
-    }
-    radius = std::min(cfg_.channel.range, governor::interaction_radius(*gov_model_, ext_max, age));
-    r_base = governor::interaction_radius(*gov_model_, 0.0, age);
-    r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
-    if (!brute) pos_list_.ensure(positions_, radius, grid_);
-  }
-  const int nb = box_ ^ 1;  // the buffer this delivery writes
-  // A complete channel (no loss, unlimited range; an agent whose position is not finite counts as
-  // in range): the merge below keeps nothing from the old inbox.
-  const bool complete = !initial && !lossy;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    // This step's deliveries, sorted by sender, merged with the inbox (also sorted by sender):
-    // the newest message of each neighbour is kept (a queue of one), O(k) for k neighbours.
-    thread_local std::vector<int> heard;
-    thread_local std::vector<std::size_t> kept;  // entries of out to copy into held_
-    heard.clear();
-    std::vector<const governor::Message*>& out = inbox_[nb][i];
-    std::vector<InboxKey>& out_key = inbox_key_[nb][i];
-    out.clear();
-    out_key.clear();
-    // A complete channel fills the new inbox at once (see below); otherwise `heard` is merged.
-    auto hear = [&](int j) {
-      if (complete) {
-        out.push_back(&msgs[j]);
-        out_key.push_back(keys[j]);
-      } else {
-        heard.push_back(j);
-      }
-    };
-    // Sender j's message of sent_step is lost on its way to receiver rcv (counter-based draw).
-    auto lost = [&](int j, int rcv) {
-      return loss > 0.0 &&
-             u01(hash_u64(cfg_.seed, kLossStream, static_cast<std::uint64_t>(j) * 0x100000001ull + rcv, sent_step)) < loss;
-    };
-    // ... or reaches it: within range and not lost.
-    auto not_lost = [&](int j, int rcv) {
-      return (positions_[j] - positions_[rcv]).squaredNorm() <= range2 && !lost(j, rcv);
-    };
-    if (reach.exact) {
-      for_each_neighbour(brute, ref_list_.start, ref_list_.idx, ref_pts_, i, radius, [&](int j) {
-        const InboxKey kj = key_of(j);
-        if (kj.sender < 0 || !reach.can_act(ref_pts_[i], sent_w_[j], t_read - kj.stamp)) return;
-        if ((positions_[j] - positions_[i]).squaredNorm() > range2) return;
-        if (!initial && lost(j, i)) return;
-        hear(j);
-      });
-    } else {
-      for_each_neighbour(brute, pos_list_.start, pos_list_.idx, positions_, i, radius, [&](int j) {
-        // Distance first (positions and extents are compact; the message is read only if near).
-        const double pair_r = std::min(cfg_.channel.range, r_base + r_slope * 0.5 * (extent_[i] + extent_[j]));
-        if ((positions_[j] - positions_[i]).squaredNorm() > pair_r * pair_r) return;
-        if (key_of(j).sender < 0) return;
-        if (!initial && lost(j, i)) return;
-        hear(j);
-      });
-    }
-    // heard is sorted by sender (the neighbour loop visits increasing indices).
-    // Merge into the other buffer: fresh messages by pointer into the ring slot being delivered;
-    // kept ones (not heard this step, or newer than the delivery) copied into this receiver's
-    // held_ buffer, whose old copies and the ring slot delivered last step are still intact.
-    const std::vector<const governor::Message*>& box = inbox_[box_][i];
-    const std::vector<InboxKey>& box_key = inbox_key_[box_][i];
-    kept.clear();
-    if (complete) {
-      // Nothing lost and everyone in range: every old message is either replaced by a newer one
-      // or dropped (see below), so the inbox is exactly what was heard; no merge, no copies.
-      held_[nb][i].clear();
-      continue;
-    }
-    std::size_t a = 0, h = 0;
-    while (a < box.size() || h < heard.size()) {
-      const int sa = a < box.size() ? box_key[a].sender : INT32_MAX;
-      const int sh = h < heard.size() ? heard[h] : INT32_MAX;
-      if (sh < sa) {
-        if (initial) kept.push_back(out.size());
-        out.push_back(initial ? &gov_[sh].last_msg : &msgs[sh]);
-        out_key.push_back({sh, key_of(sh).stamp});
-        ++h;
-      } else if (sa < sh) {
-        // Not heard this step. If only the interaction radius kept it out (in range and not lost),
-        // a complete channel would have delivered a fresh message that cannot interact: drop the
-        // old one, which would otherwise age into a "stale neighbour" that freezes v (§6.3) for a
-        // sender that is far away. Otherwise keep it unless it is too old to matter.
-        if (!initial && not_lost(sa, i)) {
-          ++a;
-          continue;
-        }
-        if (t_now - box_key[a].stamp <= expire) {
-          kept.push_back(out.size());
-          out.push_back(box[a]);
-          out_key.push_back(box_key[a]);
-        }
-        ++a;
-      } else {
-        const governor::Message* m = initial ? &gov_[sh].last_msg : &msgs[sh];
-        const double stamp = key_of(sh).stamp;
-        const bool newer = stamp >= box_key[a].stamp;
-        if (initial || !newer) kept.push_back(out.size());
-        out.push_back(newer ? m : box[a]);
-        out_key.push_back(newer ? InboxKey{sh, stamp} : box_key[a]);
-        ++a;
-        ++h;
-      }
-    }
-    std::vector<governor::Message>& copies = held_[nb][i];
-    copies.resize(kept.size());
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      copies[k] = *out[kept[k]];
-      out[kept[k]] = &copies[k];
-    }
-  }
-  box_ = nb;
-  ++deliveries_;
 }
 
 void Simulation::phase_physics() {
@@ -524,7 +311,7 @@ void Simulation::phase_physics() {
       if (std::isnan(zt) && (!cfg_.use_governor || (ref.z() <= zone && near)))
         zt = std::min(ref.z(), measured_[i].p.z());
       if (!std::isnan(zt)) {
-        const bool clear = landing_column_clear(ref, zt + cfg_.agent_radius, cfg_.agent_radius, i, inbox_[box_][i]);
+        const bool clear = landing_column_clear(ref, zt + cfg_.agent_radius, cfg_.agent_radius, i, channel_.inbox(i));
         if (clear) zt = std::max(zt - kTouchdownSpeed * dt_control_, floor_z - 0.05);
         ref.z() = zt;
       }
@@ -668,45 +455,6 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
         record_.violations.push_back(Violation{t, i, j, d});
       }
     });
-  }
-}
-
-void Simulation::NeighbourList::ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid) {
-  const int n = static_cast<int>(pts.size());
-  // Valid while r + 2·(largest displacement since the build) ≤ radius: a pair within r now was
-  // within radius at the build. Non-finite points force a rebuild.
-  bool valid = radius >= 0.0 && static_cast<int>(at.size()) == n;
-  double d2_max = 0.0;
-  int bad = 0;
-  if (valid) {
-#pragma omp parallel for schedule(static) reduction(max : d2_max) reduction(+ : bad) if (n > kParallelMin)
-    for (int i = 0; i < n; ++i) {
-      const double d2 = (pts[i] - at[i]).squaredNorm();
-      bad += !(d2 <= 1e300);
-      d2_max = std::max(d2_max, d2);
-    }
-  }
-  valid = valid && bad == 0;
-  if (valid && r + 2.0 * std::sqrt(d2_max) + 1e-9 <= radius) return;
-  // Rebuild through the grid: each point's neighbours within radius, sorted by index.
-  ++builds;
-  radius = r + list_skin(r);
-  at = pts;
-  grid.build(pts, 2.0 * radius);  // queries of radius ≤ cell/2 visit 8 cells
-  start.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    int c = 0;
-    grid.for_each_within(i, radius, [&](int) { ++c; });
-    start[i + 1] = c;
-  }
-  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
-  idx.resize(static_cast<std::size_t>(start[n]));
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (int i = 0; i < n; ++i) {
-    int k = start[i];
-    grid.for_each_within(i, radius, [&](int j) { idx[k++] = j; });
-    std::sort(idx.begin() + start[i], idx.begin() + start[i + 1]);
   }
 }
 

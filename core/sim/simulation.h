@@ -12,6 +12,8 @@
 #include "core/governor/governor.h"
 #include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
+#include "core/sim/channel.h"
+#include "core/sim/neighbour_list.h"
 #include "core/sim/step_record.h"
 #include "core/world/neighbor_grid.h"
 #include "core/world/room.h"
@@ -22,13 +24,6 @@
 #include <vector>
 
 namespace derg::sim {
-
-struct ChannelConfig {
-  double range = 1e9;     // broadcast range, m (centre to centre); valid > 0
-  double delay = 0.0;     // latency, s, rounded to whole governor steps; valid [0, 1]
-  double loss = 0.0;      // probability that one message to one receiver is lost; valid [0, 1)
-  double timeout = 0.1;   // a neighbour's message older than this is stale, s; valid > 0
-};
 
 struct NoiseConfig {
   double position_std = 0.0;  // measurement noise on position, m (1σ, per axis); valid [0, 0.1]
@@ -130,7 +125,7 @@ class Simulation {
   // Latest message received by `agent` from each neighbour (sorted by sender; with spheres only
   // from neighbours whose message can act in its next update), by pointer into the
   // simulation's message store: valid until the next step() / reset() / set_use_governor().
-  std::span<const governor::Message* const> inbox_refs(int agent) const { return inbox_[box_][agent]; }
+  std::span<const governor::Message* const> inbox_refs(int agent) const { return channel_.inbox(agent); }
   // The same messages as copies (built on demand, kept until the next step; not thread-safe).
   const std::vector<governor::Message>& inbox(int agent) const;
   // The record of the last completed step (empty before the first step).
@@ -138,27 +133,15 @@ class Simulation {
   // Total violations (pairs or agents) recorded since the start.
   std::uint64_t violation_count() const { return violations_total_; }
   // How often the neighbour lists were rebuilt since construction (cost diagnostics).
-  std::uint64_t neighbour_list_builds() const { return pos_list_.builds + ref_list_.builds; }
+  std::uint64_t neighbour_list_builds() const { return pos_list_.builds + channel_.neighbour_list_builds(); }
 
  private:
   void phase_governor();
   void exchange();
   void phase_physics();
   void detect_violations(double t, bool final_substep);
-  // Delivers the messages sent at sent_step (initial: the current ones) for the updates at t_read.
-  void deliver(std::uint64_t sent_step, bool initial, double t_read);
   void refresh_pairs(double t, bool record_violations);
-  // Neighbour (Verlet) list over a set of points: for each point the others within `radius` of
-  // it at the points `at` of the build, by increasing index (idx[start[i] .. start[i+1])). Serves
-  // every query of radius r ≤ radius − 2·(largest displacement since); ensure() rebuilds it
-  // through the grid when that fails.
-  struct NeighbourList {
-    std::vector<int> start, idx;
-    std::vector<Vec3> at;
-    double radius = -1.0;      // m (< 0: not built)
-    std::uint64_t builds = 0;  // rebuilds since construction
-    void ensure(const std::vector<Vec3>& pts, double r, world::NeighborGrid& grid);
-  };
+  ChannelInput channel_input() const;
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
@@ -170,48 +153,23 @@ class Simulation {
   std::vector<governor::State> gov_;
   std::vector<control::ControlOutput> ctrl_;
   std::vector<Vec3> ref_;  // the reference the controller tracked this step (the record's v)
-  // Channel: history of broadcast messages (ring of delay+2 steps: the slot delivered last step
-  // is still intact while the next one is delivered) and per-receiver inboxes, which point into
-  // the ring or, for messages kept from earlier deliveries, into per-receiver copies. Both are
-  // double-buffered (box_ is the current one): a delivery reads the old while writing the new.
-  int delay_steps_ = 0;                                 // channel delay in whole governor steps
-  struct InboxKey {
-    int sender;    // agent index
-    double stamp;  // the message's stamp, s
-  };
-  std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
-  std::vector<std::vector<InboxKey>> sent_key_;       // [slot][agent]: sender and stamp of sent_
-  std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
-  std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
-                                                     // pointer chase when merging)
-  std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
-  int box_ = 0;                                                  // current buffer of inbox_/held_
+  // The radio channel (channel.h); the simulation hands it each step's broadcasts and reads the
+  // inboxes. When a reference or the governor configuration changes between steps (arm(),
+  // set_governor_config()), the last delivery is made again before the next update.
+  RadioChannel channel_;
   mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
   mutable std::vector<std::uint64_t> inbox_copy_at_;                // delivery they were made at (+1)
-  std::uint64_t deliveries_ = 0;                                    // deliveries since construction
-  // The inboxes hold only messages that can act in the receiver's next update
-  // (governor::neighbour_can_act for its reference v). When a reference or the governor
-  // configuration changes between steps (arm(), set_governor_config()), the last delivery is
-  // made again before the next update.
-  std::uint64_t last_sent_step_ = 0;  // sent_step of the last delivery
-  bool last_initial_ = true;          // ... and whether it was an initial one
   bool redeliver_ = false;
   std::vector<Vec3> positions_;                         // scratch for the grid
   std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
-  std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   double a_max_ = 0.0;  // largest acceleration of any agent, 4 f_max / m + g, m/s²
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // since it last landed the body has cleared the floor: 0 no, 1 yes (violations count it), 2 and its climb has ended (the clearance metric counts it too)
   std::vector<std::uint8_t> mode_;   // FlightMode of each agent
   std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
   std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
-  world::NeighborGrid grid_;  // builds the neighbour lists
-  // Over positions: the step-end pair search and, with tubes, the delivery (at the interaction
-  // radius). With spheres the delivery uses a list over the references in the agent metric (W·v),
-  // where whether a message can act is a distance (governor::SphereReach).
-  NeighbourList pos_list_, ref_list_;
-  std::vector<Vec3> ref_pts_;   // W·v of each agent (sphere delivery)
-  std::vector<Vec3> sent_w_;    // W·v of the message being delivered from each agent
+  world::NeighborGrid grid_;  // builds the neighbour list
+  NeighbourList pos_list_;    // over positions: the step-end pair search
   StepRecord record_;
   std::uint64_t violations_total_ = 0;
 };
