@@ -10,6 +10,8 @@
 #include "core/governor/optimal_p.h"
 #include "core/governor/tube_geometry.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -188,7 +190,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
 }
 
 namespace {
-constexpr double kDiscover = 0.02;  // time allowed to hear a neighbour on a lossy channel, s
+constexpr double kDiscover = kDiscoverTime;  // time allowed to hear a neighbour on a lossy channel, s
 }  // namespace
 
 double interaction_radius(const Model& m, double max_extent, double max_age) {
@@ -227,6 +229,18 @@ bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, doub
 double message_extent(const Message& msg) {
   const double far = std::max({(msg.p0 - msg.p).norm(), (msg.p1 - msg.p).norm(), (msg.v - msg.p).norm()});
   return far + std::max(0.0, msg.radius);
+}
+
+double message_extent_bound(const Model& m) {
+  if (m.cfg.protocol == Protocol::Spheres) return 2.0 * m.cfg.sphere_radius;
+  // V_P ≤ λ·V_T on each axis, λ the largest generalized eigenvalue of (P_pos, P_thrust).
+  double lambda = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> es(m.pos_fam.P[a], m.thrust_fam.P[a],
+                                                                  Eigen::EigenvaluesOnly);
+    lambda = std::max(lambda, es.eigenvalues().maxCoeff());
+  }
+  return 2.0 * m.pos_fam.reach_ball(lambda * m.gamma_T) + m.cfg.tube_radius_max;
 }
 
 void reset(const Model& m, State& st, const Vec3& p0) {

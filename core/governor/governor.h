@@ -64,6 +64,10 @@ struct Input {
 // One governor step: updates st.v and st.last_msg; fills diag if not null.
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
 
+// Time the interaction radius allows to hear a neighbour on a lossy channel, s (the channel widens
+// its delivery filter for the rest of its discovery time).
+inline constexpr double kDiscoverTime = 0.02;
+
 // Centre-to-centre distance between two agents' positions beyond which neither can affect the
 // other's update (largest interaction distance, m), given `max_extent`: the largest distance from
 // any agent's position to any point of the object (sphere or tube, radius included) it last
@@ -98,5 +102,10 @@ struct SphereReach {
 SphereReach sphere_reach(const Model& m, double Ts, bool lossy);
 // The object an agent broadcast reaches this far from its position p (radius included), m.
 double message_extent(const Message& msg);
+// A bound on message_extent() while the agent's DSM terms hold (docs/robustness.md, "First
+// contact"): spheres 2S (‖p − v‖ ≤ S, radius S); tubes 2·√(V̄·max[P⁻¹]₁₁) + S⊥_max, with V̄ the
+// largest position-aligned V inside the thrust level set (error and capsule axis each within
+// that reach of v, the tube radius held at S⊥_max). m.
+double message_extent_bound(const Model& m);
 
 }  // namespace derg::governor

@@ -273,6 +273,7 @@ struct Loader {
       const Cur g{&file, find_node(doc, "governor"), "governor"};
       g.fail("invalid governor configuration: " + gerr);
     }
+    if (const std::string e = cfg.validate_first_contact(*m); !e.empty()) fail_sim(e);
   }
 
   void read_room(const Cur& c) {

@@ -18,6 +18,23 @@ RadioChannel::RadioChannel(const ChannelConfig& cfg, double Ts, std::uint64_t se
   delay_steps_ = static_cast<int>(std::lround(cfg_.delay / Ts_));
 }
 
+double discovery_time(double loss, double Ts) {
+  if (!(loss > 0.0)) return Ts;
+  if (!(loss < 1.0)) return 1e9;
+  return Ts * std::ceil(std::log(kMissProbability) / std::log(loss) - 1e-9);
+}
+
+double least_range(const governor::Model& m, const ChannelConfig& c, double Ts) {
+  governor::SphereReach reach = governor::sphere_reach(m, Ts, true);
+  const double u = reach.u_max;
+  const double disc = 2.0 * u * std::max(0.0, discovery_time(c.loss, Ts) - governor::kDiscoverTime);
+  const double age = std::round(c.delay / Ts) * Ts + 2.0 * Ts;
+  const double ext = governor::message_extent_bound(m);
+  if (!reach.exact) return governor::interaction_radius(m, ext + 2.0 * u * age, age) + disc;
+  // Spheres: the references within reach(age) + disc, the positions within S of them.
+  return reach.reach(age) + disc + ext;
+}
+
 void RadioChannel::reset(int n) {
   const auto un = static_cast<std::size_t>(n);
   // A ring of delay + 2 steps of broadcasts, and one inbox per receiver.
@@ -27,6 +44,7 @@ void RadioChannel::reset(int n) {
     inbox_[b].assign(un, {});
     inbox_key_[b].assign(un, {});
     held_[b].assign(un, {});
+    mem_[b].assign(un, {});
   }
   box_ = 0;
   ++deliveries_;  // the inboxes changed
@@ -39,6 +57,7 @@ void RadioChannel::clear_inboxes() {
     for (auto& box : inbox_[b]) box.clear();
     for (auto& box : inbox_key_[b]) box.clear();
     for (auto& box : held_[b]) box.clear();
+    for (auto& box : mem_[b]) box.clear();
   }
 }
 
@@ -87,6 +106,13 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
   const bool brute = opt_.brute_force_neighbours;
   governor::SphereReach reach = governor::sphere_reach(*in.model, Ts_, lossy);
   reach.exact = reach.exact && !opt_.deliver_all_in_radius;
+  // Age of a delivered tube message: the channel delay plus the steps of the exchange.
+  const double tube_age = cfg_.delay + 2.0 * Ts_;
+  // First contact: a neighbour in range is heard within discovery_time() with probability
+  // ≥ 1 − 1e-9; the governor allows governor::kDiscoverTime for that, the filter widens by the
+  // closing distance of the rest (docs/robustness.md, "First contact").
+  const double disc = lossy ? 2.0 * reach.u_max * std::max(0.0, discovery_time(loss, Ts_) - governor::kDiscoverTime) : 0.0;
+  reach.base += disc;
   double radius = 0.0, r_base = 0.0, r_slope = 0.0;
   if (reach.exact) {
     // Spheres: j's message can act in i's next update iff ‖W(v_j,sent − v_i)‖ ≤ reach(age), with
@@ -112,7 +138,6 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     // far it may have moved since it broadcast (delay + a step). A pair is delivered when within
     // the governor's interaction radius for the mean of the two extents; the list uses the
     // largest.
-    const double age = cfg_.delay + 2.0 * Ts_;
     double ext_max = 0.0;
     extent_.resize(n);
     // Without delay the message delivered is the newest one (one extent to compute).
@@ -121,12 +146,12 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     for (int j = 0; j < n; ++j) {
       double e = governor::message_extent(in.gov[j].last_msg);
       if (!same) e = std::max(e, governor::message_extent(msgs[j]));
-      extent_[j] = e + in.states[j].v.norm() * age;
+      extent_[j] = e + in.states[j].v.norm() * tube_age;
       ext_max = std::max(ext_max, extent_[j]);
       positions_[j] = in.states[j].p;
     }
-    radius = std::min(cfg_.range, governor::interaction_radius(*in.model, ext_max, age));
-    r_base = governor::interaction_radius(*in.model, 0.0, age);
+    radius = std::min(cfg_.range, governor::interaction_radius(*in.model, ext_max, tube_age) + disc);
+    r_base = governor::interaction_radius(*in.model, 0.0, tube_age) + disc;
     r_slope = (radius - r_base) / std::max(ext_max, 1e-12);  // radius grows linearly in the extent
     if (!brute) pos_list_.ensure(positions_, radius, grid_);
   }
@@ -192,48 +217,72 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
       // Nothing lost and everyone in range: every old message is either replaced by a newer one
       // or dropped (see below), so the inbox is exactly what was heard; no merge, no copies.
       held_[nb][i].clear();
+      mem_[nb][i].clear();
       continue;
     }
-    std::size_t a = 0, h = 0;
-    while (a < box.size() || h < heard.size()) {
+    // Memory (§ "First contact" of docs/robustness.md): the newest message heard from every
+    // neighbour that is not in the inbox because it cannot act now. An entry moves to the inbox
+    // once it can act at its age (its inflation grows with the age), so a neighbour whose
+    // messages are lost stays visible and turns stale instead of vanishing; it is forgotten only
+    // when its sender is out of range and the message older than `expire`.
+    const std::vector<governor::Message>& mem = mem_[box_][i];
+    std::vector<governor::Message>& mem_out = mem_[nb][i];
+    mem_out.clear();
+    // Whether a message not heard this step can act in i's next update: the delivery filter for
+    // its own age (spheres: the reach; otherwise the interaction radius of the pair, without the
+    // range, since it was heard before). A non-finite position counts as near.
+    auto can_act = [&](int j, const governor::Message& m) {
+      const double age = t_read - m.stamp;
+      if (reach.exact) return reach.can_act(ref_pts_[i], reach.metric.cwiseProduct(m.v), age);
+      const double ext_j = governor::message_extent(m) + in.states[j].v.norm() * std::max(0.0, age);
+      const double r = governor::interaction_radius(*in.model, 0.5 * (extent_[i] + ext_j), std::max(tube_age, age)) + disc;
+      return !((positions_[j] - positions_[i]).squaredNorm() > r * r);
+    };
+    std::size_t a = 0, h = 0, k = 0;
+    while (a < box.size() || h < heard.size() || k < mem.size()) {
       const int sa = a < box.size() ? box_key[a].sender : INT32_MAX;
       const int sh = h < heard.size() ? heard[h] : INT32_MAX;
-      if (sh < sa) {
-        if (initial) kept.push_back(out.size());
-        out.push_back(initial ? &in.gov[sh].last_msg : &msgs[sh]);
-        out_key.push_back({sh, key_of(sh).stamp});
-        ++h;
-      } else if (sa < sh) {
-        // Not heard this step. If only the interaction radius kept it out (in range and not lost),
-        // a complete channel would have delivered a fresh message that cannot interact: drop the
-        // old one, which would otherwise age into a "stale neighbour" that freezes v (§6.3) for a
-        // sender that is far away. Otherwise keep it unless it is too old to matter.
-        if (!initial && not_lost(sa, i)) {
-          ++a;
-          continue;
-        }
-        if (t_now - box_key[a].stamp <= expire) {
-          kept.push_back(out.size());
-          out.push_back(box[a]);
-          out_key.push_back(box_key[a]);
-        }
-        ++a;
-      } else {
-        const governor::Message* m = initial ? &in.gov[sh].last_msg : &msgs[sh];
-        const double stamp = key_of(sh).stamp;
-        const bool newer = stamp >= box_key[a].stamp;
+      const int sm = k < mem.size() ? mem[k].sender : INT32_MAX;
+      const int s = std::min({sa, sh, sm});
+      // The last message known from s (inbox or memory; never both), if any.
+      const governor::Message* old = sa == s ? box[a] : sm == s ? &mem[k] : nullptr;
+      const double old_stamp = sa == s ? box_key[a].stamp : sm == s ? mem[k].stamp : -1.0;
+      if (sh == s) {
+        const governor::Message* m = initial ? &in.gov[s].last_msg : &msgs[s];
+        const double stamp = key_of(s).stamp;
+        const bool newer = !old || stamp >= old_stamp;
         if (initial || !newer) kept.push_back(out.size());
-        out.push_back(newer ? m : box[a]);
-        out_key.push_back(newer ? InboxKey{sh, stamp} : box_key[a]);
-        ++a;
-        ++h;
+        out.push_back(newer ? m : old);
+        out_key.push_back(newer ? InboxKey{s, stamp} : InboxKey{s, old_stamp});
+      } else {
+        // Not heard this step as a message that can act. If the fresh message reached i but the
+        // filter left it out, it is the newest known; otherwise the old one ages.
+        const governor::Message* m = old;
+        double stamp = old_stamp;
+        if (!initial && key_of(s).sender >= 0 && key_of(s).stamp >= old_stamp && not_lost(s, i)) {
+          m = &msgs[s];
+          stamp = key_of(s).stamp;
+        }
+        const bool in_range = !((positions_[s] - positions_[i]).squaredNorm() > range2);
+        if (in_range || t_now - stamp <= expire) {
+          if (can_act(s, *m)) {
+            kept.push_back(out.size());
+            out.push_back(m);
+            out_key.push_back(InboxKey{s, stamp});
+          } else {
+            mem_out.push_back(*m);
+          }
+        }
       }
+      a += sa == s;
+      h += sh == s;
+      k += sm == s;
     }
     std::vector<governor::Message>& copies = held_[nb][i];
     copies.resize(kept.size());
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      copies[k] = *out[kept[k]];
-      out[kept[k]] = &copies[k];
+    for (std::size_t c = 0; c < kept.size(); ++c) {
+      copies[c] = *out[kept[c]];
+      out[kept[c]] = &copies[c];
     }
   }
   box_ = nb;

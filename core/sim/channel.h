@@ -27,6 +27,18 @@ struct ChannelConfig {
   double timeout = 0.1;   // a neighbour's message older than this is stale, s; valid > 0
 };
 
+// A neighbour in range is heard at least once within discovery_time(loss, Ts) with probability
+// ≥ 1 − kMissProbability: the least k·Ts with loss^k ≤ kMissProbability (Ts without loss).
+inline constexpr double kMissProbability = 1e-9;
+double discovery_time(double loss, double Ts);
+// The least range at which a neighbour coming into range is heard before its message can act,
+// with probability ≥ 1 − kMissProbability (docs/robustness.md, "First contact"), m: the
+// distance at which a message can act (the delivery filter for governor::message_extent_bound()
+// and a closing speed of 2 u_max over the message's age) plus the closing distance 2 u_max of
+// the discovery time. Distances are taken as the agent metric measures them (docs/robustness.md:
+// with agent_xy_only or agent_z_scale > 1 a neighbour farther away vertically may act).
+double least_range(const governor::Model& m, const ChannelConfig& c, double Ts);
+
 // What a channel reads of the swarm at an exchange, indexed by agent. The spans stay valid for
 // the call only.
 struct ChannelInput {
@@ -72,10 +84,13 @@ struct RadioOptions {
 // The simulated radio. Each message goes to every receiver within `range` of its sender (true
 // positions), `delay` later (whole governor steps), unless lost (a counter-based draw per sender,
 // receiver and step, so the same seed gives the same losses whatever the thread count). Each
-// receiver keeps the newest message of each neighbour; the delivery filter leaves out messages
-// that cannot act in the receiver's next update:
+// receiver keeps the newest message of each neighbour it has heard; the delivery filter leaves
+// out of the inbox messages that cannot act in the receiver's next update:
 //   spheres: governor::SphereReach (exact), tubes: governor::interaction_radius for the pair's
 //   mean object extent.
+// On a lossy or range-limited channel a neighbour once heard is remembered: its last message
+// ages (and, in the governor, inflates) until a newer one arrives, and enters the inbox when it
+// can act at its age; it is forgotten only once out of range and older than max(1 s, 10 timeouts).
 class RadioChannel final : public Channel {
  public:
   // Ts: governor period, s; seed: of the loss draws.
@@ -114,6 +129,8 @@ class RadioChannel final : public Channel {
   std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
                                                      // pointer chase when merging)
   std::vector<std::vector<governor::Message>> held_[2];  // per receiver: kept copies
+  std::vector<std::vector<governor::Message>> mem_[2];   // per receiver, sorted by sender: heard
+                                                         // but unable to act (lossy channels)
   int box_ = 0;                                          // current buffer of inbox_/held_
   std::uint64_t deliveries_ = 0;                         // deliveries since construction
   std::uint64_t last_sent_step_ = 0;                     // sent_step of the last delivery

@@ -86,4 +86,16 @@ std::string SimConfig::validate() const {
   return os.str();
 }
 
+std::string SimConfig::validate_first_contact(const governor::Model& m) const {
+  if (!(channel.range < 1e8)) return {};  // unlimited: every neighbour is in range
+  const double Ts = 1.0 / control_rate;
+  const double least = least_range(m, channel, Ts);
+  if (channel.range >= least) return {};
+  std::ostringstream os;
+  os << "channel.range = " << channel.range << " m cannot hear a neighbour before it can act: it must be ≥ "
+     << least << " m (for channel.loss = " << channel.loss << ", channel.delay = " << channel.delay
+     << " s and these governor settings)";
+  return os.str();
+}
+
 }  // namespace derg::sim

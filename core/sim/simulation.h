@@ -58,6 +58,12 @@ struct SimConfig {
   bool deliver_all_in_radius = false;
   // Returns an empty string when valid, else a message naming the field.
   std::string validate() const;
+  // First contact (docs/robustness.md): with a limited channel.range, a neighbour coming into
+  // range must be heard before its message can act; returns a message naming channel.range, its
+  // value and the least range (sim::least_range) when it is shorter, else an empty string. `m`
+  // is the governor model built from this configuration. Scenario validation calls it; the
+  // Simulation accepts shorter ranges (e.g. to study them).
+  std::string validate_first_contact(const governor::Model& m) const;
 };
 
 // Flight mode of one agent: the operator's land / emergency stop / take-off (users.md).

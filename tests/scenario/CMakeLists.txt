@@ -1,6 +1,6 @@
 # Scenario loader, crazyflies.yaml import, inputs/replay, runner outputs, fuzzing, shipped scenarios.
 if(TARGET derg::scenario)
-  derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_flight_modes.cpp test_inputs_events.cpp
+  derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_flight_modes.cpp test_inputs_events.cpp test_first_contact.cpp
                 LIBS derg::scenario TIMEOUT 120)
   derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
   # Shipped scenarios. OpenMP threads sleep instead of spinning while they wait: on a shared
