@@ -1,5 +1,6 @@
 target_sources(derg_core PRIVATE
   governor.cpp
+  conditions.cpp
   nav_field.cpp
   dsm_lyapunov.cpp
   optimal_p.cpp

@@ -5,6 +5,7 @@
 //             neighbours (spheres §6, tubes §7, staleness §6.3), navigation field (§2), step.
 #include "core/governor/governor.h"
 
+#include "core/governor/conditions.h"
 #include "core/governor/governor_model.h"
 #include "core/governor/nav_field.h"
 #include "core/governor/optimal_p.h"
@@ -50,7 +51,7 @@ bool in_open_lo(double x, double lo, double hi) { return std::isfinite(x) && x >
 
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
                     const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error) {
+                    double agent_radius, std::string& error, double Ts) {
   error.clear();
   Checker ck;
   const GovernorConfig& c = cfg;
@@ -186,6 +187,11 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   m.pred.T_max = m.T_max;
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
+  // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
+  if (std::string e = check_conditions(m, Ts); !e.empty()) {
+    error = std::move(e);
+    return nullptr;
+  }
   return mp;
 }
 

@@ -34,10 +34,12 @@ class Model;
 struct ModelDeleter { void operator()(Model*) const; };
 using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 
-// Builds the model. Returns null and sets `error` when the configuration is invalid.
+// Builds the model. Returns null and sets `error` when the configuration is invalid, including
+// when it breaks the sampled-data or inflation condition for the governor period Ts, s
+// (conditions.h, docs/robustness.md §2, §3).
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
                     const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error);
+                    double agent_radius, std::string& error, double Ts = 0.002);
 
 struct State {
   Vec3 v = Vec3::Zero();  // applied reference, m

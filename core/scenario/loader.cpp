@@ -267,7 +267,7 @@ struct Loader {
     if (const std::string e = cfg.validate(); !e.empty()) fail_sim(e);
     std::string gerr;
     governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params,
-                                                cfg.gains, cfg.agent_radius, gerr);
+                                                cfg.gains, cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
     if (!m) {
       if (gerr.empty()) gerr = "the governor rejected the configuration";
       const Cur g{&file, find_node(doc, "governor"), "governor"};

@@ -64,7 +64,7 @@ Simulation::Simulation(SimConfig cfg)
   dt_physics_ = dt_control_ / substeps_;
   std::string err;
   gov_model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params,
-                                    cfg_.gains, cfg_.agent_radius, err);
+                                    cfg_.gains, cfg_.agent_radius, err, dt_control_);
   if (!gov_model_) throw std::invalid_argument("governor: " + err);
   reset();
 }
@@ -74,7 +74,8 @@ Simulation::~Simulation() = default;
 std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   std::string err;
   governor::ModelPtr m =
-      governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err);
+      governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err,
+                           dt_control_);
   if (!m) return err;
   gov_model_ = std::move(m);
   cfg_.governor = g;

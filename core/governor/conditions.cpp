@@ -1,0 +1,64 @@
+// The sampled-data and inflation conditions (docs/robustness.md §2, §3).
+#include "core/governor/conditions.h"
+
+#include "core/governor/governor_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace derg::governor {
+
+namespace {
+double max_p11(const LyapFamily& f) { return std::max({f.P[0](0, 0), f.P[1](0, 0), f.P[2](0, 0)}); }
+}  // namespace
+
+double sampled_data_step_bound(const Model& m) {
+  // Distance terms κ·(slack − reach)/ℓ: a step δ lowers the slack by ≤ δ and raises the reach
+  // by ≤ c·δ; with δ ≤ h·(slack − reach)/ℓ the margin stays ≥ 0 while h ≤ ℓ/(1 + c).
+  const double c = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);
+  double h = m.cfg.dsm_length / (1.0 + c);
+  // Level-set terms κ·(Γ − V)/Γ: √V grows by ≤ √(max P₁₁)·δ with δ ≤ h·(Γ − V)/Γ; since
+  // √(1 − μ) ≤ 1 − μ/2, V stays ≤ Γ while h ≤ ½·√(Γ / max P₁₁).
+  h = std::min(h, 0.5 * std::sqrt(m.gamma_T / max_p11(m.thrust_fam)));
+  const double gamma_own = m.cfg.protocol == Protocol::Spheres ? m.gamma_S : m.gamma_tube;
+  h = std::min(h, 0.5 * std::sqrt(gamma_own / max_p11(m.pos_fam)));
+  return h;
+}
+
+double step_response_peak(const control::LeeGains& g) {
+  auto peak = [](double kp, double kd) {
+    const double zeta = kd / (2.0 * std::sqrt(kp));
+    if (!(zeta < 1.0)) return 1.0;
+    return 1.0 + std::exp(-std::numbers::pi * zeta / std::sqrt(1.0 - zeta * zeta));
+  };
+  return std::max(peak(g.kp_xy, g.kd_xy), peak(g.kp_z, g.kd_z));
+}
+
+double least_neighbour_growth(const control::LeeGains& g) { return 1.5 * step_response_peak(g); }
+
+std::string check_conditions(const Model& m, double Ts) {
+  std::ostringstream os;
+  const double ts = std::clamp(Ts, 0.0, 0.02);
+  const double h = ts * m.cfg.kappa * m.cfg.rho_max;
+  const double h_max = sampled_data_step_bound(m);
+  if (!(h <= h_max)) {
+    os << "governor.kappa × governor.rho_max × Ts = " << m.cfg.kappa << " × " << m.cfg.rho_max << " × " << ts
+       << " s = " << h << " m per step exceeds the sampled-data bound " << h_max
+       << " m (set by governor.dsm_length and the level sets; lower kappa or rho_max, raise dsm_length or "
+          "rates.control)";
+  }
+  if (m.cfg.protocol == Protocol::Tubes) {
+    const double g_min = least_neighbour_growth(m.gains);
+    if (!(m.cfg.neighbour_growth >= g_min)) {
+      if (os.tellp() > 0) os << "; ";
+      os << "governor.neighbour_growth = " << m.cfg.neighbour_growth << " is below the least value " << g_min
+         << " the delay argument supports (1.5 × the position loop's step-response peak "
+         << step_response_peak(m.gains) << ")";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace derg::governor

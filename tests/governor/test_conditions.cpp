@@ -1,0 +1,106 @@
+// The sampled-data and inflation conditions (core/governor/conditions.h, docs/robustness.md §2,
+// §3): their values, and make_model() at and just beyond each bound.
+#include "core/governor/conditions.h"
+#include "core/governor/governor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+using namespace derg;
+
+namespace {
+
+world::World room() {
+  world::World w;
+  w.room.min = Vec3(-3, -3, 0);
+  w.room.max = Vec3(3, 3, 2.5);
+  return w;
+}
+
+governor::ModelPtr build(const governor::GovernorConfig& g, double Ts, std::string& err) {
+  return governor::make_model(g, room(), model::CrazyflieParams{}, control::LeeGains{}, 0.1, err, Ts);
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+std::string num(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+TEST(Conditions, LeastGrowthIsOneAndAHalfStepResponsePeaks) {
+  const control::LeeGains g;  // k_p 7, k_d 4 on every axis: ζ = 0.756
+  const double zeta = g.kd_xy / (2.0 * std::sqrt(g.kp_xy));
+  const double peak = 1.0 + std::exp(-std::numbers::pi * zeta / std::sqrt(1.0 - zeta * zeta));
+  EXPECT_NEAR(governor::step_response_peak(g), peak, 1e-12);
+  EXPECT_NEAR(governor::least_neighbour_growth(g), 1.5 * peak, 1e-12);
+  EXPECT_GT(governor::least_neighbour_growth(g), 1.5);
+  EXPECT_LT(governor::least_neighbour_growth(g), 1.6);
+  // Critically damped or slower: no overshoot, the least growth is 1.5.
+  control::LeeGains slow = g;
+  slow.kd_xy = slow.kd_z = 2.0 * std::sqrt(g.kp_xy) + 0.1;
+  EXPECT_DOUBLE_EQ(governor::least_neighbour_growth(slow), 1.5);
+  std::printf("least neighbour_growth for the default gains: %.4f\n", governor::least_neighbour_growth(g));
+}
+
+TEST(Conditions, NeighbourGrowthAtTheBoundIsAcceptedJustBelowRejected) {
+  const double g_min = governor::least_neighbour_growth(control::LeeGains{});
+  governor::GovernorConfig c;  // tubes
+  std::string err;
+  c.neighbour_growth = g_min;
+  EXPECT_TRUE(build(c, 0.002, err)) << err;
+  c.neighbour_growth = g_min * 0.999;
+  EXPECT_FALSE(build(c, 0.002, err));
+  EXPECT_TRUE(has(err, "governor.neighbour_growth")) << err;
+  EXPECT_TRUE(has(err, num(c.neighbour_growth))) << err;
+  EXPECT_TRUE(has(err, num(g_min))) << err;
+  // Spheres do not use the growth factor: not checked.
+  c.protocol = governor::Protocol::Spheres;
+  EXPECT_TRUE(build(c, 0.002, err)) << err;
+}
+
+TEST(Conditions, SampledDataStepAtTheBoundIsAcceptedJustBeyondRejected) {
+  for (const auto proto : {governor::Protocol::Tubes, governor::Protocol::Spheres}) {
+    governor::GovernorConfig c;
+    c.protocol = proto;
+    c.kappa = 6.0;  // u = 9 m/s: the bound falls below the update's 0.02 s cap
+    std::string err;
+    governor::ModelPtr m = build(c, 0.001, err);
+    ASSERT_TRUE(m) << err;
+    const double h_max = governor::sampled_data_step_bound(*m);
+    EXPECT_GT(h_max, 0.0);
+    EXPECT_LE(h_max, c.dsm_length);
+    const double Ts_max = h_max / (c.kappa * c.rho_max);
+    ASSERT_LT(Ts_max, 0.02);
+    EXPECT_TRUE(build(c, Ts_max * (1.0 - 1e-9), err)) << err;
+    EXPECT_FALSE(build(c, Ts_max * 1.001, err));
+    EXPECT_TRUE(has(err, "governor.kappa")) << err;
+    EXPECT_TRUE(has(err, "governor.rho_max")) << err;
+    EXPECT_TRUE(has(err, num(h_max))) << err;
+    // A longer dsm_length moves the distance bound out.
+    c.dsm_length = 0.3;
+    governor::ModelPtr m2 = build(c, 0.001, err);
+    ASSERT_TRUE(m2) << err;
+    EXPECT_GT(governor::sampled_data_step_bound(*m2), h_max);
+    std::printf("%s, kappa 6, rho_max 1.5: step bound %.4f m, least control rate %.0f Hz\n",
+                proto == governor::Protocol::Tubes ? "tubes" : "spheres", h_max, 1.0 / Ts_max);
+  }
+}
+
+TEST(Conditions, DefaultsHoldWithAMarginAtTheDefaultRate) {
+  governor::GovernorConfig c;
+  std::string err;
+  governor::ModelPtr m = build(c, 0.002, err);
+  ASSERT_TRUE(m) << err;
+  const double h = 0.002 * c.kappa * c.rho_max;
+  EXPECT_LT(5.0 * h, governor::sampled_data_step_bound(*m));
+  EXPECT_GT(c.neighbour_growth, governor::least_neighbour_growth(control::LeeGains{}));
+}
