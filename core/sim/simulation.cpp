@@ -24,29 +24,6 @@ Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); 
 
 }  // namespace
 
-bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int self,
-                          std::span<const governor::Message* const> msgs) {
-  const Eigen::Vector2d c = ref.head<2>();
-  // Horizontal distance from the column to the part of segment [a, b] below `top` (none: 1e9).
-  auto dist_below = [&](const Vec3& a, const Vec3& b) {
-    Vec3 lo = a, hi = b;
-    if (lo.z() > hi.z()) std::swap(lo, hi);
-    if (lo.z() >= top) return 1e9;
-    if (hi.z() > top) hi = lo + (hi - lo) * ((top - lo.z()) / (hi.z() - lo.z()));
-    const Eigen::Vector2d p = lo.head<2>(), d = (hi - lo).head<2>();
-    const double dd = d.squaredNorm();
-    const double t = dd > 1e-18 ? std::clamp((c - p).dot(d) / dd, 0.0, 1.0) : 0.0;
-    return (p + t * d - c).norm();
-  };
-  for (const governor::Message* mp : msgs) {
-    const governor::Message& m = *mp;
-    if (m.sender == self || m.sender < 0) continue;
-    const double need = 2.0 * agent_radius + std::max(0.0, m.radius) + 0.05;
-    if (dist_below(m.p, m.p) < need || dist_below(m.v, m.v) < need || dist_below(m.p0, m.p1) < need) return false;
-  }
-  return true;
-}
-
 namespace {
 // The configuration, checked (the channel is built from it before the constructor's body runs).
 SimConfig checked(SimConfig cfg) {
@@ -85,29 +62,22 @@ std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
 
 bool Simulation::emergency_stop(int agent) {
   if (agent < 0 || agent >= num_agents()) return false;
-  mode_[static_cast<std::size_t>(agent)] = static_cast<std::uint8_t>(FlightMode::Disarmed);
-  touchdown_z_[static_cast<std::size_t>(agent)] = std::nan("");
+  modes_.stop(static_cast<std::size_t>(agent));
   return true;
 }
 
 bool Simulation::land(int agent) {
   if (agent < 0 || agent >= num_agents()) return false;
   const auto i = static_cast<std::size_t>(agent);
-  if (mode_[i] != static_cast<std::uint8_t>(FlightMode::Flying)) return true;
   const Vec3 v = gov_[i].started ? gov_[i].v : states_[i].p;
-  land_point_[i] = Vec3(v.x(), v.y(), cfg_.world.room.min.z());
-  targets_[i] = land_point_[i];
-  touchdown_z_[i] = std::nan("");
-  mode_[i] = static_cast<std::uint8_t>(FlightMode::Landing);
+  if (modes_.start_landing(i, v, cfg_.world.room.min.z())) targets_[i] = modes_.land_point(i);
   return true;
 }
 
 bool Simulation::arm(int agent) {
   if (agent < 0 || agent >= num_agents()) return false;
   const auto i = static_cast<std::size_t>(agent);
-  if (mode_[i] == static_cast<std::uint8_t>(FlightMode::Flying)) return true;
-  mode_[i] = static_cast<std::uint8_t>(FlightMode::Flying);
-  touchdown_z_[i] = std::nan("");
+  if (!modes_.arm(i)) return true;
   targets_[i] = states_[i].p;
   governor::reset(*gov_model_, gov_[i], states_[i].p);
   gov_[i].last_msg.sender = agent;
@@ -125,9 +95,7 @@ void Simulation::reset() {
   ctrl_.assign(n, control::ControlOutput{});
   ref_.assign(n, Vec3::Zero());
   floor_cleared_.assign(n, 2);
-  mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
-  land_point_.assign(n, Vec3::Zero());
-  touchdown_z_.assign(n, std::nan(""));
+  modes_.reset(n);
   pair_flag_.assign(n, 0);
   a_max_ = 0.0;
   for (const AgentSetup& a : cfg_.agents)
@@ -230,7 +198,7 @@ void Simulation::phase_governor() {
 #pragma omp parallel for schedule(static) if (n > par_min)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];
-    const auto mode = static_cast<FlightMode>(mode_[i]);
+    const FlightMode mode = modes_.mode(i);
     if (mode == FlightMode::Disarmed) {
       // Motors off: the reference follows the drone (its broadcast says where it really is).
       governor::reset(*gov_model_, gov_[i], measured_[i].p);
@@ -241,7 +209,7 @@ void Simulation::phase_governor() {
       rec.gov_seconds = 0.0;
       continue;
     }
-    const Vec3 r_i = mode == FlightMode::Landing ? land_point_[i] : targets_[i];
+    const Vec3 r_i = mode == FlightMode::Landing ? modes_.land_point(i) : targets_[i];
     if (!on) {
       // Direct mode: the applied reference is the target.
       gov_[i].v = r_i;
@@ -294,29 +262,16 @@ void Simulation::phase_physics() {
     rec.nearest_id = -1;
     rec.wall_clearance = 1e9;
     rec.violation = false;
-    const auto mode = static_cast<FlightMode>(mode_[i]);
+    const FlightMode mode = modes_.mode(i);
     if (mode == FlightMode::Disarmed) {
       ctrl_[i] = control::ControlOutput{};
       ref_[i] = gov_[i].v;
       continue;
     }
     Vec3 ref = gov_[i].v;
-    if (mode == FlightMode::Landing) {
-      // Last part of a landing: once the governor has brought the reference into the floor's
-      // influence margin (R + ζ_w; in direct mode at once) and the drone is near it and slow, the
-      // controller's reference goes on straight down to below the floor at kTouchdownSpeed, as
-      // long as no neighbour's broadcast object is in the column under it.
-      double& zt = touchdown_z_[i];
-      const double zone = floor_z + cfg_.agent_radius + cfg_.governor.zeta_w;
-      const bool near = std::abs(measured_[i].p.z() - ref.z()) < 0.05 && measured_[i].v.norm() < 0.2;
-      if (std::isnan(zt) && (!cfg_.use_governor || (ref.z() <= zone && near)))
-        zt = std::min(ref.z(), measured_[i].p.z());
-      if (!std::isnan(zt)) {
-        const bool clear = landing_column_clear(ref, zt + cfg_.agent_radius, cfg_.agent_radius, i, channel_.inbox(i));
-        if (clear) zt = std::max(zt - kTouchdownSpeed * dt_control_, floor_z - 0.05);
-        ref.z() = zt;
-      }
-    }
+    if (mode == FlightMode::Landing)
+      ref = modes_.landing_reference(i, ref, measured_[i], floor_z, cfg_.agent_radius, cfg_.governor.zeta_w,
+                                     cfg_.use_governor, dt_control_, channel_.inbox(i));
     ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], ref);
     ref_[i] = ref;
   }
@@ -330,11 +285,7 @@ void Simulation::phase_physics() {
     detect_violations(time() + (s + 1) * dt_physics_, s + 1 == substeps_);
   }
   // Touch-down ends a landing: motors off.
-  for (int i = 0; i < n; ++i)
-    if (mode_[i] == static_cast<std::uint8_t>(FlightMode::Landing) && states_[i].landed) {
-      mode_[i] = static_cast<std::uint8_t>(FlightMode::Disarmed);
-      touchdown_z_[i] = std::nan("");
-    }
+  for (int i = 0; i < n; ++i) modes_.touch_down(i, states_[i].landed);
   // Fill the step record (each agent writes its own entry).
   record_.t = time() + dt_control_;
   record_.step = step_count_;
@@ -354,7 +305,7 @@ void Simulation::phase_physics() {
     rec.thrust_cmd = ctrl_[i].thrust;
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
-    rec.motors_off = mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed);
+    rec.motors_off = modes_.disarmed(i);
     min_sep = std::min(min_sep, rec.nearest);
     min_clear = std::min(min_clear, rec.wall_clearance);
   }
@@ -373,7 +324,7 @@ void Simulation::detect_violations(double t, bool final_substep) {
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const model::QuadState& x = states_[i];
-    if (x.landed || mode_[i] == static_cast<std::uint8_t>(FlightMode::Disarmed) || !std::isnan(touchdown_z_[i]))
+    if (x.landed || modes_.disarmed(i) || modes_.touching_down(i))
       floor_cleared_[i] = 0;
     else if (floor_cleared_[i] == 0 && x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
     else if (floor_cleared_[i] == 1 && x.v.z() <= 0.0) floor_cleared_[i] = 2;

@@ -13,6 +13,7 @@
 #include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
 #include "core/sim/channel.h"
+#include "core/sim/flight_modes.h"
 #include "core/sim/neighbour_list.h"
 #include "core/sim/step_record.h"
 #include "core/world/neighbor_grid.h"
@@ -66,24 +67,6 @@ struct SimConfig {
   std::string validate_first_contact(const governor::Model& m) const;
 };
 
-// Flight mode of one agent: the operator's land / emergency stop / take-off (users.md).
-enum class FlightMode : std::uint8_t {
-  Flying,    // governed (or direct) flight towards the target
-  Landing,   // going down to the floor under the landing point, then Disarmed
-  Disarmed,  // motors off (landed, or after an emergency stop): falls, rests, ignores targets
-};
-
-// Speed at which the reference goes down the last part of a landing (below the governor's floor
-// margin), m/s.
-inline constexpr double kTouchdownSpeed = 0.25;
-
-// Landing column check: true when no object a neighbour broadcast (its position, its reference and
-// its sphere or tube axis of radius msg.radius) comes within 2R + radius + 5 cm, horizontally, of
-// the vertical line through `ref` anywhere below the height `top` (the landing body's top). A
-// tube counts along its whole axis, not only at its ends. Messages from `self` are skipped.
-bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int self,
-                          std::span<const governor::Message* const> msgs);
-
 class Simulation {
  public:
   // Throws std::invalid_argument with a message naming the bad field when cfg is invalid.
@@ -113,7 +96,7 @@ class Simulation {
   // restarts at the agent's position and the target is set there (the caller gives the take-off
   // target).
   bool arm(int agent);
-  FlightMode mode(int agent) const { return static_cast<FlightMode>(mode_[static_cast<std::size_t>(agent)]); }
+  FlightMode mode(int agent) const { return modes_.mode(static_cast<std::size_t>(agent)); }
 
   // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
   void set_use_governor(bool on);
@@ -171,9 +154,7 @@ class Simulation {
   double a_max_ = 0.0;  // largest acceleration of any agent, 4 f_max / m + g, m/s²
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
   std::vector<char> floor_cleared_;  // since it last landed the body has cleared the floor: 0 no, 1 yes (violations count it), 2 and its climb has ended (the clearance metric counts it too)
-  std::vector<std::uint8_t> mode_;   // FlightMode of each agent
-  std::vector<Vec3> land_point_;     // Landing: the point on the floor below the reference, m
-  std::vector<double> touchdown_z_;  // Landing, last part: the controller's reference height, m (NaN: not yet)
+  FlightModes modes_;                // flight mode and landing state of each agent
   world::NeighborGrid grid_;  // builds the neighbour list
   NeighbourList pos_list_;    // over positions: the step-end pair search
   StepRecord record_;
