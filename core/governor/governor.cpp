@@ -5,11 +5,14 @@
 //             neighbours (spheres §6, tubes §7, staleness §6.3), navigation field (§2), step.
 #include "core/governor/governor.h"
 
+#include "core/governor/conditions.h"
 #include "core/governor/governor_model.h"
 #include "core/governor/governor_settings.h"
 #include "core/governor/nav_field.h"
 #include "core/governor/optimal_p.h"
 #include "core/governor/tube_geometry.h"
+
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -48,7 +51,7 @@ bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && 
 
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
                     const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error) {
+                    double agent_radius, std::string& error, double Ts) {
   error.clear();
   Checker ck;
   const GovernorConfig& c = cfg;
@@ -181,11 +184,16 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   m.pred.T_max = m.T_max;
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
+  // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
+  if (std::string e = check_conditions(m, Ts); !e.empty()) {
+    error = std::move(e);
+    return nullptr;
+  }
   return mp;
 }
 
 namespace {
-constexpr double kDiscover = 0.02;  // time allowed to hear a neighbour on a lossy channel, s
+constexpr double kDiscover = kDiscoverTime;  // time allowed to hear a neighbour on a lossy channel, s
 }  // namespace
 
 double interaction_radius(const Model& m, double max_extent, double max_age) {
@@ -224,6 +232,18 @@ bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, doub
 double message_extent(const Message& msg) {
   const double far = std::max({(msg.p0 - msg.p).norm(), (msg.p1 - msg.p).norm(), (msg.v - msg.p).norm()});
   return far + std::max(0.0, msg.radius);
+}
+
+double message_extent_bound(const Model& m) {
+  if (m.cfg.protocol == Protocol::Spheres) return 2.0 * m.cfg.sphere_radius;
+  // V_P ≤ λ·V_T on each axis, λ the largest generalized eigenvalue of (P_pos, P_thrust).
+  double lambda = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> es(m.pos_fam.P[a], m.thrust_fam.P[a],
+                                                                  Eigen::EigenvaluesOnly);
+    lambda = std::max(lambda, es.eigenvalues().maxCoeff());
+  }
+  return 2.0 * m.pos_fam.reach_ball(lambda * m.gamma_T) + m.cfg.tube_radius_max;
 }
 
 void reset(const Model& m, State& st, const Vec3& p0) {

@@ -34,10 +34,12 @@ class Model;
 struct ModelDeleter { void operator()(Model*) const; };
 using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 
-// Builds the model. Returns null and sets `error` when the configuration is invalid.
+// Builds the model. Returns null and sets `error` when the configuration is invalid, including
+// when it breaks the sampled-data or inflation condition for the governor period Ts, s
+// (conditions.h, docs/robustness.md §2, §3).
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
                     const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error);
+                    double agent_radius, std::string& error, double Ts = 0.002);
 
 struct State {
   Vec3 v = Vec3::Zero();  // applied reference, m
@@ -63,6 +65,10 @@ struct Input {
 
 // One governor step: updates st.v and st.last_msg; fills diag if not null.
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
+
+// Time the interaction radius allows to hear a neighbour on a lossy channel, s (the channel widens
+// its delivery filter for the rest of its discovery time).
+inline constexpr double kDiscoverTime = 0.02;
 
 // Centre-to-centre distance between two agents' positions beyond which neither can affect the
 // other's update (largest interaction distance, m), given `max_extent`: the largest distance from
@@ -98,5 +104,10 @@ struct SphereReach {
 SphereReach sphere_reach(const Model& m, double Ts, bool lossy);
 // The object an agent broadcast reaches this far from its position p (radius included), m.
 double message_extent(const Message& msg);
+// A bound on message_extent() while the agent's DSM terms hold (docs/robustness.md, "First
+// contact"): spheres 2S (‖p − v‖ ≤ S, radius S); tubes 2·√(V̄·max[P⁻¹]₁₁) + S⊥_max, with V̄ the
+// largest position-aligned V inside the thrust level set (error and capsule axis each within
+// that reach of v, the tube radius held at S⊥_max). m.
+double message_extent_bound(const Model& m);
 
 }  // namespace derg::governor
