@@ -219,6 +219,10 @@ SphereReach sphere_reach(const Model& m, double Ts, bool lossy) {
   // g = d − 2R − 2S − u_max (age + Ts) ≤ ζ_a + margin; 1e-9 m covers rounding.
   const double margin = 1e-9 + (lossy ? 2.0 * m.u_max * kDiscover : 0.0);
   r.base = 2.0 * m.Ra + 2.0 * m.cfg.sphere_radius + sphere_inflation(m, 0.0, Ts) + m.cfg.zeta_a + margin;
+  r.adaptive = m.cfg.sphere_adaptive;
+  r.s_max = m.cfg.sphere_radius;
+  r.growth_rate = (m.cfg.neighbour_growth - 1.0) * m.u_max;
+  r.Ts = Ts;
   return r;
 }
 

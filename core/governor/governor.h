@@ -90,14 +90,36 @@ bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, doub
                        double Ts, bool lossy);
 // The same test in a form for many pairs: with the sphere protocol (`exact`), a message of age a
 // can act iff ‖W(v_nb − v_own)‖ ≤ reach(a), W = diag(metric) the agent metric (§2.4).
+// Adaptive spheres (docs/theory.md §6.4): the reach counts the two broadcast radii instead of 2S,
+// the neighbour's grown with its age as the update grows it, the receiver's own grown by two steps
+// at the same rate (its next update's radius; a message this leaves out has a slack near ζ_a, where
+// no term acts, so the next delivery brings it in time).
 struct SphereReach {
   bool exact = false;          // sphere protocol (otherwise every message can act)
   Vec3 metric = Vec3::Ones();  // W
-  double base = 0.0;           // reach of a message of age 0, m
+  double base = 0.0;           // reach of a message of age 0 between spheres of radius S, m
   double u_max = 0.0;          // growth of the reach with age, m/s
+  bool adaptive = false;       // adaptive spheres: the radii count as broadcast
+  double s_max = 0.0;          // S, m
+  double growth_rate = 0.0;    // (neighbour_growth − 1)·u_max, m/s
+  double Ts = 0.002;           // governor period, s
+  // Largest reach, both radii S.
   double reach(double age) const { return base + u_max * std::max(0.0, age); }
+  // Reach for the receiver's and the sender's broadcast radii (r_own, r_nb, m).
+  double reach(double age, double r_own, double r_nb) const {
+    const double a = std::max(0.0, age);
+    double r = base + u_max * a;
+    if (adaptive)
+      r -= 2.0 * s_max - std::min(s_max, std::max(0.0, r_own) + growth_rate * 2.0 * Ts) -
+           std::min(s_max, std::max(0.0, r_nb) + growth_rate * (a + Ts));
+    return r;
+  }
   bool can_act(const Vec3& w_own, const Vec3& w_nb, double age) const {  // w = W·v
     const double r = reach(age);
+    return !((w_nb - w_own).squaredNorm() > r * r);  // NaN: can act
+  }
+  bool can_act(const Vec3& w_own, const Vec3& w_nb, double age, double r_own, double r_nb) const {
+    const double r = reach(age, r_own, r_nb);
     return !((w_nb - w_own).squaredNorm() > r * r);  // NaN: can act
   }
 };

@@ -270,6 +270,7 @@ struct Loader {
       g.fail("invalid governor configuration: " + gerr);
     }
     if (const std::string e = cfg.validate_first_contact(*m); !e.empty()) fail_sim(e);
+    if (const std::string e = cfg.validate_start(); !e.empty()) fail_sim(e);
   }
 
   void read_room(const Cur& c) {

@@ -191,7 +191,9 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     if (reach.exact) {
       for_each_neighbour(brute, ref_list_.start, ref_list_.idx, ref_pts_, i, radius, [&](int j) {
         const InboxKey kj = key_of(j);
-        if (kj.sender < 0 || !reach.can_act(ref_pts_[i], sent_w_[j], t_read - kj.stamp)) return;
+        if (kj.sender < 0 || !reach.can_act(ref_pts_[i], sent_w_[j], t_read - kj.stamp, in.gov[i].last_msg.radius,
+                                            initial ? in.gov[j].last_msg.radius : msgs[j].radius))
+          return;
         if ((positions_[j] - positions_[i]).squaredNorm() > range2) return;
         if (!initial && lost(j, i)) return;
         hear(j);
@@ -233,7 +235,8 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     // range, since it was heard before). A non-finite position counts as near.
     auto can_act = [&](int j, const governor::Message& m) {
       const double age = t_read - m.stamp;
-      if (reach.exact) return reach.can_act(ref_pts_[i], reach.metric.cwiseProduct(m.v), age);
+      if (reach.exact)
+        return reach.can_act(ref_pts_[i], reach.metric.cwiseProduct(m.v), age, in.gov[i].last_msg.radius, m.radius);
       const double ext_j = governor::message_extent(m) + in.states[j].v.norm() * std::max(0.0, age);
       const double r = governor::interaction_radius(*in.model, 0.5 * (extent_[i] + ext_j), std::max(tube_age, age)) + disc;
       return !((positions_[j] - positions_[i]).squaredNorm() > r * r);

@@ -85,31 +85,48 @@ std::string SimConfig::validate() const {
         ++reported;
       }
     }
-    // Fixed spheres (docs/theory.md §6.4): a pair whose references start inside each other's δ_a
-    // layer can only move apart, and a ring or lattice of such pairs cannot move at all.
-    const governor::GovernorConfig& g = governor;
-    if (use_governor && g.protocol == governor::Protocol::Spheres && !g.sphere_adaptive &&
-        std::isfinite(g.sphere_radius) && std::isfinite(g.delta_a) && std::isfinite(g.kappa * g.rho_max)) {
-      const Vec3 w = g.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / g.agent_z_scale);
-      const double need = 2.0 * agent_radius + 2.0 * g.sphere_radius + g.delta_a + g.kappa * g.rho_max / control_rate;
-      grid.build(p0, need);
-      reported = 0;
-      for (std::size_t i = 0; i < agents.size() && reported < 5; ++i) {
-        grid.query(static_cast<int>(i), need, nb);
-        for (int j : nb) {
-          const double d = w.cwiseProduct(p0[i] - p0[j]).norm();
-          if (j <= static_cast<int>(i) || d > need || reported >= 5) continue;
-          std::ostringstream m;
-          m << "agents " << i << " and " << j << " start " << d
-            << " m apart (agent metric), inside each other's delta_a layer of the sphere protocol with fixed "
-               "spheres: they need at least "
-            << need
-            << " m (2 agent_radius + 2 governor.sphere_radius + governor.delta_a + one step), or "
-               "governor.sphere_adaptive: true";
-          fail(m.str());
-          ++reported;
-        }
-      }
+  }
+  return os.str();
+}
+
+std::string SimConfig::validate_start() const {
+  std::ostringstream os;
+  auto fail = [&](const std::string& m) {
+    if (os.tellp() > 0) os << "; ";
+    os << m;
+  };
+  const governor::GovernorConfig& g = governor;
+  if (!(use_governor && g.protocol == governor::Protocol::Spheres && !g.sphere_adaptive)) return {};
+  if (!(std::isfinite(g.sphere_radius) && std::isfinite(g.delta_a) && std::isfinite(g.kappa * g.rho_max) &&
+        control_rate > 0.0))
+    return {};
+  // Fixed spheres (docs/theory.md §6.4): a pair whose references start inside each other's δ_a
+  // layer can only move apart, and a ring or lattice of such pairs cannot move at all.
+  std::vector<Vec3> p0(agents.size());
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    p0[i] = agents[i].p0;
+    if (agents[i].landed) p0[i].z() = world.room.min.z();
+  }
+  const Vec3 w = g.agent_xy_only ? Vec3(1.0, 1.0, 0.0) : Vec3(1.0, 1.0, 1.0 / g.agent_z_scale);
+  const double need = 2.0 * agent_radius + 2.0 * g.sphere_radius + g.delta_a + g.kappa * g.rho_max / control_rate;
+  world::NeighbourGrid grid;
+  grid.build(p0, need);
+  std::vector<int> nb;
+  int reported = 0;
+  for (std::size_t i = 0; i < agents.size() && reported < 5; ++i) {
+    grid.query(static_cast<int>(i), need, nb);
+    for (int j : nb) {
+      const double d = w.cwiseProduct(p0[i] - p0[j]).norm();
+      if (j <= static_cast<int>(i) || d > need || reported >= 5) continue;
+      std::ostringstream m;
+      m << "agents " << i << " and " << j << " start " << d
+        << " m apart (agent metric), inside each other's delta_a layer of the sphere protocol with fixed "
+           "spheres: they need at least "
+        << need
+        << " m (2 agent_radius + 2 governor.sphere_radius + governor.delta_a + one step), or "
+           "governor.sphere_adaptive: true";
+      fail(m.str());
+      ++reported;
     }
   }
   return os.str();

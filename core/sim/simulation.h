@@ -75,6 +75,11 @@ struct SimConfig {
   // is the governor model built from this configuration. Scenario validation calls it; the
   // Simulation accepts shorter ranges (e.g. to study them).
   std::string validate_first_contact(const governor::Model& m) const;
+  // Starts the protocol cannot leave (docs/theory.md §6.4): with fixed spheres, agents whose
+  // references start inside each other's δ_a layer; returns a message naming the pairs, their
+  // spacing and the spacing needed, else an empty string. Scenario validation calls it; the
+  // Simulation accepts such starts.
+  std::string validate_start() const;
 };
 
 class Simulation {

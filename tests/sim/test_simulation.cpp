@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 using namespace derg;
@@ -446,11 +447,18 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
 // the two may part when a message that could not act is followed by more than ten lost ones in a
 // row: the full inbox keeps the old message, inflated, and the filtered one has nothing; here, as
 // in most flights, that does not happen.)
+// Fixed spheres (docs/theory.md §6.1): what is delivered is a subset of everything within the
+// interaction radius. Adaptive spheres (§6.4) bound the reach by the broadcast radii instead, which
+// is not a subset of the interaction radius (nor the reverse); the flight is the same either way.
 TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
+  for (const bool adaptive : {false, true})
   for (const double loss : {0.0, 0.1}) {
     SCOPED_TRACE(loss);
+    SCOPED_TRACE(adaptive);
     sim::SimConfig c;
     c.governor.protocol = governor::Protocol::Spheres;
+    c.governor.sphere_adaptive = adaptive;
+    c.governor.sphere_radius = adaptive ? 0.4 : 0.2;
     c.channel.delay = 0.004;
     c.channel.loss = loss;
     c.world.room.min = Vec3(-3.5, -3.5, 0.0);
@@ -498,6 +506,7 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
         in_b += ib.size();
         // What was delivered is a subset of everything in radius.
         std::size_t m = 0;
+        if (!adaptive)
         for (const auto& msg : ia) {
           while (m < ib.size() && ib[m].sender < msg.sender) ++m;
           ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
@@ -506,9 +515,12 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
         }
       }
     }
-    // The filter leaves out most of the interaction radius, but not everything.
+    // Fixed spheres: the filter leaves out most of the interaction radius, but not everything.
+    // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
+    // interaction radius: no saving is claimed for them.
     EXPECT_GT(in_a, 0u);
-    EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+    if (!adaptive) EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+    std::printf("adaptive %d, loss %.1f: %zu of %zu messages delivered\n", adaptive, loss, in_a, in_b);
   }
 }
 
