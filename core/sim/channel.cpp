@@ -119,19 +119,21 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     // v_i the reference i has now (its next update starts from it). Candidates come from a list
     // over the current references W·v; a sender's delivered reference is at most shift_max from
     // its current one.
-    double shift_max = 0.0, age_max = 0.0;
+    // Adaptive spheres: the largest broadcast radius bounds every pair's reach.
+    double shift_max = 0.0, age_max = 0.0, r_max = 0.0;
     ref_pts_.resize(n);
     sent_w_.resize(n);
-#pragma omp parallel for schedule(static) reduction(max : shift_max, age_max) if (n > kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max : shift_max, age_max, r_max) if (n > kParallelMin)
     for (int j = 0; j < n; ++j) {
       ref_pts_[j] = reach.metric.cwiseProduct(in.gov[j].v);
       sent_w_[j] = reach.metric.cwiseProduct(initial ? in.gov[j].last_msg.v : msgs[j].v);
       shift_max = std::max(shift_max, (sent_w_[j] - ref_pts_[j]).norm());
+      r_max = std::max({r_max, in.gov[j].last_msg.radius, initial ? in.gov[j].last_msg.radius : msgs[j].radius});
       const InboxKey kj = key_of(j);
       if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
       positions_[j] = in.states[j].p;
     }
-    radius = reach.reach(age_max) + shift_max;
+    radius = reach.reach(age_max, r_max, r_max) + shift_max;
     if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
   } else {
     // Tubes: each agent's object extent (its own newest and the one being delivered), plus how
