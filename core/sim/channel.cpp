@@ -133,7 +133,7 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
       if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
       positions_[j] = in.states[j].p;
     }
-    radius = reach.reach(age_max, r_max, r_max) + shift_max;
+    radius = reach.reach(age_max) + shift_max;
     if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
   } else {
     // Tubes: each agent's object extent (its own newest and the one being delivered), plus how
