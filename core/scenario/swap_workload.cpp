@@ -44,7 +44,9 @@ SwapWorkload make_swap(const SwapSpec& spec) {
   for (std::size_t i = 0; i < start.size(); ++i) {
     sim::AgentSetup a;
     a.p0 = centre + start[i];
-    a.name = "a" + std::to_string(i);
+    char name[24];
+    std::snprintf(name, sizeof name, "a%zu", i);
+    a.name = name;
     c.agents.push_back(a);
     w.goals.push_back(centre - start[i]);
   }

@@ -451,7 +451,7 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
 // interaction radius. Adaptive spheres (§6.4) bound the reach by the broadcast radii instead, which
 // is not a subset of the interaction radius (nor the reverse); the flight is the same either way.
 TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
-  for (const bool adaptive : {false, true})
+  for (const bool adaptive : {false, true}) {
   for (const double loss : {0.0, 0.1}) {
     SCOPED_TRACE(loss);
     SCOPED_TRACE(adaptive);
@@ -506,8 +506,8 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
         in_b += ib.size();
         // What was delivered is a subset of everything in radius.
         std::size_t m = 0;
-        if (!adaptive)
         for (const auto& msg : ia) {
+          if (adaptive) break;
           while (m < ib.size() && ib[m].sender < msg.sender) ++m;
           ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
           ASSERT_EQ(ib[m].sender, msg.sender);
@@ -519,8 +519,11 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
     // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
     // interaction radius: no saving is claimed for them.
     EXPECT_GT(in_a, 0u);
-    if (!adaptive) EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+    if (!adaptive) {
+      EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+    }
     std::printf("adaptive %d, loss %.1f: %zu of %zu messages delivered\n", adaptive, loss, in_a, in_b);
+  }
   }
 }
 
