@@ -3,6 +3,7 @@
 // default rates (governor and controller 500 Hz, physics 1 kHz) after a warm-up, and reports the
 // median of several repetitions. In the same run it times the same swarm with the naive O(N²)
 // neighbour loop and in direct mode (no governor), so the governor's own cost is a ratio.
+#include "app/bench_options.h"
 #include "app/commands.h"
 #include "core/sim/simulation.h"
 
@@ -114,22 +115,6 @@ double time_config(int n, governor::DsmType dsm, bool gov, bool naive, int threa
   return time_steps(s, o);
 }
 
-bool parse_list(const char* arg, std::vector<int>& out) {
-  out.clear();
-  std::string s(arg);
-  std::size_t pos = 0;
-  while (pos <= s.size()) {
-    const std::size_t comma = s.find(',', pos);
-    const std::string tok = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    char* end = nullptr;
-    const long v = std::strtol(tok.c_str(), &end, 10);
-    if (tok.empty() || *end != '\0' || v < 1 || v > 1000000) return false;
-    out.push_back(static_cast<int>(v));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return !out.empty();
-}
 
 void usage(std::FILE* f) {
   std::fprintf(f,
@@ -178,18 +163,14 @@ int cmd_bench(int argc, char** argv) {
     } else if (a == "--agents" || a == "--threads") {
       const char* v = need(a.c_str());
       if (!v) return 2;
-      if (!parse_list(v, a == "--agents" ? o.agents : o.threads)) {
+      if (!parse_int_list(v, 1000000, a == "--agents" ? o.agents : o.threads)) {
         std::fprintf(stderr, "derg bench: %s expects positive whole numbers separated by commas, got '%s'\n", a.c_str(), v);
         return 2;
       }
     } else if (a == "--dsm") {
       const char* v = need("--dsm");
       if (!v) return 2;
-      const std::string d = v;
-      o.dsms.clear();
-      for (int k = 0; k < 3; ++k)
-        if (d == "all" || d == governor::kDsmTypeNames[k]) o.dsms.push_back(static_cast<governor::DsmType>(k));
-      if (o.dsms.empty()) {
+      if (!parse_dsm_list(v, o.dsms)) {
         std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
         return 2;
       }

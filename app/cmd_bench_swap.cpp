@@ -3,6 +3,7 @@
 // is within 0.1 m of its goal at once (the makespan) or the duration ends, and reports arrival,
 // safety (violations, minimum separation), stalls and cost (governor time per agent update,
 // real-time factor).
+#include "app/bench_options.h"
 #include "app/commands.h"
 #include "core/scenario/swap_workload.h"
 #include "core/sim/simulation.h"
@@ -151,22 +152,6 @@ void usage(std::FILE* f) {
                "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
 }
 
-bool parse_list(const char* arg, std::vector<int>& out) {
-  out.clear();
-  std::string s(arg);
-  std::size_t pos = 0;
-  while (pos <= s.size()) {
-    const std::size_t comma = s.find(',', pos);
-    const std::string tok = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-    char* end = nullptr;
-    const long v = std::strtol(tok.c_str(), &end, 10);
-    if (tok.empty() || *end != '\0' || v < 1 || v > 10000) return false;
-    out.push_back(static_cast<int>(v));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return !out.empty();
-}
 
 }  // namespace
 
@@ -191,7 +176,7 @@ int cmd_bench_swap(int argc, char** argv) {
     } else if (a == "--agents") {
       const char* v = need("--agents");
       if (!v) return 2;
-      if (!parse_list(v, o.agents)) {
+      if (!parse_int_list(v, 10000, o.agents)) {
         std::fprintf(stderr, "derg bench: --agents expects whole numbers in [1, 10000] separated by commas, got '%s'\n", v);
         return 2;
       }
@@ -209,11 +194,7 @@ int cmd_bench_swap(int argc, char** argv) {
     } else if (a == "--dsm") {
       const char* v = need("--dsm");
       if (!v) return 2;
-      const std::string d = v;
-      o.dsms.clear();
-      for (int k = 0; k < 3; ++k)
-        if (d == "all" || d == governor::kDsmTypeNames[k]) o.dsms.push_back(static_cast<governor::DsmType>(k));
-      if (o.dsms.empty()) {
+      if (!parse_dsm_list(v, o.dsms)) {
         std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
         return 2;
       }
