@@ -20,7 +20,7 @@ rates:
 
 governor:
   enabled: true
-  dsm: optimal_lyapunov   # optimally aligned level sets (erg-theory.md §3.3)
+  dsm: optimal_lyapunov   # optimally aligned level sets (docs/theory.md §3.3)
   protocol: tubes         # adaptive trajectory tubes (§7)
   kappa: 1.5             # m/s
 
