@@ -193,15 +193,14 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
 }
 
 namespace {
-constexpr double kDiscover = kDiscoverTime;  // time allowed to hear a neighbour on a lossy channel, s
 }  // namespace
 
 double interaction_radius(const Model& m, double max_extent, double max_age) {
   // A delivered message is inflated by up to neighbour_growth·u_max·age (§6.3); and an agent that
-  // comes into range must be heard before it interacts: with a lossy channel allow kDiscover for
-  // that, during which the pair closes by at most 2·u_max·kDiscover. Beyond the radius the agents
+  // comes into range must be heard before it interacts: with a lossy channel allow kDiscoverTime for
+  // that, during which the pair closes by at most 2·u_max·kDiscoverTime. Beyond the radius the agents
   // are still ζ_a apart, so a neighbour heard late is repelled late, never missed.
-  const double infl = m.cfg.neighbour_growth * m.u_max * std::max(0.0, max_age) + 2.0 * m.u_max * kDiscover;
+  const double infl = m.cfg.neighbour_growth * m.u_max * std::max(0.0, max_age) + 2.0 * m.u_max * kDiscoverTime;
   return 1.2 * (m.interaction_base + infl + 2.0 * std::max(0.0, max_extent)) + 0.1;
 }
 
@@ -217,7 +216,7 @@ SphereReach sphere_reach(const Model& m, double Ts, bool lossy) {
   r.metric = m.metric;
   r.u_max = m.u_max;
   // g = d − 2R − 2S − u_max (age + Ts) ≤ ζ_a + margin; 1e-9 m covers rounding.
-  const double margin = 1e-9 + (lossy ? 2.0 * m.u_max * kDiscover : 0.0);
+  const double margin = 1e-9 + (lossy ? 2.0 * m.u_max * kDiscoverTime : 0.0);
   r.base = 2.0 * m.Ra + 2.0 * m.cfg.sphere_radius + sphere_inflation(m, 0.0, Ts) + m.cfg.zeta_a + margin;
   r.adaptive = m.cfg.sphere_adaptive;
   r.s_max = m.cfg.sphere_radius;
@@ -518,8 +517,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       // Adaptive spheres (§6.4): the neighbour's radius may have grown since its stamp, at most
       // by (neighbour_growth − 1)·u_max per second, never beyond S.
       s_ij = !c.sphere_adaptive ? 2.0 * c.sphere_radius
-                                : own_rad + std::min(c.sphere_radius, std::max(0.0, msg.radius) +
-                                                                          (c.neighbour_growth - 1.0) * infl);
+                                : own_rad + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
       wd = W.cwiseProduct(msg.v) - a0;
       dist = wd.norm();
     } else {

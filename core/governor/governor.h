@@ -94,6 +94,12 @@ bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, doub
 // the neighbour's grown with its age as the update grows it, the receiver's own grown by two steps
 // at the same rate (its next update's radius; a message this leaves out has a slack near ζ_a, where
 // no term acts, so the next delivery brings it in time).
+// An adaptive sphere's broadcast radius r grown by rate·t, never beyond S = s_max, m
+// (docs/theory.md §6.4). The update passes (neighbour_growth − 1, u_max·(a + Ts)), the delivery
+// filter ((neighbour_growth − 1)·u_max, elapsed time).
+inline double grown_sphere_radius(double r, double s_max, double rate, double t) {
+  return std::min(s_max, std::max(0.0, r) + rate * t);
+}
 struct SphereReach {
   bool exact = false;          // sphere protocol (otherwise every message can act)
   Vec3 metric = Vec3::Ones();  // W
@@ -110,8 +116,8 @@ struct SphereReach {
     const double a = std::max(0.0, age);
     double r = base + u_max * a;
     if (adaptive)
-      r -= 2.0 * s_max - std::min(s_max, std::max(0.0, r_own) + growth_rate * 2.0 * Ts) -
-           std::min(s_max, std::max(0.0, r_nb) + growth_rate * (a + Ts));
+      r -= 2.0 * s_max - grown_sphere_radius(r_own, s_max, growth_rate, 2.0 * Ts) -
+           grown_sphere_radius(r_nb, s_max, growth_rate, a + Ts);
     return r;
   }
   bool can_act(const Vec3& w_own, const Vec3& w_nb, double age) const {  // w = W·v
