@@ -115,7 +115,6 @@ double time_config(int n, governor::DsmType dsm, bool gov, bool naive, int threa
   return time_steps(s, o);
 }
 
-
 void usage(std::FILE* f) {
   std::fprintf(f,
                "usage: derg bench [--agents N[,N...]] [--dsm lyapunov|optimal_lyapunov|trajectory|all]\n"
@@ -164,7 +163,8 @@ int cmd_bench(int argc, char** argv) {
       const char* v = need(a.c_str());
       if (!v) return 2;
       if (!parse_int_list(v, 1000000, a == "--agents" ? o.agents : o.threads)) {
-        std::fprintf(stderr, "derg bench: %s expects positive whole numbers separated by commas, got '%s'\n", a.c_str(), v);
+        std::fprintf(stderr, "derg bench: %s expects positive whole numbers separated by commas, got '%s'\n", a.c_str(),
+                     v);
         return 2;
       }
     } else if (a == "--dsm") {
@@ -221,12 +221,11 @@ int cmd_bench(int argc, char** argv) {
   const int max_threads = omp_get_num_procs();
   std::vector<Row> rows;
   if (!o.json)
-    std::printf("%7s %-17s %3s %12s %10s %9s %10s %10s %9s\n", "agents", "dsm", "thr", "us/step",
-                "us/agent", "x realtime", "naive/grid", "vs direct", "RSS MiB");
+    std::printf("%7s %-17s %3s %12s %10s %9s %10s %10s %9s\n", "agents", "dsm", "thr", "us/step", "us/agent",
+                "x realtime", "naive/grid", "vs direct", "RSS MiB");
   for (int n : o.agents) {
     for (int t : o.threads) {
-      if (t > max_threads && !o.json)
-        std::fprintf(stderr, "note: %d threads on %d processors\n", t, max_threads);
+      if (t > max_threads && !o.json) std::fprintf(stderr, "note: %d threads on %d processors\n", t, max_threads);
       const double direct = time_config(n, governor::DsmType::Lyapunov, false, false, t, o);
       for (governor::DsmType dsm : o.dsms) {
         Row r;
@@ -244,8 +243,8 @@ int cmd_bench(int argc, char** argv) {
         if (!o.json) {
           char naive[16] = "-";
           if (r.naive_ratio > 0) std::snprintf(naive, sizeof naive, "%.2f", r.naive_ratio);
-          std::printf("%7d %-17s %3d %12.1f %10.3f %9.2f %10s %10.2f %9.0f\n", r.agents, r.dsm.c_str(),
-                      r.threads, r.us_per_step, r.us_per_agent, r.realtime_factor, naive, r.direct_ratio, r.rss_mib);
+          std::printf("%7d %-17s %3d %12.1f %10.3f %9.2f %10s %10.2f %9.0f\n", r.agents, r.dsm.c_str(), r.threads,
+                      r.us_per_step, r.us_per_agent, r.realtime_factor, naive, r.direct_ratio, r.rss_mib);
           std::fflush(stdout);
         }
       }
@@ -258,12 +257,13 @@ int cmd_bench(int argc, char** argv) {
     std::printf("[\n");
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const Row& r = rows[k];
-      std::printf("  {\"agents\": %d, \"dsm\": \"%s\", \"protocol\": \"%s\", \"threads\": %d, \"us_per_step\": %.3f, "
-                  "\"us_per_agent\": %.4f, \"realtime_factor\": %.4f, \"naive_over_grid\": %s, "
-                  "\"governor_over_direct\": %.4f, \"rss_mib\": %.1f, \"peak_rss_mib\": %.1f}%s\n",
-                  r.agents, r.dsm.c_str(), governor::kProtocolNames[static_cast<int>(o.protocol)], r.threads, r.us_per_step, r.us_per_agent, r.realtime_factor,
-                  r.naive_ratio > 0 ? std::to_string(r.naive_ratio).c_str() : "null", r.direct_ratio,
-                  r.rss_mib, peak_mib, k + 1 < rows.size() ? "," : "");
+      std::printf(
+          "  {\"agents\": %d, \"dsm\": \"%s\", \"protocol\": \"%s\", \"threads\": %d, \"us_per_step\": %.3f, "
+          "\"us_per_agent\": %.4f, \"realtime_factor\": %.4f, \"naive_over_grid\": %s, "
+          "\"governor_over_direct\": %.4f, \"rss_mib\": %.1f, \"peak_rss_mib\": %.1f}%s\n",
+          r.agents, r.dsm.c_str(), governor::kProtocolNames[static_cast<int>(o.protocol)], r.threads, r.us_per_step,
+          r.us_per_agent, r.realtime_factor, r.naive_ratio > 0 ? std::to_string(r.naive_ratio).c_str() : "null",
+          r.direct_ratio, r.rss_mib, peak_mib, k + 1 < rows.size() ? "," : "");
     }
     std::printf("]\n");
   } else {

@@ -36,7 +36,7 @@ struct SwapOptions {
   int threads = 2;
   double duration = 60.0;  // simulated seconds at most, s
   bool json = false;
-  std::string write_scenario;  // write the first configuration's scenario file here and stop
+  std::string write_scenario;                             // write the first configuration's scenario file here and stop
   std::vector<std::pair<std::string, std::string>> sets;  // --set NAME=VALUE governor overrides
 };
 
@@ -64,15 +64,15 @@ bool apply_set(governor::GovernorConfig& g, const std::string& name, const std::
 struct SwapRow {
   int agents = 0;
   std::string layout, dsm, protocol;
-  double makespan = -1.0;            // s (< 0: not all arrived within the duration)
+  double makespan = -1.0;               // s (< 0: not all arrived within the duration)
   double arrived30 = 0, arrived60 = 0;  // fraction of agents within kArriveTol of the goal at 30 s / 60 s
-  double sim_time = 0;               // simulated time flown, s
+  double sim_time = 0;                  // simulated time flown, s
   std::uint64_t violations = 0;
-  double min_separation = 1e9;       // m
-  double gov_us = 0;                 // governor wall time per agent update, µs
-  double rtf = 0;                    // real-time factor (simulated / wall time)
-  double stalled_max = 0;            // largest number of agents stalled at once
-  double stall_time = 0;             // total agent-seconds spent stalled, s
+  double min_separation = 1e9;  // m
+  double gov_us = 0;            // governor wall time per agent update, µs
+  double rtf = 0;               // real-time factor (simulated / wall time)
+  double stalled_max = 0;       // largest number of agents stalled at once
+  double stall_time = 0;        // total agent-seconds spent stalled, s
 };
 
 int arrived(const sim::Simulation& s, const std::vector<Vec3>& goals) {
@@ -152,7 +152,6 @@ void usage(std::FILE* f) {
                "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
 }
 
-
 }  // namespace
 
 int cmd_bench_swap(int argc, char** argv) {
@@ -177,7 +176,8 @@ int cmd_bench_swap(int argc, char** argv) {
       const char* v = need("--agents");
       if (!v) return 2;
       if (!parse_int_list(v, 10000, o.agents)) {
-        std::fprintf(stderr, "derg bench: --agents expects whole numbers in [1, 10000] separated by commas, got '%s'\n", v);
+        std::fprintf(stderr, "derg bench: --agents expects whole numbers in [1, 10000] separated by commas, got '%s'\n",
+                     v);
         return 2;
       }
     } else if (a == "--layout") {
@@ -302,14 +302,15 @@ int cmd_bench_swap(int argc, char** argv) {
     std::printf("[\n");
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const SwapRow& r = rows[k];
-      std::printf("  {\"workload\": \"swap\", \"agents\": %d, \"layout\": \"%s\", \"dsm\": \"%s\", \"protocol\": \"%s\", "
-                  "\"threads\": %d, \"makespan_s\": %s, \"arrived_30s\": %.4f, \"arrived_60s\": %.4f, "
-                  "\"sim_time_s\": %.3f, \"violations\": %llu, \"min_separation_m\": %.4f, \"stalled_max\": %.0f, "
-                  "\"stall_time_s\": %.3f, \"governor_us_per_agent\": %.3f, \"realtime_factor\": %.4f}%s\n",
-                  r.agents, r.layout.c_str(), r.dsm.c_str(), r.protocol.c_str(), o.threads,
-                  r.makespan >= 0 ? std::to_string(r.makespan).c_str() : "null", r.arrived30, r.arrived60,
-                  r.sim_time, static_cast<unsigned long long>(r.violations), r.min_separation, r.stalled_max,
-                  r.stall_time, r.gov_us, r.rtf, k + 1 < rows.size() ? "," : "");
+      std::printf(
+          "  {\"workload\": \"swap\", \"agents\": %d, \"layout\": \"%s\", \"dsm\": \"%s\", \"protocol\": \"%s\", "
+          "\"threads\": %d, \"makespan_s\": %s, \"arrived_30s\": %.4f, \"arrived_60s\": %.4f, "
+          "\"sim_time_s\": %.3f, \"violations\": %llu, \"min_separation_m\": %.4f, \"stalled_max\": %.0f, "
+          "\"stall_time_s\": %.3f, \"governor_us_per_agent\": %.3f, \"realtime_factor\": %.4f}%s\n",
+          r.agents, r.layout.c_str(), r.dsm.c_str(), r.protocol.c_str(), o.threads,
+          r.makespan >= 0 ? std::to_string(r.makespan).c_str() : "null", r.arrived30, r.arrived60, r.sim_time,
+          static_cast<unsigned long long>(r.violations), r.min_separation, r.stalled_max, r.stall_time, r.gov_us, r.rtf,
+          k + 1 < rows.size() ? "," : "");
     }
     std::printf("]\n");
   }

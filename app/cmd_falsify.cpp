@@ -5,10 +5,10 @@
 // 3 a violation (negative margin) found.
 #include "app/commands.h"
 
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <unistd.h>
 
 #include "core/scenario/falsify.h"
 #include "core/scenario/loader.h"

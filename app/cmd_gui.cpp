@@ -122,7 +122,8 @@ int cmd_gui(int argc, char** argv) {
 bool gui_available() { return gui::display_available(); }
 #else
 int cmd_gui(int, char**) {
-  std::fprintf(stderr, "derg gui: this build has no GUI (configure with -DDERG_BUILD_GUI=ON and GLFW, ImGui installed)\n");
+  std::fprintf(stderr,
+               "derg gui: this build has no GUI (configure with -DDERG_BUILD_GUI=ON and GLFW, ImGui installed)\n");
   return 2;
 }
 bool gui_available() { return false; }

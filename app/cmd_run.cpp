@@ -4,11 +4,11 @@
 // 2 invalid scenario or usage, 3 violations with --fail-on-violation.
 #include "app/commands.h"
 
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <string>
-#include <unistd.h>
 
 #include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
@@ -119,8 +119,8 @@ int cmd_run(int argc, char** argv) {
       if (!v) return 2;
       char x = 0;
       char rest = 0;
-      if (std::sscanf(v, "%d%c%d%c", &width, &x, &height, &rest) != 3 || (x != 'x' && x != 'X') ||
-          width < 16 || height < 16 || width > 8192 || height > 8192) {
+      if (std::sscanf(v, "%d%c%d%c", &width, &x, &height, &rest) != 3 || (x != 'x' && x != 'X') || width < 16 ||
+          height < 16 || width > 8192 || height > 8192) {
         std::fprintf(stderr, "derg run: --size expects WxH with 16 ≤ W, H ≤ 8192, got '%s'\n", v);
         return 2;
       }
@@ -137,16 +137,16 @@ int cmd_run(int argc, char** argv) {
     } else if (scenario_path.empty()) {
       scenario_path = a;
     } else {
-      std::fprintf(stderr, "derg run: more than one scenario given ('%s' and '%s')\n",
-                   scenario_path.c_str(), a.c_str());
+      std::fprintf(stderr, "derg run: more than one scenario given ('%s' and '%s')\n", scenario_path.c_str(),
+                   a.c_str());
       return 2;
     }
   }
 
   // Scenario: a file or the embedded default. Invalid: report and write nothing.
   scenario::LoadError err;
-  scenario::Scenario sc = scenario_path.empty() ? scenario::load_default_scenario(err)
-                                                : scenario::load_scenario(scenario_path, err);
+  scenario::Scenario sc =
+      scenario_path.empty() ? scenario::load_default_scenario(err) : scenario::load_scenario(scenario_path, err);
   if (!err.ok()) {
     std::fprintf(stderr, "%s\n", err.str().c_str());
     return 2;
@@ -228,8 +228,7 @@ int cmd_run(int argc, char** argv) {
     std::printf("  outputs: %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   }
   if (fail_on_violation && sum.violations > 0) {
-    std::fprintf(stderr, "derg run: %llu safety violation(s)\n",
-                 static_cast<unsigned long long>(sum.violations));
+    std::fprintf(stderr, "derg run: %llu safety violation(s)\n", static_cast<unsigned long long>(sum.violations));
     return 3;
   }
   return 0;

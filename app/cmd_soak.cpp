@@ -4,11 +4,11 @@
 // 3 a check failed (non-finite state, violation, |‖q‖ − 1| > 1e-9).
 #include "app/commands.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <unistd.h>
 
 #include "core/scenario/loader.h"
 #include "core/scenario/soak.h"
@@ -82,8 +82,8 @@ int cmd_soak(int argc, char** argv) {
     }
   }
   scenario::LoadError err;
-  const scenario::Scenario sc = scenario_path.empty() ? scenario::load_default_scenario(err)
-                                                      : scenario::load_scenario(scenario_path, err);
+  const scenario::Scenario sc =
+      scenario_path.empty() ? scenario::load_default_scenario(err) : scenario::load_scenario(scenario_path, err);
   if (!err.ok()) {
     std::fprintf(stderr, "%s\n", err.str().c_str());
     return 2;

@@ -32,9 +32,8 @@ int cmd_validate(int argc, char** argv) {
       ++bad;
       continue;
     }
-    std::printf("%s: ok (%zu agents, %g s, %zu target commands, %zu obstacles)\n", arg.c_str(),
-                sc.sim.agents.size(), sc.duration, sc.script.size(),
-                sc.sim.world.cylinders.size());
+    std::printf("%s: ok (%zu agents, %g s, %zu target commands, %zu obstacles)\n", arg.c_str(), sc.sim.agents.size(),
+                sc.duration, sc.script.size(), sc.sim.world.cylinders.size());
   }
   return bad ? 1 : 0;
 }

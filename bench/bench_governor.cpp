@@ -61,12 +61,10 @@ static void BM_GovernorUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(st.v);
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::string(full ? "trajectory(full horizon)" : kDsmTypeNames[state.range(0)]) + "/" + kProtocolNames[state.range(1)] + "/nb=" +
-                 std::to_string(n_nb));
+  state.SetLabel(std::string(full ? "trajectory(full horizon)" : kDsmTypeNames[state.range(0)]) + "/" +
+                 kProtocolNames[state.range(1)] + "/nb=" + std::to_string(n_nb));
 }
 
-BENCHMARK(BM_GovernorUpdate)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 8, 32}})
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GovernorUpdate)->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 8, 32}})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -65,9 +65,7 @@ void BM_SimulationStepDirect(benchmark::State& state) {
   // Real-time factor: simulated seconds per wall second.
   state.counters["realtime_factor"] = benchmark::Counter(0.002, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_SimulationStepDirect)
-    ->ArgsProduct({{1, 16, 256, 4096}, {1, 2}})
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimulationStepDirect)->ArgsProduct({{1, 16, 256, 4096}, {1, 2}})->Unit(benchmark::kMicrosecond);
 
 // The same swarm governed (Lyapunov DSM, sphere protocol: the configuration of the 4096-agent
 // real-time target), after half a second of flight.
@@ -86,9 +84,7 @@ void BM_SimulationStepGovernedSpheres(benchmark::State& state) {
       static_cast<double>(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["realtime_factor"] = benchmark::Counter(0.002, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_SimulationStepGovernedSpheres)
-    ->ArgsProduct({{256, 4096}, {1, 2}})
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SimulationStepGovernedSpheres)->ArgsProduct({{256, 4096}, {1, 2}})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -25,18 +25,18 @@ int key_from_name(const std::string& name) {
     if (k >= 1 && k <= 12) return kKeyF1 + k - 1;
   }
   static const std::pair<const char*, int> named[] = {
-      {"space", kKeySpace}, {"right", kKeyRight}, {"left", kKeyLeft}, {"up", kKeyUp},
-      {"down", kKeyDown}, {"tab", kKeyTab}, {"escape", kKeyEscape}, {"enter", kKeyEnter},
-      {"backspace", kKeyBackspace}, {"delete", kKeyDelete}, {"plus", kKeyEqual},
-      {"equal", kKeyEqual}, {"minus", kKeyMinus}, {"kpadd", kKeyKpAdd},
-      {"kpsubtract", kKeyKpSubtract}, {"home", kKeyHome}, {"end", kKeyEnd}};
+      {"space", kKeySpace},   {"right", kKeyRight}, {"left", kKeyLeft},
+      {"up", kKeyUp},         {"down", kKeyDown},   {"tab", kKeyTab},
+      {"escape", kKeyEscape}, {"enter", kKeyEnter}, {"backspace", kKeyBackspace},
+      {"delete", kKeyDelete}, {"plus", kKeyEqual},  {"equal", kKeyEqual},
+      {"minus", kKeyMinus},   {"kpadd", kKeyKpAdd}, {"kpsubtract", kKeyKpSubtract},
+      {"home", kKeyHome},     {"end", kKeyEnd}};
   for (const auto& [s, k] : named)
     if (n == s) return k;
   return -1;
 }
 
-bool parse_event_script(const std::string& text, const std::string& name, EventScript& out,
-                        std::string& error) {
+bool parse_event_script(const std::string& text, const std::string& name, EventScript& out, std::string& error) {
   EventScript s;
   s.source = name;
   std::istringstream in(text);

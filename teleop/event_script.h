@@ -25,22 +25,22 @@ namespace derg::teleop {
 struct ScriptAction {
   enum class Kind { Move, MoveWorld, Down, Up, Key, Hold, Release, Shift, Ctrl, Wheel, Screenshot, Quit };
   Kind kind = Kind::Move;
-  long frame = 0;          // frame index the action applies at
-  double x = 0, y = 0;     // Move: px
+  long frame = 0;             // frame index the action applies at
+  double x = 0, y = 0;        // Move: px
   Vec3 world = Vec3::Zero();  // MoveWorld: m
-  int button = 0;          // Down/Up: 0 left, 1 right, 2 middle
-  int key = 0;             // Key/Hold/Release: Key code
-  bool on = false;         // Shift/Ctrl
-  double amount = 0.0;     // Wheel: notches
-  std::string path;        // Screenshot
-  int line = 0;            // line in the file, for messages
+  int button = 0;             // Down/Up: 0 left, 1 right, 2 middle
+  int key = 0;                // Key/Hold/Release: Key code
+  bool on = false;            // Shift/Ctrl
+  double amount = 0.0;        // Wheel: notches
+  std::string path;           // Screenshot
+  int line = 0;               // line in the file, for messages
 };
 
 struct EventScript {
-  double fixed_dt = 0.0;            // > 0: fixed frame time, s
+  double fixed_dt = 0.0;              // > 0: fixed frame time, s
   std::vector<ScriptAction> actions;  // sorted by frame (stable)
-  std::string source;               // file name
-  long last_frame() const;          // largest frame mentioned (−1 if none)
+  std::string source;                 // file name
+  long last_frame() const;            // largest frame mentioned (−1 if none)
 };
 
 // Key code for a name such as "Space", "Right", "F1", "A", "Tab", "Escape", "Plus", "Minus";
@@ -48,8 +48,7 @@ struct EventScript {
 int key_from_name(const std::string& name);
 
 // Parses a script; false and a message "FILE:LINE: ..." on the first bad line.
-bool parse_event_script(const std::string& text, const std::string& name, EventScript& out,
-                        std::string& error);
+bool parse_event_script(const std::string& text, const std::string& name, EventScript& out, std::string& error);
 bool load_event_script(const std::string& path, EventScript& out, std::string& error);
 
 }  // namespace derg::teleop

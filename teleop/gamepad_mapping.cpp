@@ -46,8 +46,11 @@ std::string check_button(const char* name, const ButtonMap& b) {
 std::string GamepadMapping::validate() const {
   for (auto [n, a] : {std::pair{"forward", &forward}, {"right", &right}, {"up", &up}})
     if (auto e = check_axis(n, *a); !e.empty()) return e;
-  for (auto [n, b] : {std::pair{"next_drone", &next_drone}, {"previous_drone", &previous_drone},
-                      {"take_off", &take_off}, {"land", &land}, {"emergency_stop", &emergency_stop}})
+  for (auto [n, b] : {std::pair{"next_drone", &next_drone},
+                      {"previous_drone", &previous_drone},
+                      {"take_off", &take_off},
+                      {"land", &land},
+                      {"emergency_stop", &emergency_stop}})
     if (auto e = check_button(n, *b); !e.empty()) return e;
   if (!(take_off_height > 0.0 && take_off_height <= 10.0)) return "take_off_height must be in (0, 10] m";
   if (!(land_height >= 0.0 && land_height <= 10.0)) return "land_height must be in [0, 10] m";
@@ -70,8 +73,7 @@ struct Ctx {
 };
 
 template <class T>
-bool read(const Ctx& c, const YAML::Node& parent, const char* key, const std::string& path, T& out,
-          std::string& err) {
+bool read(const Ctx& c, const YAML::Node& parent, const char* key, const std::string& path, T& out, std::string& err) {
   const YAML::Node n = parent[key];
   if (!n) return true;  // optional: keep the default
   try {
@@ -95,8 +97,7 @@ bool read_axis(const Ctx& c, const YAML::Node& axes, const char* name, AxisMap& 
          read(c, n, "max_speed", p, a.max_speed, err) && read(c, n, "deadband", p, a.deadband, err);
 }
 
-bool read_button(const Ctx& c, const YAML::Node& buttons, const char* name, ButtonMap& b,
-                 std::string& err) {
+bool read_button(const Ctx& c, const YAML::Node& buttons, const char* name, ButtonMap& b, std::string& err) {
   const YAML::Node n = buttons[name];
   if (!n) return true;
   if (!n.IsMap()) {
@@ -131,15 +132,13 @@ bool read_crazyswarm2(const Ctx& c, const YAML::Node& params, GamepadMapping& m,
     return read(c, n, "axis", p, a.axis, err) && read(c, n, "max", p, a.max_speed, err) &&
            read(c, n, "deadband", p, a.deadband, err);
   };
-  if (!axis("x_velocity", m.forward, 1.0) || !axis("y_velocity", m.right, -1.0) ||
-      !axis("z_velocity", m.up, 1.0))
+  if (!axis("x_velocity", m.forward, 1.0) || !axis("y_velocity", m.right, -1.0) || !axis("z_velocity", m.up, 1.0))
     return false;
   auto button = [&](const char* key, ButtonMap& b) {
     const YAML::Node n = params[key];
     return !n || read(c, n, "button", std::string(key) + ".", b.button, err);
   };
-  if (!button("takeoff", m.take_off) || !button("land", m.land) || !button("emergency", m.emergency_stop))
-    return false;
+  if (!button("takeoff", m.take_off) || !button("land", m.land) || !button("emergency", m.emergency_stop)) return false;
   if (const YAML::Node t = params["takeoff"]) {
     if (!read(c, t, "height", "takeoff.", m.take_off_height, err)) return false;
   }
@@ -180,14 +179,14 @@ bool load_gamepad_mapping(const std::string& path, GamepadMapping& out, std::str
     }
     const YAML::Node axes = root["axes"];
     const YAML::Node buttons = root["buttons"];
-    if (axes && (!read_axis(c, axes, "forward", m.forward, error) ||
-                 !read_axis(c, axes, "right", m.right, error) || !read_axis(c, axes, "up", m.up, error)))
+    if (axes && (!read_axis(c, axes, "forward", m.forward, error) || !read_axis(c, axes, "right", m.right, error) ||
+                 !read_axis(c, axes, "up", m.up, error)))
       return false;
-    if (buttons && (!read_button(c, buttons, "next_drone", m.next_drone, error) ||
-                    !read_button(c, buttons, "previous_drone", m.previous_drone, error) ||
-                    !read_button(c, buttons, "take_off", m.take_off, error) ||
-                    !read_button(c, buttons, "land", m.land, error) ||
-                    !read_button(c, buttons, "emergency_stop", m.emergency_stop, error)))
+    if (buttons &&
+        (!read_button(c, buttons, "next_drone", m.next_drone, error) ||
+         !read_button(c, buttons, "previous_drone", m.previous_drone, error) ||
+         !read_button(c, buttons, "take_off", m.take_off, error) || !read_button(c, buttons, "land", m.land, error) ||
+         !read_button(c, buttons, "emergency_stop", m.emergency_stop, error)))
       return false;
     if (!read(c, root, "take_off_height", "", m.take_off_height, error) ||
         !read(c, root, "land_height", "", m.land_height, error))
@@ -205,17 +204,15 @@ bool load_gamepad_mapping(const std::string& path, GamepadMapping& out, std::str
 bool save_gamepad_mapping(const std::string& path, const GamepadMapping& m, std::string& error) {
   YAML::Emitter y;
   auto axis = [&](const char* n, const AxisMap& a) {
-    y << YAML::Key << n << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "axis"
-      << YAML::Value << a.axis << YAML::Key << "sign" << YAML::Value << a.sign << YAML::Key
-      << "max_speed" << YAML::Value << a.max_speed << YAML::Key << "deadband" << YAML::Value
-      << a.deadband << YAML::EndMap;
+    y << YAML::Key << n << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "axis" << YAML::Value << a.axis
+      << YAML::Key << "sign" << YAML::Value << a.sign << YAML::Key << "max_speed" << YAML::Value << a.max_speed
+      << YAML::Key << "deadband" << YAML::Value << a.deadband << YAML::EndMap;
   };
   auto button = [&](const char* n, const ButtonMap& b) {
     const char* g = b.guard.guard == Guard::Hold ? "hold" : b.guard.guard == Guard::DoublePress ? "double" : "none";
-    y << YAML::Key << n << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "button"
-      << YAML::Value << b.button << YAML::Key << "guard" << YAML::Value << g << YAML::Key << "hold"
-      << YAML::Value << b.guard.hold << YAML::Key << "window" << YAML::Value << b.guard.window
-      << YAML::EndMap;
+    y << YAML::Key << n << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "button" << YAML::Value
+      << b.button << YAML::Key << "guard" << YAML::Value << g << YAML::Key << "hold" << YAML::Value << b.guard.hold
+      << YAML::Key << "window" << YAML::Value << b.guard.window << YAML::EndMap;
   };
   y << YAML::BeginMap << YAML::Key << "version" << YAML::Value << 1;
   y << YAML::Key << "axes" << YAML::Value << YAML::BeginMap;
@@ -228,8 +225,8 @@ bool save_gamepad_mapping(const std::string& path, const GamepadMapping& m, std:
   button("take_off", m.take_off);
   button("land", m.land);
   button("emergency_stop", m.emergency_stop);
-  y << YAML::EndMap << YAML::Key << "take_off_height" << YAML::Value << m.take_off_height
-    << YAML::Key << "land_height" << YAML::Value << m.land_height << YAML::EndMap;
+  y << YAML::EndMap << YAML::Key << "take_off_height" << YAML::Value << m.take_off_height << YAML::Key << "land_height"
+    << YAML::Value << m.land_height << YAML::EndMap;
   std::ofstream f(path);
   if (!f) {
     error = path + ": cannot write the gamepad mapping file";

@@ -30,9 +30,9 @@ class GuardedButton {
   GuardSpec spec_;
   bool was_down_ = false;
   bool fired_this_hold_ = false;
-  double held_ = 0.0;          // s the button has been held
-  double since_press_ = 1e9;   // s since the last press edge
-  int presses_ = 0;            // presses counted in the current double-press window
+  double held_ = 0.0;         // s the button has been held
+  double since_press_ = 1e9;  // s since the last press edge
+  int presses_ = 0;           // presses counted in the current double-press window
 };
 
 }  // namespace derg::teleop

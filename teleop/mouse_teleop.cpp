@@ -25,8 +25,8 @@ double ray_sphere(const Vec3& o, const Vec3& d, const Vec3& c, double r) {
 
 }  // namespace
 
-PickHit pick(const Vec3& o, const Vec3& d, std::span<const Vec3> bodies,
-             std::span<const Vec3> targets, double body_radius, double target_radius) {
+PickHit pick(const Vec3& o, const Vec3& d, std::span<const Vec3> bodies, std::span<const Vec3> targets,
+             double body_radius, double target_radius) {
   PickHit best;
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const double t = ray_sphere(o, d, bodies[i], body_radius);
@@ -52,8 +52,8 @@ bool ray_plane_z(const Vec3& o, const Vec3& d, double z0, double max_distance, V
   return true;
 }
 
-bool ray_plane_vertical(const Vec3& o, const Vec3& d, const Vec3& anchor, const Vec3& view_dir,
-                        double max_distance, Vec3& hit) {
+bool ray_plane_vertical(const Vec3& o, const Vec3& d, const Vec3& anchor, const Vec3& view_dir, double max_distance,
+                        Vec3& hit) {
   Vec3 n(view_dir.x(), view_dir.y(), 0.0);
   if (n.norm() < 1e-6) return false;  // looking straight down: no vertical plane faces us
   n.normalize();
@@ -74,8 +74,7 @@ void MouseTeleop::box(double& x0, double& y0, double& x1, double& y1) const {
   y1 = std::max(py0_, py_);
 }
 
-void MouseTeleop::start_drag(const View& view, const std::vector<int>& selection, const Vec3& o,
-                             const Vec3& d) {
+void MouseTeleop::start_drag(const View& view, const std::vector<int>& selection, const Vec3& o, const Vec3& d) {
   mode_ = Mode::Drag;
   drag_agents_ = selection;
   drag_start_.clear();
@@ -89,8 +88,7 @@ void MouseTeleop::start_drag(const View& view, const std::vector<int>& selection
   vertical_ = false;
 }
 
-MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view,
-                                        std::vector<int>& selection) {
+MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view, std::vector<int>& selection) {
   Output out;
   const int n = static_cast<int>(view.bodies.size());
   const bool down = ev.mouse_down[kMouseLeft];
@@ -102,8 +100,8 @@ MouseTeleop::Output MouseTeleop::update(const InputEvents& ev, const View& view,
 
   // The ray under the cursor.
   Vec3 o = Vec3::Zero(), d = Vec3::UnitZ();
-  const bool in_view = view.cam && ev.mouse_x >= 0 && ev.mouse_y >= 0 && ev.mouse_x < view.width &&
-                       ev.mouse_y < view.height;
+  const bool in_view =
+      view.cam && ev.mouse_x >= 0 && ev.mouse_y >= 0 && ev.mouse_x < view.width && ev.mouse_y < view.height;
   if (in_view) view.cam->ray(ev.mouse_x, ev.mouse_y, view.width, view.height, o, d);
   const double far = view.cam ? 4.0 * view.cam->distance + 50.0 : 50.0;
 

@@ -15,23 +15,23 @@
 namespace derg::teleop {
 
 struct PickHit {
-  int agent = -1;          // picked agent, −1: nothing
-  bool on_target = false;  // the target marker was hit (else the body)
-  double distance = 1e300; // along the ray, m
+  int agent = -1;           // picked agent, −1: nothing
+  bool on_target = false;   // the target marker was hit (else the body)
+  double distance = 1e300;  // along the ray, m
 };
 
 // Nearest sphere hit by the ray (origin o, unit direction d): bodies of radius body_radius at
 // `bodies`, target markers of radius target_radius at `targets` (either span may be empty).
-PickHit pick(const Vec3& o, const Vec3& d, std::span<const Vec3> bodies,
-             std::span<const Vec3> targets, double body_radius, double target_radius);
+PickHit pick(const Vec3& o, const Vec3& d, std::span<const Vec3> bodies, std::span<const Vec3> targets,
+             double body_radius, double target_radius);
 
 // Intersection of the ray with the plane z = z0; false when the ray is (nearly) parallel,
 // points away, or meets it farther than max_distance (m).
 bool ray_plane_z(const Vec3& o, const Vec3& d, double z0, double max_distance, Vec3& hit);
 // Intersection with the vertical plane through `anchor` whose normal is the camera's viewing
 // direction projected on the floor (used for altitude changes).
-bool ray_plane_vertical(const Vec3& o, const Vec3& d, const Vec3& anchor, const Vec3& view_dir,
-                        double max_distance, Vec3& hit);
+bool ray_plane_vertical(const Vec3& o, const Vec3& d, const Vec3& anchor, const Vec3& view_dir, double max_distance,
+                        Vec3& hit);
 
 class MouseTeleop {
  public:
@@ -49,7 +49,7 @@ class MouseTeleop {
   struct Output {
     std::vector<std::pair<int, Vec3>> targets;  // new targets (agent, r) this frame
     bool selection_changed = false;
-    bool wheel_used = false;                    // the wheel changed an altitude (not a zoom)
+    bool wheel_used = false;  // the wheel changed an altitude (not a zoom)
   };
 
   // One frame; `selection` is the set of selected agents (sorted, unique), updated in place.
@@ -59,12 +59,12 @@ class MouseTeleop {
   bool box_selecting() const { return mode_ == Mode::Box && box_moved_; }
   // Box corners in px (valid while box_selecting()).
   void box(double& x0, double& y0, double& x1, double& y1) const;
-  int hover() const { return hover_; }           // agent under the cursor, −1: none
-  bool altitude_mode() const { return vertical_; }  // the current drag changes altitude
+  int hover() const { return hover_; }                     // agent under the cursor, −1: none
+  bool altitude_mode() const { return vertical_; }         // the current drag changes altitude
   Vec3 drag_anchor() const { return anchor0_ + offset_; }  // where the grabbed target is, m
 
-  double wheel_step = 0.1;   // altitude change per wheel notch while dragging, m; valid (0, 1]
-  double click_slop = 4.0;   // px the mouse may move and still count as a click
+  double wheel_step = 0.1;  // altitude change per wheel notch while dragging, m; valid (0, 1]
+  double click_slop = 4.0;  // px the mouse may move and still count as a click
 
  private:
   enum class Mode { Idle, Press, Drag, Box };
@@ -78,9 +78,9 @@ class MouseTeleop {
   int press_agent_ = -1;
   int hover_ = -1;
   double px0_ = 0, py0_ = 0, px_ = 0, py_ = 0;
-  Vec3 anchor0_ = Vec3::Zero();  // grabbed target at the start of the drag, m
-  Vec3 offset_ = Vec3::Zero();   // accumulated displacement of the group, m
-  Vec3 last_hit_ = Vec3::Zero(); // last plane hit in the current mode, m
+  Vec3 anchor0_ = Vec3::Zero();   // grabbed target at the start of the drag, m
+  Vec3 offset_ = Vec3::Zero();    // accumulated displacement of the group, m
+  Vec3 last_hit_ = Vec3::Zero();  // last plane hit in the current mode, m
   bool have_hit_ = false;
   Vec3 press_o_ = Vec3::Zero(), press_d_ = Vec3::UnitZ();  // ray of the press
   std::vector<int> drag_agents_;

@@ -15,8 +15,7 @@ constexpr std::uint64_t splitmix64(std::uint64_t x) {
 }
 
 // Hash of up to four integers into 64 bits.
-constexpr std::uint64_t hash_u64(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0,
-                                 std::uint64_t d = 0) {
+constexpr std::uint64_t hash_u64(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0, std::uint64_t d = 0) {
   return splitmix64(splitmix64(splitmix64(splitmix64(a) ^ b) ^ c) ^ d);
 }
 

@@ -29,8 +29,8 @@ std::string LeeGains::validate() const {
   return os.str();
 }
 
-ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g,
-                          const model::QuadState& s, const Vec3& v_ref) {
+ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, const model::QuadState& s,
+                          const Vec3& v_ref) {
   // Desired acceleration F_d = g e₃ + K_p (v_ref − p) − K_d ṗ  (per unit mass)
   const Vec3 e = s.p - v_ref;
   const Vec3 Fd(-g.kp_xy * e.x() - g.kd_xy * s.v.x(), -g.kp_xy * e.y() - g.kd_xy * s.v.y(),

@@ -43,7 +43,7 @@ struct ControlOutput {
 };
 
 // One controller evaluation for a set-point v_ref (position, world, m) with zero feed-forward.
-ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g,
-                          const model::QuadState& s, const Vec3& v_ref);
+ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, const model::QuadState& s,
+                          const Vec3& v_ref);
 
 }  // namespace derg::control

@@ -54,8 +54,8 @@ std::string check_conditions(const Model& m, double Ts) {
     if (!(m.cfg.neighbour_growth >= g_min)) {
       if (os.tellp() > 0) os << "; ";
       os << "governor.neighbour_growth = " << m.cfg.neighbour_growth << " is below the least value " << g_min
-         << " the delay argument supports (1.5 × the position loop's step-response peak "
-         << step_response_peak(m.gains) << ")";
+         << " the delay argument supports (1.5 × the position loop's step-response peak " << step_response_peak(m.gains)
+         << ")";
     }
   }
   return os.str();

@@ -6,8 +6,7 @@
 
 namespace derg::governor {
 
-void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, const Vec3& v,
-                         PredictionResult& out) {
+void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, const Vec3& v, PredictionResult& out) {
   const model::CrazyflieParams& prm = *s.prm;
   const double floor_z = s.world->room.min.z();
   const double Ra = s.agent_radius;
@@ -20,7 +19,8 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
   out.n_pts = 0;
   model::QuadState x = x0;
   bool cleared = x.p.z() >= floor_z + Ra;
-  const int every = std::max(1, (s.steps + 1 + static_cast<int>(out.pts.size()) - 1) / static_cast<int>(out.pts.size()));
+  const int every =
+      std::max(1, (s.steps + 1 + static_cast<int>(out.pts.size()) - 1) / static_cast<int>(out.pts.size()));
   int k = 0;
   for (; k <= s.steps; ++k) {
     // Constraints at the predicted sample k (τ = k·dt).

@@ -23,11 +23,11 @@ struct PredictionSetup {
   const control::LeeGains* gains = nullptr;
   const world::World* world = nullptr;
   std::array<world::Plane, 6> planes{};  // room planes (world::Room::planes order)
-  double agent_radius = 0.1;  // R_a, m
-  double dt = 0.01;           // prediction step, s
-  int steps = 200;            // number of steps (horizon = steps·dt)
-  double T_min = 0.0;         // total-thrust interval with torque reserve (§4.4), N
-  double T_max = 0.6;         // N
+  double agent_radius = 0.1;             // R_a, m
+  double dt = 0.01;                      // prediction step, s
+  int steps = 200;                       // number of steps (horizon = steps·dt)
+  double T_min = 0.0;                    // total-thrust interval with torque reserve (§4.4), N
+  double T_max = 0.6;                    // N
   // Early stop [I]: every check_every steps, if terminal(ctx, x̂, v) ≥ stop_margin the
   // predicted state is deep inside the terminal invariant set, which certifies the rest of the
   // horizon (§3.5 last paragraph), so the prediction ends there. terminal = nullptr: never.
@@ -38,22 +38,21 @@ struct PredictionSetup {
 };
 
 struct PredictionResult {
-  double thrust_margin = 1e9;              // min_τ min(T_max − T̂, T̂ − T_min) / (½(T_max − T_min)), 1
-  std::array<double, 6> plane_slack{};     // min_τ (n·p̂ + d − R_a) per room plane, m
-  bool floor_ignored = false;              // the body never clears the floor within the horizon
-  double obstacle_slack = 1e9;             // min_τ over cylinders of (‖p̂_xy − o‖ − R_o − R_a), m
-  double ball_max = 0.0;                   // max_τ ‖p̂ − v‖, m (sphere protocol own set)
-  TubeBuilder tube;                        // tube around [v, p(0)] containing all p̂ (§7 step 3)
-  model::QuadState terminal;               // x̂ at the end of the prediction (T, or the early stop)
-  int steps_run = 0;                       // steps actually predicted
-  std::array<Vec3, 32> pts{};              // subsampled p̂ for drawing
+  double thrust_margin = 1e9;           // min_τ min(T_max − T̂, T̂ − T_min) / (½(T_max − T_min)), 1
+  std::array<double, 6> plane_slack{};  // min_τ (n·p̂ + d − R_a) per room plane, m
+  bool floor_ignored = false;           // the body never clears the floor within the horizon
+  double obstacle_slack = 1e9;          // min_τ over cylinders of (‖p̂_xy − o‖ − R_o − R_a), m
+  double ball_max = 0.0;                // max_τ ‖p̂ − v‖, m (sphere protocol own set)
+  TubeBuilder tube;                     // tube around [v, p(0)] containing all p̂ (§7 step 3)
+  model::QuadState terminal;            // x̂ at the end of the prediction (T, or the early stop)
+  int steps_run = 0;                    // steps actually predicted
+  std::array<Vec3, 32> pts{};           // subsampled p̂ for drawing
   int n_pts = 0;
 };
 
 // Predicts from x0 with v frozen. The floor's slack only counts from the first predicted sample
 // whose body has cleared the floor (p̂_z ≥ floor + R_a): a landed or taking-off agent is not
 // in violation of the floor (the same rule the simulation's violation detector uses).
-void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, const Vec3& v,
-                         PredictionResult& out);
+void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, const Vec3& v, PredictionResult& out);
 
 }  // namespace derg::governor

@@ -49,9 +49,8 @@ bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && 
 
 }  // namespace
 
-ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
-                    const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error, double Ts) {
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
+                    const control::LeeGains& gains, double agent_radius, std::string& error, double Ts) {
   error.clear();
   Checker ck;
   const GovernorConfig& c = cfg;
@@ -71,20 +70,25 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
     const SettingInterval& r = s.interval;
     bool ok = in_interval(r, x);
     switch (s.bound) {
-      case SettingBound::Interval: break;
+      case SettingBound::Interval:
+        break;
       case SettingBound::BelowSetting:
         ok = ok && x < kSettings[static_cast<std::size_t>(setting_index(s.below))].get(c);
         break;
-      case SettingBound::TwiceMinKd: ok = std::isfinite(x) && x >= r.lo && x < 2.0 * kd_min; break;
-      case SettingBound::HalfThrustSpan: ok = std::isfinite(x) && x >= r.lo && x < 0.5 * span; break;
+      case SettingBound::TwiceMinKd:
+        ok = std::isfinite(x) && x >= r.lo && x < 2.0 * kd_min;
+        break;
+      case SettingBound::HalfThrustSpan:
+        ok = std::isfinite(x) && x >= r.lo && x < 0.5 * span;
+        break;
     }
     ck.need(ok, s.name, x, valid_text(s).c_str());
   }
   if (in(c.pred_horizon, 0.05, 10.0) && in(c.pred_dt, 0.0005, 0.05) && c.pred_horizon / c.pred_dt > 2000.0 + 1e-9)
     ck.fail("governor.pred_horizon / governor.pred_dt = " + std::to_string(c.pred_horizon / c.pred_dt) +
             " steps exceeds 2000");
-  ck.need(std::isfinite(agent_radius) && agent_radius > 0.0 && agent_radius <= 2.0, "agent_radius (R_a)",
-          agent_radius, "(0, 2]");
+  ck.need(std::isfinite(agent_radius) && agent_radius > 0.0 && agent_radius <= 2.0, "agent_radius (R_a)", agent_radius,
+          "(0, 2]");
   if (const std::string e = prm.validate(); !e.empty()) ck.fail("vehicle parameters: " + e);
   if (const std::string e = gains.validate(); !e.empty()) ck.fail("controller gains: " + e);
   if (const std::string e = world.room.validate(); !e.empty()) ck.fail("room: " + e);
@@ -192,8 +196,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
   return mp;
 }
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 double interaction_radius(const Model& m, double max_extent, double max_age) {
   // A delivered message is inflated by up to neighbour_growth·u_max·age (§6.3); and an agent that
@@ -225,8 +228,8 @@ SphereReach sphere_reach(const Model& m, double Ts, bool lossy) {
   return r;
 }
 
-bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read,
-                       double Ts, bool lossy) {
+bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read, double Ts,
+                       bool lossy) {
   const SphereReach r = sphere_reach(m, Ts, lossy);
   if (!r.exact) return true;
   return r.can_act(r.metric.cwiseProduct(v_own), r.metric.cwiseProduct(v_nb), t_read - stamp);
@@ -243,7 +246,7 @@ double message_extent_bound(const Model& m) {
   double lambda = 0.0;
   for (int a = 0; a < 3; ++a) {
     Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix2d> es(m.pos_fam.P[a], m.thrust_fam.P[a],
-                                                                  Eigen::EigenvaluesOnly);
+                                                                 Eigen::EigenvaluesOnly);
     lambda = std::max(lambda, es.eigenvalues().maxCoeff());
   }
   return 2.0 * m.pos_fam.reach_ball(lambda * m.gamma_T) + m.cfg.tube_radius_max;
@@ -516,8 +519,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       infl = sphere_inflation(m, age, in.Ts);
       // Adaptive spheres (§6.4): the neighbour's radius may have grown since its stamp, at most
       // by (neighbour_growth − 1)·u_max per second, never beyond S.
-      s_ij = !c.sphere_adaptive ? 2.0 * c.sphere_radius
-                                : own_rad + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
+      s_ij = !c.sphere_adaptive
+                 ? 2.0 * c.sphere_radius
+                 : own_rad + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
       wd = W.cwiseProduct(msg.v) - a0;
       dist = wd.norm();
     } else {

@@ -20,26 +20,27 @@ namespace derg::governor {
 
 // What an agent broadcasts each governor step (docs/theory.md §6, §7).
 struct Message {
-  int sender = -1;           // agent index
-  double stamp = -1.0;       // simulation time the message was made, s (< 0: never received)
-  Vec3 v = Vec3::Zero();     // applied reference, m
-  Vec3 p = Vec3::Zero();     // measured position, m
-  Vec3 p0 = Vec3::Zero();    // tube axis start, m (sphere protocol: = v)
-  Vec3 p1 = Vec3::Zero();    // tube axis end, m (sphere protocol: = v)
-  double radius = 0.0;       // sphere radius S or adaptive tube radius S⊥, m
+  int sender = -1;         // agent index
+  double stamp = -1.0;     // simulation time the message was made, s (< 0: never received)
+  Vec3 v = Vec3::Zero();   // applied reference, m
+  Vec3 p = Vec3::Zero();   // measured position, m
+  Vec3 p0 = Vec3::Zero();  // tube axis start, m (sphere protocol: = v)
+  Vec3 p1 = Vec3::Zero();  // tube axis end, m (sphere protocol: = v)
+  double radius = 0.0;     // sphere radius S or adaptive tube radius S⊥, m
 };
 
 // Read-only model shared by all agents: config plus precomputed quantities.
 class Model;
-struct ModelDeleter { void operator()(Model*) const; };
+struct ModelDeleter {
+  void operator()(Model*) const;
+};
 using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 
 // Builds the model. Returns null and sets `error` when the configuration is invalid, including
 // when it breaks the sampled-data or inflation condition for the governor period Ts, s
 // (conditions.h, docs/robustness.md §2, §3).
-ModelPtr make_model(const GovernorConfig& cfg, const world::World& world,
-                    const model::CrazyflieParams& prm, const control::LeeGains& gains,
-                    double agent_radius, std::string& error, double Ts = 0.002);
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
+                    const control::LeeGains& gains, double agent_radius, std::string& error, double Ts = 0.002);
 
 struct State {
   Vec3 v = Vec3::Zero();  // applied reference, m
@@ -52,12 +53,12 @@ void reset(const Model& m, State& st, const Vec3& p0);
 
 // Everything one update needs from this agent.
 struct Input {
-  int id = 0;                    // agent index
-  double t = 0.0;                // simulation time, s
-  double Ts = 0.002;             // governor period, s
+  int id = 0;                           // agent index
+  double t = 0.0;                       // simulation time, s
+  double Ts = 0.002;                    // governor period, s
   const model::QuadState* x = nullptr;  // measured state (possibly noisy)
-  Vec3 r = Vec3::Zero();         // operator target, m
-  std::span<const Message> inbox;  // latest message of each neighbour in range (stamps say age)
+  Vec3 r = Vec3::Zero();                // operator target, m
+  std::span<const Message> inbox;       // latest message of each neighbour in range (stamps say age)
   // More of the same, by pointer (the simulation's shared message store, no per-receiver copies);
   // the update reads inbox, then inbox_refs, as one list. Pointers must stay valid for the call.
   std::span<const Message* const> inbox_refs;
@@ -86,8 +87,8 @@ double interaction_radius(const Model& m, double max_extent, double max_age);
 // min_agent_slack and active_neighbour. Exact for the sphere protocol, where an agent's own object
 // is its reference; with tubes the own tube of that update is not known in advance: always true.
 // `v_nb` and `stamp` are the message's reference and stamp.
-bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read,
-                       double Ts, bool lossy);
+bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read, double Ts,
+                       bool lossy);
 // The same test in a form for many pairs: with the sphere protocol (`exact`), a message of age a
 // can act iff ‖W(v_nb − v_own)‖ ≤ reach(a), W = diag(metric) the agent metric (§2.4).
 // Adaptive spheres (docs/theory.md §6.4): the reach counts the two broadcast radii instead of 2S,

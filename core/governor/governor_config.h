@@ -24,44 +24,53 @@ struct GovernorConfig {
   Protocol protocol = Protocol::Tubes;     // exchange protocol, default adaptive tubes (§7)
 
   // --- DSM scaling (§3.1) ---
-  double kappa = 1.5;       // normalised DSM gain ≈ max reference speed along a unit field, m/s; default 1.5, valid (0, 10]
-  double rho_max = 1.5;     // cap on the navigation field norm ‖ρ‖ (so ‖v̇‖ ≤ κ·rho_max), 1; default 1.5, valid [1, 10]
-  double dsm_length = 0.1;  // normalising length of distance-type DSM terms (walls, obstacles, agent pairs), m; default 0.1, valid (0, 10]
+  double kappa = 1.5;  // normalised DSM gain ≈ max reference speed along a unit field, m/s; default 1.5, valid (0, 10]
+  double rho_max = 1.5;  // cap on the navigation field norm ‖ρ‖ (so ‖v̇‖ ≤ κ·rho_max), 1; default 1.5, valid [1, 10]
+  double dsm_length =
+      0.1;  // normalising length of distance-type DSM terms (walls, obstacles, agent pairs), m; default 0.1, valid (0, 10]
 
   // --- Lyapunov functions (§3.2, §3.3) ---
-  double epsilon = 0.5;      // cross-term weight ε of the traditional P (§3.2), 1; default 0.5, valid (0, 1)
-  double lyap_decay = 0.5;   // decay rate μ imposed on the optimal P: A_clᵀP + PA_cl ⪯ −μP (§3.3), 1/s; default 0.5, valid [0, 2·min k_d)
+  double epsilon = 0.5;  // cross-term weight ε of the traditional P (§3.2), 1; default 0.5, valid (0, 1)
+  double lyap_decay =
+      0.5;  // decay rate μ imposed on the optimal P: A_clᵀP + PA_cl ⪯ −μP (§3.3), 1/s; default 0.5, valid [0, 2·min k_d)
 
   // --- thrust constraint (§4.4) ---
-  double motor_torque_reserve = 0.02;  // per-motor thrust Δf kept for attitude torques: T ∈ [4(f_min+Δf), 4(f_max−Δf)], N; default 0.02, valid [0, (f_max−f_min)/2)
+  double motor_torque_reserve =
+      0.02;  // per-motor thrust Δf kept for attitude torques: T ∈ [4(f_min+Δf), 4(f_max−Δf)], N; default 0.02, valid [0, (f_max−f_min)/2)
 
   // --- navigation field (§2) ---
-  double eta = 0.04;       // attraction smoothing radius η (§2.1), m; default 0.04, valid (0, 1]
-  double zeta_w = 0.3;     // wall/floor/ceiling influence margin ζ_w (§2.2), m; default 0.3, valid (delta_w, 5]
-  double delta_w = 0.04;   // wall static safety margin δ_w (§2.2), m; default 0.04, valid (0, zeta_w)
-  double zeta_o = 0.4;     // cylinder influence margin ζ_o (§2.3), m; default 0.4, valid (delta_o, 5]
-  double delta_o = 0.04;   // cylinder static margin δ_o (§2.3), m; default 0.04, valid (0, zeta_o)
-  double alpha_o = 0.15;   // cylinder circulation gain α_o (§2.3), 1; default 0.15, valid [0, 1]
-  double zeta_a = 0.3;     // agent influence margin ζ_a (§2.4), m; default 0.3, valid (delta_a, 5]
-  double delta_a = 0.03;   // agent static margin δ_a (§2.4), m; default 0.03, valid (0, zeta_a)
-  double alpha_a = 0.15;   // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
+  double eta = 0.04;      // attraction smoothing radius η (§2.1), m; default 0.04, valid (0, 1]
+  double zeta_w = 0.3;    // wall/floor/ceiling influence margin ζ_w (§2.2), m; default 0.3, valid (delta_w, 5]
+  double delta_w = 0.04;  // wall static safety margin δ_w (§2.2), m; default 0.04, valid (0, zeta_w)
+  double zeta_o = 0.4;    // cylinder influence margin ζ_o (§2.3), m; default 0.4, valid (delta_o, 5]
+  double delta_o = 0.04;  // cylinder static margin δ_o (§2.3), m; default 0.04, valid (0, zeta_o)
+  double alpha_o = 0.15;  // cylinder circulation gain α_o (§2.3), 1; default 0.15, valid [0, 1]
+  double zeta_a = 0.3;    // agent influence margin ζ_a (§2.4), m; default 0.3, valid (delta_a, 5]
+  double delta_a = 0.03;  // agent static margin δ_a (§2.4), m; default 0.03, valid (0, zeta_a)
+  double alpha_a = 0.15;  // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
 
   // --- agent separation geometry (§2.4, §6, §7) ---
-  double sphere_radius = 0.4;     // sphere radius S of the sphere protocol (§6.1; adaptive spheres: the largest, §6.4), m; default 0.4, valid (0, 2]
-  double tube_radius_max = 0.3;   // cap S⊥_max on the adaptive tube / level-ball radius (§7 step 2), m; default 0.3, valid (0, 2]
-  bool agent_xy_only = false;     // agent distance measured in xy only (vertical-cylinder separation, §2.4), default false
-  double agent_z_scale = 1.0;     // vertical distances divided by this in the agent metric (downwash; ≥ 1 keeps it conservative), 1; default 1, valid [1, 10]
+  double sphere_radius =
+      0.4;  // sphere radius S of the sphere protocol (§6.1; adaptive spheres: the largest, §6.4), m; default 0.4, valid (0, 2]
+  double tube_radius_max =
+      0.3;  // cap S⊥_max on the adaptive tube / level-ball radius (§7 step 2), m; default 0.3, valid (0, 2]
+  bool agent_xy_only = false;  // agent distance measured in xy only (vertical-cylinder separation, §2.4), default false
+  double agent_z_scale =
+      1.0;  // vertical distances divided by this in the agent metric (downwash; ≥ 1 keeps it conservative), 1; default 1, valid [1, 10]
 
   // --- trajectory prediction (§3.5) ---
   double pred_horizon = 2.0;  // prediction horizon T, s; default 2.0, valid [0.05, 10]; horizon/pred_dt ≤ 2000
   double pred_dt = 0.01;      // prediction step (controller and RK4 step), s; default 0.01, valid [0.0005, 0.05]
 
   // --- exchange robustness (§6.3) ---
-  double neighbour_timeout = 0.1;  // a message older than this is stale (pass ChannelConfig::timeout), s; default 0.1, valid (0, 100]
-  double neighbour_growth = 2.5;   // a neighbour's tube may grow by this × (κ·rho_max) × age since its stamp, 1; default 2.5, valid [1, 10]
+  double neighbour_timeout =
+      0.1;  // a message older than this is stale (pass ChannelConfig::timeout), s; default 0.1, valid (0, 100]
+  double neighbour_growth =
+      2.5;  // a neighbour's tube may grow by this × (κ·rho_max) × age since its stamp, 1; default 2.5, valid [1, 10]
 
   // --- adaptive spheres (§6.4) ---
-  bool sphere_adaptive = true;  // sphere protocol: broadcast the own level ball (≤ sphere_radius) instead of S and add the pair DSM; default true
+  bool sphere_adaptive =
+      true;  // sphere protocol: broadcast the own level ball (≤ sphere_radius) instead of S and add the pair DSM; default true
 };
 
 // Names of the DSM terms, in the order of Diagnostics::dsm.
@@ -75,21 +84,21 @@ enum DsmTerm : int {
   kDsmStale,       // 0 when a nearby neighbour's message is older than the timeout (§6.3)
   kDsmCount
 };
-inline constexpr std::array<const char*, kDsmCount> kDsmNames{
-    "thrust", "walls", "obstacles", "agents", "own set", "terminal", "stale neighbour"};
+inline constexpr std::array<const char*, kDsmCount> kDsmNames{"thrust",  "walls",    "obstacles",      "agents",
+                                                              "own set", "terminal", "stale neighbour"};
 
 // Navigation-field terms (Diagnostics::nf), all vectors in world frame, 1 (unitless field).
 enum NfTerm : int {
-  kNfAttraction = 0,   // (r − v)/max(‖r − v‖, η) (§2.1)
-  kNfWalls,            // Σ wall/floor/ceiling repulsion (§2.2)
-  kNfObstacles,        // Σ cylinder radial repulsion (§2.3)
-  kNfObstacleCirc,     // Σ cylinder circulation (§2.3)
-  kNfAgents,           // Σ agent repulsion (§2.4)
-  kNfAgentCirc,        // Σ agent circulation (§2.4)
+  kNfAttraction = 0,  // (r − v)/max(‖r − v‖, η) (§2.1)
+  kNfWalls,           // Σ wall/floor/ceiling repulsion (§2.2)
+  kNfObstacles,       // Σ cylinder radial repulsion (§2.3)
+  kNfObstacleCirc,    // Σ cylinder circulation (§2.3)
+  kNfAgents,          // Σ agent repulsion (§2.4)
+  kNfAgentCirc,       // Σ agent circulation (§2.4)
   kNfCount
 };
-inline constexpr std::array<const char*, kNfCount> kNfNames{
-    "attraction", "walls", "obstacles", "obstacle circulation", "agents", "agent circulation"};
+inline constexpr std::array<const char*, kNfCount> kNfNames{"attraction",           "walls",  "obstacles",
+                                                            "obstacle circulation", "agents", "agent circulation"};
 
 inline constexpr double kDsmInactive = 1e9;  // value of a DSM term that does not constrain
 inline constexpr int kPredDiagPoints = 32;   // predicted positions kept for drawing
@@ -103,39 +112,40 @@ std::array<Vec3, N> zero_vec3s() {
 }
 
 struct Diagnostics {
-  std::array<double, kDsmCount> dsm{};     // each DSM term before clipping, m/s (kDsmInactive when inactive)
-  std::array<double, 6> dsm_planes{};      // wall DSM per room plane (world::Room::kPlaneNames order), m/s
-  int active = -1;                         // index of the smallest DSM term (DsmTerm), -1 if none
-  int active_plane = -1;                   // most constraining room plane (0..5), -1 if none
-  int active_neighbour = -1;               // sender id of the most constraining neighbour, -1 if none
-  double delta = 0.0;                      // Δ = max(0, min dsm), m/s
+  std::array<double, kDsmCount> dsm{};  // each DSM term before clipping, m/s (kDsmInactive when inactive)
+  std::array<double, 6> dsm_planes{};   // wall DSM per room plane (world::Room::kPlaneNames order), m/s
+  int active = -1;                      // index of the smallest DSM term (DsmTerm), -1 if none
+  int active_plane = -1;                // most constraining room plane (0..5), -1 if none
+  int active_neighbour = -1;            // sender id of the most constraining neighbour, -1 if none
+  double delta = 0.0;                   // Δ = max(0, min dsm), m/s
   std::array<Vec3, kNfCount> nf = zero_vec3s<kNfCount>();  // each navigation-field term, 1
-  Vec3 rho = Vec3::Zero();                 // total navigation field ρ after projection and cap, 1
-  bool projected = false;                  // the δ-boundary projection changed ρ (§2.5)
-  int n_projection = 0;                    // number of constraints inside their δ layer
-  bool rho_capped = false;                 // ‖ρ‖ was cut to rho_max
-  Vec3 v = Vec3::Zero();                   // applied reference after the update, m
-  Vec3 r = Vec3::Zero();                   // target as given, m
-  Vec3 r_clamped = Vec3::Zero();           // target clamped into the room minus (R_a + δ_w), m (§11 item 11)
-  Vec3 tube_p0 = Vec3::Zero();             // own tube axis start (sphere: v), m
-  Vec3 tube_p1 = Vec3::Zero();             // own tube axis end (sphere: v), m
-  double tube_radius = 0.0;                // own sphere / tube radius as broadcast, m
-  int n_neighbours = 0;                    // neighbours in the inbox (self excluded; with spheres the simulation delivers only those that can act)
-  int n_stale = 0;                         // of which older than neighbour_timeout
-  double min_agent_slack = 1e9;            // smallest pair slack g = d − 2R − s_ij − inflation, m
-  bool floor_ignored = false;              // floor DSM ignored: body not yet clear of the floor (take-off)
+  Vec3 rho = Vec3::Zero();                                 // total navigation field ρ after projection and cap, 1
+  bool projected = false;                                  // the δ-boundary projection changed ρ (§2.5)
+  int n_projection = 0;                                    // number of constraints inside their δ layer
+  bool rho_capped = false;                                 // ‖ρ‖ was cut to rho_max
+  Vec3 v = Vec3::Zero();                                   // applied reference after the update, m
+  Vec3 r = Vec3::Zero();                                   // target as given, m
+  Vec3 r_clamped = Vec3::Zero();  // target clamped into the room minus (R_a + δ_w), m (§11 item 11)
+  Vec3 tube_p0 = Vec3::Zero();    // own tube axis start (sphere: v), m
+  Vec3 tube_p1 = Vec3::Zero();    // own tube axis end (sphere: v), m
+  double tube_radius = 0.0;       // own sphere / tube radius as broadcast, m
+  int n_neighbours =
+      0;  // neighbours in the inbox (self excluded; with spheres the simulation delivers only those that can act)
+  int n_stale = 0;               // of which older than neighbour_timeout
+  double min_agent_slack = 1e9;  // smallest pair slack g = d − 2R − s_ij − inflation, m
+  bool floor_ignored = false;    // floor DSM ignored: body not yet clear of the floor (take-off)
   // Phase-plane inset (§3.2): error e and rate ė along `phase_dir`, level set V_dir ≤ Γ with
   // V_dir = [e ė] phase_P [e ė]ᵀ; V and Γ are those of the term `phase_term` (thrust, walls or own set).
-  int phase_term = -1;                     // DsmTerm the inset shows
-  Vec3 phase_dir = Vec3::UnitX();          // unit direction in world
-  double phase_e = 0.0;                    // (p − v)·dir, m
-  double phase_edot = 0.0;                 // ṗ·dir, m/s
-  std::array<double, 4> phase_P{};         // 2x2 P along dir, row-major
-  double V = 0.0;                          // Lyapunov value of that term (full 6-D state)
-  double Gamma = 0.0;                      // its level Γ
+  int phase_term = -1;              // DsmTerm the inset shows
+  Vec3 phase_dir = Vec3::UnitX();   // unit direction in world
+  double phase_e = 0.0;             // (p − v)·dir, m
+  double phase_edot = 0.0;          // ṗ·dir, m/s
+  std::array<double, 4> phase_P{};  // 2x2 P along dir, row-major
+  double V = 0.0;                   // Lyapunov value of that term (full 6-D state)
+  double Gamma = 0.0;               // its level Γ
   // Trajectory prediction (trajectory DSM only) for drawing, subsampled evenly over the horizon.
   std::array<Vec3, kPredDiagPoints> pred = zero_vec3s<kPredDiagPoints>();  // predicted positions, m
-  int n_pred = 0;                            // valid entries of pred
+  int n_pred = 0;                                                          // valid entries of pred
 };
 
 }  // namespace derg::governor

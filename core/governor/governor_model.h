@@ -16,25 +16,25 @@ class Model {
   world::World world;
   model::CrazyflieParams prm;
   control::LeeGains gains;
-  double Ra = 0.1;                          // agent radius R_a, m
-  std::array<world::Plane, 6> planes{};     // room planes (−x, +x, −y, +y, floor, ceiling)
-  double floor_z = 0.0;                     // floor height, m
-  Vec3 kp = Vec3::Constant(7.0);            // per-axis position gains, s⁻²
-  Vec3 kd = Vec3::Constant(4.0);            // per-axis velocity gains, s⁻¹
-  double T_min = 0.0, T_max = 0.6;          // total-thrust interval with torque reserve (§4.4), N
-  double a_max = 1.0;                       // admissible ‖K_p e + K_d ė‖, m/s² (§3.2 thrust rows)
-  LyapFamily thrust_fam;                    // P used for the thrust term (traditional or optimal)
-  LyapFamily pos_fam;                       // P used for walls, obstacles, own sphere/ball
-  double gamma_T = 1.0;                     // Γ of the thrust term in thrust_fam's scale
-  double gamma_S = 1.0;                     // Γ of the own sphere ‖e‖ ≤ S in pos_fam's scale
-  double gamma_tube = 1.0;                  // Γ of the level ball ‖e‖ ≤ S⊥_max in pos_fam's scale
+  double Ra = 0.1;                                // agent radius R_a, m
+  std::array<world::Plane, 6> planes{};           // room planes (−x, +x, −y, +y, floor, ceiling)
+  double floor_z = 0.0;                           // floor height, m
+  Vec3 kp = Vec3::Constant(7.0);                  // per-axis position gains, s⁻²
+  Vec3 kd = Vec3::Constant(4.0);                  // per-axis velocity gains, s⁻¹
+  double T_min = 0.0, T_max = 0.6;                // total-thrust interval with torque reserve (§4.4), N
+  double a_max = 1.0;                             // admissible ‖K_p e + K_d ė‖, m/s² (§3.2 thrust rows)
+  LyapFamily thrust_fam;                          // P used for the thrust term (traditional or optimal)
+  LyapFamily pos_fam;                             // P used for walls, obstacles, own sphere/ball
+  double gamma_T = 1.0;                           // Γ of the thrust term in thrust_fam's scale
+  double gamma_S = 1.0;                           // Γ of the own sphere ‖e‖ ≤ S in pos_fam's scale
+  double gamma_tube = 1.0;                        // Γ of the level ball ‖e‖ ≤ S⊥_max in pos_fam's scale
   Vec3 r_lo = Vec3::Zero(), r_hi = Vec3::Zero();  // target clamp box: room minus (R_a + δ_w) (§11 item 11)
-  double u_max = 2.25;                      // bound on ‖v̇‖ = κ · rho_max, m/s
-  bool isotropic = true;                    // equal gains on all axes (capsule tubes under Lyapunov DSMs)
-  Vec3 metric = Vec3::Ones();               // agent metric weights W = diag(metric) (xy-only: z = 0)
-  bool metric_euclidean = true;             // W = I (the gradient direction is the separation itself)
-  double interaction_base = 3.0;            // interaction_radius() without the objects' extents, m
-  PredictionSetup pred;                     // trajectory DSM prediction setup
+  double u_max = 2.25;                            // bound on ‖v̇‖ = κ · rho_max, m/s
+  bool isotropic = true;                          // equal gains on all axes (capsule tubes under Lyapunov DSMs)
+  Vec3 metric = Vec3::Ones();                     // agent metric weights W = diag(metric) (xy-only: z = 0)
+  bool metric_euclidean = true;                   // W = I (the gradient direction is the separation itself)
+  double interaction_base = 3.0;                  // interaction_radius() without the objects' extents, m
+  PredictionSetup pred;                           // trajectory DSM prediction setup
 };
 
 // Normalised terminal margin of a predicted state x̂ for reference v (§3.5 last paragraph):

@@ -54,19 +54,19 @@ struct SettingSlider {
 };
 
 struct Setting {
-  const char* name = "";                       // key in YAML and input files
+  const char* name = "";  // key in YAML and input files
   SettingKind kind = SettingKind::Number;
   double (*get)(const GovernorConfig&) = nullptr;  // value in the command encoding (null: Switch)
   void (*set)(GovernorConfig&, double) = nullptr;  // (null: Switch); the value must fit (setting_fits)
-  const char* unit = "1";                      // doc unit; "bool" or "–" for the non-numbers
-  SettingInterval interval;                    // Number: the range the loader accepts
+  const char* unit = "1";                          // doc unit; "bool" or "–" for the non-numbers
+  SettingInterval interval;                        // Number: the range the loader accepts
   SettingBound bound = SettingBound::Interval;
-  const char* below = nullptr;                 // BelowSetting: the other setting's name
-  const char* valid_text = nullptr;            // documented valid range when not the interval
-  const char* meaning = "";                    // one line
-  const char* const* names = nullptr;          // Enum: value names
+  const char* below = nullptr;         // BelowSetting: the other setting's name
+  const char* valid_text = nullptr;    // documented valid range when not the interval
+  const char* meaning = "";            // one line
+  const char* const* names = nullptr;  // Enum: value names
   int n_names = 0;
-  const char* default_text = nullptr;          // documented default when not GovernorConfig{}'s
+  const char* default_text = nullptr;  // documented default when not GovernorConfig{}'s
   SettingSlider slider;
 
   constexpr Setting ui(double lo, double hi, const char* format, const char* label = nullptr) const {
@@ -165,8 +165,9 @@ constexpr Setting choice(const char* name, double (*g)(const GovernorConfig&), v
 }  // namespace setting_detail
 
 // The field's name as key, its getter and setter.
-#define DERG_GOVERNOR_FIELD(m) \
-  #m, &::derg::governor::setting_detail::get<&GovernorConfig::m>, &::derg::governor::setting_detail::set<&GovernorConfig::m>
+#define DERG_GOVERNOR_FIELD(m)                                      \
+#m, &::derg::governor::setting_detail::get < &GovernorConfig::m>, \
+      &::derg::governor::setting_detail::set < &GovernorConfig::m>
 
 // One entry per setting, one line each (long lines kept: the table reads as a table):
 //   number(DERG_GOVERNOR_FIELD(member), unit, interval the loader accepts, meaning)
@@ -265,9 +266,12 @@ inline std::string names_text(const Setting& s, const char* sep = ", ") {
 inline std::string valid_text(const Setting& s) {
   switch (s.kind) {
     case SettingKind::Switch:
-    case SettingKind::Bool: return "";
-    case SettingKind::Enum: return names_text(s);
-    case SettingKind::Number: break;
+    case SettingKind::Bool:
+      return "";
+    case SettingKind::Enum:
+      return names_text(s);
+    case SettingKind::Number:
+      break;
   }
   return s.valid_text ? s.valid_text : interval_text(s.interval);
 }
@@ -278,9 +282,12 @@ inline bool setting_fits(const Setting& s, double value) {
   if (!std::isfinite(value)) return false;
   switch (s.kind) {
     case SettingKind::Switch:
-    case SettingKind::Bool: return value == 0.0 || value == 1.0;
-    case SettingKind::Enum: return value == std::floor(value) && value >= 0 && value < s.n_names;
-    case SettingKind::Number: return true;
+    case SettingKind::Bool:
+      return value == 0.0 || value == 1.0;
+    case SettingKind::Enum:
+      return value == std::floor(value) && value >= 0 && value < s.n_names;
+    case SettingKind::Number:
+      return true;
   }
   return false;
 }

@@ -45,8 +45,8 @@ inline Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm) {
   const double uz = std::abs(u.z()) * inv_norm;
   const double h2 = u.x() * u.x() + u.y() * u.y();
   // ‖u_xy‖ < 1e-9 ‖u‖: no horizontal part.
-  const Vec3 t_xy = h2 * inv_norm * inv_norm < 1e-18 ? Vec3::Zero()
-                                                     : Vec3(Vec3(-u.y(), u.x(), 0.0) * (1.0 / std::sqrt(h2)));
+  const Vec3 t_xy =
+      h2 * inv_norm * inv_norm < 1e-18 ? Vec3::Zero() : Vec3(Vec3(-u.y(), u.x(), 0.0) * (1.0 / std::sqrt(h2)));
   if (uz <= kPoleBlend0) return t_xy;
   const Vec3 a(M_SQRT1_2, M_SQRT1_2, 0.0);
   Vec3 t_pole = u.cross(a);

@@ -41,9 +41,7 @@ Eigen::Matrix2d traditional_p(double kp, double kd, double eps) {
   return 0.5 * P;
 }
 
-double p_merit(const Eigen::Matrix2d& P, const Eigen::Vector2d& w) {
-  return P(0, 0) * w.dot(P.inverse() * w);
-}
+double p_merit(const Eigen::Matrix2d& P, const Eigen::Vector2d& w) { return P(0, 0) * w.dot(P.inverse() * w); }
 
 double lyapunov_residual(double kp, double kd, const Eigen::Matrix2d& P, double mu) {
   Eigen::Matrix2d A;
@@ -77,11 +75,15 @@ OptimalP optimal_p(double kp, double kd, const Eigen::Vector2d& w, double mu) {
   double g1 = g_of_b(kp, kd, mu, w, x1, nullptr), g2 = g_of_b(kp, kd, mu, w, x2, nullptr);
   for (int it = 0; it < 200 && hi - lo > 1e-14 * (1.0 + std::abs(hi)); ++it) {
     if (g1 <= g2) {
-      hi = x2; x2 = x1; g2 = g1;
+      hi = x2;
+      x2 = x1;
+      g2 = g1;
       x1 = hi - phi * (hi - lo);
       g1 = g_of_b(kp, kd, mu, w, x1, nullptr);
     } else {
-      lo = x1; x1 = x2; g1 = g2;
+      lo = x1;
+      x1 = x2;
+      g1 = g2;
       x2 = lo + phi * (hi - lo);
       g2 = g_of_b(kp, kd, mu, w, x2, nullptr);
     }

@@ -38,9 +38,9 @@ class TubeBuilder {
 
  private:
   Vec3 v_ = Vec3::Zero(), axis_ = Vec3::Zero();
-  double inv_len2_ = 0.0;   // 1/‖axis‖² (0: degenerate axis)
+  double inv_len2_ = 0.0;           // 1/‖axis‖² (0: degenerate axis)
   double lmin_ = 0.0, lmax_ = 1.0;  // extent of the axis covered by projections (p0 = λ_min, p1 = λ_max)
-  double radius_ = 0.0;     // max perpendicular distance, m
+  double radius_ = 0.0;             // max perpendicular distance, m
 };
 
 }  // namespace derg::governor

@@ -7,8 +7,7 @@ namespace derg::model {
 
 namespace {
 // Appends "field: value outside [lo, hi]" when x is not finite or not in range.
-void check(std::ostringstream& os, const char* field, double x, double lo, double hi,
-           bool lo_open = false) {
+void check(std::ostringstream& os, const char* field, double x, double lo, double hi, bool lo_open = false) {
   const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi;
   if (!ok) {
     if (os.tellp() > 0) os << "; ";

@@ -8,7 +8,7 @@
 namespace derg::model {
 
 struct CrazyflieParams {
-  double mass = 0.029;  // kg; CF2.1 firmware default (platform_defaults_cf2.h), valid (0, 1]
+  double mass = 0.029;        // kg; CF2.1 firmware default (platform_defaults_cf2.h), valid (0, 1]
   double arm_length = 0.046;  // centre-to-motor distance, m (firmware, crazyswarm2), valid (0, 0.5]
   // Principal moments of inertia, kg m^2 (Förster ETHZ identification, off-diagonals dropped).
   Vec3 inertia{16.571710e-6, 16.655602e-6, 29.261652e-6};

@@ -33,13 +33,14 @@ struct Inverses {
   double mass, tau;
   Vec3 inertia;
   explicit Inverses(const CrazyflieParams& prm)
-      : mass(1.0 / prm.mass), tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0), inertia(prm.inertia.cwiseInverse()) {}
+      : mass(1.0 / prm.mass),
+        tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0),
+        inertia(prm.inertia.cwiseInverse()) {}
 };
 
 // `fixed`: the wrench of the command when there is no motor lag (constant over the step); with
 // lag (fixed = null) the wrench of the lagged thrusts y.f.
-Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed,
-                 const Y& y) {
+Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed, const Y& y) {
   Deriv d;
   // Motor thrust actually produced: the lagged state, or the command directly.
   const bool lag = prm.motor_tau > 0.0;
@@ -84,8 +85,7 @@ Wrench mix(const CrazyflieParams& prm, const Vec4& f) {
   const double a = prm.arm_length / std::sqrt(2.0);
   Wrench w;
   w.thrust = f.sum();
-  w.torque = Vec3(a * (-f[0] - f[1] + f[2] + f[3]),
-                  a * (-f[0] + f[1] + f[2] - f[3]),
+  w.torque = Vec3(a * (-f[0] - f[1] + f[2] + f[3]), a * (-f[0] + f[1] + f[2] - f[3]),
                   prm.thrust_to_torque * (-f[0] + f[1] - f[2] + f[3]));
   return w;
 }
@@ -106,8 +106,7 @@ bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f) {
   return ok;
 }
 
-void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z,
-              QuadState& s) {
+void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z, QuadState& s) {
   const Y y0{s.p, s.v, Vec4(s.q.w(), s.q.x(), s.q.y(), s.q.z()), s.w, s.f};
   // Landed: stay put until the thrust exceeds the weight (no contact dynamics beyond that).
   if (s.landed) {
@@ -142,8 +141,8 @@ void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double f
     s.v.setZero();
     s.w.setZero();
     // Level the drone, keeping its yaw.
-    const double yaw = std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()),
-                                  1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
+    const double yaw =
+        std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()), 1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
     s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
     s.landed = true;
   }

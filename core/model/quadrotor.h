@@ -37,7 +37,6 @@ bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f);
 // step (zero-order hold). The quaternion is renormalised after the step. floor_z is the height
 // of the floor's surface (centre of mass of a landed drone is there): a drone below it with a
 // net downward force is held landed.
-void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z,
-              QuadState& s);
+void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z, QuadState& s);
 
 }  // namespace derg::model

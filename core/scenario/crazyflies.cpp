@@ -7,8 +7,7 @@ namespace derg::scenario {
 
 namespace detail {
 
-CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyflieParams& base,
-                               int max_robots) {
+CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyflieParams& base, int max_robots) {
   const std::string text = read_text_file(path, "crazyflies.file", 64u << 20);
   CrazyfliesFile out;
   out.path = path;
@@ -20,8 +19,8 @@ CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyfliePa
   const Cur robots = root.need("robots");
   robots.expect_map_any();
   if (robots.size() > static_cast<std::size_t>(max_robots))
-    robots.fail("has " + std::to_string(robots.size()) + " robots; at most " +
-                std::to_string(max_robots) + " are allowed");
+    robots.fail("has " + std::to_string(robots.size()) + " robots; at most " + std::to_string(max_robots) +
+                " are allowed");
 
   std::optional<Cur> types = root.get("robot_types");
   if (types) types->expect_map_any();
@@ -58,8 +57,7 @@ CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyfliePa
     if (auto p = rc.get("initial_position")) {
       r.initial_position = p->as_vec3(closed(-1000.0, 1000.0));
     } else if (r.enabled) {
-      rc.fail_at(rc.node, rc.sub("initial_position"),
-                 "missing required field 'initial_position' of an enabled robot");
+      rc.fail_at(rc.node, rc.sub("initial_position"), "missing required field 'initial_position' of an enabled robot");
     }
     out.robots.push_back(std::move(r));
   }
@@ -68,8 +66,8 @@ CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyfliePa
 
 }  // namespace detail
 
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base,
-                               LoadError& err, int max_robots) {
+CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, LoadError& err,
+                               int max_robots) {
   err.clear();
   try {
     return detail::read_crazyflies(path, base, max_robots);

@@ -17,23 +17,23 @@
 namespace derg::scenario {
 
 struct CrazyflieRobot {
-  std::string name;                  // key under robots:, e.g. "cf231"
-  std::string type;                  // robot type name ("" when the robot gives none)
-  bool enabled = true;               // after precedence
+  std::string name;                      // key under robots:, e.g. "cf231"
+  std::string type;                      // robot type name ("" when the robot gives none)
+  bool enabled = true;                   // after precedence
   Vec3 initial_position = Vec3::Zero();  // world, m (Crazyswarm2 places robots on the floor)
-  model::CrazyflieParams params;     // base parameters with derg_vehicle overrides applied
-  int line = 0, column = 0;          // position of the robot's entry in the file (1-based)
+  model::CrazyflieParams params;         // base parameters with derg_vehicle overrides applied
+  int line = 0, column = 0;              // position of the robot's entry in the file (1-based)
 };
 
 struct CrazyfliesFile {
-  std::string path;                  // file read
-  int fileversion = 3;               // the file's fileversion (3 when absent)
+  std::string path;                    // file read
+  int fileversion = 3;                 // the file's fileversion (3 when absent)
   std::vector<CrazyflieRobot> robots;  // every robot in file order, enabled or not
 };
 
 // Reads `path`; `base` are the parameters before derg_vehicle overrides. At most max_robots
 // robots are accepted (checked before anything is built). On failure fills err.
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base,
-                               LoadError& err, int max_robots = 10000);
+CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, LoadError& err,
+                               int max_robots = 10000);
 
 }  // namespace derg::scenario

@@ -20,10 +20,10 @@ namespace derg::scenario {
 
 namespace {
 
-constexpr double kDragRate = 25.0;      // target updates of a drag per second, Hz (an operator's mouse drag)
-constexpr double kReach = 1.0;          // targets lie in the room grown by this much on every side, m
-constexpr double kMaxDragTime = 5.0;    // s
-constexpr int kStallGenerations = 8;    // generations without improvement before a restart
+constexpr double kDragRate = 25.0;    // target updates of a drag per second, Hz (an operator's mouse drag)
+constexpr double kReach = 1.0;        // targets lie in the room grown by this much on every side, m
+constexpr double kMaxDragTime = 5.0;  // s
+constexpr int kStallGenerations = 8;  // generations without improvement before a restart
 
 // Counter-based random numbers (core/common/rng.h): one stream per candidate.
 struct Rng {
@@ -41,8 +41,8 @@ struct Rng {
 // One operator move: the target of `agent` goes from a to b over [t, t + dur] (dur = 0: a jump to b).
 struct Move {
   int agent = 0;
-  double t = 0.0;    // s
-  double dur = 0.0;  // s
+  double t = 0.0;                           // s
+  double dur = 0.0;                         // s
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // m
 };
 using Candidate = std::vector<Move>;
@@ -52,7 +52,7 @@ struct Space {
   double horizon = 0.0;  // s
   int n = 0;             // agents
   int max_moves = 6;
-  Vec3 lo, hi;           // bounds of target points, m
+  Vec3 lo, hi;  // bounds of target points, m
 
   Vec3 clamp(const Vec3& p) const { return p.cwiseMax(lo).cwiseMin(hi); }
   double clamp_t(double t) const { return std::clamp(t, 0.0, 0.999 * horizon); }
@@ -295,12 +295,9 @@ bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& input
   m.t = t_best;
   m.a = a;
   m.b = b;
-  if (a < 0)
-    m.where = "?";
-  else if (b >= 0)
-    m.where = "pair " + agent_name(sc, std::min(a, b)) + "-" + agent_name(sc, std::max(a, b));
-  else
-    m.where = agent_name(sc, a) + " / " + surface_name(sc, p_best);
+  if (a < 0) m.where = "?";
+  else if (b >= 0) m.where = "pair " + agent_name(sc, std::min(a, b)) + "-" + agent_name(sc, std::max(a, b));
+  else m.where = agent_name(sc, a) + " / " + surface_name(sc, p_best);
   return true;
 }
 
@@ -311,8 +308,7 @@ std::string validate_falsify_options(const Scenario& sc, const FalsifyOptions& o
   if (o.budget_evals == 0 && o.budget_seconds == 0.0)
     return "no budget: give an evaluation budget (≥ 1) or a time budget (> 0 s)";
   if (!(o.duration >= 0.0) || o.duration > sc.duration)
-    return "duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " +
-           fmt("%g", o.duration);
+    return "duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " + fmt("%g", o.duration);
   if (o.threads < 0) return "threads must be ≥ 0, got " + std::to_string(o.threads);
   if (o.batch < 1) return "batch must be ≥ 1, got " + std::to_string(o.batch);
   if (o.max_moves < 1 || o.max_moves > 100)
@@ -384,10 +380,8 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
       Rng g{hash_u64(o.seed, gen, static_cast<std::uint64_t>(k), 0x5a17)};
       if (gen == 0 && k == 0) continue;  // the nominal run: no moves, the scenario's seed
       const bool fresh = !have_incumbent || k == count - 1;
-      if (fresh)
-        cands[static_cast<std::size_t>(k)] = sp.random_candidate(g);
-      else
-        cands[static_cast<std::size_t>(k)] = sp.mutate(g, incumbent, sigma);
+      if (fresh) cands[static_cast<std::size_t>(k)] = sp.random_candidate(g);
+      else cands[static_cast<std::size_t>(k)] = sp.mutate(g, incumbent, sigma);
       // Noise and loss realisation: drawn after the moves, so the moves do not depend on it.
       if (o.vary_seed) {
         seeds[static_cast<std::size_t>(k)] = incumbent_seed;
@@ -482,8 +476,7 @@ bool write_falsify_inputs(const std::string& path, const Scenario& sc, const Fal
   if (r.seed != sc.sim.seed)
     text += "# replay: derg run SCENARIO --inputs FILE --seed " + std::to_string(r.seed) +
             " (noise and loss realisation; the scenario's script applies too)\n";
-  else
-    text += "# replay: derg run SCENARIO --inputs FILE (the scenario's script applies too)\n";
+  else text += "# replay: derg run SCENARIO --inputs FILE (the scenario's script applies too)\n";
   text += "t_s,agent,x_m,y_m,z_m\n";
   for (const TargetCommand& c : r.inputs) text += format_command(c) + "\n";
   const std::string tmp = path + ".part";

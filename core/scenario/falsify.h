@@ -18,10 +18,10 @@ namespace derg::scenario {
 //   margin = min over steps of min(pair centre distance − 2R, body clearance to walls/obstacles)
 // (the clearance is that of the body sphere, so both terms are 0 at contact and negative inside).
 struct Margin {
-  double value = 1e9;   // m; 1e9: nothing came within the runner's search radius
-  double t = 0.0;       // end time of the step the minimum occurred in, s
-  int a = -1, b = -1;   // agents: a pair (b ≥ 0) or agent a against a wall or obstacle (b = -1)
-  std::string where;    // e.g. "pair cf1-cf3" or "cf2 / wall +x" or "cf1 / obstacle 0"
+  double value = 1e9;  // m; 1e9: nothing came within the runner's search radius
+  double t = 0.0;      // end time of the step the minimum occurred in, s
+  int a = -1, b = -1;  // agents: a pair (b ≥ 0) or agent a against a wall or obstacle (b = -1)
+  std::string where;   // e.g. "pair cf1-cf3" or "cf2 / wall +x" or "cf1 / obstacle 0"
 };
 
 // The margin of a finished run from its summary (min(min_separation − 2R, min_clearance)).
@@ -33,9 +33,9 @@ bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& input
                      std::string& error);
 
 struct FalsifyProgress {
-  int evaluations = 0;        // candidate runs done
-  double fraction = 0.0;      // of the budget (evaluations or seconds, whichever is nearer), 0..1
-  double best_margin = 1e9;   // m
+  int evaluations = 0;       // candidate runs done
+  double fraction = 0.0;     // of the budget (evaluations or seconds, whichever is nearer), 0..1
+  double best_margin = 1e9;  // m
 };
 
 struct FalsifyOptions {
@@ -57,14 +57,14 @@ struct FalsifyOptions {
 };
 
 struct FalsifyResult {
-  int evaluations = 0;                 // candidate runs of the search
-  double wall_time = 0.0;              // s
-  double duration = 0.0;               // simulated time of each candidate run, s
-  Margin nominal;                      // the scenario with only the overrides (no operator moves)
-  Margin search_best;                  // best margin found over `duration`
-  Margin best;                         // the best candidate over the scenario's whole duration (what a replay reports)
-  std::vector<TargetCommand> inputs;   // the worst case: governor overrides at t = 0, then the moves (sorted by t)
-  std::uint64_t seed = 0;              // the scenario seed of the worst case (the scenario's unless vary_seed)
+  int evaluations = 0;                // candidate runs of the search
+  double wall_time = 0.0;             // s
+  double duration = 0.0;              // simulated time of each candidate run, s
+  Margin nominal;                     // the scenario with only the overrides (no operator moves)
+  Margin search_best;                 // best margin found over `duration`
+  Margin best;                        // the best candidate over the scenario's whole duration (what a replay reports)
+  std::vector<TargetCommand> inputs;  // the worst case: governor overrides at t = 0, then the moves (sorted by t)
+  std::uint64_t seed = 0;             // the scenario seed of the worst case (the scenario's unless vary_seed)
 };
 
 // Empty when the options are valid for sc, else a message naming the option, its bound and value.

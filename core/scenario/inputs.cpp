@@ -3,8 +3,8 @@
 #include "core/sim/simulation.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -45,12 +45,18 @@ std::string format_setting(int k, double value) {
 
 const char* kind_word(CommandKind k) {
   switch (k) {
-    case CommandKind::Governor: return "governor";
-    case CommandKind::Land: return "land";
-    case CommandKind::EmergencyStop: return "emergency_stop";
-    case CommandKind::Arm: return "arm";
-    case CommandKind::Script: return "script";
-    case CommandKind::Target: break;
+    case CommandKind::Governor:
+      return "governor";
+    case CommandKind::Land:
+      return "land";
+    case CommandKind::EmergencyStop:
+      return "emergency_stop";
+    case CommandKind::Arm:
+      return "arm";
+    case CommandKind::Script:
+      return "script";
+    case CommandKind::Target:
+      break;
   }
   return "";
 }
@@ -243,8 +249,8 @@ bool InputRecorder::close(std::string& error) {
   return true;
 }
 
-std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name,
-                                                   int num_agents, LoadError& err) {
+std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name, int num_agents,
+                                                   LoadError& err) {
   err.clear();
   static const char* kCols[] = {"t_s", "agent", "x_m", "y_m", "z_m"};
   std::vector<TargetCommand> out;
@@ -270,15 +276,14 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
-      if (line != kHeader)
-        return fail(line_no, 1, "header", std::string("expected the header line '") + kHeader + "'");
+      if (line != kHeader) return fail(line_no, 1, "header", std::string("expected the header line '") + kHeader + "'");
       header = true;
       continue;
     }
     if (out.size() >= 10000000) return fail(line_no, 1, "", "more than 10^7 commands");
     // Lines whose second field is a word: governor, land, emergency_stop, arm.
-    if (const std::size_t c1 = line.find(','); c1 != std::string::npos && c1 + 1 < line.size() &&
-                                               std::isalpha(static_cast<unsigned char>(line[c1 + 1]))) {
+    if (const std::size_t c1 = line.find(',');
+        c1 != std::string::npos && c1 + 1 < line.size() && std::isalpha(static_cast<unsigned char>(line[c1 + 1]))) {
       std::vector<std::string> f;
       std::vector<int> col;
       for (std::size_t b = 0;;) {
@@ -307,7 +312,8 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
         if (c.setting < 0) {
           std::string all;
           for (const char* k : kGovernorSettings) all += std::string(all.empty() ? "" : ", ") + k;
-          return fail(line_no, col[2], "setting", "unknown governor setting '" + f[2] + "' (expected one of " + all + ")");
+          return fail(line_no, col[2], "setting",
+                      "unknown governor setting '" + f[2] + "' (expected one of " + all + ")");
         }
         const std::string& v = f[3];
         const governor::Setting& s = setting(c.setting);
@@ -369,9 +375,8 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
           return fail(line_no, col, kCols[k], "expected a non-negative agent index");
         if (num_agents > 0 && a >= num_agents)
           return fail(line_no, col, kCols[k],
-                      "agent " + std::to_string(a) + " does not exist; the scenario has " +
-                          std::to_string(num_agents) + " agents (indices 0.." +
-                          std::to_string(num_agents - 1) + ")");
+                      "agent " + std::to_string(a) + " does not exist; the scenario has " + std::to_string(num_agents) +
+                          " agents (indices 0.." + std::to_string(num_agents - 1) + ")");
         c.agent = static_cast<int>(a);
       } else {
         double x = 0.0;
@@ -415,7 +420,7 @@ CommandQueue::CommandQueue(std::vector<TargetCommand> cmds) : cmds_(std::move(cm
 }
 
 int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec,
-                           const std::function<void(const TargetCommand&)>& after) {
+                            const std::function<void(const TargetCommand&)>& after) {
   // A command of time t applies before the first step whose start time sim.time() is ≥ t.
   const double now = sim.time();
   int n = 0;

@@ -92,8 +92,8 @@ std::string format_command(const TargetCommand& c);
 // Reads an input file. `num_agents` bounds the agent column (≤ 0: not checked). On failure
 // returns {} and fills err (file:line:column, column name).
 std::vector<TargetCommand> read_inputs(const std::string& path, int num_agents, LoadError& err);
-std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name,
-                                                   int num_agents, LoadError& err);
+std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name, int num_agents,
+                                                   LoadError& err);
 
 // Applies time-ordered commands to a simulation: before each step, every pending command with
 // t ≤ sim.time() (the step's start time) is applied in order (apply_command). Session

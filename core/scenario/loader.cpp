@@ -30,8 +30,8 @@ const Range kPositive = open_closed(0.0, 1e300);
 }  // namespace
 
 void read_vehicle(const Cur& c, model::CrazyflieParams& p) {
-  c.expect_map({"mass", "arm_length", "inertia", "f_min", "f_max", "thrust_to_torque", "motor_tau",
-                "body_radius", "gravity"});
+  c.expect_map(
+      {"mass", "arm_length", "inertia", "f_min", "f_max", "thrust_to_torque", "motor_tau", "body_radius", "gravity"});
   c.opt("mass", p.mass, open_closed(0.0, 1.0));
   c.opt("arm_length", p.arm_length, open_closed(0.0, 0.5));
   c.opt("inertia", p.inertia, open_closed(0.0, 1.0));
@@ -63,7 +63,9 @@ void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor
   // thrust range, horizon/step count) by make_model() and below.
   for (const governor::Setting& s : governor::kSettings) {
     switch (s.kind) {
-      case governor::SettingKind::Switch: c.opt(s.name, use_governor); break;
+      case governor::SettingKind::Switch:
+        c.opt(s.name, use_governor);
+        break;
       case governor::SettingKind::Bool: {
         bool b = s.get(g) != 0.0;
         c.opt(s.name, b);
@@ -88,14 +90,16 @@ void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor
     const double delta = s.get(g), zeta = z.get(g);
     if (!(delta < zeta)) {
       auto at = c.get(s.name) ? c.get(s.name) : c.get(z.name);
-      (at ? *at : c).fail(std::string(s.name) + " = " + fmt(delta) + " " + s.unit + " must be below " + z.name +
-                          " = " + fmt(zeta) + " " + z.unit + " (static margin inside the influence margin, §2.2)");
+      (at ? *at : c)
+          .fail(std::string(s.name) + " = " + fmt(delta) + " " + s.unit + " must be below " + z.name + " = " +
+                fmt(zeta) + " " + z.unit + " (static margin inside the influence margin, §2.2)");
     }
   }
   if (g.pred_horizon / g.pred_dt > 2000.0 + 1e-9) {
     auto at = c.get("pred_horizon") ? c.get("pred_horizon") : c.get("pred_dt");
-    (at ? *at : c).fail("pred_horizon / pred_dt = " + fmt(g.pred_horizon / g.pred_dt) +
-                        " prediction steps; at most 2000 are allowed");
+    (at ? *at : c)
+        .fail("pred_horizon / pred_dt = " + fmt(g.pred_horizon / g.pred_dt) +
+              " prediction steps; at most 2000 are allowed");
   }
 }
 
@@ -168,9 +172,9 @@ struct Loader {
     const Cur root{&file, doc, ""};
     if (!doc.IsDefined() || doc.IsNull())
       root.fail("the scenario is empty; expected a mapping starting with 'version: 1'");
-    root.expect_map({"version", "name", "description", "duration", "seed", "room", "obstacles",
-                     "agent_radius", "rates", "noise", "channel", "vehicle", "controller", "governor",
-                     "agents", "crazyflies", "takeoff", "targets", "formations", "outputs", "stall"});
+    root.expect_map({"version",      "name",       "description", "duration", "seed",       "room",       "obstacles",
+                     "agent_radius", "rates",      "noise",       "channel",  "vehicle",    "controller", "governor",
+                     "agents",       "crazyflies", "takeoff",     "targets",  "formations", "outputs",    "stall"});
     const Cur ver = root.need("version");
     const std::int64_t v = ver.as_int(0, 1000000);
     if (v != 1) ver.fail("unsupported version " + std::to_string(v) + "; this derg reads version 1");
@@ -192,8 +196,8 @@ struct Loader {
       c->opt("control", cfg.control_rate, closed(10.0, 10000.0));
       const double ratio = cfg.physics_rate / cfg.control_rate;
       if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-        c->fail("rates.physics (" + fmt(cfg.physics_rate) +
-                " Hz) must be a whole multiple of rates.control (" + fmt(cfg.control_rate) + " Hz)");
+        c->fail("rates.physics (" + fmt(cfg.physics_rate) + " Hz) must be a whole multiple of rates.control (" +
+                fmt(cfg.control_rate) + " Hz)");
     }
     if (auto c = root.get("noise")) {
       c->expect_map({"position_std", "velocity_std"});
@@ -220,8 +224,7 @@ struct Loader {
     // The governor's staleness timeout follows channel.timeout unless the governor sets its own.
     {
       auto g = root.get("governor");
-      if (!(g && g->node.IsMap() && g->get("neighbour_timeout")))
-        cfg.governor.neighbour_timeout = cfg.channel.timeout;
+      if (!(g && g->node.IsMap() && g->get("neighbour_timeout"))) cfg.governor.neighbour_timeout = cfg.channel.timeout;
     }
     if (auto c = root.get("outputs")) {
       c->expect_map({"log_rate", "settle_tolerance", "log_csv"});
@@ -229,8 +232,9 @@ struct Loader {
       c->opt("settle_tolerance", sc.outputs.settle_tolerance, open_closed(0.0, 10.0));
       c->opt("log_csv", sc.outputs.log_csv);
       if (sc.outputs.log_rate > cfg.control_rate)
-        c->need("log_rate").fail("log_rate " + fmt(sc.outputs.log_rate) +
-                                 " Hz is above rates.control = " + fmt(cfg.control_rate) + " Hz");
+        c->need("log_rate")
+            .fail("log_rate " + fmt(sc.outputs.log_rate) + " Hz is above rates.control = " + fmt(cfg.control_rate) +
+                  " Hz");
     }
 
     // Agents: the crazyflies.yaml robots first (file order, enabled only), then `agents:`.
@@ -239,8 +243,7 @@ struct Loader {
     if (!cf && !ag) root.fail("no agents: give an 'agents:' list or a 'crazyflies:' file");
     if (cf) read_crazyflies_section(*cf, base);
     if (ag) read_agents(*ag, base);
-    if (cfg.agents.empty())
-      (ag ? *ag : *cf).fail("no agents: every robot is disabled and the agents list is empty");
+    if (cfg.agents.empty()) (ag ? *ag : *cf).fail("no agents: every robot is disabled and the agents list is empty");
     check_placement();
 
     if (auto c = root.get("takeoff")) {
@@ -262,8 +265,8 @@ struct Loader {
     // Backstops: the simulation's and the governor's own validation, on the same error type.
     if (const std::string e = cfg.validate(); !e.empty()) fail_sim(e);
     std::string gerr;
-    governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params,
-                                                cfg.gains, cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
+    governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
+                                                cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
     if (!m) {
       if (gerr.empty()) gerr = "the governor rejected the configuration";
       const Cur g{&file, find_node(doc, "governor"), "governor"};
@@ -280,8 +283,7 @@ struct Loader {
     c.opt("max", room.max, kCoord);
     for (int i = 0; i < 3; ++i)
       if (!(room.max[i] - room.min[i] >= 0.2))
-        c.fail(std::string("room.max.") + "xyz"[i] + " must exceed room.min." + "xyz"[i] +
-               " by at least 0.2 m");
+        c.fail(std::string("room.max.") + "xyz"[i] + " must exceed room.min." + "xyz"[i] + " by at least 0.2 m");
   }
 
   void read_obstacles(const Cur& c) {
@@ -384,23 +386,24 @@ struct Loader {
       }
       const double cl = cfg.world.clearance(q, R);
       if (cl < 0.0)
-        fail_origin(origins[i], "agent '" + a.name + "' starts inside a wall or an obstacle: its body "
-                                "(radius agent_radius = " + fmt(R) + " m) lacks " + fmt(-cl) +
-                                " m of clearance; expected a start position inside the room");
+        fail_origin(origins[i], "agent '" + a.name +
+                                    "' starts inside a wall or an obstacle: its body "
+                                    "(radius agent_radius = " +
+                                    fmt(R) + " m) lacks " + fmt(-cl) +
+                                    " m of clearance; expected a start position inside the room");
     }
     // Sweep along x: only agents within 2R in x can overlap.
     std::vector<int> order(p.size());
     std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return p[a].x() < p[b].x() || (p[a].x() == p[b].x() && a < b);
-    });
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return p[a].x() < p[b].x() || (p[a].x() == p[b].x() && a < b); });
     for (std::size_t k = 0; k < order.size(); ++k)
       for (std::size_t l = k + 1; l < order.size() && p[order[l]].x() - p[order[k]].x() < 2 * R; ++l) {
         const int i = std::min(order[k], order[l]), j = std::max(order[k], order[l]);
         const double d = (p[i] - p[j]).norm();
         if (d < 2 * R)
-          fail_origin(origins[j], "agent '" + cfg.agents[j].name + "' overlaps agent '" +
-                                      cfg.agents[i].name + "' at the start: centres " + fmt(d) +
+          fail_origin(origins[j], "agent '" + cfg.agents[j].name + "' overlaps agent '" + cfg.agents[i].name +
+                                      "' at the start: centres " + fmt(d) +
                                       " m apart; expected at least 2 agent_radius = " + fmt(2 * R) + " m");
       }
   }
@@ -465,8 +468,7 @@ struct Loader {
       const Cur pts = f.need("points");
       pts.expect_seq(kMaxAgents);
       if (pts.size() != n)
-        pts.fail("has " + std::to_string(pts.size()) + " points; expected one per agent (" +
-                 std::to_string(n) + ")");
+        pts.fail("has " + std::to_string(pts.size()) + " points; expected one per agent (" + std::to_string(n) + ")");
       for (std::size_t k = 0; k < n; ++k) {
         const Cur pk = pts.at(k);
         const Vec3 r = offset + scale * pk.as_vec3(kCoord);
@@ -487,21 +489,29 @@ struct Loader {
     for (std::size_t i = 0; i < sc.sim.agents.size(); ++i) {
       const sim::AgentSetup& a = sc.sim.agents[i];
       if (!a.landed || commanded[i]) continue;
-      sc.script.push_back(TargetCommand{sc.takeoff.time, static_cast<int>(i),
-                                        Vec3(a.p0.x(), a.p0.y(), floor_z + sc.takeoff.height)});
+      sc.script.push_back(
+          TargetCommand{sc.takeoff.time, static_cast<int>(i), Vec3(a.p0.x(), a.p0.y(), floor_z + sc.takeoff.height)});
     }
   }
 
   // Maps a SimConfig::validate() message to the YAML field it names.
   [[noreturn]] void fail_sim(const std::string& msg) const {
-    static const std::pair<const char*, const char*> kMap[] = {
-        {"physics_rate", "rates.physics"}, {"control_rate", "rates.control"},
-        {"agent_radius", "agent_radius"},  {"noise.position_std", "noise.position_std"},
-        {"noise.velocity_std", "noise.velocity_std"}, {"channel.range", "channel.range"},
-        {"channel.delay", "channel.delay"}, {"channel.loss", "channel.loss"},
-        {"channel.timeout", "channel.timeout"}, {"stall.time", "stall.time"},
-        {"stall.progress", "stall.progress"}, {"stall.away", "stall.away"}, {"controller", "controller"},
-        {"room", "room"}, {"agent", "agents"}, {"obstacle", "obstacles"}};
+    static const std::pair<const char*, const char*> kMap[] = {{"physics_rate", "rates.physics"},
+                                                               {"control_rate", "rates.control"},
+                                                               {"agent_radius", "agent_radius"},
+                                                               {"noise.position_std", "noise.position_std"},
+                                                               {"noise.velocity_std", "noise.velocity_std"},
+                                                               {"channel.range", "channel.range"},
+                                                               {"channel.delay", "channel.delay"},
+                                                               {"channel.loss", "channel.loss"},
+                                                               {"channel.timeout", "channel.timeout"},
+                                                               {"stall.time", "stall.time"},
+                                                               {"stall.progress", "stall.progress"},
+                                                               {"stall.away", "stall.away"},
+                                                               {"controller", "controller"},
+                                                               {"room", "room"},
+                                                               {"agent", "agents"},
+                                                               {"obstacle", "obstacles"}};
     std::string path;
     for (const auto& [key, yaml] : kMap)
       if (msg.find(key) != std::string::npos) {
@@ -517,8 +527,7 @@ struct Loader {
 
 }  // namespace
 
-Scenario load(std::string_view text, const std::string& name, const std::string& base_dir,
-              LoadError& err) {
+Scenario load(std::string_view text, const std::string& name, const std::string& base_dir, LoadError& err) {
   err.clear();
   Loader l;
   l.file = name;

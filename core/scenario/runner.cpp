@@ -42,9 +42,7 @@ class AtomicFile {
     if (!f_) error = "cannot create '" + tmp_.string() + "'";
     return f_ != nullptr;
   }
-  bool write(const std::string& s) {
-    return f_ && std::fwrite(s.data(), 1, s.size(), f_) == s.size();
-  }
+  bool write(const std::string& s) { return f_ && std::fwrite(s.data(), 1, s.size(), f_) == s.size(); }
   bool commit(std::string& error) {
     if (!f_) return false;
     const bool ok = std::fflush(f_) == 0 && std::fclose(f_) == 0;
@@ -146,8 +144,9 @@ std::string sep_json(double d) { return d >= 1e8 ? std::string("null") : json_nu
 }  // namespace
 
 std::string log_csv_header() {
-  std::string h = "t_s,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,vref_x_m,vref_y_m,vref_z_m,"
-                  "r_x_m,r_y_m,r_z_m";
+  std::string h =
+      "t_s,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,vref_x_m,vref_y_m,vref_z_m,"
+      "r_x_m,r_y_m,r_z_m";
   for (int k = 0; k < governor::kDsmCount; ++k) h += ",dsm_" + dsm_name(k);
   h += ",dsm_active,delta_mps,f1_N,f2_N,f3_N,f4_N,nearest_m,nearest_agent,wall_clearance_m,landed,"
        "saturated,violation,stalled\n";
@@ -167,8 +166,7 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   const int n = sim.num_agents();
   const double rate = sc.sim.control_rate;
   const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
-  const auto decim = static_cast<std::uint64_t>(
-      std::max(1L, std::lround(rate / std::max(sc.outputs.log_rate, 1e-9))));
+  const auto decim = static_cast<std::uint64_t>(std::max(1L, std::lround(rate / std::max(sc.outputs.log_rate, 1e-9))));
 
   // Outputs: temporary files, renamed at the end.
   AtomicFile log_file;
@@ -191,8 +189,7 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   // Frames at t = k / fps.
   std::uint64_t next_frame = 0;
   auto frames_due = [&](double t) {
-    while (opts.on_frame && opts.frame_fps > 0.0 &&
-           static_cast<double>(next_frame) / opts.frame_fps <= t + 1e-9) {
+    while (opts.on_frame && opts.frame_fps > 0.0 && static_cast<double>(next_frame) / opts.frame_fps <= t + 1e-9) {
       if (!opts.on_frame(sim, error)) return false;
       ++next_frame;
     }
@@ -292,11 +289,9 @@ std::string summary_json(const RunSummary& s) {
   for (std::size_t i = 0; i < s.per_agent.size(); ++i) {
     const AgentSummary& a = s.per_agent[i];
     o += "    {\"agent\": " + std::to_string(i) + ", \"name\": " + json_str(a.name) +
-         ", \"violations\": " + std::to_string(a.violations) +
-         ", \"min_separation_m\": " + sep_json(a.min_separation) +
-         ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) +
-         ", \"stalls\": " + std::to_string(a.stalls) + ", \"stall_time_s\": " + json_num(a.stall_time) +
-         ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
+         ", \"violations\": " + std::to_string(a.violations) + ", \"min_separation_m\": " + sep_json(a.min_separation) +
+         ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) + ", \"stalls\": " + std::to_string(a.stalls) +
+         ", \"stall_time_s\": " + json_num(a.stall_time) + ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
          ", \"governor_time_max_s\": " + json_num(a.gov_time_max) + ", \"settling\": [";
     for (std::size_t k = 0; k < a.settles.size(); ++k) {
       const Settle& st = a.settles[k];
@@ -323,10 +318,8 @@ std::string summary_text(const RunSummary& s) {
       }
     }
   char sep[64];
-  if (s.min_separation >= 1e8)
-    std::snprintf(sep, sizeof sep, "no pair within search radius");
-  else
-    std::snprintf(sep, sizeof sep, "%.3f m", s.min_separation);
+  if (s.min_separation >= 1e8) std::snprintf(sep, sizeof sep, "no pair within search radius");
+  else std::snprintf(sep, sizeof sep, "%.3f m", s.min_separation);
   std::snprintf(buf, sizeof buf,
                 "scenario %s: %d agents, %.2f s simulated in %.2f s wall (real-time factor %.1fx)\n"
                 "  violations: %llu   min separation: %s   min wall clearance: %.3f m\n"
@@ -334,9 +327,9 @@ std::string summary_text(const RunSummary& s) {
                 "  stalls: %llu (%.1f agent-s, at most %d agents at once)\n"
                 "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
                 s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
-                static_cast<unsigned long long>(s.violations), sep, s.min_clearance,
-                s.settle_tolerance, settled, changes, worst, static_cast<unsigned long long>(s.stalls), s.stall_time,
-                s.stalled_max, s.gov_time_mean * 1e6, s.gov_time_max * 1e6, s.step_time_mean * 1e3);
+                static_cast<unsigned long long>(s.violations), sep, s.min_clearance, s.settle_tolerance, settled,
+                changes, worst, static_cast<unsigned long long>(s.stalls), s.stall_time, s.stalled_max,
+                s.gov_time_mean * 1e6, s.gov_time_max * 1e6, s.step_time_mean * 1e3);
   return buf;
 }
 

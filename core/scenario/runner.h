@@ -17,10 +17,11 @@
 namespace derg::scenario {
 
 struct RunOptions {
-  std::string out_dir;                  // where log.csv / summary.json go; "" writes nothing
-  bool use_script = true;               // apply the scenario's target script (and take-off)
-  std::vector<TargetCommand> inputs;    // recorded commands (targets, governor, land, stop, arm), applied after the script's each step
-  std::string record_inputs;            // if set: file recording every command applied (inputs.h)
+  std::string out_dir;     // where log.csv / summary.json go; "" writes nothing
+  bool use_script = true;  // apply the scenario's target script (and take-off)
+  std::vector<TargetCommand>
+      inputs;  // recorded commands (targets, governor, land, stop, arm), applied after the script's each step
+  std::string record_inputs;  // if set: file recording every command applied (inputs.h)
   // Called with the fraction done (0..1), at most about 200 times per run.
   std::function<void(double)> progress;
   // Frame sink: called at t = 0 and then after the first step ending at or after each k / fps.

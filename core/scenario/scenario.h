@@ -27,19 +27,19 @@ enum class CommandKind : std::uint8_t {
 // kinds above). It is applied before the first control step whose start time is ≥ t
 // (docs/scenario-format.md "When a command applies").
 struct TargetCommand {
-  double t = 0.0;          // s from the start of the run, ≥ 0
-  int agent = 0;           // agent index, 0-based, in SimConfig::agents order (-1 for Governor)
-  Vec3 r = Vec3::Zero();   // target position in world, m (Target only)
+  double t = 0.0;                          // s from the start of the run, ≥ 0
+  int agent = 0;                           // agent index, 0-based, in SimConfig::agents order (-1 for Governor)
+  Vec3 r = Vec3::Zero();                   // target position in world, m (Target only)
   CommandKind kind = CommandKind::Target;  // what the command does
-  int setting = -1;        // Governor: index into kGovernorSettings
-  double value = 0.0;      // Governor: new value (booleans 0/1, dsm/protocol by enum index), unit of the setting
+  int setting = -1;                        // Governor: index into kGovernorSettings
+  double value = 0.0;  // Governor: new value (booleans 0/1, dsm/protocol by enum index), unit of the setting
 };
 
 // Logging and summary settings (`outputs:` section).
 struct OutputSettings {
-  double log_rate = 50.0;             // CSV rows per simulated second per agent, Hz; (0, control_rate]
-  double settle_tolerance = 0.05;     // ‖p − r‖ within which an agent counts as settled, m; (0, 10]
-  bool log_csv = true;                // write log.csv
+  double log_rate = 50.0;          // CSV rows per simulated second per agent, Hz; (0, control_rate]
+  double settle_tolerance = 0.05;  // ‖p − r‖ within which an agent counts as settled, m; (0, 10]
+  bool log_csv = true;             // write log.csv
 };
 
 // Take-off of agents that start landed (`takeoff:` section).
@@ -63,9 +63,9 @@ struct Scenario {
 };
 
 // Hard limits checked before anything is allocated (so hostile files cannot exhaust memory).
-inline constexpr int kMaxAgents = 10000;              // agents per scenario
-inline constexpr double kMaxDuration = 3600.0;        // s
-inline constexpr int kMaxObstacles = 1000;            // cylinders
+inline constexpr int kMaxAgents = 10000;                    // agents per scenario
+inline constexpr double kMaxDuration = 3600.0;              // s
+inline constexpr int kMaxObstacles = 1000;                  // cylinders
 inline constexpr std::size_t kMaxScriptCommands = 2000000;  // target commands after expansion
 
 }  // namespace derg::scenario

@@ -17,7 +17,6 @@ void read_controller(const Cur& c, control::LeeGains& g);
 // `governor:` fields onto g (and `enabled` onto use_governor).
 void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor);
 // crazyflies.yaml at path (throws on error).
-CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyflieParams& base,
-                               int max_robots);
+CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyflieParams& base, int max_robots);
 
 }  // namespace derg::scenario::detail

@@ -15,7 +15,8 @@ Session::Session(const Scenario& sc, SessionOptions opt)
   acc_.agents = n;
   acc_.settle_tolerance = sc.outputs.settle_tolerance;
   acc_.per_agent.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) acc_.per_agent[static_cast<std::size_t>(i)].name = sc.sim.agents[static_cast<std::size_t>(i)].name;
+  for (int i = 0; i < n; ++i)
+    acc_.per_agent[static_cast<std::size_t>(i)].name = sc.sim.agents[static_cast<std::size_t>(i)].name;
   clear_metrics();
 }
 

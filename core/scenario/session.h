@@ -25,9 +25,9 @@ namespace derg::scenario {
 
 // Settling after one target change of one agent.
 struct Settle {
-  double t_change = 0.0;         // start time of the step the new target took effect, s
-  Vec3 target = Vec3::Zero();    // the new target, m
-  std::optional<double> time;    // time from the change until ‖p − r‖ ≤ tol for good, s; none: never
+  double t_change = 0.0;       // start time of the step the new target took effect, s
+  Vec3 target = Vec3::Zero();  // the new target, m
+  std::optional<double> time;  // time from the change until ‖p − r‖ ≤ tol for good, s; none: never
 };
 
 struct AgentSummary {
@@ -43,23 +43,23 @@ struct AgentSummary {
 };
 
 struct RunSummary {
-  std::string scenario;          // scenario name
-  std::string source;            // scenario file
+  std::string scenario;  // scenario name
+  std::string source;    // scenario file
   int agents = 0;
-  std::uint64_t steps = 0;       // control steps run
-  double sim_time = 0.0;         // simulated time, s
-  double wall_time = 0.0;        // wall-clock time of the stepping loop, s
-  double real_time_factor = 0.0; // sim_time / wall_time
+  std::uint64_t steps = 0;                           // control steps run
+  double sim_time = 0.0;                             // simulated time, s
+  double wall_time = 0.0;                            // wall-clock time of the stepping loop, s
+  double real_time_factor = 0.0;                     // sim_time / wall_time
   double step_time_mean = 0.0, step_time_max = 0.0;  // wall time of one sim.step(), s
   double gov_time_mean = 0.0, gov_time_max = 0.0;    // one agent's governor update, s
   double gov_step_mean = 0.0, gov_step_max = 0.0;    // all agents' governor updates in one step, s
-  std::uint64_t violations = 0;  // violation events (pairs or agent-room), whole run
-  double min_separation = 1e9;   // m
-  double min_clearance = 1e9;    // m
-  std::uint64_t stalls = 0;      // stall episodes of all agents (docs/theory.md §14)
-  double stall_time = 0.0;       // agent-seconds spent stalled, s
-  int stalled_max = 0;           // most agents stalled at once
-  double settle_tolerance = 0.05;  // m
+  std::uint64_t violations = 0;                      // violation events (pairs or agent-room), whole run
+  double min_separation = 1e9;                       // m
+  double min_clearance = 1e9;                        // m
+  std::uint64_t stalls = 0;                          // stall episodes of all agents (docs/theory.md §14)
+  double stall_time = 0.0;                           // agent-seconds spent stalled, s
+  int stalled_max = 0;                               // most agents stalled at once
+  double settle_tolerance = 0.05;                    // m
   std::uint64_t commands_applied = 0;
   std::uint64_t log_rows = 0;
   std::vector<AgentSummary> per_agent;
@@ -129,7 +129,7 @@ class Session {
   void metrics_of_step(double t_start, double step_seconds);
 
   std::unique_ptr<sim::Simulation> sim_;
-  sim::SimConfig base_;             // the scenario's configuration (governor settings at the start)
+  sim::SimConfig base_;  // the scenario's configuration (governor settings at the start)
   std::vector<TargetCommand> script_cmds_;
   CommandQueue script_, inputs_;
   bool script_on_ = true;
@@ -137,11 +137,11 @@ class Session {
   std::vector<TargetCommand> recorded_;
 
   // metrics
-  RunSummary acc_;                  // extrema and counts; means are filled by summary()
+  RunSummary acc_;  // extrema and counts; means are filled by summary()
   std::vector<SettleTrack> settle_;
-  std::vector<double> gov_sum_;     // per agent, s
-  std::vector<char> was_stalled_;   // per agent: stalled at the latest step
-  std::vector<Vec3> prev_r_;        // targets after the latest step
+  std::vector<double> gov_sum_;    // per agent, s
+  std::vector<char> was_stalled_;  // per agent: stalled at the latest step
+  std::vector<Vec3> prev_r_;       // targets after the latest step
   double step_sum_ = 0.0, gov_all_sum_ = 0.0;
 };
 

@@ -5,13 +5,13 @@
 #include "core/scenario/inputs.h"
 #include "core/sim/simulation.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <unistd.h>
 
 namespace derg::scenario {
 
@@ -115,8 +115,8 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
         const Vec3 rj = sim.targets()[static_cast<std::size_t>(j)];
         drag_b = rj + (rj - drag_a) * u();
       } else {
-        drag_b = Vec3(lo.x() + u() * (hi.x() - lo.x()), lo.y() + u() * (hi.y() - lo.y()),
-                      lo.z() + u() * (hi.z() - lo.z()));
+        drag_b =
+            Vec3(lo.x() + u() * (hi.x() - lo.x()), lo.y() + u() * (hi.y() - lo.y()), lo.z() + u() * (hi.z() - lo.z()));
       }
       drag_b = drag_b.cwiseMax(lo).cwiseMin(hi);
       ++out.drags;

@@ -18,7 +18,7 @@ inline constexpr const char* kSwapLayoutNames[2] = {"sphere", "room"};
 
 struct SwapSpec {
   SwapLayout layout = SwapLayout::Sphere;
-  int agents = 64;                                   // N; the room layout rounds up to a full cube
+  int agents = 64;  // N; the room layout rounds up to a full cube
   governor::DsmType dsm = governor::DsmType::Lyapunov;
   governor::Protocol protocol = governor::Protocol::Tubes;
   double agent_radius = 0.15;  // R, m: centres closer than 2R collide

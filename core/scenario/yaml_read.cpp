@@ -11,8 +11,7 @@ namespace derg::scenario::detail {
 
 namespace {
 
-LoadError make_error(const std::string* file, const YAML::Node& n, const std::string& field,
-                     const std::string& msg) {
+LoadError make_error(const std::string* file, const YAML::Node& n, const std::string& field, const std::string& msg) {
   LoadError e;
   e.file = file ? *file : std::string();
   if (n.IsDefined()) {
@@ -29,11 +28,16 @@ LoadError make_error(const std::string* file, const YAML::Node& n, const std::st
 
 std::string kind_of(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing (null)";
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    default: return "nothing";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing";
   }
 }
 
@@ -41,8 +45,7 @@ std::string kind_of(const YAML::Node& n) {
 bool quoted(const YAML::Node& n) { return n.Tag() == "!"; }
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -85,8 +88,7 @@ std::string fmt(double x) {
 
 void Cur::fail(const std::string& msg) const { throw LoadFailure{make_error(file, node, path, msg)}; }
 
-void Cur::fail_at(const YAML::Node& mark_node, const std::string& field,
-                  const std::string& msg) const {
+void Cur::fail_at(const YAML::Node& mark_node, const std::string& field, const std::string& msg) const {
   throw LoadFailure{make_error(file, mark_node, field, msg)};
 }
 
@@ -96,8 +98,7 @@ void Cur::expect_map_any() const {
   for (auto it = node.begin(); it != node.end(); ++it) {
     const YAML::Node k = it->first;
     if (!k.IsScalar()) fail_at(k, path, "expected a plain key, got " + kind_of(k));
-    if (!seen.insert(k.Scalar()).second)
-      fail_at(k, sub(k.Scalar()), "duplicate key '" + k.Scalar() + "'");
+    if (!seen.insert(k.Scalar()).second) fail_at(k, sub(k.Scalar()), "duplicate key '" + k.Scalar() + "'");
   }
 }
 
@@ -119,8 +120,7 @@ void Cur::expect_map(std::span<const char* const> allowed) const {
 void Cur::expect_seq(std::size_t max_len) const {
   if (!node.IsSequence()) fail("expected a list, got " + kind_of(node));
   if (node.size() > max_len)
-    fail("list has " + std::to_string(node.size()) + " entries; at most " +
-         std::to_string(max_len) + " are allowed");
+    fail("list has " + std::to_string(node.size()) + " entries; at most " + std::to_string(max_len) + " are allowed");
 }
 
 std::optional<Cur> Cur::get(const char* key) const {
@@ -156,8 +156,8 @@ double Cur::as_double(const Range& r) const {
   const std::string ls = lower(s);
   if (ls == ".nan" || ls == "nan" || ls == "+nan" || ls == "-nan")
     fail("NaN is not allowed; expected a finite number in " + r.str());
-  if (ls == ".inf" || ls == "+.inf" || ls == "-.inf" || ls == "inf" || ls == "+inf" ||
-      ls == "-inf" || ls == "infinity" || ls == "+infinity" || ls == "-infinity")
+  if (ls == ".inf" || ls == "+.inf" || ls == "-.inf" || ls == "inf" || ls == "+inf" || ls == "-inf" ||
+      ls == "infinity" || ls == "+infinity" || ls == "-infinity")
     fail("infinity is not allowed; expected a finite number in " + r.str());
   const char* b = s.data();
   const char* e = s.data() + s.size();
@@ -166,8 +166,7 @@ double Cur::as_double(const Range& r) const {
   auto res = std::from_chars(b, e, x);
   if (res.ec == std::errc::result_out_of_range)
     fail("number '" + s + "' is too large; expected a finite number in " + r.str());
-  if (res.ec != std::errc() || res.ptr != e || b == e)
-    fail("expected a number in " + r.str() + ", got '" + s + "'");
+  if (res.ec != std::errc() || res.ptr != e || b == e) fail("expected a number in " + r.str() + ", got '" + s + "'");
   if (!std::isfinite(x)) fail("expected a finite number in " + r.str() + ", got '" + s + "'");
   if (!r.contains(x)) fail("value " + s + " is out of range; expected a number in " + r.str());
   return x;
@@ -177,8 +176,7 @@ double Cur::as_double(const Range& r) const {
 // the messages.
 template <class T>
 T Cur::parse_integer(const std::string& range) const {
-  if (!node.IsScalar() || quoted(node))
-    fail("expected an integer in " + range + ", got " + kind_of(node));
+  if (!node.IsScalar() || quoted(node)) fail("expected an integer in " + range + ", got " + kind_of(node));
   const std::string& s = node.Scalar();
   const char* b = s.data();
   const char* e = s.data() + s.size();
@@ -187,16 +185,14 @@ T Cur::parse_integer(const std::string& range) const {
   auto res = std::from_chars(b, e, x);
   if (res.ec == std::errc::result_out_of_range)
     fail("integer '" + s + "' is too large; expected an integer in " + range);
-  if (res.ec != std::errc() || res.ptr != e || b == e)
-    fail("expected an integer in " + range + ", got '" + s + "'");
+  if (res.ec != std::errc() || res.ptr != e || b == e) fail("expected an integer in " + range + ", got '" + s + "'");
   return x;
 }
 
 std::int64_t Cur::as_int(std::int64_t lo, std::int64_t hi) const {
   const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   const std::int64_t x = parse_integer<std::int64_t>(range);
-  if (x < lo || x > hi)
-    fail("value " + node.Scalar() + " is out of range; expected an integer in " + range);
+  if (x < lo || x > hi) fail("value " + node.Scalar() + " is out of range; expected an integer in " + range);
   return x;
 }
 
@@ -309,8 +305,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& file) {
   }
 }
 
-std::string read_text_file(const std::string& path, const std::string& field,
-                           std::size_t max_bytes) {
+std::string read_text_file(const std::string& path, const std::string& field, std::size_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     LoadError e;

@@ -27,9 +27,7 @@ struct LoadFailure {
 struct Range {
   double lo = -1e300, hi = 1e300;
   bool lo_open = false, hi_open = false;
-  bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
+  bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   std::string str() const;
 };
 inline Range closed(double lo, double hi) { return {lo, hi, false, false}; }
@@ -47,8 +45,7 @@ struct Cur {
   // Throws a LoadFailure at this node's position.
   [[noreturn]] void fail(const std::string& msg) const;
   // Throws at the position of `mark_node` (e.g. a key) with this cursor's path.
-  [[noreturn]] void fail_at(const YAML::Node& mark_node, const std::string& field,
-                            const std::string& msg) const;
+  [[noreturn]] void fail_at(const YAML::Node& mark_node, const std::string& field, const std::string& msg) const;
   std::string sub(const std::string& key) const { return path.empty() ? key : path + "." + key; }
   std::string idx(std::size_t i) const { return path + "[" + std::to_string(i) + "]"; }
 
@@ -73,6 +70,7 @@ struct Cur {
   double as_double(const Range& r) const;
   std::int64_t as_int(std::int64_t lo, std::int64_t hi) const;
   std::uint64_t as_u64() const;
+
  private:
   template <class T>
   T parse_integer(const std::string& range) const;
@@ -98,8 +96,7 @@ struct Cur {
 // Parses text; a syntax error becomes a LoadFailure at the parser's mark.
 YAML::Node parse_yaml(const std::string& text, const std::string& file);
 // Reads a whole file (bounded size); a missing file becomes a LoadFailure.
-std::string read_text_file(const std::string& path, const std::string& field,
-                           std::size_t max_bytes);
+std::string read_text_file(const std::string& path, const std::string& field, std::size_t max_bytes);
 
 // Number formatting for messages (shortest form that round-trips).
 std::string fmt(double x);

@@ -70,9 +70,7 @@ void Camera::ray(double px, double py, int w, int h, Vec3& origin, Vec3& dir) co
 namespace {
 
 // Distance at which a sphere of radius `extent`/2 around the centre fills the view.
-double fit_distance(double extent, double fov_y) {
-  return 0.5 * extent / std::tan(0.5 * fov_y) * 1.15 + 0.5 * extent;
-}
+double fit_distance(double extent, double fov_y) { return 0.5 * extent / std::tan(0.5 * fov_y) * 1.15 + 0.5 * extent; }
 
 }  // namespace
 
@@ -103,16 +101,15 @@ Camera Camera::side(const Vec3& centre, double extent) {
   return c;
 }
 
-Camera Camera::framing(const Vec3& lo, const Vec3& hi, double aspect, double yaw, double pitch,
-                       double margin) {
+Camera Camera::framing(const Vec3& lo, const Vec3& hi, double aspect, double yaw, double pitch, double margin) {
   Camera c;
   c.yaw = yaw;
   c.pitch = pitch;
   c.target = 0.5 * (lo + hi);
-  const std::array<Vec3, 8> corners{
-      Vec3(lo.x(), lo.y(), lo.z()), Vec3(hi.x(), lo.y(), lo.z()), Vec3(lo.x(), hi.y(), lo.z()),
-      Vec3(hi.x(), hi.y(), lo.z()), Vec3(lo.x(), lo.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z()),
-      Vec3(lo.x(), hi.y(), hi.z()), Vec3(hi.x(), hi.y(), hi.z())};
+  const std::array<Vec3, 8> corners{Vec3(lo.x(), lo.y(), lo.z()), Vec3(hi.x(), lo.y(), lo.z()),
+                                    Vec3(lo.x(), hi.y(), lo.z()), Vec3(hi.x(), hi.y(), lo.z()),
+                                    Vec3(lo.x(), lo.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z()),
+                                    Vec3(lo.x(), hi.y(), hi.z()), Vec3(hi.x(), hi.y(), hi.z())};
   // Largest extent in normalised device coordinates of the corners at distance d.
   const int w = 1000, h = std::max(1, int(std::lround(1000.0 / aspect)));
   auto spread = [&](double d) {

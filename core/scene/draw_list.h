@@ -16,23 +16,74 @@ struct Color {
   float r = 1, g = 1, b = 1, a = 1;
 };
 
-struct Sphere { Vec3 c; double radius; Color color; bool wire = false; };
-struct Capsule { Vec3 a, b; double radius; Color color; bool wire = false; };  // segment a-b, swept sphere
-struct Ellipsoid { Vec3 c; Mat3 axes; Color color; bool wire = false; };       // columns = semi-axes, m
-struct Cylinder { Vec3 base; double radius, height; Color color; };           // vertical
-struct Box { Vec3 min, max; Color color; bool wire = true; };
-struct Line { Vec3 a, b; Color color; float width = 1.0f; };  // width in pixels, [0.5, 16]
+struct Sphere {
+  Vec3 c;
+  double radius;
+  Color color;
+  bool wire = false;
+};
+struct Capsule {
+  Vec3 a, b;
+  double radius;
+  Color color;
+  bool wire = false;
+};  // segment a-b, swept sphere
+struct Ellipsoid {
+  Vec3 c;
+  Mat3 axes;
+  Color color;
+  bool wire = false;
+};  // columns = semi-axes, m
+struct Cylinder {
+  Vec3 base;
+  double radius, height;
+  Color color;
+};  // vertical
+struct Box {
+  Vec3 min, max;
+  Color color;
+  bool wire = true;
+};
+struct Line {
+  Vec3 a, b;
+  Color color;
+  float width = 1.0f;
+};  // width in pixels, [0.5, 16]
 // Solid shaft and cone head; radius is the shaft radius, m (0: 5 % of the length).
-struct Arrow { Vec3 from, to; Color color; double radius = 0.0; };
+struct Arrow {
+  Vec3 from, to;
+  Color color;
+  double radius = 0.0;
+};
 // World-anchored text drawn in screen space at the projection of `at`; scale as Text2D.
-struct Label { Vec3 at; std::string text; Color color; float scale = 2.0f; };
+struct Label {
+  Vec3 at;
+  std::string text;
+  Color color;
+  float scale = 2.0f;
+};
 // A drone: body at p with attitude q (w, x, y, z), arm length and rotor radius, m.
-struct Drone { Vec3 p; Quat q; double arm; double rotor_radius; Color color; int id; };
+struct Drone {
+  Vec3 p;
+  Quat q;
+  double arm;
+  double rotor_radius;
+  Color color;
+  int id;
+};
 // Screen-space 2-D overlay (HUD): rectangles and text in pixels from the top-left corner.
-struct Rect2D { float x, y, w, h; Color color; };
+struct Rect2D {
+  float x, y, w, h;
+  Color color;
+};
 // Text in the built-in bitmap font: (x, y) is the top-left corner of the first glyph; `scale` is
 // pixels per font unit (glyphs are 7 units tall, about 6 wide, lines 12 apart), [0.5, 8].
-struct Text2D { float x, y; std::string text; Color color; float scale = 2.0f; };
+struct Text2D {
+  float x, y;
+  std::string text;
+  Color color;
+  float scale = 2.0f;
+};
 
 struct DrawList {
   std::vector<Sphere> spheres;

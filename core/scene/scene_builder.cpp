@@ -31,16 +31,16 @@ namespace derg::scene {
 
 Color agent_color(int i) {
   static constexpr std::array<Color, 10> kPalette{{
-      {0.26f, 0.55f, 1.00f, 1.0f},   // blue
-      {1.00f, 0.58f, 0.12f, 1.0f},   // orange
-      {0.72f, 0.40f, 0.98f, 1.0f},   // violet
-      {0.10f, 0.85f, 0.88f, 1.0f},   // cyan
-      {0.98f, 0.42f, 0.78f, 1.0f},   // pink
-      {0.95f, 0.90f, 0.85f, 1.0f},   // ivory
-      {0.35f, 0.75f, 0.62f, 1.0f},   // teal
-      {0.80f, 0.62f, 0.35f, 1.0f},   // tan
-      {0.55f, 0.65f, 1.00f, 1.0f},   // periwinkle
-      {0.88f, 0.74f, 0.98f, 1.0f},   // lilac
+      {0.26f, 0.55f, 1.00f, 1.0f},  // blue
+      {1.00f, 0.58f, 0.12f, 1.0f},  // orange
+      {0.72f, 0.40f, 0.98f, 1.0f},  // violet
+      {0.10f, 0.85f, 0.88f, 1.0f},  // cyan
+      {0.98f, 0.42f, 0.78f, 1.0f},  // pink
+      {0.95f, 0.90f, 0.85f, 1.0f},  // ivory
+      {0.35f, 0.75f, 0.62f, 1.0f},  // teal
+      {0.80f, 0.62f, 0.35f, 1.0f},  // tan
+      {0.55f, 0.65f, 1.00f, 1.0f},  // periwinkle
+      {0.88f, 0.74f, 0.98f, 1.0f},  // lilac
   }};
   return kPalette[static_cast<std::size_t>(i < 0 ? 0 : i) % kPalette.size()];
 }
@@ -59,8 +59,9 @@ std::string stall_reason(const sim::AgentRecord& a) {
   char buf[160];
   // Δ is the speed allowed to v: near 0, a margin holds the reference.
   if (g.delta < 0.02) {
-    const char* term = g.active >= 0 && g.active < governor::kDsmCount ? governor::kDsmNames[static_cast<std::size_t>(g.active)]
-                                                                      : "a margin";
+    const char* term = g.active >= 0 && g.active < governor::kDsmCount
+                           ? governor::kDsmNames[static_cast<std::size_t>(g.active)]
+                           : "a margin";
     std::snprintf(buf, sizeof buf, "margin: %s holds Delta = %.3f m/s", term, g.delta);
     return buf;
   }
@@ -168,8 +169,8 @@ void add_world(const sim::SimConfig& cfg, const Layers& L, DrawList& out) {
   const world::Room& room = cfg.world.room;
   const Vec3 lo = room.min, hi = room.max;
   if (L.floor_grid) {
-    out.boxes.push_back({Vec3(lo.x(), lo.y(), lo.z() - 0.02), Vec3(hi.x(), hi.y(), lo.z()),
-                         {0.15f, 0.16f, 0.18f, 1.0f}, false});
+    out.boxes.push_back(
+        {Vec3(lo.x(), lo.y(), lo.z() - 0.02), Vec3(hi.x(), hi.y(), lo.z()), {0.15f, 0.16f, 0.18f, 1.0f}, false});
     const double step = 0.5, z = lo.z() + 0.002;
     const Color grid{0.30f, 0.32f, 0.36f, 1.0f};
     for (double x = std::ceil(lo.x() / step) * step; x <= hi.x() + 1e-9; x += step)
@@ -203,8 +204,9 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(i)];
     const Color col = agent_color(i);
     const bool sel = (i == o.selected);
-    const model::CrazyflieParams prm =
-        i < static_cast<int>(cfg.agents.size()) ? cfg.agents[static_cast<std::size_t>(i)].params : model::CrazyflieParams{};
+    const model::CrazyflieParams prm = i < static_cast<int>(cfg.agents.size())
+                                           ? cfg.agents[static_cast<std::size_t>(i)].params
+                                           : model::CrazyflieParams{};
     const double s = std::clamp(o.drone_scale, 0.5, 10.0);
     const double arm = prm.arm_length * s;
     const double rotor = std::max(prm.body_radius - prm.arm_length, 0.4 * prm.arm_length) * s;
@@ -214,14 +216,17 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
       // Floor shadow: a dark disc that shrinks with height (depth cue).
       const double h = std::max(0.0, a.p.z() - floor_z);
       const double rs = (arm + rotor) * (1.0 + 0.15 * h);
-      out.cylinders.push_back({Vec3(a.p.x(), a.p.y(), floor_z + 0.001), rs, 0.002,
+      out.cylinders.push_back({Vec3(a.p.x(), a.p.y(), floor_z + 0.001),
+                               rs,
+                               0.002,
                                {0.0f, 0.0f, 0.0f, static_cast<float>(0.45 / (1.0 + 0.6 * h))}});
     }
     if (L.trails) {
       trails.points(i, pts);
       // Large swarms: every trail thinned evenly to its share of the segment budget (a
       // software rasteriser pays per segment), counting back from the newest point.
-      const std::size_t share = std::max<std::size_t>(1, std::max<std::size_t>(1, o.max_trail_segments) / static_cast<std::size_t>(n));
+      const std::size_t share =
+          std::max<std::size_t>(1, std::max<std::size_t>(1, o.max_trail_segments) / static_cast<std::size_t>(n));
       const std::size_t stride = pts.size() > share + 1 ? (pts.size() - 1 + share - 1) / share : 1;
       const std::size_t m = pts.size();
       for (std::size_t b = m > 0 ? (m - 1) % stride + stride : 1; b < m; b += stride) {
@@ -233,8 +238,10 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
       out.spheres.push_back({a.r, 0.045, col, true});
       out.lines.push_back({a.r, Vec3(a.r.x(), a.r.y(), floor_z + 0.003), with_alpha(col, 0.35f), 1.0f});
       const double c = 0.05;  // floor cross under the target
-      out.lines.push_back({Vec3(a.r.x() - c, a.r.y(), floor_z + 0.003), Vec3(a.r.x() + c, a.r.y(), floor_z + 0.003), with_alpha(col, 0.6f), 1.5f});
-      out.lines.push_back({Vec3(a.r.x(), a.r.y() - c, floor_z + 0.003), Vec3(a.r.x(), a.r.y() + c, floor_z + 0.003), with_alpha(col, 0.6f), 1.5f});
+      out.lines.push_back({Vec3(a.r.x() - c, a.r.y(), floor_z + 0.003), Vec3(a.r.x() + c, a.r.y(), floor_z + 0.003),
+                           with_alpha(col, 0.6f), 1.5f});
+      out.lines.push_back({Vec3(a.r.x(), a.r.y() - c, floor_z + 0.003), Vec3(a.r.x(), a.r.y() + c, floor_z + 0.003),
+                           with_alpha(col, 0.6f), 1.5f});
     }
     if (L.references) {
       out.spheres.push_back({a.v, 0.022, mix(col, Color{1, 1, 1, 1}, 0.45f), false});
@@ -307,8 +314,7 @@ void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Scen
   const Color base{0.55f, 0.85f, 1.0f, 1.0f};
   if (!o.field && !sampled_at) {
     // Only the recorded field at the agent's own reference.
-    if (a.gov.rho.norm() > 1e-6)
-      out.arrows.push_back({a.v, a.v + len1 * a.gov.rho, base, 0.008});
+    if (a.gov.rho.norm() > 1e-6) out.arrows.push_back({a.v, a.v + len1 * a.gov.rho, base, 0.008});
     return;
   }
   const double h = field_step(cfg, o);
@@ -316,22 +322,22 @@ void add_field(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Scen
   const std::vector<Vec3> grid = sampled_at ? std::vector<Vec3>{} : field_grid(cfg, rec, o);
   const std::vector<Vec3>& pts = sampled_at ? *sampled_at : grid;
   for (std::size_t k = 0; k < pts.size(); ++k) {
-      const Vec3& v = pts[k];
-      Vec3 rho;
-      if (sampled_rho) {
-        rho = (*sampled_rho)[k];
-      } else if (!o.field(o.field_agent, v, rho)) {
-        continue;
-      }
-      if (!rho.allFinite()) continue;
-      const double mag = rho.norm();
-      if (mag < 1e-6) continue;
-      const double len = std::min(len1 * mag, cap);
-      // Brighter and warmer where the field is stronger than the unit attraction.
-      const float t = static_cast<float>(std::clamp(mag - 1.0, 0.0, 1.0));
-      out.arrows.push_back({v - 0.5 * len * rho / mag, v + 0.5 * len * rho / mag,
-                            mix(base, Color{1.0f, 0.85f, 0.45f, 1.0f}, t), 0.006});
+    const Vec3& v = pts[k];
+    Vec3 rho;
+    if (sampled_rho) {
+      rho = (*sampled_rho)[k];
+    } else if (!o.field(o.field_agent, v, rho)) {
+      continue;
     }
+    if (!rho.allFinite()) continue;
+    const double mag = rho.norm();
+    if (mag < 1e-6) continue;
+    const double len = std::min(len1 * mag, cap);
+    // Brighter and warmer where the field is stronger than the unit attraction.
+    const float t = static_cast<float>(std::clamp(mag - 1.0, 0.0, 1.0));
+    out.arrows.push_back(
+        {v - 0.5 * len * rho / mag, v + 0.5 * len * rho / mag, mix(base, Color{1.0f, 0.85f, 0.45f, 1.0f}, t), 0.006});
+  }
 }
 
 // Lines between agents that hear each other: from the live inboxes (fresh messages only) when
@@ -340,7 +346,10 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
                const SceneOptions& o, DrawList& out) {
   const int n = static_cast<int>(rec.agents.size());
   const double range = cfg.channel.range;
-  struct Edge { int a, b; double d; };
+  struct Edge {
+    int a, b;
+    double d;
+  };
   std::vector<Edge> edges;
   std::vector<Vec3> pts(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) pts[static_cast<std::size_t>(i)] = rec.agents[static_cast<std::size_t>(i)].p;
@@ -354,10 +363,12 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
         // One line per pair: keep (i, j) with i < j, or j's own direction if it does not hear i.
         if (j < i) {
           bool both = false;
-          for (const governor::Message& back : live->inbox(j)) both |= (back.sender == i && back.stamp >= 0 && rec.t - back.stamp <= timeout);
+          for (const governor::Message& back : live->inbox(j))
+            both |= (back.sender == i && back.stamp >= 0 && rec.t - back.stamp <= timeout);
           if (both) continue;
         }
-        edges.push_back({std::min(i, j), std::max(i, j), (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
+        edges.push_back({std::min(i, j), std::max(i, j),
+                         (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
       }
   } else if (n > 400 && range < 0.5 * diag) {
     // Sparse: neighbour grid, O(N).
@@ -365,7 +376,8 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
     grid.build(pts, range);
     for (int i = 0; i < n; ++i)
       grid.for_each_within(i, range, [&](int j) {
-        if (j > i) edges.push_back({i, j, (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
+        if (j > i)
+          edges.push_back({i, j, (pts[static_cast<std::size_t>(j)] - pts[static_cast<std::size_t>(i)]).norm()});
       });
   } else {
     for (int i = 0; i < n; ++i)
@@ -380,15 +392,17 @@ void add_graph(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim:
     edges.resize(o.max_graph_edges);
   }
   const Color c{0.45f, 0.80f, 0.95f, 0.30f};
-  for (const Edge& e : edges) out.lines.push_back({pts[static_cast<std::size_t>(e.a)], pts[static_cast<std::size_t>(e.b)], c, 1.0f});
+  for (const Edge& e : edges)
+    out.lines.push_back({pts[static_cast<std::size_t>(e.a)], pts[static_cast<std::size_t>(e.b)], c, 1.0f});
 }
 
 // [SECTION] hud
 
-void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, int width,
-             int height, std::uint64_t violations_total, DrawList& out) {
+void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneOptions& o, int width, int height,
+             std::uint64_t violations_total, DrawList& out) {
   // Whole pixels per font unit by default, so the bitmap glyphs stay crisp.
-  const float u = o.hud_scale > 0 ? o.hud_scale : std::max(1.0f, std::floor(static_cast<float>(height) / 330.0f + 0.25f));
+  const float u =
+      o.hud_scale > 0 ? o.hud_scale : std::max(1.0f, std::floor(static_cast<float>(height) / 330.0f + 0.25f));
   const float line = 11.0f * u, pad = 6.0f * u, cw = 5.6f * u;  // row height, padding, char width
   const int n = static_cast<int>(rec.agents.size());
   // Rows: one per agent when few, else the lowest margins.
@@ -396,9 +410,12 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
   std::iota(rows.begin(), rows.end(), 0);
   const int max_rows = std::max(1, o.hud_max_rows);
   std::vector<double> margin(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) margin[static_cast<std::size_t>(i)] = agent_margin(cfg, rec.agents[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    margin[static_cast<std::size_t>(i)] = agent_margin(cfg, rec.agents[static_cast<std::size_t>(i)]);
   if (n > max_rows) {
-    std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) { return margin[static_cast<std::size_t>(a)] < margin[static_cast<std::size_t>(b)]; });
+    std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) {
+      return margin[static_cast<std::size_t>(a)] < margin[static_cast<std::size_t>(b)];
+    });
     rows.resize(static_cast<std::size_t>(max_rows));
   }
   std::size_t name_chars = 4;
@@ -406,8 +423,8 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
 
   const float bar_w = 22.0f * cw;
   const float name_w = static_cast<float>(name_chars + 1) * cw;
-  const float panel_w = std::min(static_cast<float>(width) - 2 * pad,
-                                 std::max(44.0f * cw, pad + 4 * u + name_w + bar_w + 18.0f * cw));
+  const float panel_w =
+      std::min(static_cast<float>(width) - 2 * pad, std::max(44.0f * cw, pad + 4 * u + name_w + bar_w + 18.0f * cw));
   const int extra = n > max_rows ? 1 : 0;
   const float panel_h = pad * 2 + line * (3.3f + static_cast<float>(rows.size() + extra));
   out.rects.push_back({pad, pad, panel_w, panel_h, {0.02f, 0.03f, 0.05f, 0.72f}});
@@ -436,9 +453,10 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
   if (min_sep >= 1e8 && n <= 2000)  // not recorded (no pair within search range): brute force
     for (int i = 0; i < n; ++i)
       for (int j = i + 1; j < n; ++j)
-        min_sep = std::min(min_sep, (rec.agents[static_cast<std::size_t>(i)].p - rec.agents[static_cast<std::size_t>(j)].p).norm());
-  std::string sum = "min sep " + (min_sep < 1e8 ? fmt("%.3f m", min_sep) : std::string("-")) +
-                    "   violations " + std::to_string(violations_total);
+        min_sep = std::min(
+            min_sep, (rec.agents[static_cast<std::size_t>(i)].p - rec.agents[static_cast<std::size_t>(j)].p).norm());
+  std::string sum = "min sep " + (min_sep < 1e8 ? fmt("%.3f m", min_sep) : std::string("-")) + "   violations " +
+                    std::to_string(violations_total);
   out.texts.push_back({x, y, sum, bad ? Color{1.0f, 0.35f, 0.3f, 1.0f} : kDim, u});
   y += line * 1.3f;
 
@@ -464,19 +482,21 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
     } else if (cfg.use_governor && a.gov.active >= 0 && a.gov.active < governor::kDsmCount && m < 0.999) {
       info += std::string(" ") + governor::kDsmNames[static_cast<std::size_t>(a.gov.active)];
     }
-    out.texts.push_back({bx + bar_w + 4.0f * u, y + 1.0f * u, info, a.violation ? Color{1.0f, 0.4f, 0.35f, 1.0f} : kDim, u});
+    out.texts.push_back(
+        {bx + bar_w + 4.0f * u, y + 1.0f * u, info, a.violation ? Color{1.0f, 0.4f, 0.35f, 1.0f} : kDim, u});
     y += line;
   }
   if (extra)
-    out.texts.push_back({x, y + 1.0f * u, "+ " + std::to_string(n - max_rows) + " more (lowest margins shown)", kDim, u});
+    out.texts.push_back(
+        {x, y + 1.0f * u, "+ " + std::to_string(n - max_rows) + " more (lowest margins shown)", kDim, u});
 }
 
 }  // namespace
 
 // [SECTION] builder
 
-void SceneBuilder::build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height,
-                         DrawList& out, std::uint64_t violations_total) const {
+void SceneBuilder::build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height, DrawList& out,
+                         std::uint64_t violations_total) const {
   build_impl(cfg, rec, nullptr, width, height, out, violations_total);
 }
 
@@ -538,8 +558,8 @@ bool same_gains(const control::LeeGains& a, const control::LeeGains& b) {
 
 }  // namespace
 
-void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::StepRecord& rec,
-                                         std::vector<Vec3>& at, std::vector<Vec3>& rho) const {
+void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::StepRecord& rec, std::vector<Vec3>& at,
+                                         std::vector<Vec3>& rho) const {
   const sim::SimConfig& cfg = sim.config();
   const int i = options.field_agent;
   at.clear();
@@ -549,8 +569,8 @@ void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::
   if (!field_cache_) field_cache_ = std::make_shared<FieldCache>();
   FieldCache& fc = *field_cache_;
   if (!fc.model || fc.agent != i || fc.sim != &sim ||
-      std::memcmp(&fc.gcfg, &cfg.governor, sizeof(governor::GovernorConfig)) != 0 ||
-      !same_world(fc.world, cfg.world) || fc.agent_radius != cfg.agent_radius || !same_gains(fc.gains, cfg.gains)) {
+      std::memcmp(&fc.gcfg, &cfg.governor, sizeof(governor::GovernorConfig)) != 0 || !same_world(fc.world, cfg.world) ||
+      fc.agent_radius != cfg.agent_radius || !same_gains(fc.gains, cfg.gains)) {
     std::memcpy(static_cast<void*>(&fc.gcfg), &cfg.governor, sizeof(governor::GovernorConfig));
     fc.world = cfg.world;
     fc.agent_radius = cfg.agent_radius;
@@ -558,8 +578,8 @@ void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::
     fc.agent = i;
     fc.sim = &sim;
     field_error_.clear();
-    fc.model = governor::make_model(cfg.governor, cfg.world, cfg.agents[static_cast<std::size_t>(i)].params,
-                                    cfg.gains, cfg.agent_radius, field_error_);
+    fc.model = governor::make_model(cfg.governor, cfg.world, cfg.agents[static_cast<std::size_t>(i)].params, cfg.gains,
+                                    cfg.agent_radius, field_error_);
   }
   if (!fc.model) return;
   at = field_grid(cfg, rec, options);
@@ -592,7 +612,8 @@ Camera SceneBuilder::default_camera(const sim::SimConfig& cfg, double aspect) {
 }
 
 sim::StepRecord current_record(const sim::Simulation& sim) {
-  if (sim.step_count() > 0 && sim.record().agents.size() == static_cast<std::size_t>(sim.num_agents())) return sim.record();
+  if (sim.step_count() > 0 && sim.record().agents.size() == static_cast<std::size_t>(sim.num_agents()))
+    return sim.record();
   sim::StepRecord rec;
   rec.t = sim.time();
   rec.step = sim.step_count();

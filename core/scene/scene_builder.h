@@ -47,23 +47,23 @@ using FieldFn = std::function<bool(int agent, const Vec3& v, Vec3& rho)>;
 
 struct SceneOptions {
   Layers layers;
-  int field_agent = 0;             // agent whose navigation field is drawn, [0, N)
-  double field_spacing = 0.25;     // grid step of the field slice, m, [0.05, 2]
+  int field_agent = 0;                                        // agent whose navigation field is drawn, [0, N)
+  double field_spacing = 0.25;                                // grid step of the field slice, m, [0.05, 2]
   double field_z = std::numeric_limits<double>::quiet_NaN();  // slice height, m (NaN: that agent's v.z)
-  double field_arrow = 0.18;       // arrow length drawn for ‖ρ‖ = 1, m, (0, 1]
-  FieldFn field;                   // ρ at grid points; empty: the governor is sampled (live
-                                   // simulation, see field_error()), else only the recorded ρ at v
-  int selected = -1;               // highlighted agent (thicker links, label), -1 none
-  double drone_scale = 2.0;        // drawing scale of the drones (1 = true size: a 9 cm Crazyflie is a
-                                   // few pixels in a room view), [0.5, 10]
-  float hud_scale = 0.0f;          // pixels per font unit of the HUD; 0: whole number ≈ height / 330, ≥ 1
-  int hud_max_rows = 12;           // per-agent bars shown (the lowest margins when N is larger)
-  std::size_t max_graph_edges = 2000;  // communication lines drawn at most (shortest kept)
+  double field_arrow = 0.18;                                  // arrow length drawn for ‖ρ‖ = 1, m, (0, 1]
+  FieldFn field;                                              // ρ at grid points; empty: the governor is sampled (live
+      // simulation, see field_error()), else only the recorded ρ at v
+  int selected = -1;                      // highlighted agent (thicker links, label), -1 none
+  double drone_scale = 2.0;               // drawing scale of the drones (1 = true size: a 9 cm Crazyflie is a
+                                          // few pixels in a room view), [0.5, 10]
+  float hud_scale = 0.0f;                 // pixels per font unit of the HUD; 0: whole number ≈ height / 330, ≥ 1
+  int hud_max_rows = 12;                  // per-agent bars shown (the lowest margins when N is larger)
+  std::size_t max_graph_edges = 2000;     // communication lines drawn at most (shortest kept)
   std::size_t max_trail_segments = 3000;  // trail segments of all agents together, at most (each trail
                                           // evenly thinned to its share; the newest point kept), ≥ 1
-  int field_max_points = 400;      // navigation-field arrows at most: the spacing grows for large
-                                   // rooms to keep the slice at this many grid points, [4, 10000]
-  std::string title;               // first HUD line (e.g. scenario name); empty: "derg"
+  int field_max_points = 400;             // navigation-field arrows at most: the spacing grows for large
+                                          // rooms to keep the slice at this many grid points, [4, 10000]
+  std::string title;                      // first HUD line (e.g. scenario name); empty: "derg"
 };
 
 // Recent positions of each agent, oldest first, for the trails layer.
@@ -110,8 +110,8 @@ class SceneBuilder {
   void reset() { trails.clear(); }
   // Builds the scene of one record for an image of width × height pixels (HUD layout).
   // `violations_total` is shown in the HUD (e.g. Simulation::violation_count()).
-  void build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height,
-             DrawList& out, std::uint64_t violations_total = 0) const;
+  void build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height, DrawList& out,
+             std::uint64_t violations_total = 0) const;
   // Same, from a live simulation (before its first step the initial states are shown).
   void build(const sim::Simulation& sim, int width, int height, DrawList& out) const;
   // The default camera for the room of cfg, for an image of aspect width / height.
@@ -130,8 +130,8 @@ class SceneBuilder {
                              std::vector<Vec3>& rho) const;
   mutable std::shared_ptr<FieldCache> field_cache_;
   mutable std::string field_error_;
-  void build_impl(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live,
-                  int width, int height, DrawList& out, std::uint64_t violations_total) const;
+  void build_impl(const sim::SimConfig& cfg, const sim::StepRecord& rec, const sim::Simulation* live, int width,
+                  int height, DrawList& out, std::uint64_t violations_total) const;
 };
 
 // A record of the simulation's current state: sim.record() after the first step, else (time 0)

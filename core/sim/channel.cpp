@@ -88,8 +88,7 @@ void RadioChannel::redeliver(const ChannelInput& in, std::uint64_t step) {
   deliver(in, last_sent_step_, last_initial_, t, t);
 }
 
-void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool initial, double t_read,
-                           double t_now) {
+void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool initial, double t_read, double t_now) {
   const int n = static_cast<int>(in.gov.size());
   const governor::Message* msgs = initial ? nullptr : sent_[sent_step % sent_.size()].data();
   const InboxKey* keys = initial ? nullptr : sent_key_[sent_step % sent_.size()].data();
@@ -111,7 +110,8 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
   // First contact: a neighbour in range is heard within discovery_time() with probability
   // ≥ 1 − 1e-9; the governor allows governor::kDiscoverTime for that, the filter widens by the
   // closing distance of the rest (docs/robustness.md, "First contact").
-  const double disc = lossy ? 2.0 * reach.u_max * std::max(0.0, discovery_time(loss, Ts_) - governor::kDiscoverTime) : 0.0;
+  const double disc =
+      lossy ? 2.0 * reach.u_max * std::max(0.0, discovery_time(loss, Ts_) - governor::kDiscoverTime) : 0.0;
   reach.base += disc;
   double radius = 0.0, r_base = 0.0, r_slope = 0.0;
   if (reach.exact) {
@@ -240,7 +240,8 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
       if (reach.exact)
         return reach.can_act(ref_pts_[i], reach.metric.cwiseProduct(m.v), age, in.gov[i].last_msg.radius, m.radius);
       const double ext_j = governor::message_extent(m) + in.states[j].v.norm() * std::max(0.0, age);
-      const double r = governor::interaction_radius(*in.model, 0.5 * (extent_[i] + ext_j), std::max(tube_age, age)) + disc;
+      const double r =
+          governor::interaction_radius(*in.model, 0.5 * (extent_[i] + ext_j), std::max(tube_age, age)) + disc;
       return !((positions_[j] - positions_[i]).squaredNorm() > r * r);
     };
     std::size_t a = 0, h = 0, k = 0;

@@ -21,10 +21,10 @@
 namespace derg::sim {
 
 struct ChannelConfig {
-  double range = 1e9;     // broadcast range, m (centre to centre); valid > 0
-  double delay = 0.0;     // latency, s, rounded to whole governor steps; valid [0, 1]
-  double loss = 0.0;      // probability that one message to one receiver is lost; valid [0, 0.999]
-  double timeout = 0.1;   // a neighbour's message older than this is stale, s; valid > 0
+  double range = 1e9;    // broadcast range, m (centre to centre); valid > 0
+  double delay = 0.0;    // latency, s, rounded to whole governor steps; valid [0, 1]
+  double loss = 0.0;     // probability that one message to one receiver is lost; valid [0, 0.999]
+  double timeout = 0.1;  // a neighbour's message older than this is stale, s; valid > 0
 };
 
 // A neighbour in range is heard at least once within discovery_time(loss, Ts) with probability
@@ -123,21 +123,21 @@ class RadioChannel final : public Channel {
     int sender;    // agent index
     double stamp;  // the message's stamp, s
   };
-  std::vector<std::vector<governor::Message>> sent_;  // [slot][agent]
-  std::vector<std::vector<InboxKey>> sent_key_;       // [slot][agent]: sender and stamp of sent_
+  std::vector<std::vector<governor::Message>> sent_;             // [slot][agent]
+  std::vector<std::vector<InboxKey>> sent_key_;                  // [slot][agent]: sender and stamp of sent_
   std::vector<std::vector<const governor::Message*>> inbox_[2];  // per receiver, sorted by sender
-  std::vector<std::vector<InboxKey>> inbox_key_[2];  // sender and stamp of each inbox_ entry (no
-                                                     // pointer chase when merging)
-  std::vector<std::vector<governor::Message>> held_[2];  // per receiver: kept copies
-  std::vector<std::vector<governor::Message>> mem_[2];   // per receiver, sorted by sender: heard
-                                                         // but unable to act (lossy channels)
-  int box_ = 0;                                          // current buffer of inbox_/held_
-  std::uint64_t deliveries_ = 0;                         // deliveries since construction
-  std::uint64_t last_sent_step_ = 0;                     // sent_step of the last delivery
-  bool last_initial_ = true;                             // ... and whether it was an initial one
-  std::vector<Vec3> positions_;  // true positions of the agents at the delivery
-  std::vector<double> extent_;   // how far each agent's broadcast object reaches from it, m
-  world::NeighbourGrid grid_;     // builds the neighbour lists
+  std::vector<std::vector<InboxKey>> inbox_key_[2];              // sender and stamp of each inbox_ entry (no
+                                                                 // pointer chase when merging)
+  std::vector<std::vector<governor::Message>> held_[2];          // per receiver: kept copies
+  std::vector<std::vector<governor::Message>> mem_[2];           // per receiver, sorted by sender: heard
+                                                                 // but unable to act (lossy channels)
+  int box_ = 0;                                                  // current buffer of inbox_/held_
+  std::uint64_t deliveries_ = 0;                                 // deliveries since construction
+  std::uint64_t last_sent_step_ = 0;                             // sent_step of the last delivery
+  bool last_initial_ = true;                                     // ... and whether it was an initial one
+  std::vector<Vec3> positions_;                                  // true positions of the agents at the delivery
+  std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
+  world::NeighbourGrid grid_;   // builds the neighbour lists
   // With tubes the candidates come from a list over positions (at the interaction radius); with
   // spheres from a list over the references in the agent metric (W·v), where whether a message
   // can act is a distance (governor::SphereReach).

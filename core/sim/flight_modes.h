@@ -55,9 +55,8 @@ class FlightModes {
   // floor; in direct mode at once) and the drone is near it and slow, it goes on straight down to
   // below the floor at kTouchdownSpeed, as long as no neighbour's broadcast object (`inbox`) is in
   // the column under it. `dt`: control period, s.
-  Vec3 landing_reference(std::size_t i, Vec3 ref, const model::QuadState& measured, double floor_z,
-                         double agent_radius, double zeta_w, bool governed, double dt,
-                         std::span<const governor::Message* const> inbox);
+  Vec3 landing_reference(std::size_t i, Vec3 ref, const model::QuadState& measured, double floor_z, double agent_radius,
+                         double zeta_w, bool governed, double dt, std::span<const governor::Message* const> inbox);
   // Touch-down ends a landing: a Landing agent that rests on the floor is Disarmed.
   void touch_down(std::size_t i, bool landed);
 

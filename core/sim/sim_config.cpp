@@ -30,8 +30,8 @@ std::string SimConfig::validate() const {
   if (std::isfinite(physics_rate) && std::isfinite(control_rate) && control_rate > 0) {
     const double ratio = physics_rate / control_rate;
     if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0)
-      fail("physics_rate must be a whole multiple of control_rate (got " +
-           std::to_string(physics_rate) + " / " + std::to_string(control_rate) + ")");
+      fail("physics_rate must be a whole multiple of control_rate (got " + std::to_string(physics_rate) + " / " +
+           std::to_string(control_rate) + ")");
   }
   range("noise.position_std", noise.position_std, 0.0, 0.1, false);
   range("noise.velocity_std", noise.velocity_std, 0.0, 1.0, false);
@@ -60,8 +60,8 @@ std::string SimConfig::validate() const {
     Vec3 p = a.p0;
     if (a.landed) p.z() = world.room.min.z() + agent_radius;
     if (world.clearance(p, agent_radius) < 0.0)
-      fail(who + ": starts inside a wall or an obstacle (its body of radius " +
-           std::to_string(agent_radius) + " m must fit in the room)");
+      fail(who + ": starts inside a wall or an obstacle (its body of radius " + std::to_string(agent_radius) +
+           " m must fit in the room)");
   }
   // Overlaps, found with the neighbour grid (O(N)); landed agents count at floor height.
   if (os.tellp() == 0) {
@@ -79,9 +79,8 @@ std::string SimConfig::validate() const {
       for (int j : nb) {
         const double d = (p0[i] - p0[j]).norm();
         if (j <= static_cast<int>(i) || d >= 2.0 * agent_radius) continue;
-        fail("agents " + std::to_string(i) + " and " + std::to_string(j) + " start overlapping (" +
-             std::to_string(d) + " m apart, need ≥ 2 agent_radius = " +
-             std::to_string(2.0 * agent_radius) + " m)");
+        fail("agents " + std::to_string(i) + " and " + std::to_string(j) + " start overlapping (" + std::to_string(d) +
+             " m apart, need ≥ 2 agent_radius = " + std::to_string(2.0 * agent_radius) + " m)");
         ++reported;
       }
     }
@@ -138,8 +137,8 @@ std::string SimConfig::validate_first_contact(const governor::Model& m) const {
   const double least = least_range(m, channel, Ts);
   if (channel.range >= least) return {};
   std::ostringstream os;
-  os << "channel.range = " << channel.range << " m cannot hear a neighbour before it can act: it must be ≥ "
-     << least << " m (for channel.loss = " << channel.loss << ", channel.delay = " << channel.delay
+  os << "channel.range = " << channel.range << " m cannot hear a neighbour before it can act: it must be ≥ " << least
+     << " m (for channel.loss = " << channel.loss << ", channel.delay = " << channel.delay
      << " s and these governor settings)";
   return os.str();
 }

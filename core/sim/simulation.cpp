@@ -40,8 +40,8 @@ Simulation::Simulation(SimConfig cfg)
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_control_ / substeps_;
   std::string err;
-  gov_model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params,
-                                    cfg_.gains, cfg_.agent_radius, err, dt_control_);
+  gov_model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params, cfg_.gains,
+                                    cfg_.agent_radius, err, dt_control_);
   if (!gov_model_) throw std::invalid_argument("governor: " + err);
   reset();
 }
@@ -51,8 +51,7 @@ Simulation::~Simulation() = default;
 std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   std::string err;
   governor::ModelPtr m =
-      governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err,
-                           dt_control_);
+      governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err, dt_control_);
   if (!m) return err;
   gov_model_ = std::move(m);
   cfg_.governor = g;
@@ -236,9 +235,7 @@ void Simulation::phase_governor() {
   }
 }
 
-ChannelInput Simulation::channel_input() const {
-  return ChannelInput{gov_model_.get(), gov_, states_};
-}
+ChannelInput Simulation::channel_input() const { return ChannelInput{gov_model_.get(), gov_, states_}; }
 
 void Simulation::exchange() { channel_.exchange(channel_input(), step_count_); }
 
@@ -344,8 +341,7 @@ void Simulation::detect_violations(double t, bool final_substep) {
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     const model::QuadState& x = states_[i];
-    if (x.landed || modes_.disarmed(i) || modes_.touching_down(i))
-      floor_cleared_[i] = 0;
+    if (x.landed || modes_.disarmed(i) || modes_.touching_down(i)) floor_cleared_[i] = 0;
     else if (floor_cleared_[i] == 0 && x.p.z() - floor_z >= R) floor_cleared_[i] = 1;
     else if (floor_cleared_[i] == 1 && x.v.z() <= 0.0) floor_cleared_[i] = 2;
     // Violations count the floor from the moment the body has cleared it; the clearance metric
@@ -353,8 +349,7 @@ void Simulation::detect_violations(double t, bool final_substep) {
     // at the instant of clearing is 0 by construction and every take-off would read as a near miss.
     const double c = cfg_.world.clearance(x.p, R, floor_cleared_[i] != 0);
     AgentRecord& rec = record_.agents[i];
-    rec.wall_clearance =
-        std::min(rec.wall_clearance, floor_cleared_[i] == 1 ? cfg_.world.clearance(x.p, R, false) : c);
+    rec.wall_clearance = std::min(rec.wall_clearance, floor_cleared_[i] == 1 ? cfg_.world.clearance(x.p, R, false) : c);
     pair_flag_[i] = c < 0.0;
   }
   for (int i = 0; i < n; ++i)
@@ -400,7 +395,7 @@ void Simulation::refresh_pairs(double t, bool record_violations) {
   const double reach = 2.0 * R + 2.0 * (v_max * dt + 0.5 * a_max * dt * dt) + 1e-9;
   const double radius = std::max(kNearestRadius, reach);
   if (!cfg_.brute_force_neighbours) pos_list_.ensure(positions_, radius, grid_);
-  // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
+    // Each agent writes only its own entry; the rare close pairs are gathered afterwards.
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     AgentRecord& rec = record_.agents[i];

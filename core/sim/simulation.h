@@ -41,23 +41,23 @@ struct StallConfig {
 };
 
 struct AgentSetup {
-  Vec3 p0 = Vec3::Zero();  // initial position, m
-  double yaw0 = 0.0;       // initial yaw, rad
-  bool landed = false;     // starts resting on the floor (p0.z is then ignored)
-  std::string name;        // e.g. a crazyflies.yaml robot name
+  Vec3 p0 = Vec3::Zero();         // initial position, m
+  double yaw0 = 0.0;              // initial yaw, rad
+  bool landed = false;            // starts resting on the floor (p0.z is then ignored)
+  std::string name;               // e.g. a crazyflies.yaml robot name
   model::CrazyflieParams params;  // per-agent vehicle parameters
 };
 
 struct SimConfig {
-  world::World world;                    // room and obstacles
-  std::vector<AgentSetup> agents;        // one per drone
-  control::LeeGains gains;               // primary controller gains (all agents)
-  governor::GovernorConfig governor;     // governor settings (all agents)
-  bool use_governor = true;              // false: direct mode, applied reference = target
-  double agent_radius = 0.1;             // R_agent: collision radius, m (centres closer than 2R collide)
-  double physics_rate = 1000.0;          // Hz, ≥ 1000, an integer multiple of control_rate
-  double control_rate = 500.0;           // controller and governor rate, Hz (Ts = 1/rate)
-  std::uint64_t seed = 1;                // seeds noise and channel loss
+  world::World world;                 // room and obstacles
+  std::vector<AgentSetup> agents;     // one per drone
+  control::LeeGains gains;            // primary controller gains (all agents)
+  governor::GovernorConfig governor;  // governor settings (all agents)
+  bool use_governor = true;           // false: direct mode, applied reference = target
+  double agent_radius = 0.1;          // R_agent: collision radius, m (centres closer than 2R collide)
+  double physics_rate = 1000.0;       // Hz, ≥ 1000, an integer multiple of control_rate
+  double control_rate = 500.0;        // controller and governor rate, Hz (Ts = 1/rate)
+  std::uint64_t seed = 1;             // seeds noise and channel loss
   NoiseConfig noise;
   ChannelConfig channel;  // the scenario loader copies its timeout into governor.neighbour_timeout
   StallConfig stall;      // stall diagnostic (AgentRecord::stalled)
@@ -166,18 +166,19 @@ class Simulation {
   mutable std::vector<std::vector<governor::Message>> inbox_copy_;  // inbox(): copies on demand
   mutable std::vector<std::uint64_t> inbox_copy_at_;                // delivery they were made at (+1)
   bool redeliver_ = false;
-  std::vector<Vec3> positions_;                         // scratch for the grid
-  std::vector<char> pair_flag_;      // agent is closer than 2R to another (this substep)
-  double a_max_ = 0.0;  // largest acceleration of any agent, 4 f_max / m + g, m/s²
+  std::vector<Vec3> positions_;                  // scratch for the grid
+  std::vector<char> pair_flag_;                  // agent is closer than 2R to another (this substep)
+  double a_max_ = 0.0;                           // largest acceleration of any agent, 4 f_max / m + g, m/s²
   std::vector<std::pair<int, int>> candidates_;  // pairs that may come closer than 2R within a step
-  std::vector<char> floor_cleared_;  // since it last landed the body has cleared the floor: 0 no, 1 yes (violations count it), 2 and its climb has ended (the clearance metric counts it too)
-  FlightModes modes_;                // flight mode and landing state of each agent
+  std::vector<char>
+      floor_cleared_;  // since it last landed the body has cleared the floor: 0 no, 1 yes (violations count it), 2 and its climb has ended (the clearance metric counts it too)
+  FlightModes modes_;  // flight mode and landing state of each agent
   // Stall diagnostic: per agent the target last seen, the closest its reference has come to it
   // since, and when that closest approach was last improved by StallConfig::progress.
   std::vector<Vec3> stall_target_;
   std::vector<double> stall_best_, stall_since_;
   world::NeighbourGrid grid_;  // builds the neighbour list
-  NeighbourList pos_list_;    // over positions: the step-end pair search
+  NeighbourList pos_list_;     // over positions: the step-end pair search
   StepRecord record_;
   std::uint64_t violations_total_ = 0;
 };

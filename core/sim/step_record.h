@@ -15,7 +15,8 @@ struct AgentRecord {
   Vec3 vel = Vec3::Zero();    // velocity, m/s
   Quat q = Quat::Identity();  // attitude body→world, (w, x, y, z)
   Vec3 w = Vec3::Zero();      // body rates, rad/s
-  Vec3 v = Vec3::Zero();      // applied reference (what the controller tracked: the governor's v, or the touch-down reference in the last part of a landing), m
+  Vec3 v = Vec3::
+      Zero();  // applied reference (what the controller tracked: the governor's v, or the touch-down reference in the last part of a landing), m
   Vec3 r = Vec3::Zero();      // operator target, m
   Vec4 f = Vec4::Zero();      // motor thrusts, N (actual, after saturation and lag)
   Vec4 f_cmd = Vec4::Zero();  // motor thrust commands, N (after saturation)
@@ -25,27 +26,30 @@ struct AgentRecord {
   bool motors_off = false;    // flight mode Disarmed (landed or emergency-stopped): no governor, no motor command
   double nearest = 1e9;       // smallest centre distance to another agent this step, m (1e9: none within 0.5 m)
   int nearest_id = -1;        // that agent (-1: none within range of the search)
-  double wall_clearance = 0;  // smallest clearance of the body sphere to walls/obstacles over the step, m; the floor is left out while landed, taking off (until the climb after clearing it ends), landing's last part or motors off
-  bool violation = false;     // collided or left the room during this step
-  bool stalled = false;       // governed, flying, reference farther than StallConfig::away from the target and not approaching it for longer than StallConfig::time
+  double wall_clearance =
+      0;  // smallest clearance of the body sphere to walls/obstacles over the step, m; the floor is left out while landed, taking off (until the climb after clearing it ends), landing's last part or motors off
+  bool violation = false;  // collided or left the room during this step
+  bool stalled =
+      false;  // governed, flying, reference farther than StallConfig::away from the target and not approaching it for longer than StallConfig::time
   double stalled_for = 0.0;   // time since the reference last approached its target (while away from it), s
   double gov_seconds = 0.0;   // wall time of this agent's governor update, s (not deterministic)
   governor::Diagnostics gov;  // governor diagnostics (zero in direct mode)
 };
 
 struct Violation {
-  double t = 0.0;     // time of the physics substep, s
-  int a = -1, b = -1; // agents (b = -1: agent a outside the room or inside an obstacle)
+  double t = 0.0;         // time of the physics substep, s
+  int a = -1, b = -1;     // agents (b = -1: agent a outside the room or inside an obstacle)
   double distance = 0.0;  // centre distance (pair) or clearance (room), m
 };
 
 struct StepRecord {
-  double t = 0.0;                     // time at the end of the step, s
-  std::uint64_t step = 0;             // index of the step
+  double t = 0.0;          // time at the end of the step, s
+  std::uint64_t step = 0;  // index of the step
   std::vector<AgentRecord> agents;
   std::vector<Violation> violations;  // detected during this step's physics substeps
   double min_separation = 1e9;        // smallest centre distance of any pair this step, m
-  double min_clearance = 1e9;         // smallest body clearance to room/obstacles this step (floor left out while it does not count, see wall_clearance), m
+  double min_clearance =
+      1e9;  // smallest body clearance to room/obstacles this step (floor left out while it does not count, see wall_clearance), m
 };
 
 }  // namespace derg::sim

@@ -15,8 +15,7 @@ std::int64_t NeighbourGrid::coord(double x) const {
 
 std::uint64_t NeighbourGrid::bucket_of(std::int64_t cx, std::int64_t cy, std::int64_t cz) const {
   // Large primes (Teschner et al. 2003 spatial hashing), masked to the table size.
-  const std::uint64_t h = static_cast<std::uint64_t>(cx) * 73856093ull ^
-                          static_cast<std::uint64_t>(cy) * 19349663ull ^
+  const std::uint64_t h = static_cast<std::uint64_t>(cx) * 73856093ull ^ static_cast<std::uint64_t>(cy) * 19349663ull ^
                           static_cast<std::uint64_t>(cz) * 83492791ull;
   return h & mask_;
 }

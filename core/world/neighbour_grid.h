@@ -36,8 +36,8 @@ class NeighbourGrid {
   const std::vector<Vec3>* pts_ = nullptr;
   double cell_ = 1.0;
   std::uint64_t mask_ = 0;
-  std::vector<int> start_;   // bucket -> first index in order_ (size buckets+1)
-  std::vector<int> order_;   // point indices sorted by bucket, then by index
+  std::vector<int> start_;             // bucket -> first index in order_ (size buckets+1)
+  std::vector<int> order_;             // point indices sorted by bucket, then by index
   std::vector<std::uint64_t> bucket_;  // bucket of each point
   std::vector<int> fill_;              // scratch for the counting sort
   std::vector<Cell> cell_of_;          // cell of each point

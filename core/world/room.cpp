@@ -7,9 +7,8 @@
 namespace derg::world {
 
 std::array<Plane, 6> Room::planes() const {
-  return {Plane{Vec3(1, 0, 0), -min.x()}, Plane{Vec3(-1, 0, 0), max.x()},
-          Plane{Vec3(0, 1, 0), -min.y()}, Plane{Vec3(0, -1, 0), max.y()},
-          Plane{Vec3(0, 0, 1), -min.z()}, Plane{Vec3(0, 0, -1), max.z()}};
+  return {Plane{Vec3(1, 0, 0), -min.x()}, Plane{Vec3(-1, 0, 0), max.x()}, Plane{Vec3(0, 1, 0), -min.y()},
+          Plane{Vec3(0, -1, 0), max.y()}, Plane{Vec3(0, 0, 1), -min.z()}, Plane{Vec3(0, 0, -1), max.z()}};
 }
 
 double Room::clearance(const Vec3& x) const {
@@ -25,17 +24,15 @@ std::string Room::validate() const {
       return os.str();
     }
     if (!(max[i] - min[i] >= 0.2) || max[i] - min[i] > 1e4) {
-      os << "room size along " << "xyz"[i] << " = " << max[i] - min[i]
-         << " m is outside [0.2, 10000]";
+      os << "room size along "
+         << "xyz"[i] << " = " << max[i] - min[i] << " m is outside [0.2, 10000]";
       return os.str();
     }
   }
   return {};
 }
 
-double Cylinder::clearance(const Vec3& p) const {
-  return std::hypot(p.x() - x, p.y() - y) - radius;
-}
+double Cylinder::clearance(const Vec3& p) const { return std::hypot(p.x() - x, p.y() - y) - radius; }
 
 double World::clearance(const Vec3& p, double r, bool floor) const {
   double c = room.clearance(p) - r;

@@ -22,7 +22,7 @@ struct Room {
   // The six bounding planes, in the order −x, +x, −y, +y, floor, ceiling (names below).
   std::array<Plane, 6> planes() const;
   static constexpr std::array<const char*, 6> kPlaneNames{"wall -x", "wall +x", "wall -y",
-                                                          "wall +y", "floor", "ceiling"};
+                                                          "wall +y", "floor",   "ceiling"};
   // Smallest signed distance from x to any of the six planes (negative outside), m.
   double clearance(const Vec3& x) const;
   Vec3 size() const { return max - min; }

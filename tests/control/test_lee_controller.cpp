@@ -62,8 +62,7 @@ double max_relative_deviation(const Vec3& step, double motor_tau, double* peak_a
 TEST(Controller, HorizontalStepFollowsTheLinearModel) {
   double at = 0;
   const double dev = max_relative_deviation(Vec3(0.1, 0.0, 0.0), 0.0, &at);
-  std::printf("[controller-vs-linear] 0.1 m x step: max deviation %.2f %% of the step at t = %.3f s\n",
-              100 * dev, at);
+  std::printf("[controller-vs-linear] 0.1 m x step: max deviation %.2f %% of the step at t = %.3f s\n", 100 * dev, at);
   EXPECT_LT(dev, 0.08);
 }
 

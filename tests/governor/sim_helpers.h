@@ -41,12 +41,12 @@ inline std::string sep_text(double min_sep) {
 // Running metrics over every control step (violations are counted by the simulation per
 // physics substep).
 struct Metrics {
-  double min_sep = 1e9;        // smallest pair centre distance, m
-  double min_clear = 1e9;      // smallest body clearance to room/obstacles, m
-  double max_thrust = 0.0;     // largest requested total thrust, N
-  double min_thrust = 1e9;     // smallest requested total thrust (airborne), N
+  double min_sep = 1e9;                   // smallest pair centre distance, m
+  double min_clear = 1e9;                 // smallest body clearance to room/obstacles, m
+  double max_thrust = 0.0;                // largest requested total thrust, N
+  double min_thrust = 1e9;                // smallest requested total thrust (airborne), N
   double max_fcmd = 0.0, min_fcmd = 1e9;  // motor command range, N
-  int saturated_steps = 0;     // steps with any motor clamped
+  int saturated_steps = 0;                // steps with any motor clamped
   std::uint64_t violations = 0;
   void take(const sim::Simulation& s) {
     const sim::StepRecord& rec = s.record();
@@ -82,8 +82,8 @@ inline bool all_within(const sim::Simulation& s, const std::vector<Vec3>& goal, 
 
 // Runs until every agent is within tol of goal and stays there for hold seconds, or t_max.
 // Returns the arrival time (first entry of the final settled interval), or -1.
-inline double run_until_arrived(sim::Simulation& s, const std::vector<Vec3>& goal, double tol, double t_max,
-                                Metrics& m, double hold = 0.3) {
+inline double run_until_arrived(sim::Simulation& s, const std::vector<Vec3>& goal, double tol, double t_max, Metrics& m,
+                                double hold = 0.3) {
   double since = -1.0;
   while (s.time() < t_max - 1e-12) {
     s.step();

@@ -25,9 +25,11 @@ TEST(Arrival, OptimalAndTrajectoryDsmArriveSoonerThanTraditional) {
     for (int dsm = 0; dsm < 3; ++dsm) {
       Metrics m;
       t[dsm][proto] = arrival(static_cast<DsmType>(dsm), static_cast<Protocol>(proto), from, to, m);
-      std::printf("1.5 m step, %-16s %-7s: settles within 5 cm at %.3f s (violations %llu, max thrust %.3f N, saturated steps %d)\n",
-                  kDsmTypeNames[dsm], kProtocolNames[proto], t[dsm][proto],
-                  static_cast<unsigned long long>(m.violations), m.max_thrust, m.saturated_steps);
+      std::printf(
+          "1.5 m step, %-16s %-7s: settles within 5 cm at %.3f s (violations %llu, max thrust %.3f N, saturated steps "
+          "%d)\n",
+          kDsmTypeNames[dsm], kProtocolNames[proto], t[dsm][proto], static_cast<unsigned long long>(m.violations),
+          m.max_thrust, m.saturated_steps);
       EXPECT_GT(t[dsm][proto], 0.0);
       EXPECT_EQ(m.violations, 0u);
     }

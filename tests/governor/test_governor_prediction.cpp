@@ -14,9 +14,9 @@ using namespace derg::governor;
 namespace {
 
 struct Errors {
-  double pos = 0.0;       // max position error over the horizon, m
-  double thrust = 0.0;    // max error of the predicted minimum thrust margin, N (normalised units × half span)
-  double ball = 0.0;      // error of max ‖p − v‖, m
+  double pos = 0.0;     // max position error over the horizon, m
+  double thrust = 0.0;  // max error of the predicted minimum thrust margin, N (normalised units × half span)
+  double ball = 0.0;    // error of max ‖p − v‖, m
 };
 
 Errors compare(double pred_dt, const model::QuadState& x0, const Vec3& v, bool print) {
@@ -38,7 +38,8 @@ Errors compare(double pred_dt, const model::QuadState& x0, const Vec3& v, bool p
   const int n = static_cast<int>(std::lround(cfg.pred_horizon / 0.002));
   for (int k = 0; k <= n; ++k) {
     const control::ControlOutput u = control::lee_control(prm, gains, x, v);
-    thrust_margin = std::min(thrust_margin, std::min(m->T_max - u.thrust, u.thrust - m->T_min) / (0.5 * (m->T_max - m->T_min)));
+    thrust_margin =
+        std::min(thrust_margin, std::min(m->T_max - u.thrust, u.thrust - m->T_min) / (0.5 * (m->T_max - m->T_min)));
     ball = std::max(ball, (x.p - v).norm());
     if (k == n) break;
     model::rk4_step(prm, u.f_cmd, 0.001, 0.0, x);
@@ -66,8 +67,9 @@ Errors compare(double pred_dt, const model::QuadState& x0, const Vec3& v, bool p
   e.thrust = std::abs(thrust_margin - pr.thrust_margin);
   e.ball = std::abs(ball - pr.ball_max);
   if (print)
-    std::printf("pred_dt %.4f: max position error %.4f m, thrust-margin error %.4f (real %.4f, pred %.4f), ball error %.4f m\n",
-                pred_dt, e.pos, e.thrust, thrust_margin, pr.thrust_margin, e.ball);
+    std::printf(
+        "pred_dt %.4f: max position error %.4f m, thrust-margin error %.4f (real %.4f, pred %.4f), ball error %.4f m\n",
+        pred_dt, e.pos, e.thrust, thrust_margin, pr.thrust_margin, e.ball);
   return e;
 }
 

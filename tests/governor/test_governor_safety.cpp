@@ -86,8 +86,8 @@ TEST(Safety, HeadOnSwapsTwoAndFourAgents) {
         for (int i = 0; i < n; ++i) s.set_target(i, goal[i]);
         Metrics m;
         const double t = run_until_arrived(s, goal, 0.05, 25.0, m);
-        std::printf("(iii) %d agents %s: arrived %.2f s, min separation %s, violations %llu\n", n,
-                    name(d, p).c_str(), t, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
+        std::printf("(iii) %d agents %s: arrived %.2f s, min separation %s, violations %llu\n", n, name(d, p).c_str(),
+                    t, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
         EXPECT_EQ(m.violations, 0u) << n << " " << name(d, p);
         EXPECT_GE(m.min_sep, 0.2) << n << " " << name(d, p);
         EXPECT_GT(t, 0.0) << n << " " << name(d, p);
@@ -151,14 +151,16 @@ void nine_agent_letters(const std::vector<Protocol>& protos, int expect_formed) 
             if (e > worst) worst = e, wi = i;
           }
           const Diagnostics& g = s.record().agents[wi].gov;
-          std::printf("    letter not formed in 15 s: agent %d is %.3f m from its target (v %.2f %.2f %.2f), "
-                      "active DSM %s, delta %.3f, |rho| %.3f, projected %d (%d), worst neighbour %d slack %.3f\n",
-                      wi, worst, g.v.x(), g.v.y(), g.v.z(), g.active >= 0 ? kDsmNames[g.active] : "none", g.delta,
-                      g.rho.norm(), g.projected, g.n_projection, g.active_neighbour, g.min_agent_slack);
+          std::printf(
+              "    letter not formed in 15 s: agent %d is %.3f m from its target (v %.2f %.2f %.2f), "
+              "active DSM %s, delta %.3f, |rho| %.3f, projected %d (%d), worst neighbour %d slack %.3f\n",
+              wi, worst, g.v.x(), g.v.y(), g.v.z(), g.active >= 0 ? kDsmNames[g.active] : "none", g.delta, g.rho.norm(),
+              g.projected, g.n_projection, g.active_neighbour, g.min_agent_slack);
         }
       }
       std::printf("(iv) 9 agents %s: %d/4 letters formed by %.1f s, min separation %s, violations %llu\n",
-                  name(d, p).c_str(), arrived, s.time(), sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
+                  name(d, p).c_str(), arrived, s.time(), sep_text(m.min_sep).c_str(),
+                  static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
       EXPECT_GE(arrived, expect_formed) << name(d, p);
     }
@@ -217,7 +219,8 @@ TEST(Safety, NearlyDeadChannelStaysSafe) {
         for (const sim::AgentRecord& a : s.record().agents) stale_steps += a.gov.n_stale > 0;
       }
       std::printf("(vi b) loss 95%% %s: steps with a stale neighbour %d, min separation %s, violations %llu\n",
-                  name(d, p).c_str(), stale_steps, sep_text(m.min_sep).c_str(), static_cast<unsigned long long>(m.violations));
+                  name(d, p).c_str(), stale_steps, sep_text(m.min_sep).c_str(),
+                  static_cast<unsigned long long>(m.violations));
       EXPECT_EQ(m.violations, 0u) << name(d, p);
       EXPECT_GT(stale_steps, 0) << name(d, p);  // the stale path was exercised
     }

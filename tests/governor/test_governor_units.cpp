@@ -19,7 +19,9 @@ using namespace derg::governor;
 namespace {
 
 double urand(std::uint64_t& k, double lo, double hi) { return lo + (hi - lo) * u01(hash_u64(12345, k++)); }
-Vec3 vrand(std::uint64_t& k, double lo, double hi) { return Vec3(urand(k, lo, hi), urand(k, lo, hi), urand(k, lo, hi)); }
+Vec3 vrand(std::uint64_t& k, double lo, double hi) {
+  return Vec3(urand(k, lo, hi), urand(k, lo, hi), urand(k, lo, hi));
+}
 
 }  // namespace
 
@@ -126,7 +128,7 @@ TEST(NavField, ProjectionRemovesInwardComponent) {
     for (auto& q : nn) {
       q = vrand(k, -1, 1);
       if (i % 3 == 0) q.z() = 0.0;  // coplanar normals
-      q *= urand(k, 0.5, 2.0);       // not unit
+      q *= urand(k, 0.5, 2.0);      // not unit
     }
     const Vec3 r0 = vrand(k, -2, 2);
     Vec3 r = r0;
@@ -152,7 +154,8 @@ TEST(NavField, ProjectionRemovesInwardComponent) {
         best = (c - r0).norm();
         best_c = c;
       }
-    EXPECT_LT((r - best_c).norm(), 1e-9) << i << " m=" << m << " exact " << r.transpose() << " best " << best_c.transpose();
+    EXPECT_LT((r - best_c).norm(), 1e-9) << i << " m=" << m << " exact " << r.transpose() << " best "
+                                         << best_c.transpose();
     line += i % 3 == 0 && !r.isZero(0.0) && std::abs(r.x()) + std::abs(r.y()) < 1e-12 && r != r0;
     for (int t = 0; t < 50; ++t) {
       const Vec3 q = vrand(k, -2, 2);
@@ -185,7 +188,8 @@ TEST(Lyapunov, WorkedCheckNumbersOfSection3_2) {
   const double gT = gamma_thrust(f, KP, KD, a);
   EXPECT_NEAR(gT, 0.697, 5e-4);
   // Closed form of the table: ½ a² (k_p + ε(1−ε)k_d²)/(k_p² + k_d²(k_p + εk_d² − 2εk_p)).
-  const double closed = 0.5 * a * a * (kp + eps * (1 - eps) * kd * kd) / (kp * kp + kd * kd * (kp + eps * kd * kd - 2 * eps * kp));
+  const double closed =
+      0.5 * a * a * (kp + eps * (1 - eps) * kd * kd) / (kp * kp + kd * kd * (kp + eps * kd * kd - 2 * eps * kp));
   EXPECT_NEAR(gT, closed, 1e-12);
   EXPECT_NEAR(gamma_ball(f, 0.2), 0.220, 5e-4);
   EXPECT_NEAR(gamma_ball(f, 0.2), 0.5 * (kp + eps * (1 - eps) * kd * kd) * 0.04, 1e-12);
@@ -305,10 +309,10 @@ TEST(Tubes, SegmentDistanceMatchesBruteForce) {
   for (int i = 0; i < 3000; ++i) {
     Vec3 a0 = vrand(k, -1, 1), a1 = vrand(k, -1, 1), b0 = vrand(k, -1, 1), b1 = vrand(k, -1, 1);
     const int kind = i % 6;
-    if (kind == 1) a1 = a0;                                       // point vs segment
-    if (kind == 2) b1 = b0;                                       // segment vs point
-    if (kind == 3) a1 = a0, b1 = b0;                              // two points
-    if (kind == 4) b1 = b0 + (a1 - a0) * urand(k, -2, 2);         // parallel
+    if (kind == 1) a1 = a0;                                               // point vs segment
+    if (kind == 2) b1 = b0;                                               // segment vs point
+    if (kind == 3) a1 = a0, b1 = b0;                                      // two points
+    if (kind == 4) b1 = b0 + (a1 - a0) * urand(k, -2, 2);                 // parallel
     if (kind == 5) b0 = a0 + 0.5 * (a1 - a0), b1 = a0 + 2.0 * (a1 - a0);  // collinear overlapping
     const SegmentPair sp = closest_segments(a0, a1, b0, b1);
     double best = 1e9;
@@ -321,7 +325,10 @@ TEST(Tubes, SegmentDistanceMatchesBruteForce) {
     EXPECT_LE(sp.dist, best + 1e-9) << i;
     EXPECT_GT(sp.dist, best - 2e-3 * (a1 - a0).norm() - 1e-9) << i;
     EXPECT_NEAR((sp.qb - sp.qa).norm(), sp.dist, 1e-12);
-    EXPECT_GE(sp.s, 0.0); EXPECT_LE(sp.s, 1.0); EXPECT_GE(sp.t, 0.0); EXPECT_LE(sp.t, 1.0);
+    EXPECT_GE(sp.s, 0.0);
+    EXPECT_LE(sp.s, 1.0);
+    EXPECT_GE(sp.t, 0.0);
+    EXPECT_LE(sp.t, 1.0);
   }
 }
 
@@ -416,7 +423,7 @@ TEST(Update, StartsAtPositionMovesTowardTargetAndStaysFiniteAtTarget) {
       Diagnostics d;
       update(*m, st, in, &d);
       EXPECT_TRUE(st.started);
-      EXPECT_GT(st.v.x(), 0.0);                       // moved toward r from the start position
+      EXPECT_GT(st.v.x(), 0.0);                        // moved toward r from the start position
       EXPECT_LT((st.v - Vec3(0, 0, 1)).norm(), 0.01);  // by at most Ts·κ·ρ_max
       EXPECT_GT(d.delta, 0.0);
       EXPECT_EQ(st.last_msg.sender, 0);
@@ -513,7 +520,7 @@ TEST(Update, LandedAgentTakesOff) {
       for (int i = 0; i < 20; ++i) update(*m, st, in, &d);
       EXPECT_TRUE(d.floor_ignored);
       EXPECT_GT(st.v.z(), 0.02) << dsm << proto;  // the reference rises although the body is on the floor
-      EXPECT_GT(d.nf[kNfWalls].z(), 1.0);       // floor repulsion inside the δ layer
+      EXPECT_GT(d.nf[kNfWalls].z(), 1.0);         // floor repulsion inside the δ layer
     }
 }
 

@@ -1,10 +1,10 @@
 // The GUI without a window system: GuiApp draws into an EGL offscreen framebuffer, input is
 // injected as teleop::InputEvents (the same path the GLFW adapter feeds). A drag pushes a
 // target into a wall; the drone must stay out of it and the panels must be drawn.
-#include "ui/gui/gui_app.h"
-#include "ui/render/egl_context.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
+#include "ui/gui/gui_app.h"
+#include "ui/render/egl_context.h"
 #include "ui/render/png_writer.h"
 
 #include <gtest/gtest.h>
@@ -70,10 +70,9 @@ teleop::InputEvents mouse(const scene::Vec2& p, bool down) {
 
 TEST(GuiHeadless, DragIntoAWallKeepsTheDroneOutAndDrawsThePanels) {
   Offscreen o;
-  ASSERT_TRUE(o.start(write_scenario("derg_gui_wall.yaml", "  - {name: cf1, position: [0.8, 0.0, 1.0]}\n")))
-      << o.err;
+  ASSERT_TRUE(o.start(write_scenario("derg_gui_wall.yaml", "  - {name: cf1, position: [0.8, 0.0, 1.0]}\n"))) << o.err;
   o.app.settings().speed = 4.0;  // 4 simulated seconds per wall second: the test stays short
-  o.frame({});                  // first frame frames the camera
+  o.frame({});                   // first frame frames the camera
 
   // Press on the drone and drag its target 1 m into the +x wall (room max x = 2 m).
   const Vec3 start = o.app.simulation().states()[0].p;
@@ -117,7 +116,9 @@ TEST(GuiHeadless, DragIntoAWallKeepsTheDroneOutAndDrawsThePanels) {
       }
     return n;
   };
-  EXPECT_GT(count_bright(static_cast<int>(px), static_cast<int>(py), static_cast<int>(px + pw), static_cast<int>(py + ph)), 300)
+  EXPECT_GT(
+      count_bright(static_cast<int>(px), static_cast<int>(py), static_cast<int>(px + pw), static_cast<int>(py + ph)),
+      300)
       << "no text in the Controls panel";
   // The 3-D room: the middle of the image differs from the clear colour.
   long room = 0;
@@ -377,25 +378,28 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
   // Save, read back and replay through run_scenario for exactly as many steps.
   bool compared = false;
   std::size_t n_read = 0;
-  replay_through_run_path(o.app, scen, "derg_gui_session_inputs.csv", [&](const sim::Simulation& rep) {
-    EXPECT_EQ(rep.config().use_governor, gs.config().use_governor);
-    EXPECT_EQ(rep.config().governor.dsm, gs.config().governor.dsm);
-    EXPECT_EQ(rep.config().governor.protocol, gs.config().governor.protocol);
-    EXPECT_EQ(rep.config().governor.kappa, gs.config().governor.kappa);
-    EXPECT_EQ(rep.config().governor.zeta_a, gs.config().governor.zeta_a);
-    EXPECT_EQ(rep.config().governor.sphere_radius, gs.config().governor.sphere_radius);
-    for (int i = 0; i < 2; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      EXPECT_EQ(rep.states()[k].p, gs.states()[k].p) << "agent " << i;
-      EXPECT_EQ(rep.states()[k].v, gs.states()[k].v) << "agent " << i;
-      EXPECT_EQ(rep.states()[k].q.coeffs(), gs.states()[k].q.coeffs()) << "agent " << i;
-      EXPECT_EQ(rep.states()[k].f, gs.states()[k].f) << "agent " << i;
-      EXPECT_EQ(rep.targets()[k], gs.targets()[k]) << "agent " << i;
-      EXPECT_EQ(rep.mode(i), gs.mode(i)) << "agent " << i;
-      EXPECT_EQ(rep.record().agents[k].v, gs.record().agents[k].v) << "agent " << i;
-    }
-    EXPECT_EQ(rep.violation_count(), gs.violation_count());
-  }, compared, n_read);
+  replay_through_run_path(
+      o.app, scen, "derg_gui_session_inputs.csv",
+      [&](const sim::Simulation& rep) {
+        EXPECT_EQ(rep.config().use_governor, gs.config().use_governor);
+        EXPECT_EQ(rep.config().governor.dsm, gs.config().governor.dsm);
+        EXPECT_EQ(rep.config().governor.protocol, gs.config().governor.protocol);
+        EXPECT_EQ(rep.config().governor.kappa, gs.config().governor.kappa);
+        EXPECT_EQ(rep.config().governor.zeta_a, gs.config().governor.zeta_a);
+        EXPECT_EQ(rep.config().governor.sphere_radius, gs.config().governor.sphere_radius);
+        for (int i = 0; i < 2; ++i) {
+          const auto k = static_cast<std::size_t>(i);
+          EXPECT_EQ(rep.states()[k].p, gs.states()[k].p) << "agent " << i;
+          EXPECT_EQ(rep.states()[k].v, gs.states()[k].v) << "agent " << i;
+          EXPECT_EQ(rep.states()[k].q.coeffs(), gs.states()[k].q.coeffs()) << "agent " << i;
+          EXPECT_EQ(rep.states()[k].f, gs.states()[k].f) << "agent " << i;
+          EXPECT_EQ(rep.targets()[k], gs.targets()[k]) << "agent " << i;
+          EXPECT_EQ(rep.mode(i), gs.mode(i)) << "agent " << i;
+          EXPECT_EQ(rep.record().agents[k].v, gs.record().agents[k].v) << "agent " << i;
+        }
+        EXPECT_EQ(rep.violation_count(), gs.violation_count());
+      },
+      compared, n_read);
   ASSERT_EQ(n_read, o.app.recorded_inputs().size());
   EXPECT_TRUE(compared);
 }
@@ -432,11 +436,14 @@ TEST(GuiHeadless, ScriptSwitchedOffAndOnReplaysThroughTheRunPath) {
   const sim::Simulation& gs = o.app.simulation();
   bool compared = false;
   std::size_t n_read = 0;
-  replay_through_run_path(o.app, scen, "derg_gui_script_inputs.csv", [&](const sim::Simulation& rep) {
-    EXPECT_EQ(rep.targets()[0], gs.targets()[0]);
-    EXPECT_EQ(rep.states()[0].p, gs.states()[0].p);
-    EXPECT_EQ(rep.states()[0].v, gs.states()[0].v);
-  }, compared, n_read);
+  replay_through_run_path(
+      o.app, scen, "derg_gui_script_inputs.csv",
+      [&](const sim::Simulation& rep) {
+        EXPECT_EQ(rep.targets()[0], gs.targets()[0]);
+        EXPECT_EQ(rep.states()[0].p, gs.states()[0].p);
+        EXPECT_EQ(rep.states()[0].v, gs.states()[0].v);
+      },
+      compared, n_read);
   EXPECT_TRUE(compared);
 }
 

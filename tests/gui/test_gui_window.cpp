@@ -3,15 +3,15 @@
 // when Xvfb is not installed.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 extern "C" unsigned char* stbi_load(const char* filename, int* x, int* y, int* comp, int req_comp);
 extern "C" void stbi_image_free(void* p);
@@ -98,9 +98,9 @@ TEST(GuiWindow, DergOpensAWindowDrawsTheRoomAndTakesAScreenshot) {
                            "at 30 key F9\n"  // and off
                            "at 40 screenshot "
                         << shot.string() << "\nat 40 quit\n";
-  const std::string cmd = "cd '" + dir.string() + "' && DISPLAY=:" + std::to_string(x.display) + " XDG_CONFIG_HOME=" + (dir / "cfg").string() +
-                          " '" + DERG_EXE + "' gui --script '" + script.string() + "' --size 1280x800 2>" +
-                          (dir / "stderr.txt").string();
+  const std::string cmd = "cd '" + dir.string() + "' && DISPLAY=:" + std::to_string(x.display) +
+                          " XDG_CONFIG_HOME=" + (dir / "cfg").string() + " '" + DERG_EXE + "' gui --script '" +
+                          script.string() + "' --size 1280x800 2>" + (dir / "stderr.txt").string();
   const int rc = std::system(cmd.c_str());
   std::ifstream es(dir / "stderr.txt");
   const std::string stderr_text((std::istreambuf_iterator<char>(es)), std::istreambuf_iterator<char>());

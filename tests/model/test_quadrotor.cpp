@@ -83,7 +83,7 @@ TEST(Model, OneMillisecondStepsMatchFineStepsWhileTumbling) {
     const Vec4 f(0.09, 0.07, 0.08, 0.06);
     a.f = f;
     model::QuadState b = a;
-    for (int k = 0; k < 20; ++k) model::rk4_step(prm, f, 1e-3, -100.0, a);      // 20 ms
+    for (int k = 0; k < 20; ++k) model::rk4_step(prm, f, 1e-3, -100.0, a);     // 20 ms
     for (int k = 0; k < 20000; ++k) model::rk4_step(prm, f, 1e-6, -100.0, b);  // the same, fine
     EXPECT_LT((a.p - b.p).norm(), 1e-9) << rate;
     EXPECT_LT((a.v - b.v).norm(), 1e-7) << rate;

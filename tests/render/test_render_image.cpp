@@ -227,7 +227,7 @@ TEST_F(RenderTest, ImageRowsAreTopFirst) {
 TEST_F(RenderTest, ViolatingAgentsSphereIsRedAndSafeOneGreen) {
   const auto cfg = two_agents();
   auto rec = record_of(cfg);
-  rec.agents[0].violation = true;               // agent 0 violated
+  rec.agents[0].violation = true;                // agent 0 violated
   rec.agents[1].gov.delta = cfg.governor.kappa;  // agent 1 unconstrained
   scene::SceneBuilder b;
   b.options.layers = only(&scene::Layers::safety);

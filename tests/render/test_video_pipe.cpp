@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 TEST(VideoPipe, OddSizeQuotedPathAndSigpipeRestored) {
   std::string ffmpeg, err;
   ASSERT_TRUE(ui::find_in_path("ffmpeg", ffmpeg)) << "ffmpeg must be installed for the video test";
-  struct sigaction before {}, during {}, after {};
+  struct sigaction before {
+  }, during{}, after{};
   ASSERT_EQ(sigaction(SIGPIPE, nullptr, &before), 0);
   const fs::path dir = fs::temp_directory_path() / ("derg video 'pipe' " + std::to_string(::getpid()));
   fs::remove_all(dir);

@@ -50,15 +50,15 @@ TEST_P(ShippedArrival, EveryTargetIsReachedWithZeroViolations) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Assets, ShippedArrival,
-    ::testing::Combine(::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml", "swap32.yaml"),
-                       ::testing::Values(Protocol::Spheres, Protocol::Tubes)),
-    [](const ::testing::TestParamInfo<std::tuple<const char*, Protocol>>& i) {
-      std::string n = std::get<0>(i.param);
-      n = n.substr(0, n.find('.'));
-      return n + "_" + governor::kProtocolNames[static_cast<int>(std::get<1>(i.param))];
-    });
+INSTANTIATE_TEST_SUITE_P(Assets, ShippedArrival,
+                         ::testing::Combine(::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml",
+                                                              "swap32.yaml"),
+                                            ::testing::Values(Protocol::Spheres, Protocol::Tubes)),
+                         [](const ::testing::TestParamInfo<std::tuple<const char*, Protocol>>& i) {
+                           std::string n = std::get<0>(i.param);
+                           n = n.substr(0, n.find('.'));
+                           return n + "_" + governor::kProtocolNames[static_cast<int>(std::get<1>(i.param))];
+                         });
 
 // A start that fixed spheres cannot leave is refused, naming the agents and the spacing needed;
 // adaptive spheres (the default) fly it.
@@ -70,7 +70,7 @@ TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
   EXPECT_EQ(sc.sim.validate_start(), "");
   sc.sim.governor.sphere_adaptive = false;
   sc.sim.governor.sphere_radius = 0.2;  // ring spacing 0.624 m < 2·0.1 + 2·0.2 + 0.03 + 1.5·1.5/500
-  EXPECT_EQ(sc.sim.validate(), "");  // the Simulation itself accepts it (to study it)
+  EXPECT_EQ(sc.sim.validate(), "");     // the Simulation itself accepts it (to study it)
   const std::string e = sc.sim.validate_start();
   EXPECT_NE(e.find("agents 0 and 1 start 0.62"), std::string::npos) << e;
   EXPECT_NE(e.find("at least 0.634"), std::string::npos) << e;
@@ -118,7 +118,7 @@ TEST(SwapWorkload, SphereLayoutFollowsTheDefinition) {
   double min_d = 1e9;
   for (std::size_t i = 0; i < w.sim.agents.size(); ++i) {
     const Vec3 p = w.sim.agents[i].p0;
-    EXPECT_NEAR((p - c).norm(), rs, 1e-9);  // on the sphere
+    EXPECT_NEAR((p - c).norm(), rs, 1e-9);               // on the sphere
     EXPECT_LT((w.goals[i] + p - 2.0 * c).norm(), 1e-9);  // goal antipodal
     // 1.5 m from every side of the room.
     EXPECT_NEAR(w.sim.world.room.max.x() - c.x(), rs + 1.5, 1e-9);
@@ -199,7 +199,8 @@ SwapResult fly_swap(const SwapSpec& spec, double t_max) {
     r.min_separation = std::min(r.min_separation, s.record().min_separation);
     for (const sim::AgentRecord& a : s.record().agents) r.stalled_time += a.stalled ? 0.002 : 0.0;
     int in = 0;
-    for (int i = 0; i < s.num_agents(); ++i) in += (s.states()[i].p - w.goals[static_cast<std::size_t>(i)]).norm() <= 0.1;
+    for (int i = 0; i < s.num_agents(); ++i)
+      in += (s.states()[i].p - w.goals[static_cast<std::size_t>(i)]).norm() <= 0.1;
     if (in == s.num_agents()) {
       r.makespan = s.time();
       break;

@@ -52,7 +52,7 @@ TEST(Crazyflies, PrecedenceRobotsOverTypesOverAll) {
   EXPECT_EQ(sc.sim.agents[0].name, "a");
   EXPECT_EQ(sc.sim.agents[1].name, "b");
   EXPECT_EQ(sc.sim.agents[2].name, "d");
-  EXPECT_EQ(sc.sim.agents[3].name, "extra");  // agents: come after the crazyflies robots
+  EXPECT_EQ(sc.sim.agents[3].name, "extra");       // agents: come after the crazyflies robots
   EXPECT_EQ(sc.sim.agents[0].params.mass, 0.030);  // robot level
   EXPECT_EQ(sc.sim.agents[1].params.mass, 0.028);  // type level
   EXPECT_EQ(sc.sim.agents[2].params.mass, 0.034);  // type level
@@ -82,8 +82,7 @@ TEST(Crazyflies, ErrorsPointIntoTheCrazyfliesFile) {
   EXPECT_NE(err.message.find("nosuch"), std::string::npos) << err.str();
 
   // Two robots on the same spot overlap; the error names the second robot's entry.
-  dir.write("cf3.yaml",
-            "robots:\n  p:\n    initial_position: [0, 0, 0]\n  q:\n    initial_position: [0.1, 0, 0]\n");
+  dir.write("cf3.yaml", "robots:\n  p:\n    initial_position: [0, 0, 0]\n  q:\n    initial_position: [0.1, 0, 0]\n");
   dir.write("s3.yaml", "version: 1\ncrazyflies: cf3.yaml\n");
   load_scenario(dir.file("s3.yaml"), err);
   ASSERT_FALSE(err.ok());

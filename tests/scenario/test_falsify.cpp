@@ -89,7 +89,7 @@ TEST(Falsify, WrittenFileReplaysToTheSameMarginBitForBit) {
   o.budget_evals = 10;
   o.duration = 3.0;  // shortened: the reported margin is the one over the whole 5 s
   o.seed = 7;
-  o.governor = 1;    // governor on through a command at t = 0 in the file
+  o.governor = 1;  // governor on through a command at t = 0 in the file
   o.dsm = "trajectory";
   FalsifyResult r;
   std::string error;

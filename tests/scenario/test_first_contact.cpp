@@ -107,7 +107,8 @@ duration: 10
 seed: 1
 agent_radius: 0.1
 room: {min: [-5, -1.5, 0], max: [5, 1.5, 2.5]}
-channel: {loss: 0.5, timeout: 0.1, delay: 0.004, range: )") + b + R"(}
+channel: {loss: 0.5, timeout: 0.1, delay: 0.004, range: )") +
+         b + R"(}
 governor: {dsm: lyapunov, protocol: tubes, kappa: 2.5, rho_max: 1.5}
 agents:
   - {name: a, position: [-4, 0, 1.2]}
@@ -121,7 +122,8 @@ targets:
 double least_range_of(const scenario::Scenario& sc) {
   std::string err;
   const sim::SimConfig& c = sc.sim;
-  governor::ModelPtr m = governor::make_model(c.governor, c.world, c.agents.front().params, c.gains, c.agent_radius, err);
+  governor::ModelPtr m =
+      governor::make_model(c.governor, c.world, c.agents.front().params, c.gains, c.agent_radius, err);
   EXPECT_TRUE(m) << err;
   return sim::least_range(*m, c.channel, 1.0 / c.control_rate);
 }

@@ -24,8 +24,8 @@ struct Source {
 
 std::vector<Source> sources() {
   std::vector<Source> out;
-  for (const std::string& folder : {std::string(DERG_SOURCE_DIR) + "/assets/scenarios",
-                                    std::string(DERG_TEST_DATA) + "/scenarios"}) {
+  for (const std::string& folder :
+       {std::string(DERG_SOURCE_DIR) + "/assets/scenarios", std::string(DERG_TEST_DATA) + "/scenarios"}) {
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator(folder))
       if (e.path().extension() == ".yaml") files.push_back(e.path());
@@ -35,9 +35,10 @@ std::vector<Source> sources() {
   return out;
 }
 
-const char* kWeird[] = {"nan", ".nan", "-.inf", ".inf", "inf", "1e308", "1e999", "-1e9", "1e9",
-                        "0", "-0", "4294967296", "1e-320", "99999999999999999999", "-1", "0x10",
-                        "true", "~", "[]", "{}", "\"1\"", "1000000000", "10000000", "-3600.5"};
+const char* kWeird[] = {"nan",        ".nan",     "-.inf",  ".inf", "inf",        "1e308",  "1e999",
+                        "-1e9",       "1e9",      "0",      "-0",   "4294967296", "1e-320", "99999999999999999999",
+                        "-1",         "0x10",     "true",   "~",    "[]",         "{}",     "\"1\"",
+                        "1000000000", "10000000", "-3600.5"};
 const char kChars[] = ":-[]{},#&*!|>'\"%@` \n\t0123456789.eE+abcxyz";
 
 std::string mutate(std::string s, std::mt19937_64& rng) {
@@ -149,8 +150,7 @@ TEST(ScenarioFuzz, MutatedScenariosNeverCrashOrHang) {
     }
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
-  std::printf("fuzz: %d accepted, %d rejected, slowest load %.3f s, total %.2f s\n", accepted,
-              rejected, worst, total);
+  std::printf("fuzz: %d accepted, %d rejected, slowest load %.3f s, total %.2f s\n", accepted, rejected, worst, total);
   EXPECT_GT(rejected, accepted / 4);  // the mutations do hit the validation
   EXPECT_GT(accepted, 0);             // and some harmless ones load
 }

@@ -29,8 +29,8 @@ std::string doc_row(const Setting& s) {
   else if (s.kind == SettingKind::Switch) dflt = sim::SimConfig{}.use_governor ? "true" : "false";
   else dflt = governor::setting_value_text(s, s.get(d));
   std::string row = "|";
-  for (const std::string& cell : {"`" + std::string(s.name) + "`", std::string(s.unit), dflt, governor::valid_text(s),
-                                  std::string(s.meaning)})
+  for (const std::string& cell :
+       {"`" + std::string(s.name) + "`", std::string(s.unit), dflt, governor::valid_text(s), std::string(s.meaning)})
     row += cell.empty() ? " |" : " " + cell + " |";
   return row;
 }

@@ -144,10 +144,10 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
       target(0.2, 0, Vec3(0.9, 0.1, 1.2)),  // the two drones swap
       target(0.2, 1, Vec3(-0.9, 0.0, 1.0)),
       gov(0.9, "kappa", 0.9),
-      gov(1.3, "dsm", 2.0),                  // trajectory DSM mid-flight
+      gov(1.3, "dsm", 2.0),  // trajectory DSM mid-flight
       gov(1.7, "protocol", 1.0),
       gov(2.1, "zeta_a", 0.4),
-      gov(2.5, "enabled", 0.0),              // direct mode for a while
+      gov(2.5, "enabled", 0.0),  // direct mode for a while
       target(2.6, 0, Vec3(0.5, 0.5, 1.0)),
       gov(3.0, "enabled", 1.0),
       gov(3.2, "dsm", 1.0),
@@ -187,7 +187,7 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
   EXPECT_TRUE(fa.on);
   EXPECT_EQ(fa.modes[1], sim::FlightMode::Disarmed);  // landed
   EXPECT_TRUE(fa.x[1].landed);
-  EXPECT_EQ(fa.modes[0], sim::FlightMode::Flying);    // stopped, then took off again
+  EXPECT_EQ(fa.modes[0], sim::FlightMode::Flying);  // stopped, then took off again
   EXPECT_GT(fa.x[0].p.z(), 0.5);
 
   const auto rec = read_inputs(a.record_inputs, 2, le);
@@ -234,8 +234,8 @@ TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
   const TargetCommand off = script_command(1.0, false), on = script_command(5.0, true);
   EXPECT_EQ(format_command(off), "1,script,off");
   EXPECT_EQ(format_command(on), "5,script,on");
-  const auto back = read_inputs_from_string(std::string("t_s,agent,x_m,y_m,z_m\n") + format_command(off) + "\n",
-                                            "x.csv", 2, le);
+  const auto back =
+      read_inputs_from_string(std::string("t_s,agent,x_m,y_m,z_m\n") + format_command(off) + "\n", "x.csv", 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].kind, CommandKind::Script);
@@ -256,8 +256,8 @@ TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
     EXPECT_TRUE(run_scenario(s2, o, sum, err)) << err;
     return r;
   };
-  EXPECT_EQ(final_target({}, 4.0), Vec3(-0.8, -1.0, 1.0));     // the whole script
-  EXPECT_EQ(final_target({off}, 4.0), Vec3(-0.8, 1.0, 1.0));   // the 2 s waypoint is skipped
+  EXPECT_EQ(final_target({}, 4.0), Vec3(-0.8, -1.0, 1.0));         // the whole script
+  EXPECT_EQ(final_target({off}, 4.0), Vec3(-0.8, 1.0, 1.0));       // the 2 s waypoint is skipped
   EXPECT_EQ(final_target({off, on}, 6.0), Vec3(-0.8, -1.0, 1.0));  // its backlog applies at 5 s
 }
 

@@ -138,8 +138,8 @@ outputs: {log_rate: 25, settle_tolerance: 0.1, log_csv: false}
   EXPECT_EQ(p.motor_tau, 0.02);
   EXPECT_EQ(p.body_radius, 0.065);
   EXPECT_EQ(p.gravity, 9.8);
-  EXPECT_EQ(sc.sim.agents[1].params.mass, 0.033);       // per-agent override
-  EXPECT_EQ(sc.sim.agents[1].params.f_max, 0.14);       // the rest from vehicle:
+  EXPECT_EQ(sc.sim.agents[1].params.mass, 0.033);  // per-agent override
+  EXPECT_EQ(sc.sim.agents[1].params.f_max, 0.14);  // the rest from vehicle:
   const control::LeeGains& g = sc.sim.gains;
   EXPECT_EQ(g.kp_xy, 8);
   EXPECT_EQ(g.kp_z, 9);
@@ -193,7 +193,7 @@ outputs: {log_rate: 25, settle_tolerance: 0.1, log_csv: false}
   EXPECT_EQ(sc.script[2].r, Vec3(9, 0, 1));  // infeasible targets are allowed
   EXPECT_EQ(sc.script[3].agent, 1);
   EXPECT_EQ(sc.script[6].t, 5.0);
-  EXPECT_EQ(sc.script[6].r, Vec3(1, 1, 1));   // offset + scale · point
+  EXPECT_EQ(sc.script[6].r, Vec3(1, 1, 1));  // offset + scale · point
   EXPECT_EQ(sc.script[7].r, Vec3(1, -1, 1));
   for (std::size_t i = 1; i < sc.script.size(); ++i) EXPECT_LE(sc.script[i - 1].t, sc.script[i].t);
 }
@@ -257,37 +257,32 @@ TEST(ScenarioLoader, EveryErrorKindNamesPositionAndField) {
       {"version", "version: 2\nagents: []\n", 1, 10, "version", "unsupported version"},
       {"no version", "agents:\n  - {position: [0, 0, 1]}\n", 1, 1, "version", "missing required"},
       {"syntax", head + "room: {min: [0, 0, 0]\n", 0, 0, "", "YAML syntax error"},
-      {"inside wall", "version: 1\nagents:\n  - {name: a, position: [1.95, 0, 1]}\n", 3, 25,
-       "agents[0].position", "inside a wall"},
-      {"below floor", "version: 1\nagents:\n  - {name: a, position: [0, 0, 0.05]}\n", 3, 25,
-       "agents[0].position", "inside a wall"},
-      {"inside cylinder",
-       "version: 1\nobstacles: [{x: 0, y: 0, radius: 0.3}]\nagents:\n  - {position: [0.2, 0, 1]}\n",
+      {"inside wall", "version: 1\nagents:\n  - {name: a, position: [1.95, 0, 1]}\n", 3, 25, "agents[0].position",
+       "inside a wall"},
+      {"below floor", "version: 1\nagents:\n  - {name: a, position: [0, 0, 0.05]}\n", 3, 25, "agents[0].position",
+       "inside a wall"},
+      {"inside cylinder", "version: 1\nobstacles: [{x: 0, y: 0, radius: 0.3}]\nagents:\n  - {position: [0.2, 0, 1]}\n",
        4, 16, "agents[0].position", "obstacle"},
-      {"overlap",
-       "version: 1\nagents:\n  - {name: a, position: [0, 0, 1]}\n  - {name: b, position: [0.15, 0, 1]}\n",
-       4, 25, "agents[1].position", "overlaps agent 'a'"},
+      {"overlap", "version: 1\nagents:\n  - {name: a, position: [0, 0, 1]}\n  - {name: b, position: [0.15, 0, 1]}\n", 4,
+       25, "agents[1].position", "overlaps agent 'a'"},
       {"same name", head + "  - {name: a, position: [1, 0, 1]}\n", 4, 5, "agents[1]", "used twice"},
-      {"unknown agent",
-       head + "targets:\n  - agent: zz\n    waypoints: [{t: 1, p: [0, 0, 1]}]\n", 5, 12,
+      {"unknown agent", head + "targets:\n  - agent: zz\n    waypoints: [{t: 1, p: [0, 0, 1]}]\n", 5, 12,
        "targets[0].agent", "unknown agent"},
       {"agent index", head + "targets:\n  - agent: 3\n    waypoints: [{t: 1, p: [0, 0, 1]}]\n", 5, 12,
        "targets[0].agent", "[0, 0]"},
-      {"waypoint after end", head + "duration: 5\ntargets:\n  - agent: a\n    waypoints: [{t: 6, p: [0, 0, 1]}]\n",
-       7, 21, "targets[0].waypoints[0].t", "[0, 5]"},
+      {"waypoint after end", head + "duration: 5\ntargets:\n  - agent: a\n    waypoints: [{t: 6, p: [0, 0, 1]}]\n", 7,
+       21, "targets[0].waypoints[0].t", "[0, 5]"},
       {"formation size", head + "formations:\n  - {t: 1, points: [[0, 0, 1], [1, 1, 1]]}\n", 5, 20,
        "formations[0].points", "one per agent"},
-      {"physics multiple", head + "rates: {physics: 1000, control: 300}\n", 4, 8, "rates",
-       "whole multiple"},
+      {"physics multiple", head + "rates: {physics: 1000, control: 300}\n", 4, 8, "rates", "whole multiple"},
       {"vehicle cannot lift", head + "vehicle: {f_max: 0.05}\n", 4, 10, "vehicle", "cannot lift"},
-      {"governor cross-field", head + "governor: {zeta_w: 0.1, delta_w: 0.2}\n", 4, 34,
-       "governor.delta_w", "must be below zeta_w"},
-      {"governor model", head + "governor: {lyap_decay: 50}\n", 4, 11, "governor",
-       "invalid governor configuration"},
+      {"governor cross-field", head + "governor: {zeta_w: 0.1, delta_w: 0.2}\n", 4, 34, "governor.delta_w",
+       "must be below zeta_w"},
+      {"governor model", head + "governor: {lyap_decay: 50}\n", 4, 11, "governor", "invalid governor configuration"},
       {"log rate", head + "outputs: {log_rate: 600}\n", 4, 21, "outputs.log_rate", "above rates.control"},
       {"no agents", "version: 1\n", 1, 1, "", "no agents"},
-      {"missing crazyflies", "version: 1\ncrazyflies: {file: nope/crazyflies.yaml}\n", 2, 20,
-       "crazyflies.file", "cannot open crazyflies file"},
+      {"missing crazyflies", "version: 1\ncrazyflies: {file: nope/crazyflies.yaml}\n", 2, 20, "crazyflies.file",
+       "cannot open crazyflies file"},
       {"empty", "", 0, 0, "", "empty"},
   };
   for (const ErrCase& c : cases) {

@@ -72,8 +72,7 @@ TEST(Replay, RecordedCommandsReproduceTheLogBitForBit) {
 
 TEST(Replay, CommandAppliesAtFirstStepStartingAtOrAfterItsTime) {
   LoadError err;
-  const Scenario sc = load_scenario_from_string(
-      "version: 1\nagents:\n  - {position: [0, 0, 1]}\n", "t.yaml", err);
+  const Scenario sc = load_scenario_from_string("version: 1\nagents:\n  - {position: [0, 0, 1]}\n", "t.yaml", err);
   ASSERT_TRUE(err.ok()) << err.str();
   sim::Simulation sim(sc.sim);
   // dt = 2 ms: step k starts at 0.002 k. t = 0.0123 falls between steps 6 (0.012) and 7 (0.014).
@@ -82,9 +81,15 @@ TEST(Replay, CommandAppliesAtFirstStepStartingAtOrAfterItsTime) {
   for (int k = 0; k < 10; ++k) {
     if (q.apply_due(sim) > 0) applied_at.push_back(sim.time());
     sim.step();
-    if (k <= 6) { EXPECT_EQ(sim.record().agents[0].r, Vec3(0, 0, 1)) << "step " << k; }
-    if (k == 7) { EXPECT_EQ(sim.record().agents[0].r, Vec3(0.5, 0, 1)); }
-    if (k >= 8) { EXPECT_EQ(sim.record().agents[0].r, Vec3(0.7, 0, 1)); }  // 0.016 = start of step 8
+    if (k <= 6) {
+      EXPECT_EQ(sim.record().agents[0].r, Vec3(0, 0, 1)) << "step " << k;
+    }
+    if (k == 7) {
+      EXPECT_EQ(sim.record().agents[0].r, Vec3(0.5, 0, 1));
+    }
+    if (k >= 8) {
+      EXPECT_EQ(sim.record().agents[0].r, Vec3(0.7, 0, 1));
+    }  // 0.016 = start of step 8
   }
   ASSERT_EQ(applied_at.size(), 2u);
   EXPECT_DOUBLE_EQ(applied_at[0], 0.014);
@@ -157,7 +162,8 @@ targets:
   - agent: b
     waypoints: [{t: 1.0, p: [9, 0, 1]}]
 outputs: {log_rate: 25}
-)", "step.yaml", le);
+)",
+                                                "step.yaml", le);
   ASSERT_TRUE(le.ok()) << le.str();
   RunOptions o;
   o.out_dir = dir.file("out");
@@ -178,14 +184,30 @@ outputs: {log_rate: 25}
   const std::vector<std::string> lines = split(test::read_file(dir.file("out/log.csv")), '\n');
   ASSERT_EQ(lines.size(), 1u + 100u * 2u);
   const std::vector<std::string> head = split(lines[0], ',');
-  for (const char* col : {"t_s", "agent", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz", "vref_x_m",
-                          "r_x_m", "dsm_thrust", "dsm_walls", "dsm_agents", "dsm_active", "f1_N",
-                          "f4_N", "nearest_m", "wall_clearance_m", "violation"})
+  for (const char* col : {"t_s",
+                          "agent",
+                          "x_m",
+                          "y_m",
+                          "z_m",
+                          "qw",
+                          "qx",
+                          "qy",
+                          "qz",
+                          "vref_x_m",
+                          "r_x_m",
+                          "dsm_thrust",
+                          "dsm_walls",
+                          "dsm_agents",
+                          "dsm_active",
+                          "f1_N",
+                          "f4_N",
+                          "nearest_m",
+                          "wall_clearance_m",
+                          "violation"})
     EXPECT_NE(std::find(head.begin(), head.end(), col), head.end()) << col;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     // nearest_m may be empty, so count separators rather than non-empty fields.
-    EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','),
-              std::count(lines[0].begin(), lines[0].end(), ','))
+    EXPECT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), std::count(lines[0].begin(), lines[0].end(), ','))
         << "row " << i;
   }
   const std::vector<std::string> r1 = split(lines[1], ',');
@@ -197,10 +219,10 @@ outputs: {log_rate: 25}
   const auto col = [&](const char* name) {
     return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
   };
-  EXPECT_EQ(std::stod(last[col("r_x_m")]), 9.0);  // target r as given (infeasible)
+  EXPECT_EQ(std::stod(last[col("r_x_m")]), 9.0);           // target r as given (infeasible)
   EXPECT_LT(std::stod(last[col("vref_x_m")]), 2.0 - 0.1);  // applied reference stays in the room
-  const double qw = std::stod(last[col("qw")]), qx = std::stod(last[col("qx")]),
-               qy = std::stod(last[col("qy")]), qz = std::stod(last[col("qz")]);
+  const double qw = std::stod(last[col("qw")]), qx = std::stod(last[col("qx")]), qy = std::stod(last[col("qy")]),
+               qz = std::stod(last[col("qz")]);
   EXPECT_NEAR(qw * qw + qx * qx + qy * qy + qz * qz, 1.0, 1e-9);
 
   // Summary: violations, per-agent settling (a settles; b's target is outside the room).
@@ -216,14 +238,13 @@ outputs: {log_rate: 25}
   EXPECT_GT(s.real_time_factor, 1.0);
   EXPECT_GT(s.gov_time_max, 0.0);
   const std::string js = test::read_file(dir.file("out/summary.json"));
-  for (const char* key : {"\"violations\": 0", "\"min_separation_m\"", "\"min_wall_clearance_m\"",
-                          "\"settling_time_s\": null", "\"governor_time_mean_s\"",
-                          "\"governor_time_max_s\"", "\"real_time_factor\"", "\"per_agent\""})
+  for (const char* key :
+       {"\"violations\": 0", "\"min_separation_m\"", "\"min_wall_clearance_m\"", "\"settling_time_s\": null",
+        "\"governor_time_mean_s\"", "\"governor_time_max_s\"", "\"real_time_factor\"", "\"per_agent\""})
     EXPECT_NE(js.find(key), std::string::npos) << key;
   // No temporary files are left.
   for (const auto& e : std::filesystem::directory_iterator(dir.file("out")))
-    EXPECT_EQ(e.path().extension(), e.path().filename() == "log.csv" ? ".csv" : ".json")
-        << e.path();
+    EXPECT_EQ(e.path().extension(), e.path().filename() == "log.csv" ? ".csv" : ".json") << e.path();
 }
 
 TEST(RunOutputs, UnwritableOutputFolderFailsCleanly) {

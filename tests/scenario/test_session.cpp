@@ -105,7 +105,7 @@ TEST(Session, ScriptGateHoldsTheScriptAndAppliesItsBacklogWhenOpened) {
   s.set_script(false);
   EXPECT_FALSE(s.script_on());
   while (s.sim().time() < 1.4) s.step();
-  EXPECT_EQ(s.sim().targets()[0], Vec3(-0.8, 1.0, 1.0));  // the 1.2 s waypoint held back
+  EXPECT_EQ(s.sim().targets()[0], Vec3(-0.8, 1.0, 1.0));                  // the 1.2 s waypoint held back
   EXPECT_EQ(s.sim().targets()[1], sim::Simulation(sc.sim).targets()[1]);  // b's 0.6 s waypoint too
   s.set_script(true);
   EXPECT_EQ(s.sim().targets()[0], Vec3(0.6, -0.5, 1.2));  // backlog at once, before the next step

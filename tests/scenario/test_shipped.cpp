@@ -23,15 +23,14 @@ TEST_P(Shipped, RunsWithZeroViolations) {
   ASSERT_TRUE(run_scenario(sc, o, s, rerr)) << rerr;
   std::printf("%s", summary_text(s).c_str());
   EXPECT_GT(s.commands_applied, 0u);
-  EXPECT_EQ(s.violations, 0u) << "min separation " << s.min_separation << " m, min clearance "
-                              << s.min_clearance << " m";
+  EXPECT_EQ(s.violations, 0u) << "min separation " << s.min_separation << " m, min clearance " << s.min_clearance
+                              << " m";
   EXPECT_GE(s.min_clearance, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Assets, Shipped,
-                         ::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml",
-                                           "swap32.yaml", "cylinders.yaml", "crazyswarm_lab.yaml",
-                                           "swarm100.yaml", "swarm512.yaml"),
+                         ::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml", "swap32.yaml",
+                                           "cylinders.yaml", "crazyswarm_lab.yaml", "swarm100.yaml", "swarm512.yaml"),
                          [](const ::testing::TestParamInfo<const char*>& i) {
                            std::string n = i.param;
                            n = n.substr(0, n.find('.'));

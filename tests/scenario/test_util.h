@@ -15,8 +15,8 @@ struct TempDir {
   std::filesystem::path path;
   explicit TempDir(const std::string& tag) {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = "derg-scen-" + tag + "-" + (info ? std::string(info->name()) : "x") + "-" +
-                       std::to_string(::getpid());
+    std::string name =
+        "derg-scen-" + tag + "-" + (info ? std::string(info->name()) : "x") + "-" + std::to_string(::getpid());
     path = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path);
     std::filesystem::create_directories(path);
@@ -39,8 +39,6 @@ inline std::string read_file(const std::string& p) {
   return ss.str();
 }
 
-inline std::string asset(const std::string& name) {
-  return std::string(DERG_SOURCE_DIR) + "/assets/scenarios/" + name;
-}
+inline std::string asset(const std::string& name) { return std::string(DERG_SOURCE_DIR) + "/assets/scenarios/" + name; }
 
 }  // namespace derg::test

@@ -112,10 +112,12 @@ TEST(SceneBuilder, EachLayerAddsItsPrimitives) {
   b.options.layers.hud = true;
   b.build(cfg, rec, 640, 360, l);
   EXPECT_FALSE(l.rects.empty());
-  const bool has_time = std::any_of(l.texts.begin(), l.texts.end(),
-                                    [](const scene::Text2D& t) { return t.text.find("t = 1.25 s") != std::string::npos; });
+  const bool has_time = std::any_of(l.texts.begin(), l.texts.end(), [](const scene::Text2D& t) {
+    return t.text.find("t = 1.25 s") != std::string::npos;
+  });
   EXPECT_TRUE(has_time);
-  const bool has_name = std::any_of(l.texts.begin(), l.texts.end(), [](const scene::Text2D& t) { return t.text == "cf2"; });
+  const bool has_name =
+      std::any_of(l.texts.begin(), l.texts.end(), [](const scene::Text2D& t) { return t.text == "cf2"; });
   EXPECT_TRUE(has_name);
 }
 
@@ -147,9 +149,9 @@ TEST(SceneBuilder, SafetyColourGoesRedWithMarginAndViolation) {
   auto cfg = config(3);
   cfg.governor.protocol = governor::Protocol::Spheres;
   auto rec = record(cfg);
-  rec.agents[0].gov.delta = cfg.governor.kappa;        // full margin
-  rec.agents[1].gov.delta = 0.0;                       // no margin
-  rec.agents[2].gov.delta = cfg.governor.kappa;        // full margin but violated
+  rec.agents[0].gov.delta = cfg.governor.kappa;  // full margin
+  rec.agents[1].gov.delta = 0.0;                 // no margin
+  rec.agents[2].gov.delta = cfg.governor.kappa;  // full margin but violated
   rec.agents[2].violation = true;
   SceneBuilder b;
   b.options.layers = none();
@@ -288,7 +290,7 @@ TEST(SceneBuilder, TrailsAreThinnedToTheSegmentBudget) {
   }
   DrawList l;
   b.build(cfg, rec, 640, 360, l);
-  EXPECT_EQ(l.lines.size(), 40u);  // within budget: every segment
+  EXPECT_EQ(l.lines.size(), 40u);     // within budget: every segment
   b.options.max_trail_segments = 10;  // 5 per agent: every 4th point
   b.build(cfg, rec, 640, 360, l);
   ASSERT_EQ(l.lines.size(), 10u);

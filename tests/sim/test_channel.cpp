@@ -74,7 +74,7 @@ TEST(RadioChannel, DelaysMessagesByWholeGovernorSteps) {
   EXPECT_EQ(ch.delay_steps(), 5);
   ch.reset(2);
   ch.seed(s.input(), 0);
-  EXPECT_EQ(stamp_from(ch, 0, 1), 0.0);  // the seed: everyone's message at t = 0
+  EXPECT_EQ(stamp_from(ch, 0, 1), 0.0);      // the seed: everyone's message at t = 0
   for (std::uint64_t k = 0; k <= 40; ++k) {  // the simulation exchanges from step 0 on
     s.exchange(ch, k);
     // After the exchange of step k the receivers hold what was sent at k − 5 (the seed before).
@@ -139,8 +139,8 @@ TEST(RadioChannel, SpheresFilterOutWhatCannotAct) {
   for (std::uint64_t k = 0; k <= 5; ++k) s.exchange(ch, k);
   const double t_read = 6 * kTs;
   for (int j : {1, 2}) {
-    const bool acts =
-        governor::neighbour_can_act(*s.model, s.gov[0].v, s.gov[j].last_msg.v, s.gov[j].last_msg.stamp, t_read, kTs, false);
+    const bool acts = governor::neighbour_can_act(*s.model, s.gov[0].v, s.gov[j].last_msg.v, s.gov[j].last_msg.stamp,
+                                                  t_read, kTs, false);
     EXPECT_EQ(stamp_from(ch, 0, j) >= 0.0, acts) << "sender " << j;
   }
   EXPECT_GE(stamp_from(ch, 0, 1), 0.0);

@@ -183,13 +183,12 @@ TEST(FlightModes, ADroneLandingAboveAnotherNeverDescendsOntoIt) {
   // constraint and the touch-down column check keep a off b: it is pushed aside or waits above.
   for (const char* proto : {"spheres", "tubes"}) {
     SCOPED_TRACE(proto);
-    const Scenario sc = load(std::string(
-                                 "version: 1\n"
-                                 "room: {min: [-2, -2, 0], max: [2, 2, 2.5]}\n"
-                                 "agents:\n"
-                                 "  - {name: a, position: [0.05, 0, 1.15]}\n"
-                                 "  - {name: b, position: [0, 0, 0.6]}\n"
-                                 "governor: {protocol: ") +
+    const Scenario sc = load(std::string("version: 1\n"
+                                         "room: {min: [-2, -2, 0], max: [2, 2, 2.5]}\n"
+                                         "agents:\n"
+                                         "  - {name: a, position: [0.05, 0, 1.15]}\n"
+                                         "  - {name: b, position: [0, 0, 0.6]}\n"
+                                         "governor: {protocol: ") +
                              proto + "}\n");
     sim::Simulation sim(sc.sim);
     sim.run_until(0.5);
@@ -206,11 +205,12 @@ TEST(FlightModes, ADroneLandingAboveAnotherNeverDescendsOntoIt) {
       min_d = std::min(min_d, (sim.states()[0].p - sim.states()[1].p).norm());
     }
     const Vec3 a = sim.states()[0].p, b = sim.states()[1].p;
-    std::printf("%s: after 5 s a at (%.2f, %.2f, %.2f) %s; at the end a (%.2f, %.2f, %.2f) %s, b (%.2f, %.2f, %.2f) %s; "
-                "closest centres %.3f m\n",
-                proto, a_mid.x(), a_mid.y(), a_mid.z(), "", a.x(), a.y(), a.z(),
-                sim.mode(0) == sim::FlightMode::Disarmed ? "landed" : "flying", b.x(), b.y(), b.z(),
-                sim.mode(1) == sim::FlightMode::Disarmed ? "landed" : "flying", min_d);
+    std::printf(
+        "%s: after 5 s a at (%.2f, %.2f, %.2f) %s; at the end a (%.2f, %.2f, %.2f) %s, b (%.2f, %.2f, %.2f) %s; "
+        "closest centres %.3f m\n",
+        proto, a_mid.x(), a_mid.y(), a_mid.z(), "", a.x(), a.y(), a.z(),
+        sim.mode(0) == sim::FlightMode::Disarmed ? "landed" : "flying", b.x(), b.y(), b.z(),
+        sim.mode(1) == sim::FlightMode::Disarmed ? "landed" : "flying", min_d);
     EXPECT_GE(min_d, 2.0 * sc.sim.agent_radius);
     EXPECT_EQ(sim.violation_count(), 0u);
     // Neither rests on the other: a drone on the floor is at least 2R from the other's centre.

@@ -452,78 +452,78 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
 // is not a subset of the interaction radius (nor the reverse); the flight is the same either way.
 TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
   for (const bool adaptive : {false, true}) {
-  for (const double loss : {0.0, 0.1}) {
-    SCOPED_TRACE(loss);
-    SCOPED_TRACE(adaptive);
-    sim::SimConfig c;
-    c.governor.protocol = governor::Protocol::Spheres;
-    c.governor.sphere_adaptive = adaptive;
-    c.governor.sphere_radius = adaptive ? 0.4 : 0.2;
-    c.channel.delay = 0.004;
-    c.channel.loss = loss;
-    c.world.room.min = Vec3(-3.5, -3.5, 0.0);
-    c.world.room.max = Vec3(3.5, 3.5, 2.5);
-    for (int i = 0; i < 144; ++i) {
-      sim::AgentSetup a;
-      a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
-      c.agents.push_back(a);
-    }
-    sim::SimConfig all_cfg = c;
-    all_cfg.deliver_all_in_radius = true;
-    sim::Simulation a(c), b(all_cfg);
-    for (int i = 0; i < a.num_agents(); ++i) {
-      const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
-      a.set_target(i, r);
-      b.set_target(i, r);
-    }
-    const bool events = loss == 0.0;
-    std::size_t in_a = 0, in_b = 0;
-    for (int k = 0; k < 600; ++k) {
-      if (events && k == 200) {  // a run-time change that widens the influence margin
-        governor::GovernorConfig g = c.governor;
-        g.zeta_a = 0.5;
-        ASSERT_EQ(a.set_governor_config(g), "");
-        ASSERT_EQ(b.set_governor_config(g), "");
+    for (const double loss : {0.0, 0.1}) {
+      SCOPED_TRACE(loss);
+      SCOPED_TRACE(adaptive);
+      sim::SimConfig c;
+      c.governor.protocol = governor::Protocol::Spheres;
+      c.governor.sphere_adaptive = adaptive;
+      c.governor.sphere_radius = adaptive ? 0.4 : 0.2;
+      c.channel.delay = 0.004;
+      c.channel.loss = loss;
+      c.world.room.min = Vec3(-3.5, -3.5, 0.0);
+      c.world.room.max = Vec3(3.5, 3.5, 2.5);
+      for (int i = 0; i < 144; ++i) {
+        sim::AgentSetup a;
+        a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
+        c.agents.push_back(a);
       }
-      if (events && k == 300) {  // land one agent, then re-arm it where it is
-        a.land(5);
-        b.land(5);
-      }
-      if (events && k == 400) {
-        a.arm(5);
-        b.arm(5);
-        a.set_target(5, Vec3(0.0, 0.0, 1.5));
-        b.set_target(5, Vec3(0.0, 0.0, 1.5));
-      }
-      a.step();
-      b.step();
-      ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
-      ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
+      sim::SimConfig all_cfg = c;
+      all_cfg.deliver_all_in_radius = true;
+      sim::Simulation a(c), b(all_cfg);
       for (int i = 0; i < a.num_agents(); ++i) {
-        const auto& ia = a.inbox(i);
-        const auto& ib = b.inbox(i);
-        in_a += ia.size();
-        in_b += ib.size();
-        // What was delivered is a subset of everything in radius.
-        std::size_t m = 0;
-        for (const auto& msg : ia) {
-          if (adaptive) break;
-          while (m < ib.size() && ib[m].sender < msg.sender) ++m;
-          ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
-          ASSERT_EQ(ib[m].sender, msg.sender);
-          ASSERT_EQ(ib[m].stamp, msg.stamp);
+        const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
+        a.set_target(i, r);
+        b.set_target(i, r);
+      }
+      const bool events = loss == 0.0;
+      std::size_t in_a = 0, in_b = 0;
+      for (int k = 0; k < 600; ++k) {
+        if (events && k == 200) {  // a run-time change that widens the influence margin
+          governor::GovernorConfig g = c.governor;
+          g.zeta_a = 0.5;
+          ASSERT_EQ(a.set_governor_config(g), "");
+          ASSERT_EQ(b.set_governor_config(g), "");
+        }
+        if (events && k == 300) {  // land one agent, then re-arm it where it is
+          a.land(5);
+          b.land(5);
+        }
+        if (events && k == 400) {
+          a.arm(5);
+          b.arm(5);
+          a.set_target(5, Vec3(0.0, 0.0, 1.5));
+          b.set_target(5, Vec3(0.0, 0.0, 1.5));
+        }
+        a.step();
+        b.step();
+        ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+        ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
+        for (int i = 0; i < a.num_agents(); ++i) {
+          const auto& ia = a.inbox(i);
+          const auto& ib = b.inbox(i);
+          in_a += ia.size();
+          in_b += ib.size();
+          // What was delivered is a subset of everything in radius.
+          std::size_t m = 0;
+          for (const auto& msg : ia) {
+            if (adaptive) break;
+            while (m < ib.size() && ib[m].sender < msg.sender) ++m;
+            ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
+            ASSERT_EQ(ib[m].sender, msg.sender);
+            ASSERT_EQ(ib[m].stamp, msg.stamp);
+          }
         }
       }
+      // Fixed spheres: the filter leaves out most of the interaction radius, but not everything.
+      // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
+      // interaction radius: no saving is claimed for them.
+      EXPECT_GT(in_a, 0u);
+      if (!adaptive) {
+        EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+      }
+      std::printf("adaptive %d, loss %.1f: %zu of %zu messages delivered\n", adaptive, loss, in_a, in_b);
     }
-    // Fixed spheres: the filter leaves out most of the interaction radius, but not everything.
-    // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
-    // interaction radius: no saving is claimed for them.
-    EXPECT_GT(in_a, 0u);
-    if (!adaptive) {
-      EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
-    }
-    std::printf("adaptive %d, loss %.1f: %zu of %zu messages delivered\n", adaptive, loss, in_a, in_b);
-  }
   }
 }
 
@@ -587,4 +587,3 @@ TEST(Landing, ColumnCheckSeesATubePassingUnderneath) {
   EXPECT_FALSE(sim::landing_column_clear(ref, 0.5, 0.1, 0, box));
   EXPECT_TRUE(sim::landing_column_clear(ref, 0.5, 0.1, 1, box));
 }
-

@@ -182,8 +182,7 @@ struct Rig {
     EXPECT_TRUE(cam.project(x, w, h, p));
     return p;
   }
-  MouseTeleop::Output frame(const scene::Vec2& p, bool down, bool shift = false, double wheel = 0.0,
-                            bool free = true) {
+  MouseTeleop::Output frame(const scene::Vec2& p, bool down, bool shift = false, double wheel = 0.0, bool free = true) {
     InputEvents ev;
     ev.mouse_x = p.x();
     ev.mouse_y = p.y();
@@ -322,9 +321,10 @@ TEST(MouseTeleop, TargetsStayInsideTheBounds) {
 TEST(EventScript, ParsesAndReportsTheLine) {
   EventScript s;
   std::string err;
-  ASSERT_TRUE(parse_event_script("fixed_dt 0.02\nat 3 move 10 20\nat 1 key Space # pause\n"
-                                 "at 5 move_world 1 2 3\nat 6 screenshot /tmp/x.png\nat 7 quit\n",
-                                 "s.txt", s, err))
+  ASSERT_TRUE(
+      parse_event_script("fixed_dt 0.02\nat 3 move 10 20\nat 1 key Space # pause\n"
+                         "at 5 move_world 1 2 3\nat 6 screenshot /tmp/x.png\nat 7 quit\n",
+                         "s.txt", s, err))
       << err;
   EXPECT_DOUBLE_EQ(s.fixed_dt, 0.02);
   ASSERT_EQ(s.actions.size(), 5u);

@@ -27,8 +27,7 @@ TEST(NeighbourGrid, MatchesBruteForce) {
 }
 
 TEST(NeighbourGrid, SurvivesNonFiniteAndFarPoints) {
-  std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(1e300, 0, 0),
-                        Vec3(std::nan(""), 0, 0)};
+  std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(1e300, 0, 0), Vec3(std::nan(""), 0, 0)};
   world::NeighbourGrid g;
   g.build(pts, 0.5);
   std::vector<int> got;

@@ -54,14 +54,14 @@ class DsmCompare {
 
  private:
   struct Track {
-    std::vector<Vec3> r;              // targets at the latest change
-    double t_change = 0.0;            // s
-    std::optional<double> arrival;    // s after t_change
-    bool changed = false;             // a change was seen
+    std::vector<Vec3> r;            // targets at the latest change
+    double t_change = 0.0;          // s
+    std::optional<double> arrival;  // s after t_change
+    bool changed = false;           // a change was seen
   };
   scenario::Session* main_;
   std::array<governor::DsmType, kViews> dsm_{};
-  int main_view_ = 0;                                  // the view the caller's sim shows
+  int main_view_ = 0;                                              // the view the caller's sim shows
   std::array<std::unique_ptr<scenario::Session>, kViews> copies_;  // null at main_view_
   std::array<scene::SceneBuilder, kViews> builders_;
   std::array<Track, kViews> track_;

@@ -9,10 +9,10 @@
 #include <imgui.h>
 
 #include <algorithm>
-#include <csignal>
 #include <chrono>
-#include <cstdio>
+#include <csignal>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <vector>
@@ -21,7 +21,7 @@ namespace derg::gui {
 
 namespace {
 
-std::string g_glfw_error;  // last GLFW error message (GLFW reports through a C callback)
+std::string g_glfw_error;               // last GLFW error message (GLFW reports through a C callback)
 volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: close the window cleanly (settings saved)
 
 void on_signal(int) { g_stop = 1; }

@@ -141,8 +141,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   // Scenario.
   if (!open_scenario(opt_.scenario, error)) return false;
   if (opt_.lesson >= 0 && !open_lesson(opt_.lesson, error)) return false;
-  std::snprintf(path_buf_, sizeof path_buf_, "%s",
-                opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
+  std::snprintf(path_buf_, sizeof path_buf_, "%s", opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
   std::snprintf(inputs_buf_, sizeof inputs_buf_, "inputs.csv");
   std::snprintf(shot_buf_, sizeof shot_buf_, "derg-screenshot.png");
   std::snprintf(video_buf_, sizeof video_buf_, "derg-video.mp4");
@@ -220,7 +219,8 @@ bool GuiApp::open_lesson(int index, std::string& error) {
       return false;
     }
     // The three views need the window: the side panels are hidden while the lesson is open.
-    panels_before_compare_ = {settings_.show_controls, settings_.show_safety, settings_.show_plots, settings_.show_phase};
+    panels_before_compare_ = {settings_.show_controls, settings_.show_safety, settings_.show_plots,
+                              settings_.show_phase};
     settings_.show_controls = settings_.show_safety = settings_.show_plots = settings_.show_phase = false;
     camera_framed_ = false;
   }
@@ -260,9 +260,9 @@ void GuiApp::reset() {
 void GuiApp::select(std::vector<int> agents) {
   std::sort(agents.begin(), agents.end());
   agents.erase(std::unique(agents.begin(), agents.end()), agents.end());
-  agents.erase(std::remove_if(agents.begin(), agents.end(),
-                              [&](int a) { return a < 0 || a >= simulation().num_agents(); }),
-               agents.end());
+  agents.erase(
+      std::remove_if(agents.begin(), agents.end(), [&](int a) { return a < 0 || a >= simulation().num_agents(); }),
+      agents.end());
   selection_ = std::move(agents);
 }
 
@@ -366,7 +366,10 @@ void GuiApp::apply_script(InputEvents& ev, int w, int h) {
   while (script_pos_ < script_.actions.size() && script_.actions[script_pos_].frame <= frame_) {
     const auto& a = script_.actions[script_pos_++];
     switch (a.kind) {
-      case K::Move: s.mouse_x = a.x; s.mouse_y = a.y; break;
+      case K::Move:
+        s.mouse_x = a.x;
+        s.mouse_y = a.y;
+        break;
       case K::MoveWorld: {
         scene::Vec2 px;
         if (camera_.project(a.world, w, h, px)) {
@@ -375,8 +378,12 @@ void GuiApp::apply_script(InputEvents& ev, int w, int h) {
         }
         break;
       }
-      case K::Down: s.mouse_down[static_cast<std::size_t>(a.button)] = true; break;
-      case K::Up: s.mouse_down[static_cast<std::size_t>(a.button)] = false; break;
+      case K::Down:
+        s.mouse_down[static_cast<std::size_t>(a.button)] = true;
+        break;
+      case K::Up:
+        s.mouse_down[static_cast<std::size_t>(a.button)] = false;
+        break;
       case K::Key:
         s.presses.push_back({a.key, false});
         s.keys_down.set(static_cast<std::size_t>(a.key));
@@ -390,11 +397,21 @@ void GuiApp::apply_script(InputEvents& ev, int w, int h) {
         s.keys_down.reset(static_cast<std::size_t>(a.key));
         held_keys_.erase(a.key);
         break;
-      case K::Shift: s.shift = a.on; break;
-      case K::Ctrl: s.ctrl = a.on; break;
-      case K::Wheel: s.wheel += a.amount; break;
-      case K::Screenshot: pending_shots_.push_back(a.path); break;
-      case K::Quit: quit_after_frame_ = true; break;
+      case K::Shift:
+        s.shift = a.on;
+        break;
+      case K::Ctrl:
+        s.ctrl = a.on;
+        break;
+      case K::Wheel:
+        s.wheel += a.amount;
+        break;
+      case K::Screenshot:
+        pending_shots_.push_back(a.path);
+        break;
+      case K::Quit:
+        quit_after_frame_ = true;
+        break;
     }
   }
   // The script replaces mouse and keyboard; the real gamepad and close button still count.
@@ -423,7 +440,8 @@ void GuiApp::feed_imgui(const InputEvents& ev, int w, int h, double dt) {
   io.KeyCtrl = ev.ctrl;
   io.KeyAlt = ev.alt;
   io.KeySuper = ev.super;
-  for (int k = 0; k < teleop::kKeyCount && k < 512; ++k) io.KeysDown[k] = ev.keys_down.test(static_cast<std::size_t>(k));
+  for (int k = 0; k < teleop::kKeyCount && k < 512; ++k)
+    io.KeysDown[k] = ev.keys_down.test(static_cast<std::size_t>(k));
   // A press and release inside one frame still reaches ImGui as a press.
   for (const auto& p : ev.presses)
     if (p.key >= 0 && p.key < 512) io.KeysDown[p.key] = true;
@@ -447,12 +465,15 @@ void GuiApp::global_keys(const InputEvents& ev) {
     ++step_requests_;
   }
   if (ev.pressed(kKeyEqual) || ev.pressed(kKeyKpAdd)) settings_.speed = std::min(16.0, settings_.speed * 2.0);
-  if (ev.pressed(kKeyMinus) || ev.pressed(kKeyKpSubtract)) settings_.speed = std::max(1.0 / 16.0, settings_.speed / 2.0);
+  if (ev.pressed(kKeyMinus) || ev.pressed(kKeyKpSubtract))
+    settings_.speed = std::max(1.0 / 16.0, settings_.speed / 2.0);
   if (ev.pressed(kKeyF1)) settings_.show_help = !settings_.show_help;
   if (ev.pressed(kKeyBackspace)) reset();
   if (ev.pressed(kKeyG)) {
     set_governor(simulation().config().governor, !simulation().config().use_governor);
-    notify(simulation().config().use_governor ? "governor ON" : "governor OFF: direct mode, the drones fly straight at the targets", 4.0);
+    notify(simulation().config().use_governor ? "governor ON"
+                                              : "governor OFF: direct mode, the drones fly straight at the targets",
+           4.0);
   }
   if (ev.pressed(kKeyEscape)) select({});
   if (ev.pressed(kKeyF9)) {
@@ -477,10 +498,18 @@ void GuiApp::set_camera_preset(int which, int w, int h) {
   const int vw = dsm_compare_ ? w / DsmCompare::kViews : w;  // one view of the comparison
   const double aspect = h > 0 ? static_cast<double>(vw) / h : 1.6;
   switch (which) {
-    case 1: camera_ = scene::Camera::top(c, extent); break;
-    case 2: camera_ = scene::Camera::front(c, extent); break;
-    case 3: camera_ = scene::Camera::side(c, extent); break;
-    default: camera_ = scene::SceneBuilder::default_camera(simulation().config(), aspect); break;
+    case 1:
+      camera_ = scene::Camera::top(c, extent);
+      break;
+    case 2:
+      camera_ = scene::Camera::front(c, extent);
+      break;
+    case 3:
+      camera_ = scene::Camera::side(c, extent);
+      break;
+    default:
+      camera_ = scene::SceneBuilder::default_camera(simulation().config(), aspect);
+      break;
   }
 }
 
@@ -543,7 +572,8 @@ void GuiApp::set_play_script(bool on) {
 
 void GuiApp::set_governor(const governor::GovernorConfig& g, bool on) {
   // One command per changed setting, each applied and recorded as `derg run --inputs` replays it.
-  for (const auto& c : scenario::governor_changes(simulation().time(), simulation().config(), simulation().config().use_governor, g, on))
+  for (const auto& c : scenario::governor_changes(simulation().time(), simulation().config(),
+                                                  simulation().config().use_governor, g, on))
     if (!command(c)) break;
 }
 
@@ -551,7 +581,8 @@ void GuiApp::take_off_all() {
   // Motors on again for drones that landed or were stopped, then a target above each.
   const double z = simulation().config().world.room.min.z() + operator_.mapping().take_off_height;
   for (int i = 0; i < simulation().num_agents(); ++i) {
-    if (simulation().mode(i) != sim::FlightMode::Flying) command(scenario::agent_command(0.0, scenario::CommandKind::Arm, i));
+    if (simulation().mode(i) != sim::FlightMode::Flying)
+      command(scenario::agent_command(0.0, scenario::CommandKind::Arm, i));
     const Vec3 p = simulation().states()[static_cast<std::size_t>(i)].p;
     set_target(i, Vec3(p.x(), p.y(), std::max(z, p.z())));
   }
@@ -561,7 +592,8 @@ void GuiApp::take_off_all() {
 void GuiApp::land_all() {
   // Each drone lands under its reference: the governor takes it down to its floor margin, then
   // it goes straight down at a bounded speed and its motors stop on the floor.
-  for (int i = 0; i < simulation().num_agents(); ++i) command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
+  for (int i = 0; i < simulation().num_agents(); ++i)
+    command(scenario::agent_command(0.0, scenario::CommandKind::Land, i));
   notify("land: all drones down to the floor, motors off on touch-down (take off to fly again)", 4.0);
 }
 
@@ -571,7 +603,9 @@ void GuiApp::emergency_stop() {
   estop_ = true;
   for (int i = 0; i < simulation().num_agents(); ++i)
     command(scenario::agent_command(0.0, scenario::CommandKind::EmergencyStop, i));
-  notify("EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)", 6.0);
+  notify(
+      "EMERGENCY STOP: motors off, the drones fall; teleop locked (stop control twice again or Release; then take off)",
+      6.0);
 }
 
 void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
@@ -587,7 +621,8 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   const InputEvents& ev = dsm_compare_ ? ev_view : ev_in;
   const int n = simulation().num_agents();
   std::vector<Vec3> bodies(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) bodies[static_cast<std::size_t>(i)] = simulation().states()[static_cast<std::size_t>(i)].p;
+  for (int i = 0; i < n; ++i)
+    bodies[static_cast<std::size_t>(i)] = simulation().states()[static_cast<std::size_t>(i)].p;
   const std::vector<Vec3>& targets = simulation().targets();
   const auto& room = simulation().config().world.room;
 
@@ -707,7 +742,8 @@ void GuiApp::sample_history() {
   if (hist_dsm_.size() != rec.agents.size()) hist_dsm_.assign(rec.agents.size(), {});
   for (std::size_t i = 0; i < rec.agents.size(); ++i) {
     std::array<float, governor::kDsmCount + 1> s{};
-    for (int k = 0; k < governor::kDsmCount; ++k) s[static_cast<std::size_t>(k)] = static_cast<float>(rec.agents[i].gov.dsm[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < governor::kDsmCount; ++k)
+      s[static_cast<std::size_t>(k)] = static_cast<float>(rec.agents[i].gov.dsm[static_cast<std::size_t>(k)]);
     s[governor::kDsmCount] = static_cast<float>(rec.agents[i].gov.delta);
     auto& h = hist_dsm_[i];
     h.push_back(s);
@@ -753,7 +789,8 @@ void GuiApp::build_scene(int w, int h) {
   for (int a : selection_) {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(a)].p;
     list_.spheres.push_back({p, ring, {1.0f, 1.0f, 1.0f, 1.0f}, true});
-    list_.spheres.push_back({simulation().targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
+    list_.spheres.push_back(
+        {simulation().targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
   }
   if (mouse_.hover() >= 0 && !mouse_.dragging()) {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(mouse_.hover())].p;
@@ -786,8 +823,10 @@ bool GuiApp::ensure_view_targets(int w, int h, std::string& error) {
     glBindRenderbuffer(GL_RENDERBUFFER, view_depth_[static_cast<std::size_t>(k)]);
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, view_fbo_[static_cast<std::size_t>(k)]);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, view_tex_[static_cast<std::size_t>(k)], 0);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, view_depth_[static_cast<std::size_t>(k)]);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, view_tex_[static_cast<std::size_t>(k)],
+                           0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                              view_depth_[static_cast<std::size_t>(k)]);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       error = "the view framebuffer is incomplete";
       release_view_targets();

@@ -43,7 +43,7 @@ struct ImDrawData;
 namespace derg::ui {
 class GlRenderer;
 class VideoPipe;
-}
+}  // namespace derg::ui
 
 namespace derg::gui {
 
@@ -59,20 +59,20 @@ struct GuiOptions {
 
 // What the window loop should do after a frame.
 struct FrameResult {
-  bool quit = false;         // the script or the user asked to quit
-  int exit_code = 0;         // for quit
-  bool idle = false;         // nothing changes without input (paused, no drag): may wait for events
+  bool quit = false;  // the script or the user asked to quit
+  int exit_code = 0;  // for quit
+  bool idle = false;  // nothing changes without input (paused, no drag): may wait for events
 };
 
 // Rolling per-frame timing, ms.
 struct FrameTimes {
-  double frame_ms = 0.0;   // whole frame() call (CPU side, before buffer swap)
-  double sim_ms = 0.0;     // simulation stepping
-  double scene_ms = 0.0;   // scene building + 3-D render submission
+  double frame_ms = 0.0;        // whole frame() call (CPU side, before buffer swap)
+  double sim_ms = 0.0;          // simulation stepping
+  double scene_ms = 0.0;        // scene building + 3-D render submission
   double scene_build_ms = 0.0;  // of which building the draw list
-  double ui_ms = 0.0;      // ImGui build + render
-  double ui_build_ms = 0.0;  // of which building the panels (the rest is ImGui's GL draw)
-  double avg_frame_ms = 0.0;  // exponential average of frame_ms
+  double ui_ms = 0.0;           // ImGui build + render
+  double ui_build_ms = 0.0;     // of which building the panels (the rest is ImGui's GL draw)
+  double avg_frame_ms = 0.0;    // exponential average of frame_ms
 };
 
 class GuiApp {
@@ -140,9 +140,9 @@ class GuiApp {
 
   // Plot history: one sample per `history_dt` of simulated time.
   struct Sample {
-    double t = 0;                                   // s
-    double min_sep = 0;                             // smallest pair distance minus 2R, m
-    double min_clear = 0;                           // smallest wall clearance, m
+    double t = 0;          // s
+    double min_sep = 0;    // smallest pair distance minus 2R, m
+    double min_clear = 0;  // smallest wall clearance, m
   };
 
  private:
@@ -160,8 +160,8 @@ class GuiApp {
   void after_load();
   // drawing
   void build_scene(int w, int h);
-  void render_scene(int w, int h);  // the 3-D view(s) into the bound framebuffer
-  void end_compare();               // leaves the DSM comparison, panels as before
+  void render_scene(int w, int h);                             // the 3-D view(s) into the bound framebuffer
+  void end_compare();                                          // leaves the DSM comparison, panels as before
   bool ensure_view_targets(int w, int h, std::string& error);  // the comparison's view textures
   void release_view_targets();
   void draw_panels(int w, int h);
@@ -183,13 +183,13 @@ class GuiApp {
   // The simulation with the scenario's script, its gate and the operator commands recorded
   // (session.h): the same unit `derg run --inputs` replays a recording with.
   std::unique_ptr<scenario::Session> session_;
-  int lesson_ = -1;                 // open lesson, −1: none
-  std::string scenario_path_;       // where the scenario came from ("" embedded / lesson)
+  int lesson_ = -1;            // open lesson, −1: none
+  std::string scenario_path_;  // where the scenario came from ("" embedded / lesson)
 
   scene::Camera camera_;
   bool camera_framed_ = false;
   scene::DrawList list_;
-  scene::SceneBuilder builder_;     // scene options and trails
+  scene::SceneBuilder builder_;         // scene options and trails
   double last_mx_ = -1, last_my_ = -1;  // cursor last frame, px
   bool orbiting_ = false, panning_ = false;
   std::deque<std::array<float, 2>> phase_trail_;  // recent (e, ė) of the selected drone
@@ -199,28 +199,28 @@ class GuiApp {
   teleop::OperatorInput operator_;
   teleop::Intent intent_;
   std::vector<int> selection_;
-  bool estop_ = false;              // emergency stop given: motors off, teleop locked until released
-  std::unique_ptr<DsmCompare> dsm_compare_;  // lesson 4: the copies with the other DSM types
+  bool estop_ = false;                           // emergency stop given: motors off, teleop locked until released
+  std::unique_ptr<DsmCompare> dsm_compare_;      // lesson 4: the copies with the other DSM types
   std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
-  scene::DrawList compare_list_;    // scratch list of a copy's view
+  scene::DrawList compare_list_;                 // scratch list of a copy's view
   // The comparison's views: each drawn into its own texture (GL names), shown by ImGui's
   // background draw list in its third of the window (works with any window framebuffer, MSAA too).
   std::array<unsigned, 3> view_fbo_{}, view_tex_{}, view_depth_{};
-  int view_w_ = 0, view_h_ = 0;       // size of each view texture, px
+  int view_w_ = 0, view_h_ = 0;        // size of each view texture, px
   governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
-  teleop::GamepadState last_pad_;   // gamepad seen last frame (status bar)
-  bool wheel_used_ = false;         // the wheel moved a target this frame (no zoom)
+  teleop::GamepadState last_pad_;      // gamepad seen last frame (status bar)
+  bool wheel_used_ = false;            // the wheel moved a target this frame (no zoom)
 
   // stepping
   bool paused_ = false;
-  int step_requests_ = 0;           // single steps asked while paused
-  double accum_ = 0.0;              // s of sim time owed to real time
-  double rtf_ = 1.0;                // measured real-time factor
+  int step_requests_ = 0;  // single steps asked while paused
+  double accum_ = 0.0;     // s of sim time owed to real time
+  double rtf_ = 1.0;       // measured real-time factor
   double rtf_sim_ = 0.0, rtf_wall_ = 0.0;
-  double min_sep_sampled_ = 1e9;    // closest pair of the plot samples (all pairs of a small swarm), m
+  double min_sep_sampled_ = 1e9;  // closest pair of the plot samples (all pairs of a small swarm), m
 
   // history for plots (ring of the last settings_.plot_seconds)
-  double history_dt_ = 0.02;        // s between samples
+  double history_dt_ = 0.02;  // s between samples
   double next_sample_t_ = 0.0;
   std::deque<Sample> hist_;
   std::vector<std::deque<std::array<float, governor::kDsmCount + 1>>> hist_dsm_;  // per agent: terms + Δ
@@ -230,7 +230,7 @@ class GuiApp {
   bool have_script_ = false;
   std::size_t script_pos_ = 0;
   teleop::InputEvents script_state_;
-  std::set<int> held_keys_;         // keys the script holds down
+  std::set<int> held_keys_;  // keys the script holds down
   std::vector<std::string> pending_shots_;
   bool quit_after_frame_ = false;
 
@@ -240,8 +240,8 @@ class GuiApp {
   std::vector<unsigned char> pixels_;
 
   // UI transient state
-  std::string notice_;              // one-line status shown at the bottom
-  double notice_time_ = 0.0;        // s left to show it
+  std::string notice_;        // one-line status shown at the bottom
+  double notice_time_ = 0.0;  // s left to show it
   char path_buf_[512] = {};
   char inputs_buf_[512] = {};
   char shot_buf_[512] = {};

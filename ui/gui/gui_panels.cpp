@@ -104,8 +104,8 @@ struct Series {
 };
 
 // Several series over a common x range in one frame, with y grid lines and a legend.
-void multi_plot(const char* id, const std::vector<Series>& series, float ymin, float ymax,
-                float height, const char* unit, double t0, double t1) {
+void multi_plot(const char* id, const std::vector<Series>& series, float ymin, float ymax, float height,
+                const char* unit, double t0, double t1) {
   const float width = ImGui::GetContentRegionAvail().x;
   const ImVec2 p = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton(id, ImVec2(width, height));
@@ -123,7 +123,8 @@ void multi_plot(const char* id, const std::vector<Series>& series, float ymin, f
     std::snprintf(buf, sizeof buf, "%.2f", v);
     dl->AddText(ImVec2(p.x, y - 7.0f), IM_COL32(170, 170, 170, 255), buf);
   }
-  if (ymin < 0.0f && ymax > 0.0f) dl->AddLine(ImVec2(a.x, ypx(0.0f)), ImVec2(b.x, ypx(0.0f)), IM_COL32(200, 80, 80, 200), 1.5f);
+  if (ymin < 0.0f && ymax > 0.0f)
+    dl->AddLine(ImVec2(a.x, ypx(0.0f)), ImVec2(b.x, ypx(0.0f)), IM_COL32(200, 80, 80, 200), 1.5f);
   for (const Series& s : series) {
     const std::size_t n = s.y.size();
     if (n < 2) continue;
@@ -258,7 +259,8 @@ void Panels::controls(GuiApp& a) {
     float sp = static_cast<float>(std::log2(a.settings_.speed));
     char lbl[32];
     std::snprintf(lbl, sizeof lbl, "speed %.3gx", a.settings_.speed);
-    if (ImGui::SliderFloat("##speed", &sp, -4.0f, 4.0f, lbl)) a.settings_.speed = std::pow(2.0, std::round(sp * 2.0) / 2.0);
+    if (ImGui::SliderFloat("##speed", &sp, -4.0f, 4.0f, lbl))
+      a.settings_.speed = std::pow(2.0, std::round(sp * 2.0) / 2.0);
     ImGui::SameLine();
     ImGui::TextDisabled("(+/-)");
   }
@@ -287,14 +289,17 @@ void Panels::controls(GuiApp& a) {
     }
     if (!a.estop_ && ImGui::IsItemHovered()) ImGui::SetTooltip("Emergency stop: motors off at once, the drones fall.");
     ImGui::PopStyleColor();
-    if (a.intent_.take_off_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
-    if (a.intent_.land_progress > 0) ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
+    if (a.intent_.take_off_progress > 0)
+      ImGui::ProgressBar(static_cast<float>(a.intent_.take_off_progress), ImVec2(-1, 0), "take off: keep holding");
+    if (a.intent_.land_progress > 0)
+      ImGui::ProgressBar(static_cast<float>(a.intent_.land_progress), ImVec2(-1, 0), "land: keep holding");
     if (a.intent_.emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
     bool script_on = a.play_script();
     if (ImGui::Checkbox("scenario's scripted targets", &script_on)) a.set_play_script(script_on);
     if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Off: the scenario's waypoints stop overriding your targets\n"
-                        "(recorded: `derg run --inputs` replays it the same way).");
+      ImGui::SetTooltip(
+          "Off: the scenario's waypoints stop overriding your targets\n"
+          "(recorded: `derg run --inputs` replays it the same way).");
   }
   // Governor, switched live.
   if (ImGui::CollapsingHeader("Governor", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -323,7 +328,8 @@ void Panels::controls(GuiApp& a) {
       if (!st.slider.format) continue;
       double lo = st.slider.lo, hi = st.slider.hi;
       if (st.bound == governor::SettingBound::BelowSetting) {
-        const governor::Setting& above = governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
+        const governor::Setting& above =
+            governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
         hi = std::max(lo + 0.001, above.get(g) - 0.01);
       }
       for (const governor::Setting& o : governor::kSettings)
@@ -412,7 +418,8 @@ void Panels::safety(GuiApp& a) {
     for (int k = 0; k < governor::kDsmCount; ++k) {
       const double d = g.dsm[static_cast<std::size_t>(k)];
       char txt[96];
-      if (d >= 0.5 * governor::kDsmInactive) std::snprintf(txt, sizeof txt, "%-15s  inactive", governor::kDsmNames[static_cast<std::size_t>(k)]);
+      if (d >= 0.5 * governor::kDsmInactive)
+        std::snprintf(txt, sizeof txt, "%-15s  inactive", governor::kDsmNames[static_cast<std::size_t>(k)]);
       else std::snprintf(txt, sizeof txt, "%-15s %7.3f m/s", governor::kDsmNames[static_cast<std::size_t>(k)], d);
       ImU32 c = kTermColors[k];
       if (k == g.active) c = (c & 0x00FFFFFF) | 0xFF000000;
@@ -480,7 +487,8 @@ void Panels::plots(GuiApp& a) {
     const auto& h = a.hist_dsm_[static_cast<std::size_t>(sel)];
     std::vector<Series> ser;
     for (int k = 0; k <= governor::kDsmCount; ++k) {
-      Series sr{{}, kTermColors[k], k == governor::kDsmCount ? "Delta" : governor::kDsmNames[static_cast<std::size_t>(k)]};
+      Series sr{
+          {}, kTermColors[k], k == governor::kDsmCount ? "Delta" : governor::kDsmNames[static_cast<std::size_t>(k)]};
       bool active = false;
       sr.y.reserve(h.size());
       for (const auto& smp : h) {
@@ -534,9 +542,9 @@ void Panels::phase(GuiApp& a) {
   }
   const auto& g = rec.agents[static_cast<std::size_t>(sel)].gov;
   if (!s.config().use_governor || g.phase_term < 0) {
-    ImGui::TextDisabled(!s.config().use_governor                         ? "governor off: no level set"
-                        : s.mode(sel) == sim::FlightMode::Disarmed        ? "motors off: no governor, no level set"
-                                                                          : "no level set evaluated yet");
+    ImGui::TextDisabled(!s.config().use_governor                   ? "governor off: no level set"
+                        : s.mode(sel) == sim::FlightMode::Disarmed ? "motors off: no governor, no level set"
+                                                                   : "no level set evaluated yet");
     ImGui::End();
     return;
   }
@@ -706,13 +714,14 @@ void Panels::status(GuiApp& a, int w, int h) {
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
   const sim::Simulation& s = a.simulation();
   const auto& g = s.config().governor;
-  ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.rtf_, a.settings_.speed, a.paused_ ? " PAUSED" : "");
+  ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.rtf_, a.settings_.speed,
+              a.paused_ ? " PAUSED" : "");
   ImGui::SameLine();
   if (s.config().use_governor)
-    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.6f, 1), "governor ON (%s, %s)", governor::kDsmTypeNames[static_cast<int>(g.dsm)],
+    ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.6f, 1), "governor ON (%s, %s)",
+                       governor::kDsmTypeNames[static_cast<int>(g.dsm)],
                        governor::kProtocolNames[static_cast<int>(g.protocol)]);
-  else
-    ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "governor OFF");
+  else ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "governor OFF");
   ImGui::SameLine();
   const std::uint64_t viol = s.violation_count();
   if (viol) ImGui::TextColored(ImVec4(1, 0.35f, 0.3f, 1), "| violations %llu", static_cast<unsigned long long>(viol));
@@ -768,17 +777,22 @@ void Panels::overlays(GuiApp& a) {
     // The three 3-D views (GuiApp::render_scene drew them into textures; GL rows are bottom-up).
     if (a.view_tex_[0] && a.view_w_ == a.fb_w_ / DsmCompare::kViews && a.view_h_ == a.fb_h_)
       for (int k = 0; k < DsmCompare::kViews; ++k)
-        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(a.view_tex_[static_cast<std::size_t>(k)])),
-                     ImVec2(vw * static_cast<float>(k), 0.0f), ImVec2(vw * static_cast<float>(k + 1), static_cast<float>(a.fb_h_)),
-                     ImVec2(0.0f, 1.0f), ImVec2(1.0f, 0.0f));
+        dl->AddImage(
+            reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(a.view_tex_[static_cast<std::size_t>(k)])),
+            ImVec2(vw * static_cast<float>(k), 0.0f),
+            ImVec2(vw * static_cast<float>(k + 1), static_cast<float>(a.fb_h_)), ImVec2(0.0f, 1.0f),
+            ImVec2(1.0f, 0.0f));
     const int sel = a.selection_.empty() ? 0 : a.selection_.front();
     for (int k = 0; k < DsmCompare::kViews; ++k) {
       const sim::Simulation& s = c.sim(k);
       const float x0 = vw * static_cast<float>(k);
-      if (k > 0) dl->AddRectFilled(ImVec2(x0 - 1.0f, 0), ImVec2(x0 + 1.0f, static_cast<float>(a.fb_h_)), IM_COL32(200, 200, 200, 255));
+      if (k > 0)
+        dl->AddRectFilled(ImVec2(x0 - 1.0f, 0), ImVec2(x0 + 1.0f, static_cast<float>(a.fb_h_)),
+                          IM_COL32(200, 200, 200, 255));
       char l2[96], l3[96];
       const sim::StepRecord rec = scene::current_record(s);
-      const double delta = sel < static_cast<int>(rec.agents.size()) ? rec.agents[static_cast<std::size_t>(sel)].gov.delta : 0.0;
+      const double delta =
+          sel < static_cast<int>(rec.agents.size()) ? rec.agents[static_cast<std::size_t>(sel)].gov.delta : 0.0;
       std::snprintf(l2, sizeof l2, "Delta = %.2f m/s   t = %.2f s", delta, s.time());
       if (c.arrival(k)) std::snprintf(l3, sizeof l3, "arrived in %.2f s", *c.arrival(k));
       else if (c.since_change(k) > 0.0) std::snprintf(l3, sizeof l3, "on the way: %.2f s", c.since_change(k));
@@ -787,22 +801,27 @@ void Panels::overlays(GuiApp& a) {
       const float bw = std::min(vw - 16.0f, 250.0f);
       const ImVec2 p(x0 + vw - bw - 8.0f, top + 4.0f);
       dl->AddRectFilled(p, ImVec2(p.x + bw, p.y + 3.0f * lh + 10.0f), IM_COL32(10, 12, 16, 210), 4.0f);
-      dl->AddText(ImVec2(p.x + 6, p.y + 4), IM_COL32(255, 215, 100, 255), kLabels[static_cast<int>(s.config().governor.dsm)]);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4), IM_COL32(255, 215, 100, 255),
+                  kLabels[static_cast<int>(s.config().governor.dsm)]);
       dl->AddText(ImVec2(p.x + 6, p.y + 4 + lh), IM_COL32(230, 230, 230, 255), l2);
-      dl->AddText(ImVec2(p.x + 6, p.y + 4 + 2 * lh), c.arrival(k) ? IM_COL32(120, 230, 150, 255) : IM_COL32(230, 230, 230, 255), l3);
+      dl->AddText(ImVec2(p.x + 6, p.y + 4 + 2 * lh),
+                  c.arrival(k) ? IM_COL32(120, 230, 150, 255) : IM_COL32(230, 230, 230, 255), l3);
     }
   }
   if (a.mouse_.box_selecting()) {
     double x0, y0, x1, y1;
     a.mouse_.box(x0, y0, x1, y1);
-    dl->AddRectFilled(ImVec2(static_cast<float>(x0), static_cast<float>(y0)), ImVec2(static_cast<float>(x1), static_cast<float>(y1)), IM_COL32(100, 160, 255, 40));
-    dl->AddRect(ImVec2(static_cast<float>(x0), static_cast<float>(y0)), ImVec2(static_cast<float>(x1), static_cast<float>(y1)), IM_COL32(120, 180, 255, 220));
+    dl->AddRectFilled(ImVec2(static_cast<float>(x0), static_cast<float>(y0)),
+                      ImVec2(static_cast<float>(x1), static_cast<float>(y1)), IM_COL32(100, 160, 255, 40));
+    dl->AddRect(ImVec2(static_cast<float>(x0), static_cast<float>(y0)),
+                ImVec2(static_cast<float>(x1), static_cast<float>(y1)), IM_COL32(120, 180, 255, 220));
   }
   const ImVec2 m = ImGui::GetIO().MousePos;
   if (a.mouse_.dragging()) {
     const Vec3 p = a.mouse_.drag_anchor();
     char buf[96];
-    std::snprintf(buf, sizeof buf, "%s (%.2f, %.2f, %.2f) m", a.mouse_.altitude_mode() ? "altitude" : "target", p.x(), p.y(), p.z());
+    std::snprintf(buf, sizeof buf, "%s (%.2f, %.2f, %.2f) m", a.mouse_.altitude_mode() ? "altitude" : "target", p.x(),
+                  p.y(), p.z());
     dl->AddText(ImVec2(m.x + 16, m.y + 8), IM_COL32(255, 240, 120, 255), buf);
   } else if (a.mouse_.hover() >= 0 && !ImGui::GetIO().WantCaptureMouse) {
     const std::string nm = agent_name(a.simulation().config(), a.mouse_.hover());

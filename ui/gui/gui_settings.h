@@ -21,19 +21,19 @@ inline scene::Layers gui_default_layers() {
 
 struct Settings {
   scene::Layers layers = gui_default_layers();  // what the 3-D view draws (View menu)
-  bool show_controls = true;   // "Controls" window
-  bool show_safety = true;     // "Safety margins" window (DSM bars)
-  bool show_plots = true;      // "Plots" window
-  bool show_phase = true;      // "Phase plane" window
-  bool show_lesson = true;     // lesson explanation
-  bool show_help = false;      // F1 overlay
-  double speed = 1.0;          // simulated seconds per wall second, [1/16, 16]
-  double plot_seconds = 10.0;  // time span of the plots and trails, s, [1, 60]
-  double trail_seconds = 4.0;  // length of the trails, s, [0.5, 30]
-  int field_resolution = 16;   // arrows along the room's longer side in the navigation-field slice, [3, 25]
+  bool show_controls = true;                    // "Controls" window
+  bool show_safety = true;                      // "Safety margins" window (DSM bars)
+  bool show_plots = true;                       // "Plots" window
+  bool show_phase = true;                       // "Phase plane" window
+  bool show_lesson = true;                      // lesson explanation
+  bool show_help = false;                       // F1 overlay
+  double speed = 1.0;                           // simulated seconds per wall second, [1/16, 16]
+  double plot_seconds = 10.0;                   // time span of the plots and trails, s, [1, 60]
+  double trail_seconds = 4.0;                   // length of the trails, s, [0.5, 30]
+  int field_resolution = 16;  // arrows along the room's longer side in the navigation-field slice, [3, 25]
   double cam_yaw = -0.6, cam_pitch = 0.55, cam_distance = 0.0;  // last camera (distance 0: frame the room)
-  std::string last_scenario;   // last opened scenario file
-  std::string gamepad_mapping; // mapping file chosen by the user (empty: assets/gamepad.yaml)
+  std::string last_scenario;                                    // last opened scenario file
+  std::string gamepad_mapping;  // mapping file chosen by the user (empty: assets/gamepad.yaml)
 
   // Reads `path` (missing file: defaults, true). false + message if it is malformed.
   bool load(const std::string& path, std::string& error);

@@ -1,8 +1,8 @@
 #include "ui/gui/lessons.h"
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
-#include <unistd.h>
 
 namespace derg::gui {
 

@@ -8,10 +8,10 @@
 namespace derg::gui {
 
 struct Lesson {
-  const char* title;      // menu entry
-  const char* file;       // file in assets/scenarios/lessons/
-  const char* text;       // explanation shown in the lesson window
-  bool governor_off;      // the lesson starts in direct mode (governor off)
+  const char* title;         // menu entry
+  const char* file;          // file in assets/scenarios/lessons/
+  const char* text;          // explanation shown in the lesson window
+  bool governor_off;         // the lesson starts in direct mode (governor off)
   bool compare_dsm = false;  // three copies side by side, one per DSM type (dsm_compare.h)
 };
 

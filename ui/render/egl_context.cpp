@@ -15,17 +15,32 @@ namespace {
 
 std::string egl_error_name(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    default: return "EGL error 0x" + [e] { char b[16]; std::snprintf(b, sizeof b, "%x", e); return std::string(b); }();
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    default:
+      return "EGL error 0x" + [e] {
+        char b[16];
+        std::snprintf(b, sizeof b, "%x", e);
+        return std::string(b);
+      }();
   }
 }
 
@@ -48,8 +63,8 @@ EGLDisplay open_display(std::string& platform, std::string& error) {
     error = "EGL: no client extensions (EGL_EXT_client_extensions missing)";
     return EGL_NO_DISPLAY;
   }
-  auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-      eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  auto get_platform_display =
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!get_platform_display) {
     error = "EGL: eglGetPlatformDisplayEXT is not available";
     return EGL_NO_DISPLAY;
@@ -67,8 +82,7 @@ EGLDisplay open_display(std::string& platform, std::string& error) {
     tried += "no EGL_MESA_platform_surfaceless; ";
   }
   if (has_ext(client, "EGL_EXT_platform_device")) {
-    auto query_devices =
-        reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+    auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
     EGLDeviceEXT devs[8];
     EGLint n = 0;
     if (query_devices && query_devices(8, devs, &n)) {
@@ -119,9 +133,9 @@ std::unique_ptr<EglContext> EglContext::create(std::string& error) {
       return nullptr;
     }
   }
-  const EGLint ctx_attrs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                              EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                              EGL_NONE};
+  const EGLint ctx_attrs[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attrs);
   if (ctx == EGL_NO_CONTEXT) {
     error = "EGL: cannot create an OpenGL 3.3 core context: " + egl_error_name(eglGetError()) + kHint;
@@ -168,8 +182,8 @@ bool OffscreenTarget::create(int width, int height, int samples, std::string& er
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (width < 1 || height < 1 || width > max_size || height > max_size) {
-    error = "offscreen framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) +
-            " is outside 1.." + std::to_string(max_size);
+    error = "offscreen framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
+            std::to_string(max_size);
     return false;
   }
   w_ = width;
@@ -179,10 +193,8 @@ bool OffscreenTarget::create(int width, int height, int samples, std::string& er
     GLuint rb = 0;
     glGenRenderbuffers(1, &rb);
     glBindRenderbuffer(GL_RENDERBUFFER, rb);
-    if (s > 0)
-      glRenderbufferStorageMultisample(GL_RENDERBUFFER, s, fmt, w_, h_);
-    else
-      glRenderbufferStorage(GL_RENDERBUFFER, fmt, w_, h_);
+    if (s > 0) glRenderbufferStorageMultisample(GL_RENDERBUFFER, s, fmt, w_, h_);
+    else glRenderbufferStorage(GL_RENDERBUFFER, fmt, w_, h_);
     return rb;
   };
   color_ = make_rb(GL_RGBA8, samples_);

@@ -50,8 +50,8 @@ class OffscreenTarget {
  private:
   void destroy();
   int w_ = 0, h_ = 0, samples_ = 0;
-  unsigned fbo_ = 0, color_ = 0, depth_ = 0;          // draw framebuffer (maybe multisampled)
-  unsigned resolve_fbo_ = 0, resolve_color_ = 0;      // single-sample resolve target
+  unsigned fbo_ = 0, color_ = 0, depth_ = 0;      // draw framebuffer (maybe multisampled)
+  unsigned resolve_fbo_ = 0, resolve_color_ = 0;  // single-sample resolve target
 };
 
 // Reads the currently bound read framebuffer's w × h colour as RGB8, top row first (flipping

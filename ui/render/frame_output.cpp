@@ -43,13 +43,12 @@ FrameOutput::~FrameOutput() {
 
 const std::string& FrameOutput::gl_renderer() const { return gl_->ctx->renderer(); }
 
-std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const sim::SimConfig& cfg,
-                                               std::string& error) {
+std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const sim::SimConfig& cfg, std::string& error) {
   error.clear();
   // Options.
   if (opt.width < 16 || opt.width > 8192 || opt.height < 16 || opt.height > 8192) {
-    error = "frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
-            " is outside 16..8192 pixels";
+    error =
+        "frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) + " is outside 16..8192 pixels";
     return nullptr;
   }
   if (!(opt.fps > 0.0 && opt.fps <= 240.0)) {
@@ -61,8 +60,8 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
     return nullptr;
   }
   if (!opt.video_path.empty() && (opt.width % 2 || opt.height % 2)) {
-    error = "video frames must have an even width and height (yuv420p), got " +
-            std::to_string(opt.width) + "x" + std::to_string(opt.height);
+    error = "video frames must have an even width and height (yuv420p), got " + std::to_string(opt.width) + "x" +
+            std::to_string(opt.height);
     return nullptr;
   }
   std::string ffmpeg;

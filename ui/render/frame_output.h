@@ -21,16 +21,16 @@
 namespace derg::ui {
 
 struct FrameOptions {
-  std::string frames_dir;  // PNGs frame_000000.png, frame_000001.png, ... here (created); empty: no PNGs
-  std::string video_path;  // video file written by ffmpeg (e.g. .mp4); empty: no video
-  double fps = 30;         // video frame rate, frames/s, (0, 240]
+  std::string frames_dir;          // PNGs frame_000000.png, frame_000001.png, ... here (created); empty: no PNGs
+  std::string video_path;          // video file written by ffmpeg (e.g. .mp4); empty: no video
+  double fps = 30;                 // video frame rate, frames/s, (0, 240]
   int width = 1280, height = 720;  // image size, pixels, [16, 8192]; even for video (yuv420p)
   // Optional settings (defaults give the standard view).
-  int samples = 4;                  // MSAA samples, 0 or 1 = none, clamped to the implementation's max
-  scene::SceneOptions scene;        // layers and HUD options of the scene builder
-  bool auto_camera = true;          // true: SceneBuilder::default_camera of the room; false: `camera`
-  scene::Camera camera;             // used when auto_camera is false
-  std::string codec;                // ffmpeg video encoder; empty: libx264 if available, else mpeg4
+  int samples = 4;            // MSAA samples, 0 or 1 = none, clamped to the implementation's max
+  scene::SceneOptions scene;  // layers and HUD options of the scene builder
+  bool auto_camera = true;    // true: SceneBuilder::default_camera of the room; false: `camera`
+  scene::Camera camera;       // used when auto_camera is false
+  std::string codec;          // ffmpeg video encoder; empty: libx264 if available, else mpeg4
 };
 
 class FrameOutput {
@@ -38,8 +38,7 @@ class FrameOutput {
   // Creates the EGL context, the renderer and the outputs. Null and a message when EGL cannot
   // initialise, ffmpeg is not on PATH (only if video_path is set), a directory cannot be created
   // or an option is out of range.
-  static std::unique_ptr<FrameOutput> open(const FrameOptions& opt, const sim::SimConfig& cfg,
-                                           std::string& error);
+  static std::unique_ptr<FrameOutput> open(const FrameOptions& opt, const sim::SimConfig& cfg, std::string& error);
   ~FrameOutput();  // closes (ignoring errors) if close() was not called
   FrameOutput(const FrameOutput&) = delete;
   FrameOutput& operator=(const FrameOutput&) = delete;

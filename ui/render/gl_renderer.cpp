@@ -198,9 +198,9 @@ GLuint link(std::initializer_list<std::pair<GLenum, const char*>> stages, std::s
 // [SECTION] meshes
 
 struct MeshVertex {
-  float p[3];    // position, unit mesh
-  float n[3];    // outward normal
-  float end;     // capsule far-end flag
+  float p[3];  // position, unit mesh
+  float n[3];  // outward normal
+  float end;   // capsule far-end flag
 };
 
 struct MeshData {
@@ -348,10 +348,10 @@ enum MeshId : int {
   kCone,          // 24 slices
   kConeLow,       // 6 slices
   kBox,
-  kDisc,          // 16 slices (rotors)
-  kDiscLow,       // 8 slices
-  kFlatDisc,      // caps only, 16 slices (under a pixel tall)
-  kFlatDiscLow,   // caps only, 8 slices
+  kDisc,         // 16 slices (rotors)
+  kDiscLow,      // 8 slices
+  kFlatDisc,     // caps only, 16 slices (under a pixel tall)
+  kFlatDiscLow,  // caps only, 8 slices
   kMeshCount
 };
 
@@ -487,11 +487,14 @@ struct GlRenderer::Impl {
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(d.idx.size() * sizeof(unsigned)), d.idx.data(), GL_STATIC_DRAW);
     glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(MeshVertex), reinterpret_cast<void*>(offsetof(MeshVertex, p)));
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(MeshVertex),
+                          reinterpret_cast<void*>(offsetof(MeshVertex, p)));
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(MeshVertex), reinterpret_cast<void*>(offsetof(MeshVertex, n)));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(MeshVertex),
+                          reinterpret_cast<void*>(offsetof(MeshVertex, n)));
     glEnableVertexAttribArray(2);
-    glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, sizeof(MeshVertex), reinterpret_cast<void*>(offsetof(MeshVertex, end)));
+    glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, sizeof(MeshVertex),
+                          reinterpret_cast<void*>(offsetof(MeshVertex, end)));
     for (int k = 3; k <= 11; ++k) {
       glEnableVertexAttribArray(k);
       glVertexAttribDivisor(k, 1);
@@ -549,9 +552,15 @@ struct GlRenderer::Impl {
     glBindVertexArray(line_vao);
     glGenBuffers(1, &line_buf);
     glBindBuffer(GL_ARRAY_BUFFER, line_buf);
-    const struct { GLuint loc; GLint n; size_t off; } line_attrs[] = {
-        {0, 3, offsetof(LineSegment, a)}, {1, 4, offsetof(LineSegment, ca)}, {2, 3, offsetof(LineSegment, b)},
-        {3, 4, offsetof(LineSegment, cb)}, {4, 1, offsetof(LineSegment, width)}};
+    const struct {
+      GLuint loc;
+      GLint n;
+      size_t off;
+    } line_attrs[] = {{0, 3, offsetof(LineSegment, a)},
+                      {1, 4, offsetof(LineSegment, ca)},
+                      {2, 3, offsetof(LineSegment, b)},
+                      {3, 4, offsetof(LineSegment, cb)},
+                      {4, 1, offsetof(LineSegment, width)}};
     for (const auto& at : line_attrs) {
       glEnableVertexAttribArray(at.loc);
       glVertexAttribPointer(at.loc, at.n, GL_FLOAT, GL_FALSE, sizeof(LineSegment), reinterpret_cast<void*>(at.off));
@@ -563,9 +572,11 @@ struct GlRenderer::Impl {
     glGenBuffers(1, &overlay_buf);
     glBindBuffer(GL_ARRAY_BUFFER, overlay_buf);
     glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(OverlayVertex), reinterpret_cast<void*>(offsetof(OverlayVertex, p)));
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(OverlayVertex),
+                          reinterpret_cast<void*>(offsetof(OverlayVertex, p)));
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(OverlayVertex), reinterpret_cast<void*>(offsetof(OverlayVertex, color)));
+    glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(OverlayVertex),
+                          reinterpret_cast<void*>(offsetof(OverlayVertex, color)));
     glBindVertexArray(0);
 
     const GLenum e = glGetError();
@@ -582,8 +593,9 @@ struct GlRenderer::Impl {
   int lod(int mesh, const Mat4f& M, float stretch) const {
     const bool sphere = mesh == kSphere || mesh == kSmallSphere;
     if (!sphere && mesh != kCylinder && mesh != kCone && mesh != kDisc && mesh != kCapsule) return mesh;
-    const float r = sphere ? std::max({M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm(), M.block<3, 1>(0, 2).norm()})
-                           : std::max(M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm());
+    const float r = sphere
+                        ? std::max({M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm(), M.block<3, 1>(0, 2).norm()})
+                        : std::max(M.block<3, 1>(0, 0).norm(), M.block<3, 1>(0, 1).norm());
     Vec3f centre = M.block<3, 1>(0, 3);
     if (!sphere) centre += 0.5f * (mesh == kCapsule ? stretch : 1.0f) * M.block<3, 1>(0, 2);
     const float dist = std::max((centre - eye).norm() - r, 0.05f);
@@ -592,14 +604,21 @@ struct GlRenderer::Impl {
     if ((mesh == kCylinder || mesh == kDisc) && M.block<3, 1>(0, 2).norm() * px_per_m / dist < 1.0f)
       return px >= 4.0f ? kFlatDisc : kFlatDiscLow;
     switch (mesh) {
-      case kSphere: return px >= 24.0f ? kSphere : px >= 6.0f ? kSmallSphere : kTinySphere;
-      case kSmallSphere: return px >= 6.0f ? kSmallSphere : kTinySphere;
+      case kSphere:
+        return px >= 24.0f ? kSphere : px >= 6.0f ? kSmallSphere : kTinySphere;
+      case kSmallSphere:
+        return px >= 6.0f ? kSmallSphere : kTinySphere;
       // kDisc is the same unit cylinder with 16 slices.
-      case kCylinder: return px >= 24.0f ? kCylinder : px >= 8.0f ? kDisc : px >= 2.5f ? kCylinderLow : kCylinderTiny;
-      case kCone: return px >= 10.0f ? kCone : kConeLow;
-      case kDisc: return px >= 4.0f ? kDisc : kDiscLow;
-      case kCapsule: return px >= 16.0f ? kCapsule : kCapsuleLow;
-      default: return mesh;
+      case kCylinder:
+        return px >= 24.0f ? kCylinder : px >= 8.0f ? kDisc : px >= 2.5f ? kCylinderLow : kCylinderTiny;
+      case kCone:
+        return px >= 10.0f ? kCone : kConeLow;
+      case kDisc:
+        return px >= 4.0f ? kDisc : kDiscLow;
+      case kCapsule:
+        return px >= 16.0f ? kCapsule : kCapsuleLow;
+      default:
+        return mesh;
     }
   }
 
@@ -668,7 +687,8 @@ struct GlRenderer::Impl {
     // Motors are about a pixel wide when the arm is shorter than ~6 px on screen: left out then.
     const bool motors = a * px_per_m / std::max((p - eye).norm(), 0.05f) >= 6.0f;
     // Body: flattened ellipsoid in the agent's colour.
-    solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()), d.color);
+    solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()),
+          d.color);
     // Two arms along the X diagonals, a darker shade of the agent's colour.
     const Color arm_c{0.35f * d.color.r + 0.1f, 0.35f * d.color.g + 0.1f, 0.35f * d.color.b + 0.1f, d.color.a};
     for (int k = 0; k < 2; ++k) {
@@ -686,7 +706,10 @@ struct GlRenderer::Impl {
       const float g = front ? 0.80f : 0.50f, t = 0.45f;
       const Color rc{g * (1 - t) + t * d.color.r, g * (1 - t) + t * d.color.g, g * (1 - t) + t * d.color.b, d.color.a};
       solid(kDisc, T * affine(Eigen::Vector3f(rr, rr, 0.05f * a).asDiagonal(), c), rc);
-      if (motors) solid(kCylinder, T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)), arm_c);
+      if (motors)
+        solid(kCylinder,
+              T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)),
+              arm_c);
     }
   }
 
@@ -725,17 +748,13 @@ struct GlRenderer::Impl {
     for (const auto& s : L.spheres) {
       const Vec3f c = f3(s.c);
       const float r = float(s.radius);
-      if (s.wire)
-        wire_ellipsoid(c, Eigen::Matrix3f::Identity() * r, s.color);
-      else
-        solid(kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
+      if (s.wire) wire_ellipsoid(c, Eigen::Matrix3f::Identity() * r, s.color);
+      else solid(kSphere, affine(Eigen::Matrix3f::Identity() * r, c), s.color);
     }
     for (const auto& e : L.ellipsoids) {
       const Eigen::Matrix3f A = e.axes.cast<float>();
-      if (e.wire)
-        wire_ellipsoid(f3(e.c), A, e.color);
-      else
-        solid(kSphere, affine(A, f3(e.c)), e.color);
+      if (e.wire) wire_ellipsoid(f3(e.c), A, e.color);
+      else solid(kSphere, affine(A, f3(e.c)), e.color);
     }
     for (const auto& c : L.capsules) {
       const Vec3f a = f3(c.a), b = f3(c.b);
@@ -758,10 +777,8 @@ struct GlRenderer::Impl {
     }
     for (const auto& b : L.boxes) {
       const Vec3f lo = f3(b.min), hi = f3(b.max);
-      if (b.wire)
-        wire_box(lo, hi, b.color, 1.5f);
-      else
-        solid(kBox, affine((hi - lo).asDiagonal(), lo), b.color);
+      if (b.wire) wire_box(lo, hi, b.color, 1.5f);
+      else solid(kBox, affine((hi - lo).asDiagonal(), lo), b.color);
     }
     for (const auto& a : L.arrows) {
       const Vec3f p0 = f3(a.from), p1 = f3(a.to);
@@ -793,11 +810,15 @@ struct GlRenderer::Impl {
     glBindBuffer(GL_ARRAY_BUFFER, inst_buf);
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(n * sizeof(Instance)), data, GL_STREAM_DRAW);
     for (int k = 0; k < 4; ++k)
-      glVertexAttribPointer(3 + k, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, m) + k * 4 * sizeof(float)));
-    glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, color)));
-    glVertexAttribPointer(8, 1, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, stretch)));
+      glVertexAttribPointer(3 + k, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                            reinterpret_cast<void*>(offsetof(Instance, m) + k * 4 * sizeof(float)));
+    glVertexAttribPointer(7, 4, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                          reinterpret_cast<void*>(offsetof(Instance, color)));
+    glVertexAttribPointer(8, 1, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                          reinterpret_cast<void*>(offsetof(Instance, stretch)));
     for (int k = 0; k < 3; ++k)
-      glVertexAttribPointer(9 + k, 3, GL_FLOAT, GL_FALSE, sizeof(Instance), reinterpret_cast<void*>(offsetof(Instance, n) + k * 3 * sizeof(float)));
+      glVertexAttribPointer(9 + k, 3, GL_FLOAT, GL_FALSE, sizeof(Instance),
+                            reinterpret_cast<void*>(offsetof(Instance, n) + k * 3 * sizeof(float)));
     glDrawElementsInstanced(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr, GLsizei(n));
     ++stats.draw_calls;
     stats.instances += int(n);
@@ -854,10 +875,9 @@ struct GlRenderer::Impl {
 
     // Translucent solids, back to front, in runs of one mesh.
     if (!translucent.empty()) {
-      std::stable_sort(translucent.begin(), translucent.end(),
-                       [](const Translucent& a, const Translucent& b) {
-                         return a.pass != b.pass ? a.pass < b.pass : a.depth > b.depth;
-                       });
+      std::stable_sort(translucent.begin(), translucent.end(), [](const Translucent& a, const Translucent& b) {
+        return a.pass != b.pass ? a.pass < b.pass : a.depth > b.depth;
+      });
       glEnable(GL_CULL_FACE);
       glDepthMask(GL_FALSE);
       glUseProgram(mesh_prog);
@@ -867,7 +887,8 @@ struct GlRenderer::Impl {
       while (i < translucent.size()) {
         size_t j = i;
         sorted.clear();
-        while (j < translucent.size() && translucent[j].mesh == translucent[i].mesh) sorted.push_back(translucent[j++].inst);
+        while (j < translucent.size() && translucent[j].mesh == translucent[i].mesh)
+          sorted.push_back(translucent[j++].inst);
         draw_batch(translucent[i].mesh, sorted.data(), sorted.size());
         i = j;
       }

@@ -20,9 +20,9 @@
 namespace derg::ui {
 
 struct RenderStats {
-  int draw_calls = 0;       // GL draw calls in the last render()
-  int instances = 0;        // mesh instances in the last render()
-  int line_segments = 0;    // line segments (including wire outlines and trails)
+  int draw_calls = 0;         // GL draw calls in the last render()
+  int instances = 0;          // mesh instances in the last render()
+  int line_segments = 0;      // line segments (including wire outlines and trails)
   int overlay_triangles = 0;  // 2-D triangles (rects and glyph quads)
 };
 

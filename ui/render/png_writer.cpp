@@ -8,8 +8,7 @@
 
 namespace derg::ui {
 
-bool write_png(const std::string& path, int width, int height, const unsigned char* rgb,
-               std::string& error) {
+bool write_png(const std::string& path, int width, int height, const unsigned char* rgb, std::string& error) {
   if (width < 1 || height < 1 || !rgb) {
     error = "PNG " + path + ": empty image";
     return false;

@@ -7,7 +7,6 @@ namespace derg::ui {
 
 // Writes a width × height RGB8 image (rows top first, tightly packed) to `path`.
 // false + a message naming the path on failure.
-bool write_png(const std::string& path, int width, int height, const unsigned char* rgb,
-               std::string& error);
+bool write_png(const std::string& path, int width, int height, const unsigned char* rgb, std::string& error);
 
 }  // namespace derg::ui

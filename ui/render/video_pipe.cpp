@@ -4,6 +4,8 @@
 
 #include "ui/render/video_pipe.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
@@ -11,8 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace derg::ui {
 
@@ -115,7 +115,8 @@ std::unique_ptr<VideoPipe> VideoPipe::open(const VideoOptions& opt, std::string&
   if (v->codec_ == "libx264" && !opt.preset.empty()) cmd += " -preset " + sh_quote(opt.preset);
   cmd += " " + sh_quote(opt.path) + " 2>" + sh_quote(v->log_);
   // A dead ffmpeg must give a write error, not kill us with SIGPIPE.
-  struct sigaction ign {}, old {};
+  struct sigaction ign {
+  }, old{};
   ign.sa_handler = SIG_IGN;
   sigemptyset(&ign.sa_mask);
   if (sigaction(SIGPIPE, &ign, &old) == 0) {

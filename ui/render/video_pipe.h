@@ -16,11 +16,11 @@
 namespace derg::ui {
 
 struct VideoOptions {
-  std::string path;          // video file to write (created or replaced)
-  int width = 0, height = 0; // size of the frames given to write(), px
-  double fps = 30;           // frames/s
-  std::string codec;         // ffmpeg video encoder; empty: libx264 if available, else mpeg4
-  std::string preset;        // libx264 preset (e.g. "veryfast" for live recording); empty: ffmpeg's
+  std::string path;           // video file to write (created or replaced)
+  int width = 0, height = 0;  // size of the frames given to write(), px
+  double fps = 30;            // frames/s
+  std::string codec;          // ffmpeg video encoder; empty: libx264 if available, else mpeg4
+  std::string preset;         // libx264 preset (e.g. "veryfast" for live recording); empty: ffmpeg's
   // Odd sizes: false refuses them (yuv420p needs even ones); true crops the last row/column.
   bool crop_to_even = false;
 };
