@@ -337,151 +337,138 @@ double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v) 
 }
 }  // namespace
 
-void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
-  const GovernorConfig& c = m.cfg;
-  const model::QuadState& x = *in.x;
-  // A non-finite measurement or target cannot be certified: keep v (Δ = 0, §11 item 4).
-  if (!(x.p.allFinite() && x.v.allFinite() && in.r.allFinite() && std::isfinite(in.Ts))) {
-    if (!st.started && x.p.allFinite()) reset(m, st, x.p);
-    st.last_msg.sender = in.id;
-    st.last_msg.stamp = in.t;
-    st.last_msg.v = st.v;
-    if (diag) {
-      *diag = Diagnostics{};
-      diag->v = st.v;
-      diag->r = in.r;
-    }
-    return;
-  }
-  if (!st.started) reset(m, st, x.p);
-  const Vec3 v = st.v;
-  const Vec3 r = clamp_target(m, in.r);
-  const double kappa = c.kappa, ell = c.dsm_length;
-  const bool tubes = c.protocol == Protocol::Tubes;
-  const bool traj = c.dsm == DsmType::Trajectory;
+namespace {
 
+// The object this agent broadcasts for the exchange: segment [p0, p1] with radius (§6, §7).
+struct OwnObject {
+  Vec3 p0, p1;
+  double radius = 0.0;
+};
+
+// Every DSM term of one update (§3, §6.1, §7 steps 2–3) and what computing them gave.
+struct DsmTerms {
   std::array<double, kDsmCount> dsm;
-  dsm.fill(kDsmInactive);
-  std::array<double, 6> dsm_planes;
-  dsm_planes.fill(kDsmInactive);
+  std::array<double, 6> planes;  // wall term per room plane
+  OwnObject own;
+  bool floor_ignored = false;
+  PredictionResult pr;  // trajectory DSM only
+  bool predicted = false;
+};
 
-  // Error state of the translational loop (§3.2): e = p − v, ė = ṗ.
-  const Vec3 e = x.p - v, ed = x.v;
-  const double V_T = m.thrust_fam.value(e, ed);  // thrust-aligned Lyapunov value
-  const double V_P = m.pos_fam.value(e, ed);     // position-aligned Lyapunov value
-
-  // Take-off (§11 item 5): while the body has not cleared the floor (p_z < floor + R_a), or the
-  // reference itself is below that height, the floor DSM term is ignored; the floor repulsion of
-  // the field (slack < δ_w ⇒ magnitude > 1, projection removes any downward part) lifts v.
-  const bool floor_ignored_lyap = x.p.z() < m.floor_z + m.Ra || v.z() < m.floor_z + m.Ra;
-  bool floor_ignored = floor_ignored_lyap;
-
-  // Own object for the exchange: segment [own0, own1] with radius own_rad.
-  Vec3 own0 = v, own1 = v;
-  double own_rad = c.sphere_radius;
-  PredictionResult pr;
-  const PredictionResult* prp = nullptr;
-
-  if (!traj) {
-    // §3.1/§3.2: Δ_T = κ (Γ_T − V_T)/Γ_T.
-    dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
-    // Walls (§3.2 wall row) as distance margins: κ (slack − max_{V≤V_P} (−n·e))/ℓ; it has the
-    // same sign as Γ_w − V_P (a monotone reparametrisation) and is in m/s like the others.
-    for (int w = 0; w < 6; ++w) {
-      if (w == 4 && floor_ignored) continue;
-      const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-      dsm_planes[w] = kappa * (slack - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
-    }
-    // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
-    for (const world::Cylinder& cyl : m.world.cylinders) {
-      Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
-      const double dist = u.norm();
-      u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-      const double slack = dist - cyl.radius - m.Ra;
-      dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], kappa * (slack - reach_along(m, e, ed, V_P, u)) / ell);
-    }
-    // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
-    if (!tubes) {
-      dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
-      // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
-      if (c.sphere_adaptive) own_rad = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P));
-    } else if (!m.isotropic) {
-      // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
-      dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
-      own_rad = m.pos_fam.reach_ball(V_P);
-    } else {
-      // Level-set capsule [I]: with equal gains on all axes the loop decouples along any fixed
-      // direction, so V = V_∥ + V_⊥ (components along u = e/‖e‖ and across it) and each part is
-      // non-increasing on its own while v is frozen. Hence for all future t: |e_∥| ≤ r_∥ and
-      // ‖e_⊥‖ ≤ r_⊥ with r = √(V_part·[P⁻¹]₁₁): the positions stay in the capsule on
-      // [v − r_∥u, v + r_∥u] of radius r_⊥. Straight moves give a thin capsule.
-      const double en = e.norm(), edn = ed.norm();
-      Vec3 u = Vec3::Zero();
-      if (en > 1e-6) u = e / en;
-      else if (edn > 1e-9) u = ed / edn;
-      const double el = e.dot(u), edl = ed.dot(u);
-      const Eigen::Matrix2d& P = m.pos_fam.P[0];
-      const double V_par = P(0, 0) * el * el + 2.0 * P(0, 1) * el * edl + P(1, 1) * edl * edl;
-      const double V_perp = std::max(0.0, V_P - V_par);
-      const double r_par = std::sqrt(std::max(0.0, V_par) * m.pos_fam.pinv11_max);
-      own_rad = std::sqrt(V_perp * m.pos_fam.pinv11_max);
-      own0 = v - r_par * u;
-      own1 = v + r_par * u;
-      dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
-    }
+// DSM terms of the Lyapunov DSMs (§3.1–3.3), own set of the sphere or tube protocol (§6.1, §6.4,
+// §7 [I]). e = p − v, ė = ṗ; V_T, V_P the thrust- and position-aligned values.
+void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed, double V_T, double V_P, DsmTerms& t) {
+  const GovernorConfig& c = m.cfg;
+  const double kappa = c.kappa, ell = c.dsm_length;
+  // §3.1/§3.2: Δ_T = κ (Γ_T − V_T)/Γ_T.
+  t.dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
+  // Walls (§3.2 wall row) as distance margins: κ (slack − max_{V≤V_P} (−n·e))/ℓ; it has the
+  // same sign as Γ_w − V_P (a monotone reparametrisation) and is in m/s like the others.
+  for (int w = 0; w < 6; ++w) {
+    if (w == 4 && t.floor_ignored) continue;
+    const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+    t.planes[w] = kappa * (slack - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
+  }
+  // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
+  for (const world::Cylinder& cyl : m.world.cylinders) {
+    Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
+    const double dist = u.norm();
+    u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
+    const double slack = dist - cyl.radius - m.Ra;
+    t.dsm[kDsmObstacles] = std::min(t.dsm[kDsmObstacles], kappa * (slack - reach_along(m, e, ed, V_P, u)) / ell);
+  }
+  // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
+  if (c.protocol != Protocol::Tubes) {
+    t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
+    // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P));
+  } else if (!m.isotropic) {
+    // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
+    t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
+    t.own.radius = m.pos_fam.reach_ball(V_P);
   } else {
-    // §3.5: predict the nonlinear closed loop with v frozen, then normalised minima.
-    predict_closed_loop(m.pred, x, v, pr);
-    prp = &pr;
-    floor_ignored = pr.floor_ignored;
-    dsm[kDsmThrust] = kappa * pr.thrust_margin;
-    for (int w = 0; w < 6; ++w)
-      if (pr.plane_slack[w] < 1e8) dsm_planes[w] = kappa * pr.plane_slack[w] / ell;
-    if (!m.world.cylinders.empty()) dsm[kDsmObstacles] = kappa * pr.obstacle_slack / ell;
-    // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
-    const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
-    const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
-    const double reachT = m.pos_fam.reach_ball(VT_P);
-    if (!tubes) {
-      // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
-      // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
-      const double q = pr.ball_max / c.sphere_radius;
-      dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-      if (c.sphere_adaptive) own_rad = std::min(c.sphere_radius, std::max(pr.ball_max, reachT));
-    } else {
-      // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
-      // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
-      pr.tube.inflate_to(reachT);
-      own0 = pr.tube.p0();
-      own1 = pr.tube.p1();
-      own_rad = pr.tube.radius();
-      const double q = own_rad / c.tube_radius_max;  // §7 step 2, squared form as above
-      dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-    }
-    dsm[kDsmTerminal] = kappa * term;
+    // Level-set capsule [I]: with equal gains on all axes the loop decouples along any fixed
+    // direction, so V = V_∥ + V_⊥ (components along u = e/‖e‖ and across it) and each part is
+    // non-increasing on its own while v is frozen. Hence for all future t: |e_∥| ≤ r_∥ and
+    // ‖e_⊥‖ ≤ r_⊥ with r = √(V_part·[P⁻¹]₁₁): the positions stay in the capsule on
+    // [v − r_∥u, v + r_∥u] of radius r_⊥. Straight moves give a thin capsule.
+    const double en = e.norm(), edn = ed.norm();
+    Vec3 u = Vec3::Zero();
+    if (en > 1e-6) u = e / en;
+    else if (edn > 1e-9) u = ed / edn;
+    const double el = e.dot(u), edl = ed.dot(u);
+    const Eigen::Matrix2d& P = m.pos_fam.P[0];
+    const double V_par = P(0, 0) * el * el + 2.0 * P(0, 1) * el * edl + P(1, 1) * edl * edl;
+    const double V_perp = std::max(0.0, V_P - V_par);
+    const double r_par = std::sqrt(std::max(0.0, V_par) * m.pos_fam.pinv11_max);
+    t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max);
+    t.own.p0 = v - r_par * u;
+    t.own.p1 = v + r_par * u;
+    t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
   }
-  {
-    const int w = argmin(dsm_planes);
-    dsm[kDsmWalls] = dsm_planes[w];
-  }
+}
 
-  // ---- navigation field (§2) ----
+// DSM terms of the trajectory DSM (§3.5): predict the nonlinear closed loop with v frozen, then
+// normalised minima; own ball or tube (§7 steps 2–3).
+void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, DsmTerms& t) {
+  const GovernorConfig& c = m.cfg;
+  const double kappa = c.kappa, ell = c.dsm_length;
+  PredictionResult& pr = t.pr;
+  predict_closed_loop(m.pred, x, v, pr);
+  t.predicted = true;
+  t.floor_ignored = pr.floor_ignored;
+  t.dsm[kDsmThrust] = kappa * pr.thrust_margin;
+  for (int w = 0; w < 6; ++w)
+    if (pr.plane_slack[w] < 1e8) t.planes[w] = kappa * pr.plane_slack[w] / ell;
+  if (!m.world.cylinders.empty()) t.dsm[kDsmObstacles] = kappa * pr.obstacle_slack / ell;
+  // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
+  const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
+  const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
+  const double reachT = m.pos_fam.reach_ball(VT_P);
+  if (c.protocol != Protocol::Tubes) {
+    // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
+    // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
+    const double q = pr.ball_max / c.sphere_radius;
+    t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, std::max(pr.ball_max, reachT));
+  } else {
+    // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
+    // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
+    pr.tube.inflate_to(reachT);
+    t.own.p0 = pr.tube.p0();
+    t.own.p1 = pr.tube.p1();
+    t.own.radius = pr.tube.radius();
+    const double q = t.own.radius / c.tube_radius_max;  // §7 step 2, squared form as above
+    t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+  }
+  t.dsm[kDsmTerminal] = kappa * term;
+}
+
+// The navigation field (§2) being summed: its terms and the normals of the constraints whose δ
+// layer v is in (for the projection, §2.5).
+struct Field {
   std::array<Vec3, kNfCount> nf;
-  for (Vec3& t : nf) t.setZero();
-  nf[kNfAttraction] = nf_attraction(r, v, c.eta);
-  // Circulation is scaled by the attraction's magnitude so that it vanishes at the target
-  // (no steady offset of v from r) [I]; away from r the magnitude is the constant α (§2.3).
-  const double circ_scale = nf[kNfAttraction].norm();
   std::array<Vec3, kMaxProjection> normals;
   int n_norm = 0;
-  auto add_normal = [&](const Vec3& n) {
+  double circ_scale = 0.0;  // magnitude of the attraction
+  void add_normal(const Vec3& n) {
     if (n_norm < kMaxProjection) normals[n_norm++] = n;
-  };
+  }
+};
+
+// Attraction, walls, floor, ceiling and cylinders (§2.1–2.3).
+void room_field(const Model& m, const Vec3& r, const Vec3& v, Field& f) {
+  const GovernorConfig& c = m.cfg;
+  for (Vec3& t : f.nf) t.setZero();
+  f.nf[kNfAttraction] = nf_attraction(r, v, c.eta);
+  // Circulation is scaled by the attraction's magnitude so that it vanishes at the target
+  // (no steady offset of v from r) [I]; away from r the magnitude is the constant α (§2.3).
+  f.circ_scale = f.nf[kNfAttraction].norm();
   // Walls, floor, ceiling (§2.2), slack measured from the agent's surface.
   for (int w = 0; w < 6; ++w) {
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    nf[kNfWalls] += nf_ramp(slack, c.zeta_w, c.delta_w) * m.planes[w].n;
-    if (slack <= c.delta_w) add_normal(m.planes[w].n);
+    f.nf[kNfWalls] += nf_ramp(slack, c.zeta_w, c.delta_w) * m.planes[w].n;
+    if (slack <= c.delta_w) f.add_normal(m.planes[w].n);
   }
   // Vertical cylinders (§2.3): radial repulsion and circulation.
   for (const world::Cylinder& cyl : m.world.cylinders) {
@@ -490,26 +477,38 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
     const double slack = dist - cyl.radius - m.Ra;
     const double ramp_o = nf_ramp(slack, c.zeta_o, c.delta_o);
-    nf[kNfObstacles] += ramp_o * u;
+    f.nf[kNfObstacles] += ramp_o * u;
     // Circulation faded as for agents.
-    nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp_o) * circ_scale * nf_circulation_dir(u);
-    if (slack <= c.delta_o) add_normal(u);
+    f.nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp_o) * f.circ_scale * nf_circulation_dir(u);
+    if (slack <= c.delta_o) f.add_normal(u);
   }
+}
 
-  // ---- neighbours (§2.4, §6, §7) ----
+// What the neighbour pass found, for the diagnostics.
+struct NeighbourSummary {
+  int n_nb = 0, n_stale = 0, worst = -1;
+  double min_slack = 1e9;
+};
+
+// Neighbours (§2.4, §6, §7): repulsion and circulation into the field, the pair DSM (tubes,
+// adaptive spheres, §7 step 5) and the stale freeze (§6.3) into dsm.
+NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObject& own, Field& f,
+                                 std::array<double, kDsmCount>& dsm) {
+  const GovernorConfig& c = m.cfg;
+  const bool tubes = c.protocol == Protocol::Tubes;
+  const double kappa = c.kappa, ell = c.dsm_length;
   const Vec3 W = m.metric;
   const double inv_width_a = 1.0 / (c.zeta_a - c.delta_a);
-  const Vec3 a0 = W.cwiseProduct(own0), a1 = W.cwiseProduct(own1);
-  int n_nb = 0, n_stale = 0, worst_nb = -1;
-  double min_slack = 1e9;
+  const Vec3 a0 = W.cwiseProduct(own.p0), a1 = W.cwiseProduct(own.p1);
+  NeighbourSummary s;
   const std::size_t n_direct = in.inbox.size(), n_in = n_direct + in.inbox_refs.size();
   for (std::size_t k = 0; k < n_in; ++k) {
     const Message& msg = k < n_direct ? in.inbox[k] : *in.inbox_refs[k - n_direct];
     if (msg.sender == in.id || msg.sender < 0 || msg.stamp < 0.0) continue;
-    ++n_nb;
+    ++s.n_nb;
     const double age = std::max(0.0, in.t - msg.stamp);
     const bool stale = age > c.neighbour_timeout;
-    n_stale += stale;
+    s.n_stale += stale;
     // §6.3: since its stamp the neighbour's reference moved by ≤ u_max·age (and moves once more
     // during this step); a tube may also grow, bounded by neighbour_growth × that.
     double s_ij, infl, dist;
@@ -521,20 +520,20 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       // by (neighbour_growth − 1)·u_max per second, never beyond S.
       s_ij = !c.sphere_adaptive
                  ? 2.0 * c.sphere_radius
-                 : own_rad + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
+                 : own.radius + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
       wd = W.cwiseProduct(msg.v) - a0;
       dist = wd.norm();
     } else {
-      s_ij = own_rad + std::max(0.0, msg.radius);
+      s_ij = own.radius + std::max(0.0, msg.radius);
       infl = c.neighbour_growth * m.u_max * (age + in.Ts);
       const SegmentPair sp = closest_segments(a0, a1, W.cwiseProduct(msg.p0), W.cwiseProduct(msg.p1));
       wd = sp.qb - sp.qa;
       dist = sp.dist;
     }
     const double g = dist - 2.0 * m.Ra - s_ij - infl;
-    if (g < min_slack) {
-      min_slack = g;
-      worst_nb = msg.sender;
+    if (g < s.min_slack) {
+      s.min_slack = g;
+      s.worst = msg.sender;
     }
     if (g > c.zeta_a) continue;
     // Direction away from the neighbour: −W·wd (gradient of the metric distance); coincident
@@ -551,29 +550,82 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
       circ_dir = nf_agent_circulation_dir_scaled(n, 1.0);
     }
     const double ramp = nf_ramp_inv(g, c.zeta_a, inv_width_a);
-    nf[kNfAgents] += ramp * n;
+    f.nf[kNfAgents] += ramp * n;
     // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
     // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on
     // at g = ζ_a makes v chatter on that boundary).
-    nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * circ_scale * circ_dir;
-    if (g <= c.delta_a) add_normal(n);
+    f.nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * f.circ_scale * circ_dir;
+    if (g <= c.delta_a) f.add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
     if (tubes || c.sphere_adaptive) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
     // §6.3: a stale neighbour this close freezes v (its motion is no longer bounded by data).
     if (stale) dsm[kDsmStale] = 0.0;
   }
+  return s;
+}
+
+// Keeps v, broadcasts it: a non-finite measurement or target cannot be certified (Δ = 0, §11
+// item 4).
+void hold(const Model& m, State& st, const Input& in, Diagnostics* diag) {
+  const model::QuadState& x = *in.x;
+  if (!st.started && x.p.allFinite()) reset(m, st, x.p);
+  st.last_msg.sender = in.id;
+  st.last_msg.stamp = in.t;
+  st.last_msg.v = st.v;
+  if (diag) {
+    *diag = Diagnostics{};
+    diag->v = st.v;
+    diag->r = in.r;
+  }
+}
+
+}  // namespace
+
+void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
+  const GovernorConfig& c = m.cfg;
+  const model::QuadState& x = *in.x;
+  if (!(x.p.allFinite() && x.v.allFinite() && in.r.allFinite() && std::isfinite(in.Ts))) {
+    hold(m, st, in, diag);
+    return;
+  }
+  if (!st.started) reset(m, st, x.p);
+  const Vec3 v = st.v;
+  const Vec3 r = clamp_target(m, in.r);
+  const bool tubes = c.protocol == Protocol::Tubes;
+
+  // ---- DSM terms (§3, §6.1, §7) ----
+  DsmTerms t;
+  t.dsm.fill(kDsmInactive);
+  t.planes.fill(kDsmInactive);
+  t.own = {v, v, c.sphere_radius};
+  // Error state of the translational loop (§3.2): e = p − v, ė = ṗ.
+  const Vec3 e = x.p - v, ed = x.v;
+  const double V_T = m.thrust_fam.value(e, ed);  // thrust-aligned Lyapunov value
+  const double V_P = m.pos_fam.value(e, ed);     // position-aligned Lyapunov value
+  // Take-off (§11 item 5): while the body has not cleared the floor (p_z < floor + R_a), or the
+  // reference itself is below that height, the floor DSM term is ignored; the floor repulsion of
+  // the field (slack < δ_w ⇒ magnitude > 1, projection removes any downward part) lifts v.
+  t.floor_ignored = x.p.z() < m.floor_z + m.Ra || v.z() < m.floor_z + m.Ra;
+  if (c.dsm != DsmType::Trajectory) lyapunov_terms(m, v, e, ed, V_T, V_P, t);
+  else trajectory_terms(m, x, v, t);
+  t.dsm[kDsmWalls] = t.planes[argmin(t.planes)];
+
+  // ---- navigation field (§2) and neighbours (§2.4, §6, §7) ----
+  Field f;
+  room_field(m, r, v, f);
+  const NeighbourSummary nb = neighbour_terms(m, in, t.own, f, t.dsm);
 
   // Total field, δ-boundary projection (§2.5), cap.
   Vec3 rho = Vec3::Zero();
-  for (const Vec3& t : nf) rho += t;
-  const bool projected = nf_project(rho, normals.data(), n_norm);
+  for (const Vec3& term : f.nf) rho += term;
+  const bool projected = nf_project(rho, f.normals.data(), f.n_norm);
   const double rn = rho.norm();
   const bool capped = rn > c.rho_max;
   if (capped) rho *= c.rho_max / rn;
 
   // Δ = max(0, min_j Δ_j) (§1, §11 item 4): a negative margin freezes v, never reverses it.
-  const int active = argmin(dsm);
-  const double delta = std::max(0.0, dsm[active]);
+  const int active = argmin(t.dsm);
+  const double delta = std::max(0.0, t.dsm[active]);
   // §11 item 1: the step uses the actual period, capped (a late call must not jump v).
   const double Ts = std::clamp(in.Ts, 0.0, 0.02);
   const Vec3 v_new = v + Ts * delta * rho;
@@ -586,74 +638,81 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   out.stamp = in.t;
   out.v = v_new;
   out.p = x.p;
-  if (!tubes) {
-    out.p0 = out.p1 = v_new;
-    out.radius = own_rad;
-  } else {
-    out.p0 = own0;
-    out.p1 = own1;
-    out.radius = own_rad;
-  }
+  out.p0 = tubes ? t.own.p0 : v_new;
+  out.p1 = tubes ? t.own.p1 : v_new;
+  out.radius = t.own.radius;
 
   if (!diag) return;
   Diagnostics& d = *diag;
-  d.dsm = dsm;
-  d.dsm_planes = dsm_planes;
-  d.active = dsm[active] < kDsmInactive ? active : -1;
-  d.active_plane = argmin(dsm_planes);
-  if (dsm_planes[d.active_plane] >= kDsmInactive) d.active_plane = -1;
-  d.active_neighbour = worst_nb;
+  d.dsm = t.dsm;
+  d.dsm_planes = t.planes;
+  d.active = t.dsm[active] < kDsmInactive ? active : -1;
+  d.active_plane = argmin(t.planes);
+  if (t.planes[d.active_plane] >= kDsmInactive) d.active_plane = -1;
+  d.active_neighbour = nb.worst;
   d.delta = delta;
-  d.nf = nf;
+  d.nf = f.nf;
   d.rho = rho;
   d.projected = projected;
-  d.n_projection = n_norm;
+  d.n_projection = f.n_norm;
   d.rho_capped = capped;
   d.v = v_new;
+  d.v_prev = v;
   d.r = in.r;
   d.r_clamped = r;
+  d.has_error_state = true;
+  d.e = e;
+  d.ed = ed;
   d.tube_p0 = out.p0;
   d.tube_p1 = out.p1;
   d.tube_radius = out.radius;
-  d.n_neighbours = n_nb;
-  d.n_stale = n_stale;
-  d.min_agent_slack = min_slack;
-  d.floor_ignored = floor_ignored;
-  // Phase-plane inset (§3.2): the thrust set along the commanded acceleration error, a wall set
-  // along its inward normal, otherwise the own ball along the error.
+  d.n_neighbours = nb.n_nb;
+  d.n_stale = nb.n_stale;
+  d.min_agent_slack = nb.min_slack;
+  d.floor_ignored = t.floor_ignored;
+  d.n_pred = 0;
+  if (t.predicted) {
+    d.n_pred = std::min(t.pr.n_pts, kPredDiagPoints);
+    for (int k = 0; k < d.n_pred; ++k) d.pred[k] = t.pr.pts[k];
+  }
+}
+
+PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
+  PhasePlane ph;
+  if (!d.has_error_state) return ph;
+  // The thrust set along the commanded acceleration error, a wall set along its inward normal,
+  // otherwise the own ball along the error (§3.2).
+  const Vec3 &e = d.e, &ed = d.ed, &v = d.v_prev;
   const LyapFamily* fam = &m.pos_fam;
   Vec3 dir;
   if (d.active == kDsmThrust) {
     const Vec3 a = m.kp.cwiseProduct(e) + m.kd.cwiseProduct(ed);
     dir = a.norm() > 1e-9 ? Vec3(a.normalized()) : Vec3::UnitZ();
     fam = &m.thrust_fam;
-    d.phase_term = kDsmThrust;
-    d.V = V_T;
-    d.Gamma = m.gamma_T;
+    ph.term = kDsmThrust;
+    ph.V = m.thrust_fam.value(e, ed);
+    ph.Gamma = m.gamma_T;
   } else if (d.active == kDsmWalls && d.active_plane >= 0) {
     const world::Plane& pl = m.planes[d.active_plane];
     dir = -pl.n;
-    d.phase_term = kDsmWalls;
+    ph.term = kDsmWalls;
     // Equal gains: the wall term uses V along the normal only, which is the slice drawn.
+    const double V_P = m.pos_fam.value(e, ed);
     const double r_n = reach_along(m, e, ed, V_P, pl.n);
-    d.V = m.isotropic ? r_n * r_n / m.pos_fam.pinv11[0] : V_P;
-    d.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
+    ph.V = m.isotropic ? r_n * r_n / m.pos_fam.pinv11[0] : V_P;
+    ph.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
   } else {
     dir = e.norm() > 1e-9 ? Vec3(e.normalized()) : Vec3::UnitX();
-    d.phase_term = kDsmOwnSet;
-    d.V = V_P;
-    d.Gamma = tubes ? m.gamma_tube : m.gamma_S;
+    ph.term = kDsmOwnSet;
+    ph.V = m.pos_fam.value(e, ed);
+    ph.Gamma = m.cfg.protocol == Protocol::Tubes ? m.gamma_tube : m.gamma_S;
   }
-  d.phase_dir = dir;
-  d.phase_e = e.dot(dir);
-  d.phase_edot = ed.dot(dir);
+  ph.dir = dir;
+  ph.e = e.dot(dir);
+  ph.edot = ed.dot(dir);
   const Eigen::Matrix2d Pd = fam->along(dir);
-  d.phase_P = {Pd(0, 0), Pd(0, 1), Pd(1, 0), Pd(1, 1)};
-  d.n_pred = 0;
-  if (prp) {
-    d.n_pred = std::min(prp->n_pts, kPredDiagPoints);
-    for (int k = 0; k < d.n_pred; ++k) d.pred[k] = prp->pts[k];
-  }
+  ph.P = {Pd(0, 0), Pd(0, 1), Pd(1, 0), Pd(1, 1)};
+  return ph;
 }
 
 }  // namespace derg::governor

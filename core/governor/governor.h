@@ -67,6 +67,22 @@ struct Input {
 // One governor step: updates st.v and st.last_msg; fills diag if not null.
 void update(const Model& m, State& st, const Input& in, Diagnostics* diag);
 
+// The phase-plane inset of one agent's update (docs/theory.md §3.2): error e and rate ė along
+// `dir`, level set V_dir ≤ Γ with V_dir = [e ė] P [e ė]ᵀ; V and Γ are those of the term `term`:
+// the thrust set along the commanded acceleration error when thrust is active, the active wall
+// along its inward normal, otherwise the own set along the error. Computed on demand (the GUI
+// asks for the selected agent only) from the update's diagnostics.
+struct PhasePlane {
+  int term = -1;              // DsmTerm the inset shows; -1: no inset (v held)
+  Vec3 dir = Vec3::UnitX();   // unit direction in world
+  double e = 0.0;             // (p − v)·dir, m
+  double edot = 0.0;          // ṗ·dir, m/s
+  std::array<double, 4> P{};  // 2x2 P along dir, row-major
+  double V = 0.0;             // Lyapunov value of that term (full 6-D state)
+  double Gamma = 0.0;         // its level Γ
+};
+PhasePlane phase_plane(const Model& m, const Diagnostics& d);
+
 // Time the interaction radius allows to hear a neighbour on a lossy channel, s (the channel widens
 // its delivery filter for the rest of its discovery time).
 inline constexpr double kDiscoverTime = 0.02;

@@ -134,15 +134,11 @@ struct Diagnostics {
   int n_stale = 0;               // of which older than neighbour_timeout
   double min_agent_slack = 1e9;  // smallest pair slack g = d − 2R − s_ij − inflation, m
   bool floor_ignored = false;    // floor DSM ignored: body not yet clear of the floor (take-off)
-  // Phase-plane inset (§3.2): error e and rate ė along `phase_dir`, level set V_dir ≤ Γ with
-  // V_dir = [e ė] phase_P [e ė]ᵀ; V and Γ are those of the term `phase_term` (thrust, walls or own set).
-  int phase_term = -1;              // DsmTerm the inset shows
-  Vec3 phase_dir = Vec3::UnitX();   // unit direction in world
-  double phase_e = 0.0;             // (p − v)·dir, m
-  double phase_edot = 0.0;          // ṗ·dir, m/s
-  std::array<double, 4> phase_P{};  // 2x2 P along dir, row-major
-  double V = 0.0;                   // Lyapunov value of that term (full 6-D state)
-  double Gamma = 0.0;               // its level Γ
+  // Error state of the update (§3.2), from which phase_plane() draws the inset on demand.
+  bool has_error_state = false;  // e, ed and v_prev are set (false: v held on a non-finite input)
+  Vec3 e = Vec3::Zero();         // p − v before the step (measured), m
+  Vec3 ed = Vec3::Zero();        // ṗ (measured), m/s
+  Vec3 v_prev = Vec3::Zero();    // applied reference before the step, m
   // Trajectory prediction (trajectory DSM only) for drawing, subsampled evenly over the horizon.
   std::array<Vec3, kPredDiagPoints> pred = zero_vec3s<kPredDiagPoints>();  // predicted positions, m
   int n_pred = 0;                                                          // valid entries of pred

@@ -123,6 +123,8 @@ class Simulation {
   std::uint64_t step_count() const { return step_count_; }
   int num_agents() const { return static_cast<int>(states_.size()); }
   const SimConfig& config() const { return cfg_; }
+  // The agents' shared governor model (e.g. for governor::phase_plane()).
+  const governor::Model& governor_model() const { return *gov_model_; }
   const std::vector<model::QuadState>& states() const { return states_; }
   const std::vector<Vec3>& targets() const { return targets_; }
   const std::vector<governor::State>& governor_states() const { return gov_; }

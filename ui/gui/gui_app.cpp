@@ -756,8 +756,9 @@ void GuiApp::sample_history() {
     phase_trail_agent_ = a;
   }
   if (a >= 0 && a < static_cast<int>(rec.agents.size())) {
-    const auto& g = rec.agents[static_cast<std::size_t>(a)].gov;
-    phase_trail_.push_back({static_cast<float>(g.phase_e), static_cast<float>(g.phase_edot)});
+    const governor::PhasePlane g =
+        governor::phase_plane(simulation().governor_model(), rec.agents[static_cast<std::size_t>(a)].gov);
+    phase_trail_.push_back({static_cast<float>(g.e), static_cast<float>(g.edot)});
     while (phase_trail_.size() > 100) phase_trail_.pop_front();
   }
 }

@@ -540,22 +540,24 @@ void Panels::phase(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const auto& g = rec.agents[static_cast<std::size_t>(sel)].gov;
-  if (!s.config().use_governor || g.phase_term < 0) {
+  // The inset of the selected drone only, from its update's diagnostics (docs/theory.md §3.2).
+  const governor::PhasePlane g =
+      governor::phase_plane(s.governor_model(), rec.agents[static_cast<std::size_t>(sel)].gov);
+  if (!s.config().use_governor || g.term < 0) {
     ImGui::TextDisabled(!s.config().use_governor                   ? "governor off: no level set"
                         : s.mode(sel) == sim::FlightMode::Disarmed ? "motors off: no governor, no level set"
                                                                    : "no level set evaluated yet");
     ImGui::End();
     return;
   }
-  // Level set {x : xᵀ P x ≤ Γ} of the term along `phase_dir` (docs/theory.md §3.1/3.2).
-  const double p00 = g.phase_P[0], p01 = 0.5 * (g.phase_P[1] + g.phase_P[2]), p11 = g.phase_P[3];
+  // Level set {x : xᵀ P x ≤ Γ} of the term along `dir` (docs/theory.md §3.1/3.2).
+  const double p00 = g.P[0], p01 = 0.5 * (g.P[1] + g.P[2]), p11 = g.P[3];
   const double det = p00 * p11 - p01 * p01;
   const double Gam = std::max(g.Gamma, 0.0);
   ImGui::Text("%s: e = (p - v).n, e_dot = p_dot.n; term: %s", agent_name(s.config(), sel).c_str(),
-              governor::kDsmNames[static_cast<std::size_t>(std::clamp(g.phase_term, 0, governor::kDsmCount - 1))]);
-  ImGui::Text("n = (%.2f, %.2f, %.2f)   V = %.4f   Gamma = %.4f   V/Gamma = %.2f", g.phase_dir.x(), g.phase_dir.y(),
-              g.phase_dir.z(), g.V, Gam, Gam > 0 ? g.V / Gam : 0.0);
+              governor::kDsmNames[static_cast<std::size_t>(std::clamp(g.term, 0, governor::kDsmCount - 1))]);
+  ImGui::Text("n = (%.2f, %.2f, %.2f)   V = %.4f   Gamma = %.4f   V/Gamma = %.2f", g.dir.x(), g.dir.y(), g.dir.z(), g.V,
+              Gam, Gam > 0 ? g.V / Gam : 0.0);
   if (!(det > 0.0 && p00 > 0.0)) {
     ImGui::TextDisabled("P not positive definite");
     ImGui::End();
@@ -563,8 +565,8 @@ void Panels::phase(GuiApp& a) {
   }
   // Extents of the ellipse: |e| ≤ √(Γ (P⁻¹)₀₀), |ė| ≤ √(Γ (P⁻¹)₁₁).
   const double ex = std::sqrt(Gam * p11 / det), ey = std::sqrt(Gam * p00 / det);
-  double sx = std::max({ex, std::abs(g.phase_e), 0.02}) * 1.3;
-  double sy = std::max({ey, std::abs(g.phase_edot), 0.02}) * 1.3;
+  double sx = std::max({ex, std::abs(g.e), 0.02}) * 1.3;
+  double sy = std::max({ey, std::abs(g.edot), 0.02}) * 1.3;
   for (const auto& q : a.phase_trail_) {
     sx = std::max(sx, 1.1 * std::abs(static_cast<double>(q[0])));
     sy = std::max(sy, 1.1 * std::abs(static_cast<double>(q[1])));
@@ -600,8 +602,8 @@ void Panels::phase(GuiApp& a) {
   if (tr.size() > 1) dl->AddPolyline(tr.data(), static_cast<int>(tr.size()), IM_COL32(200, 200, 255, 140), 0, 1.5f);
   const double ratio = Gam > 0 ? g.V / Gam : 1.0;
   const ImU32 dot = col(scene::margin_color(1.0 - ratio));
-  dl->AddCircleFilled(to_px(g.phase_e, g.phase_edot), 5.0f, dot);
-  dl->AddCircle(to_px(g.phase_e, g.phase_edot), 6.0f, IM_COL32(255, 255, 255, 255));
+  dl->AddCircleFilled(to_px(g.e, g.edot), 5.0f, dot);
+  dl->AddCircle(to_px(g.e, g.edot), 6.0f, IM_COL32(255, 255, 255, 255));
   char buf[64];
   std::snprintf(buf, sizeof buf, "e [m]  +-%.3f", sx);
   dl->AddText(ImVec2(c.x + hx - ImGui::CalcTextSize(buf).x, c.y + 2), IM_COL32(180, 180, 180, 255), buf);
