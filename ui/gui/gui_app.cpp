@@ -1,5 +1,6 @@
-// GuiApp: see gui_app.h. Panels are in gui_panels.cpp, lessons in lessons.cpp.
+// GuiApp: see gui_app.h. Panels are in panel_*.cpp (panels.h), lessons in lessons.cpp.
 #include "ui/gui/gui_app.h"
+#include "ui/gui/panels.h"
 
 #include "core/governor/governor_settings.h"
 #include "core/scenario/inputs.h"
@@ -59,7 +60,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   // Settings first: they choose layers, panels, speed and the gamepad mapping.
   if (opt_.persist) {
     std::string e;
-    if (!settings_.load(config_path("gui.yaml"), e)) notify(e + " (defaults used)", 6.0);
+    if (!ui_.settings.load(config_path("gui.yaml"), e)) notify(e + " (defaults used)", 6.0);
     ini_path_ = config_path("imgui.ini");
     if (!ini_path_.empty()) {
       std::error_code ec;
@@ -120,7 +121,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   }
 
   // Gamepad mapping: command line, settings, assets/gamepad.yaml, built-in defaults.
-  std::string mapping = opt_.gamepad_mapping.empty() ? settings_.gamepad_mapping : opt_.gamepad_mapping;
+  std::string mapping = opt_.gamepad_mapping.empty() ? ui_.settings.gamepad_mapping : opt_.gamepad_mapping;
   if (mapping.empty()) {
     const std::string a = find_asset("gamepad.yaml");
     if (!a.empty()) mapping = a;
@@ -141,10 +142,11 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   // Scenario.
   if (!open_scenario(opt_.scenario, error)) return false;
   if (opt_.lesson >= 0 && !open_lesson(opt_.lesson, error)) return false;
-  std::snprintf(path_buf_, sizeof path_buf_, "%s", opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
-  std::snprintf(inputs_buf_, sizeof inputs_buf_, "inputs.csv");
-  std::snprintf(shot_buf_, sizeof shot_buf_, "derg-screenshot.png");
-  std::snprintf(video_buf_, sizeof video_buf_, "derg-video.mp4");
+  std::snprintf(ui_.path_buf, sizeof ui_.path_buf, "%s",
+                opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
+  std::snprintf(ui_.inputs_buf, sizeof ui_.inputs_buf, "inputs.csv");
+  std::snprintf(ui_.shot_buf, sizeof ui_.shot_buf, "derg-screenshot.png");
+  std::snprintf(ui_.video_buf, sizeof ui_.video_buf, "derg-video.mp4");
   last_frame_time_ = std::chrono::steady_clock::now();
   return true;
 }
@@ -153,12 +155,12 @@ void GuiApp::shutdown() {
   stop_video();
   release_view_targets();
   if (opt_.persist) {
-    settings_.cam_yaw = camera_.yaw;
-    settings_.cam_pitch = camera_.pitch;
-    settings_.cam_distance = camera_.distance;
+    ui_.settings.cam_yaw = camera_.yaw;
+    ui_.settings.cam_pitch = camera_.pitch;
+    ui_.settings.cam_distance = camera_.distance;
     std::string e;
     const std::string p = config_path("gui.yaml");
-    if (!p.empty()) settings_.save(p, e);
+    if (!p.empty()) ui_.settings.save(p, e);
     if (imgui_ && !ini_path_.empty()) {
       ImGui::SetCurrentContext(imgui_);
       ImGui::SaveIniSettingsToDisk(ini_path_.c_str());
@@ -188,8 +190,8 @@ bool GuiApp::open_scenario(const std::string& path, std::string& error) {
   if (!script_on) session_->set_script(false);
   scenario_path_ = path;
   lesson_ = -1;
-  lesson_text_.clear();
-  if (!path.empty()) settings_.last_scenario = path;
+  ui_.lesson_text.clear();
+  if (!path.empty()) ui_.settings.last_scenario = path;
   after_load();
   return true;
 }
@@ -208,8 +210,8 @@ bool GuiApp::open_lesson(int index, std::string& error) {
   }
   if (!open_scenario(file, error)) return false;
   lesson_ = index;
-  lesson_text_ = ls[index].text;
-  settings_.show_lesson = true;
+  ui_.lesson_text = ls[index].text;
+  ui_.settings.show_lesson = true;
   if (ls[index].governor_off) set_governor(simulation().config().governor, false);
   if (ls[index].compare_dsm) {
     try {
@@ -219,9 +221,9 @@ bool GuiApp::open_lesson(int index, std::string& error) {
       return false;
     }
     // The three views need the window: the side panels are hidden while the lesson is open.
-    panels_before_compare_ = {settings_.show_controls, settings_.show_safety, settings_.show_plots,
-                              settings_.show_phase};
-    settings_.show_controls = settings_.show_safety = settings_.show_plots = settings_.show_phase = false;
+    panels_before_compare_ = {ui_.settings.show_controls, ui_.settings.show_safety, ui_.settings.show_plots,
+                              ui_.settings.show_phase};
+    ui_.settings.show_controls = ui_.settings.show_safety = ui_.settings.show_plots = ui_.settings.show_phase = false;
     camera_framed_ = false;
   }
   return true;
@@ -230,22 +232,22 @@ bool GuiApp::open_lesson(int index, std::string& error) {
 void GuiApp::end_compare() {
   if (!dsm_compare_) return;
   dsm_compare_.reset();
-  settings_.show_controls = panels_before_compare_[0];
-  settings_.show_safety = panels_before_compare_[1];
-  settings_.show_plots = panels_before_compare_[2];
-  settings_.show_phase = panels_before_compare_[3];
+  ui_.settings.show_controls = panels_before_compare_[0];
+  ui_.settings.show_safety = panels_before_compare_[1];
+  ui_.settings.show_plots = panels_before_compare_[2];
+  ui_.settings.show_phase = panels_before_compare_[3];
 }
 
 void GuiApp::after_load() {
-  selection_.clear();
-  if (simulation().num_agents() > 0) selection_ = {0};
+  ui_.selection.clear();
+  if (simulation().num_agents() > 0) ui_.selection = {0};
   estop_ = false;
   accum_ = 0.0;
-  min_sep_sampled_ = 1e9;
-  hist_.clear();
-  hist_dsm_.assign(static_cast<std::size_t>(simulation().num_agents()), {});
-  next_sample_t_ = 0.0;
-  phase_trail_.clear();
+  ui_.plots.min_sep_sampled = 1e9;
+  ui_.plots.samples.clear();
+  ui_.plots.dsm.assign(static_cast<std::size_t>(simulation().num_agents()), {});
+  ui_.plots.next_t = 0.0;
+  ui_.plots.phase_trail.clear();
   builder_.reset();
   camera_framed_ = false;
 }
@@ -263,7 +265,7 @@ void GuiApp::select(std::vector<int> agents) {
   agents.erase(
       std::remove_if(agents.begin(), agents.end(), [&](int a) { return a < 0 || a >= simulation().num_agents(); }),
       agents.end());
-  selection_ = std::move(agents);
+  ui_.selection = std::move(agents);
 }
 
 bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
@@ -410,7 +412,7 @@ void GuiApp::apply_script(InputEvents& ev, int w, int h) {
         pending_shots_.push_back(a.path);
         break;
       case K::Quit:
-        quit_after_frame_ = true;
+        fs_.quit = true;
         break;
     }
   }
@@ -451,7 +453,7 @@ void GuiApp::feed_imgui(const InputEvents& ev, int w, int h, double dt) {
 void GuiApp::global_keys(const InputEvents& ev) {
   using namespace teleop;
   if (ev.ctrl) {
-    if (ev.pressed(kKeyP)) screenshot_request_ = shot_buf_;
+    if (ev.pressed(kKeyP)) fs_.screenshot_request = ui_.shot_buf;
     if (ev.pressed(kKeyA)) {
       std::vector<int> all(static_cast<std::size_t>(simulation().num_agents()));
       for (int i = 0; i < simulation().num_agents(); ++i) all[static_cast<std::size_t>(i)] = i;
@@ -462,12 +464,12 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.pressed(kKeySpace)) paused_ = !paused_;
   if (ev.pressed(kKeyRight) || (ev.presses.size() && ev.presses.back().key == kKeyRight && ev.presses.back().repeat)) {
     paused_ = true;
-    ++step_requests_;
+    ++fs_.step_requests;
   }
-  if (ev.pressed(kKeyEqual) || ev.pressed(kKeyKpAdd)) settings_.speed = std::min(16.0, settings_.speed * 2.0);
+  if (ev.pressed(kKeyEqual) || ev.pressed(kKeyKpAdd)) ui_.settings.speed = std::min(16.0, ui_.settings.speed * 2.0);
   if (ev.pressed(kKeyMinus) || ev.pressed(kKeyKpSubtract))
-    settings_.speed = std::max(1.0 / 16.0, settings_.speed / 2.0);
-  if (ev.pressed(kKeyF1)) settings_.show_help = !settings_.show_help;
+    ui_.settings.speed = std::max(1.0 / 16.0, ui_.settings.speed / 2.0);
+  if (ev.pressed(kKeyF1)) ui_.settings.show_help = !ui_.settings.show_help;
   if (ev.pressed(kKeyBackspace)) reset();
   if (ev.pressed(kKeyG)) {
     set_governor(simulation().config().governor, !simulation().config().use_governor);
@@ -480,15 +482,15 @@ void GuiApp::global_keys(const InputEvents& ev) {
     if (video_) stop_video();
     else {
       std::string e;
-      if (!start_video(video_buf_, fb_w_, fb_h_, e)) {
+      if (!start_video(ui_.video_buf, fs_.fb_w, fs_.fb_h, e)) {
         notify(e, 5.0);
       }
     }
   }
-  if (ev.pressed(kKey1)) set_camera_preset(1, fb_w_, fb_h_);
-  if (ev.pressed(kKey2)) set_camera_preset(2, fb_w_, fb_h_);
-  if (ev.pressed(kKey3)) set_camera_preset(3, fb_w_, fb_h_);
-  if (ev.pressed(kKey0)) set_camera_preset(0, fb_w_, fb_h_);
+  if (ev.pressed(kKey1)) set_camera_preset(1, fs_.fb_w, fs_.fb_h);
+  if (ev.pressed(kKey2)) set_camera_preset(2, fs_.fb_w, fs_.fb_h);
+  if (ev.pressed(kKey3)) set_camera_preset(3, fs_.fb_w, fs_.fb_h);
+  if (ev.pressed(kKey0)) set_camera_preset(0, fs_.fb_w, fs_.fb_h);
 }
 
 void GuiApp::set_camera_preset(int which, int w, int h) {
@@ -637,16 +639,16 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   view.bound_min = room.min - Vec3::Constant(1.5);
   view.bound_max = room.max + Vec3::Constant(1.5);
   view.mouse_free = !ImGui::GetIO().WantCaptureMouse;
-  const teleop::MouseTeleop::Output out = mouse_.update(ev, view, selection_);
+  const teleop::MouseTeleop::Output out = mouse_.update(ev, view, ui_.selection);
   if (!estop_)
     for (const auto& [a, r] : out.targets) set_target(a, r);
 
   intent_ = operator_.update(ev, !ImGui::GetIO().WantCaptureKeyboard);
   // Next / previous drone.
   if ((intent_.next_drone || intent_.previous_drone) && n > 0) {
-    const int cur = selection_.empty() ? (intent_.next_drone ? -1 : 0) : selection_.front();
+    const int cur = ui_.selection.empty() ? (intent_.next_drone ? -1 : 0) : ui_.selection.front();
     const int nx = intent_.next_drone ? (cur + 1) % n : (cur - 1 + n) % n;
-    selection_ = {nx};
+    ui_.selection = {nx};
   }
   if (intent_.emergency_stop) {
     if (estop_) {
@@ -660,21 +662,21 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
     if (intent_.take_off) take_off_all();
     if (intent_.land) land_all();
     // Velocity command, camera-relative, moves every selected target.
-    if ((intent_.forward != 0.0 || intent_.right != 0.0 || intent_.up != 0.0) && !selection_.empty()) {
+    if ((intent_.forward != 0.0 || intent_.right != 0.0 || intent_.up != 0.0) && !ui_.selection.empty()) {
       Vec3 fwd = camera_.target - camera_.eye();
       fwd.z() = 0.0;
       if (fwd.norm() < 1e-6) fwd = Vec3(std::cos(camera_.yaw), std::sin(camera_.yaw), 0.0);
       fwd.normalize();
       const Vec3 rgt(fwd.y(), -fwd.x(), 0.0);
       const Vec3 vel = intent_.forward * fwd + intent_.right * rgt + intent_.up * Vec3::UnitZ();
-      for (int a : selection_) {
+      for (int a : ui_.selection) {
         Vec3 r = targets[static_cast<std::size_t>(a)] + vel * ev.dt;
         r = r.cwiseMax(view.bound_min).cwiseMin(view.bound_max);
         set_target(a, r);
       }
     }
   }
-  wheel_used_ = out.wheel_used;
+  fs_.wheel_used = out.wheel_used;
 }
 
 // [SECTION] stepping
@@ -692,18 +694,18 @@ void GuiApp::step_sim(double wall_dt) {
     ++steps;
     const sim::StepRecord& rec = simulation().record();
     builder_.observe(rec);
-    if (rec.t + 1e-12 >= next_sample_t_) {
+    if (rec.t + 1e-12 >= ui_.plots.next_t) {
       sample_history();
-      next_sample_t_ = rec.t + history_dt_;
+      ui_.plots.next_t = rec.t + ui_.plots.dt;
     }
   };
   const double sim_before = simulation().time();
   if (paused_) {
     accum_ = 0.0;
-    for (; step_requests_ > 0; --step_requests_) one();
+    for (; fs_.step_requests > 0; --fs_.step_requests) one();
   } else {
-    step_requests_ = 0;
-    accum_ += wall_dt * settings_.speed;
+    fs_.step_requests = 0;
+    accum_ += wall_dt * ui_.settings.speed;
     // Never spend more than ~40 ms of a frame on physics: the UI stays responsive and the
     // real-time factor shows how far behind the simulation falls.
     while (accum_ >= dt_c) {
@@ -735,31 +737,31 @@ void GuiApp::sample_history() {
       for (std::size_t j = i + 1; j < rec.agents.size(); ++j)
         sep = std::min(sep, (rec.agents[i].p - rec.agents[j].p).norm());
   }
-  min_sep_sampled_ = std::min(min_sep_sampled_, sep);
-  hist_.push_back({rec.t, sep >= 1e8 ? 1e9 : sep - two_r, rec.min_clearance});
-  const std::size_t keep = static_cast<std::size_t>(settings_.plot_seconds / history_dt_) + 1;
-  while (hist_.size() > keep) hist_.pop_front();
-  if (hist_dsm_.size() != rec.agents.size()) hist_dsm_.assign(rec.agents.size(), {});
+  ui_.plots.min_sep_sampled = std::min(ui_.plots.min_sep_sampled, sep);
+  ui_.plots.samples.push_back({rec.t, sep >= 1e8 ? 1e9 : sep - two_r, rec.min_clearance});
+  const std::size_t keep = static_cast<std::size_t>(ui_.settings.plot_seconds / ui_.plots.dt) + 1;
+  while (ui_.plots.samples.size() > keep) ui_.plots.samples.pop_front();
+  if (ui_.plots.dsm.size() != rec.agents.size()) ui_.plots.dsm.assign(rec.agents.size(), {});
   for (std::size_t i = 0; i < rec.agents.size(); ++i) {
     std::array<float, governor::kDsmCount + 1> s{};
     for (int k = 0; k < governor::kDsmCount; ++k)
       s[static_cast<std::size_t>(k)] = static_cast<float>(rec.agents[i].gov.dsm[static_cast<std::size_t>(k)]);
     s[governor::kDsmCount] = static_cast<float>(rec.agents[i].gov.delta);
-    auto& h = hist_dsm_[i];
+    auto& h = ui_.plots.dsm[i];
     h.push_back(s);
     while (h.size() > keep) h.pop_front();
   }
   // Phase-plane trail of the selected drone.
-  const int a = selection_.empty() ? -1 : selection_.front();
-  if (a != phase_trail_agent_) {
-    phase_trail_.clear();
-    phase_trail_agent_ = a;
+  const int a = ui_.selection.empty() ? -1 : ui_.selection.front();
+  if (a != ui_.plots.phase_trail_agent) {
+    ui_.plots.phase_trail.clear();
+    ui_.plots.phase_trail_agent = a;
   }
   if (a >= 0 && a < static_cast<int>(rec.agents.size())) {
     const governor::PhasePlane g =
         governor::phase_plane(simulation().governor_model(), rec.agents[static_cast<std::size_t>(a)].gov);
-    phase_trail_.push_back({static_cast<float>(g.e), static_cast<float>(g.edot)});
-    while (phase_trail_.size() > 100) phase_trail_.pop_front();
+    ui_.plots.phase_trail.push_back({static_cast<float>(g.e), static_cast<float>(g.edot)});
+    while (ui_.plots.phase_trail.size() > 100) ui_.plots.phase_trail.pop_front();
   }
 }
 
@@ -768,26 +770,26 @@ void GuiApp::sample_history() {
 void GuiApp::build_scene(int w, int h) {
   if (dsm_compare_) w /= DsmCompare::kViews;
   scene::SceneOptions& o = builder_.options;
-  o.layers = settings_.layers;
-  o.selected = selection_.empty() ? -1 : selection_.front();
+  o.layers = ui_.settings.layers;
+  o.selected = ui_.selection.empty() ? -1 : ui_.selection.front();
   o.field_agent = o.selected >= 0 ? o.selected : 0;
   {
     const Vec3 size = simulation().config().world.room.size();
-    o.field_spacing = std::max(size.x(), size.y()) / std::clamp(settings_.field_resolution, 3, 25);
+    o.field_spacing = std::max(size.x(), size.y()) / std::clamp(ui_.settings.field_resolution, 3, 25);
   }
   // The field arrows are left out of the DSM comparison (three views: clutter and cost).
-  o.layers.nav_field = settings_.layers.nav_field && o.selected >= 0 && !dsm_compare_;
+  o.layers.nav_field = ui_.settings.layers.nav_field && o.selected >= 0 && !dsm_compare_;
   o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(simulation().config().governor.dsm)])
                          : scenario_.name;
   // Large swarms: the nearest communication links only, and names only up to 30 drones, so
   // the picture stays readable (and cheap to draw in software GL).
   const int n = simulation().num_agents();
   o.max_graph_edges = n > 20 ? static_cast<std::size_t>(3 * n) : 4000;
-  o.layers.labels = settings_.layers.labels && n <= 30;
+  o.layers.labels = ui_.settings.layers.labels && n <= 30;
   builder_.build(simulation(), w, h, list_);
   // GUI overlays: selection rings, hover ring, the grabbed target's height guide.
   const double ring = std::max(0.12, 1.6 * simulation().config().agent_radius);
-  for (int a : selection_) {
+  for (int a : ui_.selection) {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(a)].p;
     list_.spheres.push_back({p, ring, {1.0f, 1.0f, 1.0f, 1.0f}, true});
     list_.spheres.push_back(
@@ -856,7 +858,7 @@ void GuiApp::render_scene(int w, int h) {
     return;
   }
   // The DSM comparison: each copy drawn with the same camera into its own view texture; the
-  // overlay (Panels::overlays) shows the three side by side under the panels.
+  // overlay (panels::overlays) shows the three side by side under the panels.
   const int vw = std::max(1, w / DsmCompare::kViews);
   GLint dst = 0;
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
@@ -892,13 +894,13 @@ void GuiApp::render_scene(int w, int h) {
 }
 
 bool GuiApp::screenshot(const std::string& path, std::string& error) {
-  if (fb_w_ <= 0 || fb_h_ <= 0) {
+  if (fs_.fb_w <= 0 || fs_.fb_h <= 0) {
     error = "nothing drawn yet";
     return false;
   }
-  pixels_.resize(static_cast<std::size_t>(fb_w_) * fb_h_ * 3);
-  ui::read_drawn_framebuffer_rgb(fb_w_, fb_h_, pixels_.data());
-  return ui::write_png(path, fb_w_, fb_h_, pixels_.data(), error);
+  pixels_.resize(static_cast<std::size_t>(fs_.fb_w) * fs_.fb_h * 3);
+  ui::read_drawn_framebuffer_rgb(fs_.fb_w, fs_.fb_h, pixels_.data());
+  return ui::write_png(path, fs_.fb_w, fs_.fb_h, pixels_.data(), error);
 }
 
 bool GuiApp::start_video(const std::string& path, int w, int h, std::string& error) {
@@ -948,8 +950,8 @@ void GuiApp::write_video_frame(int w, int h) {
 }
 
 void GuiApp::notify(std::string text, double seconds) {
-  notice_ = std::move(text);
-  notice_time_ = seconds;
+  ui_.notice = std::move(text);
+  ui_.notice_time = seconds;
 }
 
 FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
@@ -961,19 +963,19 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   fb_h = std::max(fb_h, 1);
   if (!camera_framed_) {
     set_camera_preset(0, fb_w, fb_h);
-    if (settings_.cam_distance > 0.0 && frame_ == 0 && opt_.persist) {
-      camera_.yaw = settings_.cam_yaw;
-      camera_.pitch = settings_.cam_pitch;
-      camera_.distance = settings_.cam_distance;
+    if (ui_.settings.cam_distance > 0.0 && frame_ == 0 && opt_.persist) {
+      camera_.yaw = ui_.settings.cam_yaw;
+      camera_.pitch = ui_.settings.cam_pitch;
+      camera_.distance = ui_.settings.cam_distance;
     }
     camera_framed_ = true;
   }
-  fb_w_ = fb_w;
-  fb_h_ = fb_h;
+  fs_.fb_w = fb_w;
+  fs_.fb_h = fb_h;
 
   // Input: the script (if any) replaces mouse and keys; then ImGui sees everything.
   InputEvents ev = ev_in;
-  last_pad_ = ev.pad;
+  fs_.pad = ev.pad;
   if (have_script_) apply_script(ev, fb_w, fb_h);
   const double dt = have_script_ && script_.fixed_dt > 0.0 ? script_.fixed_dt : std::clamp(ev.dt, 0.0, 0.25);
   ev.dt = dt;
@@ -983,9 +985,9 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
 
   // Keys and teleop, unless ImGui wants them (text fields, dragging a panel).
   if (!ImGui::GetIO().WantCaptureKeyboard) global_keys(ev);
-  wheel_used_ = false;
+  fs_.wheel_used = false;
   teleop_frame(ev, fb_w, fb_h);
-  camera_control(ev, wheel_used_, fb_w, fb_h);
+  camera_control(ev, fs_.wheel_used, fb_w, fb_h);
 
   // Simulation.
   const auto t1 = clock::now();
@@ -1014,9 +1016,9 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
     }
   }
   pending_shots_.clear();
-  if (!screenshot_request_.empty()) {
+  if (!fs_.screenshot_request.empty()) {
     std::string e;
-    std::string path = screenshot_request_;
+    std::string path = fs_.screenshot_request;
     if (path == "derg-screenshot.png") {
       char buf[64];
       const std::time_t now = std::time(nullptr);
@@ -1024,15 +1026,15 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
       path = buf;
     }
     notify(screenshot(path, e) ? "screenshot saved to " + path : e, 4.0);
-    screenshot_request_.clear();
+    fs_.screenshot_request.clear();
   }
   write_video_frame(fb_w, fb_h);
 
-  notice_time_ = std::max(0.0, notice_time_ - dt);
+  ui_.notice_time = std::max(0.0, ui_.notice_time - dt);
   ++frame_;
-  if (quit_after_frame_ || ev.close_requested) res.quit = true;
+  if (fs_.quit || ev.close_requested) res.quit = true;
   // A script without `quit` leaves the app running for the user once its last action is done.
-  res.idle = paused_ && !mouse_.dragging() && step_requests_ == 0 && !video_ && !have_script_;
+  res.idle = paused_ && !mouse_.dragging() && fs_.step_requests == 0 && !video_ && !have_script_;
 
   const auto t5 = clock::now();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
@@ -1044,6 +1046,18 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   times_.ui_build_ms = ms(t3, t3b);
   times_.avg_frame_ms = frame_ == 1 ? times_.frame_ms : 0.95 * times_.avg_frame_ms + 0.05 * times_.frame_ms;
   return res;
+}
+
+void GuiApp::draw_panels(int w, int h) {
+  panels::menu(*this, ui_, fs_);
+  panels::controls(*this, ui_, fs_);
+  panels::safety(*this, ui_, fs_);
+  panels::plots(*this, ui_, fs_);
+  panels::phase(*this, ui_, fs_);
+  panels::lesson(*this, ui_, fs_);
+  panels::help(*this, ui_, fs_);
+  panels::status(*this, ui_, fs_, w, h);
+  panels::overlays(*this, ui_, fs_);
 }
 
 }  // namespace derg::gui

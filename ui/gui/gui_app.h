@@ -4,12 +4,16 @@
 // the ImGui panels over it into the currently bound framebuffer. glfw_window.cpp runs it in a
 // GLFW window; the tests run it in an EGL offscreen framebuffer (tests/gui/).
 //
+// The state the panels read and edit is explicit (ui_state.h): UiState persists across frames,
+// FrameState holds this frame's window view and the panels' requests. A panel is a free function
+// of (GuiApp's public operations, UiState, FrameState); no panel reaches GuiApp's private members.
+//
 // [SECTION] index (gui_app.cpp)
 //   setup         init, scenarios, lessons, settings
 //   input         ImGui IO from InputEvents, global keys, camera control, scripts
 //   teleop        mouse drag, gamepad/keyboard intent, take off / land / stop, recording
 //   stepping      fixed-step accumulator, pause / single step / speed, history for plots
-//   drawing       scene + overlays, ImGui panels (gui_panels.cpp), screenshot and video
+//   drawing       scene + overlays, ImGui panels (panels.h, one per file), screenshot and video
 #pragma once
 
 #include "core/governor/governor_config.h"
@@ -26,6 +30,7 @@
 #include "teleop/mouse_teleop.h"
 #include "ui/gui/dsm_compare.h"
 #include "ui/gui/gui_settings.h"
+#include "ui/gui/ui_state.h"
 
 #include <algorithm>
 #include <array>
@@ -116,14 +121,14 @@ class GuiApp {
   const sim::Simulation& simulation() const { return session_->sim(); }
   const scenario::Scenario& scenario() const { return scenario_; }
   const std::vector<scenario::TargetCommand>& recorded_inputs() const { return session_->recorded(); }
-  const std::vector<int>& selection() const { return selection_; }
+  const std::vector<int>& selection() const { return ui_.selection; }
   void select(std::vector<int> agents);
   scene::Camera& camera() { return camera_; }
-  Settings& settings() { return settings_; }
+  Settings& settings() { return ui_.settings; }
   const FrameTimes& times() const { return times_; }
   bool paused() const { return paused_; }
   void set_paused(bool p) { paused_ = p; }
-  double speed() const { return settings_.speed; }
+  double speed() const { return ui_.settings.speed; }
   double real_time_factor() const { return rtf_; }
   long frame_index() const { return frame_; }
   // ImGui's draw data of the last frame (valid until the next frame()).
@@ -131,22 +136,35 @@ class GuiApp {
   // Pixel rectangle of a panel window drawn last frame (false if not drawn).
   bool panel_rect(const char* window_name, float& x, float& y, float& w, float& h) const;
   std::uint64_t violations_seen() const { return session_->violations(); }
-  double min_separation_seen() const { return std::min(session_->min_separation(), min_sep_sampled_); }
+  double min_separation_seen() const { return std::min(session_->min_separation(), ui_.plots.min_sep_sampled); }
   double min_clearance_seen() const { return session_->min_clearance(); }
-  const std::string& notice() const { return notice_; }
+  const std::string& notice() const { return ui_.notice; }
   // The DSM comparison of lesson 4 (null otherwise): three simulations side by side.
   const DsmCompare* dsm_compare() const { return dsm_compare_.get(); }
   const teleop::GamepadMapping& gamepad_mapping() const { return operator_.mapping(); }
 
-  // Plot history: one sample per `history_dt` of simulated time.
-  struct Sample {
-    double t = 0;          // s
-    double min_sep = 0;    // smallest pair distance minus 2R, m
-    double min_clear = 0;  // smallest wall clearance, m
-  };
+  // The persistent UI state the panels read and edit, and this frame's (ui_state.h).
+  UiState& ui() { return ui_; }
+  const UiState& ui() const { return ui_; }
+  FrameState& frame_state() { return fs_; }
+
+  // [SECTION] what the panels read and ask for (panels.h)
+  bool estopped() const { return estop_; }  // emergency stop given, teleop locked
+  void release_stop() { estop_ = false; }
+  const teleop::Intent& intent() const { return intent_; }
+  const teleop::MouseTeleop& mouse() const { return mouse_; }
+  int lesson() const { return lesson_; }  // open lesson, −1: none
+  bool recording() const { return video_ != nullptr; }
+  bool start_video(const std::string& path, int w, int h, std::string& error);
+  void stop_video();
+  void set_camera_preset(int which, int w, int h);
+  void notify(std::string text, double seconds);  // the status bar's notice for `seconds` s
+  // The DSM comparison's view textures (GL names, 0: none) and their size, px.
+  unsigned view_texture(int k) const { return view_tex_[static_cast<std::size_t>(k)]; }
+  int view_width() const { return view_w_; }
+  int view_height() const { return view_h_; }
 
  private:
-  friend struct Panels;
   // input
   void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
   void apply_script(teleop::InputEvents& ev, int w, int h);
@@ -166,14 +184,9 @@ class GuiApp {
   void release_view_targets();
   void draw_panels(int w, int h);
   void write_video_frame(int w, int h);
-  bool start_video(const std::string& path, int w, int h, std::string& error);
-  void stop_video();
-  void set_camera_preset(int which, int w, int h);
-  void notify(std::string text, double seconds);  // the status bar's notice for `seconds` s
   std::string config_path(const char* file) const;
 
   GuiOptions opt_;
-  Settings settings_;
   std::string ini_path_;
   ImGuiContext* imgui_ = nullptr;
   bool imgui_backend_ = false;
@@ -192,13 +205,10 @@ class GuiApp {
   scene::SceneBuilder builder_;         // scene options and trails
   double last_mx_ = -1, last_my_ = -1;  // cursor last frame, px
   bool orbiting_ = false, panning_ = false;
-  std::deque<std::array<float, 2>> phase_trail_;  // recent (e, ė) of the selected drone
-  int phase_trail_agent_ = -1;
 
   teleop::MouseTeleop mouse_;
   teleop::OperatorInput operator_;
   teleop::Intent intent_;
-  std::vector<int> selection_;
   bool estop_ = false;                           // emergency stop given: motors off, teleop locked until released
   std::unique_ptr<DsmCompare> dsm_compare_;      // lesson 4: the copies with the other DSM types
   std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
@@ -206,24 +216,13 @@ class GuiApp {
   // The comparison's views: each drawn into its own texture (GL names), shown by ImGui's
   // background draw list in its third of the window (works with any window framebuffer, MSAA too).
   std::array<unsigned, 3> view_fbo_{}, view_tex_{}, view_depth_{};
-  int view_w_ = 0, view_h_ = 0;        // size of each view texture, px
-  governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
-  teleop::GamepadState last_pad_;      // gamepad seen last frame (status bar)
-  bool wheel_used_ = false;            // the wheel moved a target this frame (no zoom)
+  int view_w_ = 0, view_h_ = 0;  // size of each view texture, px
 
   // stepping
   bool paused_ = false;
-  int step_requests_ = 0;  // single steps asked while paused
-  double accum_ = 0.0;     // s of sim time owed to real time
-  double rtf_ = 1.0;       // measured real-time factor
+  double accum_ = 0.0;  // s of sim time owed to real time
+  double rtf_ = 1.0;    // measured real-time factor
   double rtf_sim_ = 0.0, rtf_wall_ = 0.0;
-  double min_sep_sampled_ = 1e9;  // closest pair of the plot samples (all pairs of a small swarm), m
-
-  // history for plots (ring of the last settings_.plot_seconds)
-  double history_dt_ = 0.02;  // s between samples
-  double next_sample_t_ = 0.0;
-  std::deque<Sample> hist_;
-  std::vector<std::deque<std::array<float, governor::kDsmCount + 1>>> hist_dsm_;  // per agent: terms + Δ
 
   // script (test hook)
   teleop::EventScript script_;
@@ -232,24 +231,15 @@ class GuiApp {
   teleop::InputEvents script_state_;
   std::set<int> held_keys_;  // keys the script holds down
   std::vector<std::string> pending_shots_;
-  bool quit_after_frame_ = false;
 
   // capture
-  std::string screenshot_request_;
   std::unique_ptr<ui::VideoPipe> video_;  // recording (null: none)
   std::vector<unsigned char> pixels_;
 
-  // UI transient state
-  std::string notice_;        // one-line status shown at the bottom
-  double notice_time_ = 0.0;  // s left to show it
-  char path_buf_[512] = {};
-  char inputs_buf_[512] = {};
-  char shot_buf_[512] = {};
-  char video_buf_[512] = {};
-  std::string lesson_text_;
+  UiState ui_;     // what the panels read and edit (ui_state.h)
+  FrameState fs_;  // this frame's window view and the panels' requests
   long frame_ = 0;
   FrameTimes times_;
-  int fb_w_ = 0, fb_h_ = 0;
   std::chrono::steady_clock::time_point last_frame_time_{};
 };
 

@@ -1,0 +1,168 @@
+// The Controls panel: simulation, governor (live), teleop, files.
+#include "ui/gui/panels.h"
+
+#include "core/governor/governor_settings.h"
+#include "ui/gui/panel_util.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace derg::gui::panels {
+
+void controls(GuiApp& a, UiState& ui, FrameState& f) {
+  if (!ui.settings.show_controls) return;
+  place(8, 28, 300, 470);
+  if (!ImGui::Begin("Controls", &ui.settings.show_controls)) {
+    ImGui::End();
+    return;
+  }
+  sim::Simulation& s = a.simulation();
+  // Simulation.
+  if (ImGui::CollapsingHeader("Simulation", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::Text("%s  (%d drones)", a.scenario().name.c_str(), s.num_agents());
+    ImGui::Text("t = %.2f s   real-time factor %.2fx", s.time(), a.real_time_factor());
+    if (ImGui::Button(a.paused() ? "Run (Space)" : "Pause (Space)")) a.set_paused(!a.paused());
+    ImGui::SameLine();
+    if (ImGui::Button("Step (Right)")) {
+      a.set_paused(true);
+      ++f.step_requests;
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) a.reset();
+    float sp = static_cast<float>(std::log2(ui.settings.speed));
+    char lbl[32];
+    std::snprintf(lbl, sizeof lbl, "speed %.3gx", ui.settings.speed);
+    if (ImGui::SliderFloat("##speed", &sp, -4.0f, 4.0f, lbl))
+      ui.settings.speed = std::pow(2.0, std::round(sp * 2.0) / 2.0);
+    ImGui::SameLine();
+    ImGui::TextDisabled("(+/-)");
+  }
+  // Teleop.
+  if (ImGui::CollapsingHeader("Teleop", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ui.selection.empty()) ImGui::TextDisabled("no drone selected (click one, Tab cycles)");
+    else if (ui.selection.size() == 1) {
+      const int i = ui.selection.front();
+      const Vec3 r = s.targets()[static_cast<std::size_t>(i)];
+      const Vec3 p = s.states()[static_cast<std::size_t>(i)].p;
+      ImGui::Text("%s  target (%.2f, %.2f, %.2f) m", agent_name(s.config(), i).c_str(), r.x(), r.y(), r.z());
+      ImGui::Text("      position (%.2f, %.2f, %.2f) m", p.x(), p.y(), p.z());
+    } else {
+      ImGui::Text("%zu drones selected (the group keeps its shape)", ui.selection.size());
+    }
+    if (ImGui::Button("Take off all")) a.take_off_all();
+    ImGui::SameLine();
+    if (ImGui::Button("Land all")) a.land_all();
+    ImGui::SameLine();
+    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.7f, 0.12f, 0.1f, 1.0f));
+    if (a.estopped()) {
+      if (ImGui::Button("Release stop")) a.release_stop();
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("Unlocks teleop; the motors stay off until Take off.");
+    } else if (ImGui::Button("STOP")) {
+      a.emergency_stop();
+    }
+    if (!a.estopped() && ImGui::IsItemHovered())
+      ImGui::SetTooltip("Emergency stop: motors off at once, the drones fall.");
+    ImGui::PopStyleColor();
+    if (a.intent().take_off_progress > 0)
+      ImGui::ProgressBar(static_cast<float>(a.intent().take_off_progress), ImVec2(-1, 0), "take off: keep holding");
+    if (a.intent().land_progress > 0)
+      ImGui::ProgressBar(static_cast<float>(a.intent().land_progress), ImVec2(-1, 0), "land: keep holding");
+    if (a.intent().emergency_armed) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "press STOP once more to confirm");
+    bool script_on = a.play_script();
+    if (ImGui::Checkbox("scenario's scripted targets", &script_on)) a.set_play_script(script_on);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Off: the scenario's waypoints stop overriding your targets\n"
+          "(recorded: `derg run --inputs` replays it the same way).");
+  }
+  // Governor, switched live.
+  if (ImGui::CollapsingHeader("Governor", ImGuiTreeNodeFlags_DefaultOpen)) {
+    bool on = s.config().use_governor;
+    if (ImGui::Checkbox("governor on (G)", &on)) a.set_governor(s.config().governor, on);
+    if (!on) {
+      ImGui::SameLine();
+      ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "DIRECT MODE");
+    }
+    if (!ImGui::IsAnyItemActive()) ui.gov_edit = s.config().governor;
+    governor::GovernorConfig& g = ui.gov_edit;
+    bool apply = false;
+    int dsm = static_cast<int>(g.dsm);
+    if (ImGui::Combo("DSM", &dsm, "Lyapunov\0Optimal Lyapunov\0Trajectory\0")) {
+      g.dsm = static_cast<governor::DsmType>(dsm);
+      apply = true;
+    }
+    int pr = static_cast<int>(g.protocol);
+    if (ImGui::Combo("protocol", &pr, "Spheres\0Tubes\0")) {
+      g.protocol = static_cast<governor::Protocol>(pr);
+      apply = true;
+    }
+    // One slider per setting that has one (governor_settings.h), inside its valid range and
+    // its cross-field rule; applied on release.
+    for (const governor::Setting& st : governor::kSettings) {
+      if (!st.slider.format) continue;
+      double lo = st.slider.lo, hi = st.slider.hi;
+      if (st.bound == governor::SettingBound::BelowSetting) {
+        const governor::Setting& above =
+            governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
+        hi = std::max(lo + 0.001, above.get(g) - 0.01);
+      }
+      for (const governor::Setting& o : governor::kSettings)
+        if (o.bound == governor::SettingBound::BelowSetting && std::string_view(o.below) == st.name)
+          lo = o.get(g) + 0.01;
+      float f = static_cast<float>(st.get(g));
+      if (ImGui::SliderFloat(st.slider.label ? st.slider.label : st.name, &f, static_cast<float>(lo),
+                             static_cast<float>(hi), st.slider.format, ImGuiSliderFlags_AlwaysClamp))
+        st.set(g, f);
+      if (ImGui::IsItemDeactivatedAfterEdit()) apply = true;
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("%s: %s, %s %s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str());
+    }
+    if (apply) {
+      // Applied and recorded one setting at a time (replayed the same way by derg run --inputs).
+      a.set_governor(g, s.config().use_governor);
+      ui.gov_edit = s.config().governor;
+    }
+  }
+  // Files.
+  if (ImGui::CollapsingHeader("Files")) {
+    ImGui::InputText("scenario", ui.path_buf, sizeof ui.path_buf);
+    if (ImGui::Button("Open")) {
+      std::string e;
+      a.notify(a.open_scenario(ui.path_buf, e) ? std::string("opened ") + ui.path_buf : e, 6.0);
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Save")) {
+      std::string e;
+      a.notify(a.save_scenario(ui.path_buf, e) ? std::string("saved ") + ui.path_buf : e, 6.0);
+    }
+    ImGui::InputText("inputs", ui.inputs_buf, sizeof ui.inputs_buf);
+    if (ImGui::Button("Save recorded inputs")) {
+      std::string e;
+      a.notify(a.save_inputs(ui.inputs_buf, e)
+                   ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + ui.inputs_buf +
+                         " (replay: derg run SCENARIO --inputs " + ui.inputs_buf + ")"
+                   : e,
+               8.0);
+    }
+    ImGui::SameLine();
+    ImGui::Text("%zu recorded", a.recorded_inputs().size());
+    ImGui::InputText("screenshot", ui.shot_buf, sizeof ui.shot_buf);
+    ImGui::InputText("video", ui.video_buf, sizeof ui.video_buf);
+    if (ImGui::Button(a.recording() ? "Stop video (F9)" : "Start video (F9)")) {
+      if (a.recording()) a.stop_video();
+      else {
+        std::string e;
+        if (!a.start_video(ui.video_buf, f.fb_w, f.fb_h, e)) a.notify(e, 6.0);
+      }
+    }
+  }
+  ImGui::End();
+}
+
+}  // namespace derg::gui::panels
