@@ -29,7 +29,7 @@ DERG_PACKAGES=(
   # core libraries
   libeigen3-dev libyaml-cpp-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # GUI: Dear ImGui (with its GLFW and OpenGL3 backends), stb, GLFW, GL/EGL headers and the
   # GLVND libraries CMake's FindOpenGL looks for (libOpenGL.so comes with libopengl-dev)
   libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgles-dev libopengl-dev libglvnd-dev

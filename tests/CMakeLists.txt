@@ -45,3 +45,13 @@ add_subdirectory(teleop)    # teleop
 add_subdirectory(render)    # ui/render
 add_subdirectory(gui)       # ui/gui
 add_subdirectory(app)       # app
+
+# Every C++ file formatted with the project's .clang-format (cmake/CheckFormat.cmake).
+find_program(DERG_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(DERG_CLANG_FORMAT)
+  add_test(NAME format_check COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+           -DCLANG_FORMAT=${DERG_CLANG_FORMAT} -P ${PROJECT_SOURCE_DIR}/cmake/CheckFormat.cmake)
+  set_tests_properties(format_check PROPERTIES TIMEOUT 120)
+else()
+  message(STATUS "clang-format not found: no format_check test")
+endif()
