@@ -5,4 +5,5 @@ target_sources(derg_core PRIVATE
   dsm_lyapunov.cpp
   optimal_p.cpp
   dsm_trajectory.cpp
-  tube_geometry.cpp)
+  tube_geometry.cpp
+  error_margin.cpp)

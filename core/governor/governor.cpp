@@ -6,6 +6,7 @@
 #include "core/governor/governor.h"
 
 #include "core/governor/conditions.h"
+#include "core/governor/error_margin.h"
 #include "core/governor/governor_model.h"
 #include "core/governor/governor_settings.h"
 #include "core/governor/nav_field.h"
@@ -154,9 +155,32 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     };
     m.pos_fam.set(pick(pxy.P, gains.kp_xy, gains.kd_xy), pick(pz.P, gains.kp_z, gains.kd_z));
   }
-  m.gamma_T = gamma_thrust(m.thrust_fam, m.kp, m.kd, m.a_max);
-  m.gamma_S = gamma_ball(m.pos_fam, c.sphere_radius);
-  m.gamma_tube = gamma_ball(m.pos_fam, c.tube_radius_max);
+  // Bounded measurement error (docs/robustness.md §4): every position constraint tightened by
+  // μ_p, the thrust budget by μ_a (the larger of the xy and z loops).
+  {
+    const ErrorMargins exy = error_margins(gains.kp_xy, gains.kd_xy, c.error_position, c.error_velocity);
+    const ErrorMargins ez = error_margins(gains.kp_z, gains.kd_z, c.error_position, c.error_velocity);
+    m.err_p = std::max(exy.position, ez.position);
+    m.err_a = std::max(exy.acceleration, ez.acceleration);
+    std::ostringstream os;
+    const double own = c.protocol == Protocol::Tubes ? c.tube_radius_max : c.sphere_radius;
+    if (m.err_a >= m.a_max)
+      os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
+         << " m/s needs an acceleration margin of " << m.err_a << " m/s², the whole thrust budget " << m.a_max
+         << " m/s² (docs/robustness.md §4)";
+    else if (m.err_p >= own)
+      os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
+         << " m/s needs a position margin of " << m.err_p << " m, not below governor."
+         << (c.protocol == Protocol::Tubes ? "tube_radius_max" : "sphere_radius") << " = " << own
+         << " m (docs/robustness.md §4)";
+    if (os.tellp() > 0) {
+      error = os.str();
+      return nullptr;
+    }
+  }
+  m.gamma_T = gamma_thrust(m.thrust_fam, m.kp, m.kd, m.a_max - m.err_a);
+  m.gamma_S = gamma_ball(m.pos_fam, c.sphere_radius - m.err_p);
+  m.gamma_tube = gamma_ball(m.pos_fam, c.tube_radius_max - m.err_p);
 
   // §11 item 11: targets are clamped into the room shrunk by R_a + δ_w.
   const Vec3 shrink = Vec3::Constant(agent_radius + c.delta_w);
@@ -184,8 +208,10 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   m.pred.agent_radius = agent_radius;
   m.pred.dt = c.pred_dt;
   m.pred.steps = std::max(1, static_cast<int>(std::lround(c.pred_horizon / c.pred_dt)));
-  m.pred.T_min = m.T_min;
-  m.pred.T_max = m.T_max;
+  // The thrust the controller commands from the measured state differs from the prediction's by
+  // at most mass·μ_a (robustness §4).
+  m.pred.T_min = m.T_min + prm.mass * m.err_a;
+  m.pred.T_max = m.T_max - prm.mass * m.err_a;
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
   // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
@@ -312,13 +338,13 @@ double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v,
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    term = std::min(term, (slack - reach_along(m, eT, edT, VT_P, m.planes[w].n)) / ell);
+    term = std::min(term, (slack - m.err_p - reach_along(m, eT, edT, VT_P, m.planes[w].n)) / ell);
   }
   for (const world::Cylinder& cyl : m.world.cylinders) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    term = std::min(term, (dist - cyl.radius - m.Ra - reach_along(m, eT, edT, VT_P, u)) / ell);
+    term = std::min(term, (dist - cyl.radius - m.Ra - m.err_p - reach_along(m, eT, edT, VT_P, u)) / ell);
   }
   if (m.cfg.protocol == Protocol::Spheres) term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
   return term;
@@ -367,25 +393,25 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && t.floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    t.planes[w] = kappa * (slack - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
+    t.planes[w] = kappa * (slack - m.err_p - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
   }
   // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
   for (const world::Cylinder& cyl : m.world.cylinders) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    const double slack = dist - cyl.radius - m.Ra;
+    const double slack = dist - cyl.radius - m.Ra - m.err_p;
     t.dsm[kDsmObstacles] = std::min(t.dsm[kDsmObstacles], kappa * (slack - reach_along(m, e, ed, V_P, u)) / ell);
   }
   // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
   if (c.protocol != Protocol::Tubes) {
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
     // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
-    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P));
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
   } else if (!m.isotropic) {
     // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
-    t.own.radius = m.pos_fam.reach_ball(V_P);
+    t.own.radius = m.pos_fam.reach_ball(V_P) + m.err_p;
   } else {
     // Level-set capsule [I]: with equal gains on all axes the loop decouples along any fixed
     // direction, so V = V_∥ + V_⊥ (components along u = e/‖e‖ and across it) and each part is
@@ -401,7 +427,7 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     const double V_par = P(0, 0) * el * el + 2.0 * P(0, 1) * el * edl + P(1, 1) * edl * edl;
     const double V_perp = std::max(0.0, V_P - V_par);
     const double r_par = std::sqrt(std::max(0.0, V_par) * m.pos_fam.pinv11_max);
-    t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max);
+    t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max) + m.err_p;
     t.own.p0 = v - r_par * u;
     t.own.p1 = v + r_par * u;
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
@@ -419,8 +445,8 @@ void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, 
   t.floor_ignored = pr.floor_ignored;
   t.dsm[kDsmThrust] = kappa * pr.thrust_margin;
   for (int w = 0; w < 6; ++w)
-    if (pr.plane_slack[w] < 1e8) t.planes[w] = kappa * pr.plane_slack[w] / ell;
-  if (!m.world.cylinders.empty()) t.dsm[kDsmObstacles] = kappa * pr.obstacle_slack / ell;
+    if (pr.plane_slack[w] < 1e8) t.planes[w] = kappa * (pr.plane_slack[w] - m.err_p) / ell;
+  if (!m.world.cylinders.empty()) t.dsm[kDsmObstacles] = kappa * (pr.obstacle_slack - m.err_p) / ell;
   // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
   const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
   const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
@@ -428,16 +454,16 @@ void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, 
   if (c.protocol != Protocol::Tubes) {
     // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
     // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
-    const double q = pr.ball_max / c.sphere_radius;
+    const double q = (pr.ball_max + m.err_p) / c.sphere_radius;
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, std::max(pr.ball_max, reachT));
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, std::max(pr.ball_max, reachT) + m.err_p);
   } else {
     // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
     // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
     pr.tube.inflate_to(reachT);
     t.own.p0 = pr.tube.p0();
     t.own.p1 = pr.tube.p1();
-    t.own.radius = pr.tube.radius();
+    t.own.radius = pr.tube.radius() + m.err_p;
     const double q = t.own.radius / c.tube_radius_max;  // §7 step 2, squared form as above
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
   }

@@ -71,6 +71,11 @@ struct GovernorConfig {
   // --- adaptive spheres (§6.4) ---
   bool sphere_adaptive =
       true;  // sphere protocol: broadcast the own level ball (≤ sphere_radius) instead of S and add the pair DSM; default true
+  // --- measurement error (docs/robustness.md §4) ---
+  double error_position =
+      0.0;  // bound on ‖p̃ − p‖ the margins cover (measured vs true position), m; default 0, valid [0, 0.1]
+  double error_velocity =
+      0.0;  // bound on ‖ṽ − ṗ‖ the margins cover (measured vs true velocity), m/s; default 0, valid [0, 1]
 };
 
 // Names of the DSM terms, in the order of Diagnostics::dsm.

@@ -34,7 +34,9 @@ class Model {
   Vec3 metric = Vec3::Ones();                     // agent metric weights W = diag(metric) (xy-only: z = 0)
   bool metric_euclidean = true;                   // W = I (the gradient direction is the separation itself)
   double interaction_base = 3.0;                  // interaction_radius() without the objects' extents, m
-  PredictionSetup pred;                           // trajectory DSM prediction setup
+  double err_p = 0.0;    // μ_p: position margin of the measurement-error bound, m (robustness §4)
+  double err_a = 0.0;    // μ_a: acceleration margin of that bound, m/s² (robustness §4)
+  PredictionSetup pred;  // trajectory DSM prediction setup
 };
 
 // Normalised terminal margin of a predicted state x̂ for reference v (§3.5 last paragraph):

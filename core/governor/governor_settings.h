@@ -205,6 +205,8 @@ inline constexpr std::array kTable{
   number(DERG_GOVERNOR_FIELD(neighbour_timeout), "s", open_closed(0, 100), "a message older than this is stale (§6.3)").default_is("`channel.timeout`"),
   number(DERG_GOVERNOR_FIELD(neighbour_growth), "1", closed(1, 10), "growth factor of a stale neighbour's tube (§6.3)"),
   flag(DERG_GOVERNOR_FIELD(sphere_adaptive), "spheres: broadcast the own level ball, at most S, with a pair DSM (§6.4)"),
+  number(DERG_GOVERNOR_FIELD(error_position), "m", closed(0, 0.1), "bound on the position measurement error the margins cover (robustness §4)").ui(0.0, 0.1, "%.3f m"),
+  number(DERG_GOVERNOR_FIELD(error_velocity), "m/s", closed(0, 1), "bound on the velocity measurement error the margins cover (robustness §4)").ui(0.0, 0.5, "%.3f m/s"),
 };
 // clang-format on
 }  // namespace setting_detail

@@ -200,9 +200,15 @@ struct Loader {
                 fmt(cfg.control_rate) + " Hz)");
     }
     if (auto c = root.get("noise")) {
-      c->expect_map({"position_std", "velocity_std"});
+      c->expect_map({"mode", "position_std", "velocity_std", "position_bound", "velocity_bound", "bias_period"});
+      if (auto m = c->get("mode"))
+        cfg.noise.mode =
+            static_cast<sim::NoiseMode>(m->as_enum({sim::kNoiseModeNames.data(), sim::kNoiseModeNames.size()}));
       c->opt("position_std", cfg.noise.position_std, closed(0.0, 0.1));
       c->opt("velocity_std", cfg.noise.velocity_std, closed(0.0, 1.0));
+      c->opt("position_bound", cfg.noise.position_bound, closed(0.0, 0.1));
+      c->opt("velocity_bound", cfg.noise.velocity_bound, closed(0.0, 1.0));
+      c->opt("bias_period", cfg.noise.bias_period, open_closed(0.0, 3600.0));
     }
     if (auto c = root.get("channel")) {
       c->expect_map({"range", "delay", "loss", "timeout"});
@@ -501,6 +507,9 @@ struct Loader {
                                                                {"agent_radius", "agent_radius"},
                                                                {"noise.position_std", "noise.position_std"},
                                                                {"noise.velocity_std", "noise.velocity_std"},
+                                                               {"noise.position_bound", "noise.position_bound"},
+                                                               {"noise.velocity_bound", "noise.velocity_bound"},
+                                                               {"noise.bias_period", "noise.bias_period"},
                                                                {"channel.range", "channel.range"},
                                                                {"channel.delay", "channel.delay"},
                                                                {"channel.loss", "channel.loss"},

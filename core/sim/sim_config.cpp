@@ -35,6 +35,9 @@ std::string SimConfig::validate() const {
   }
   range("noise.position_std", noise.position_std, 0.0, 0.1, false);
   range("noise.velocity_std", noise.velocity_std, 0.0, 1.0, false);
+  range("noise.position_bound", noise.position_bound, 0.0, 0.1, false);
+  range("noise.velocity_bound", noise.velocity_bound, 0.0, 1.0, false);
+  range("noise.bias_period", noise.bias_period, 0.0, 3600.0, true);
   range("channel.range", channel.range, 0.0, 1e9, true);
   range("channel.delay", channel.delay, 0.0, 1.0, false);
   range("channel.loss", channel.loss, 0.0, 0.999, false);

@@ -167,14 +167,62 @@ void Simulation::run_until(double t_end) {
   while (time() < t_end - 1e-12) step();
 }
 
+Vec3 Simulation::error_direction(int i) const {
+  const NoiseConfig& nz = cfg_.noise;
+  if (nz.mode == NoiseMode::Bias) {
+    // A slowly turning horizontal direction, tilted 30° up, its phase set by the agent index.
+    const double th = 2.0 * M_PI * (time() / nz.bias_period + 0.618034 * i);
+    return Vec3(std::cos(th) * 0.8660254, std::sin(th) * 0.8660254, 0.5);
+  }
+  // Adversarial: away from the nearest hazard, measured from the body's surface.
+  const Vec3& p = states_[i].p;
+  const double R = cfg_.agent_radius;
+  double best = 1e300;
+  Vec3 u = Vec3::UnitZ();
+  for (const world::Plane& pl : cfg_.world.room.planes()) {
+    const double slack = pl.n.dot(p) + pl.d - R;  // n points into the room
+    if (slack < best) {
+      best = slack;
+      u = pl.n;
+    }
+  }
+  for (const world::Cylinder& c : cfg_.world.cylinders) {
+    Vec3 d(p.x() - c.x, p.y() - c.y, 0.0);
+    const double dist = d.norm();
+    if (dist - c.radius - R < best && dist > 1e-9) {
+      best = dist - c.radius - R;
+      u = d / dist;
+    }
+  }
+  for (int j = 0; j < num_agents(); ++j) {
+    if (j == i) continue;
+    const Vec3 d = p - states_[j].p;
+    const double dist = d.norm();
+    if (dist - 2.0 * R < best && dist > 1e-9) {
+      best = dist - 2.0 * R;
+      u = d / dist;
+    }
+  }
+  return u;
+}
+
 void Simulation::step() {
   const int n = num_agents();
-  // Measured state: the true state plus optional Gaussian noise on position and velocity.
-  const bool noisy = cfg_.noise.position_std > 0.0 || cfg_.noise.velocity_std > 0.0;
+  // Measured state: the true state plus the measurement error (NoiseConfig).
+  const NoiseConfig& nz = cfg_.noise;
+  const bool gaussian = nz.mode == NoiseMode::Gaussian;
+  const bool noisy =
+      gaussian ? nz.position_std > 0.0 || nz.velocity_std > 0.0 : nz.position_bound > 0.0 || nz.velocity_bound > 0.0;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (int i = 0; i < n; ++i) {
     measured_[i] = states_[i];
     if (!noisy) continue;
+    if (!gaussian) {
+      const Vec3 u = error_direction(i);
+      measured_[i].p += nz.position_bound * u;
+      measured_[i].v += nz.velocity_bound * u;
+      continue;
+    }
     for (int a = 0; a < 3; ++a) {
       const std::uint64_t base = hash_u64(cfg_.seed, kNoiseStream, static_cast<std::uint64_t>(i), step_count_);
       const double np = standard_normal(hash_u64(base, 2 * a), hash_u64(base, 2 * a + 1));

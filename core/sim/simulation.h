@@ -19,6 +19,7 @@
 #include "core/world/neighbour_grid.h"
 #include "core/world/room.h"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -26,9 +27,21 @@
 
 namespace derg::sim {
 
+// How the measurement error is drawn (docs/robustness.md §4).
+//   Gaussian:    independent per axis, step and agent, 1σ = position_std / velocity_std;
+//   Adversarial: at the bound, every step, in the direction that hurts most: the measured
+//                position and velocity pushed away from the nearest hazard (room plane or other
+//                drone), so the controller, tracking the measurement, carries the body towards it;
+//   Bias:        at the bound, a slowly turning direction (period bias_period, phase per agent).
+enum class NoiseMode : std::uint8_t { Gaussian, Adversarial, Bias };
+inline constexpr std::array<const char*, 3> kNoiseModeNames{"gaussian", "adversarial", "bias"};
 struct NoiseConfig {
-  double position_std = 0.0;  // measurement noise on position, m (1σ, per axis); valid [0, 0.1]
-  double velocity_std = 0.0;  // measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
+  NoiseMode mode = NoiseMode::Gaussian;
+  double position_std = 0.0;    // Gaussian: measurement noise on position, m (1σ, per axis); valid [0, 0.1]
+  double velocity_std = 0.0;    // Gaussian: measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
+  double position_bound = 0.0;  // Adversarial, Bias: ‖p̃ − p‖, m; valid [0, 0.1]
+  double velocity_bound = 0.0;  // Adversarial, Bias: ‖ṽ − ṗ‖, m/s; valid [0, 1]
+  double bias_period = 10.0;    // Bias: one turn of the direction, s; valid (0, 3600]
 };
 
 // When an agent counts as stalled (AgentRecord::stalled): governed and flying, its reference is
@@ -142,6 +155,8 @@ class Simulation {
   std::uint64_t neighbour_list_builds() const { return pos_list_.builds + channel_.neighbour_list_builds(); }
 
  private:
+  // Direction of the measurement error of agent i in the Adversarial and Bias modes (unit).
+  Vec3 error_direction(int i) const;
   void phase_governor();
   void exchange();
   void phase_physics();
