@@ -413,20 +413,34 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
     t.own.radius = m.pos_fam.reach_ball(V_P) + m.err_p;
   } else {
-    // Level-set capsule [I]: with equal gains on all axes the loop decouples along any fixed
-    // direction, so V = V_∥ + V_⊥ (components along u = e/‖e‖ and across it) and each part is
-    // non-increasing on its own while v is frozen. Hence for all future t: |e_∥| ≤ r_∥ and
-    // ‖e_⊥‖ ≤ r_⊥ with r = √(V_part·[P⁻¹]₁₁): the positions stay in the capsule on
-    // [v − r_∥u, v + r_∥u] of radius r_⊥. Straight moves give a thin capsule.
-    const double en = e.norm(), edn = ed.norm();
-    Vec3 u = Vec3::Zero();
-    if (en > 1e-6) u = e / en;
-    else if (edn > 1e-9) u = ed / edn;
-    const double el = e.dot(u), edl = ed.dot(u);
+    // Level-set capsule [I] (docs/theory.md §7): with equal gains on all axes the loop decouples
+    // along any fixed direction u, so V = V_∥(u) + V_⊥(u) and each part is non-increasing on its
+    // own while v is frozen. Hence for all future t: |e_∥| ≤ r_∥ and ‖e_⊥‖ ≤ r_⊥ with
+    // r = √(V_part·[P⁻¹]₁₁): the positions stay in the capsule on [v − r_∥u, v + r_∥u] of radius
+    // r_⊥. The axis is the u that maximises V_∥(u) = uᵀMu, M = [e ė] P [e ė]ᵀ, so V_∥ = λ₁(M),
+    // V_⊥ = λ₂(M) (tr M = V): the thinnest capsule, and a V_⊥, hence an own-set term, that is
+    // Lipschitz in the state (Weyl's inequality) also where ‖e‖ → 0 with ė ≠ 0. The nonzero
+    // eigenvalues of M are those of the 2×2 P·G, G the Gram matrix of (e, ė): λ₁λ₂ = det P·‖e×ė‖².
+    // Straight moves (e ∥ ė) give λ₂ = 0, a segment.
     const Eigen::Matrix2d& P = m.pos_fam.P[0];
-    const double V_par = P(0, 0) * el * el + 2.0 * P(0, 1) * el * edl + P(1, 1) * edl * edl;
-    const double V_perp = std::max(0.0, V_P - V_par);
-    const double r_par = std::sqrt(std::max(0.0, V_par) * m.pos_fam.pinv11_max);
+    const double g00 = e.squaredNorm(), g01 = e.dot(ed), g11 = ed.squaredNorm();
+    const double detG = std::max(0.0, g00 * g11 - g01 * g01);
+    const double detP = P(0, 0) * P(1, 1) - P(0, 1) * P(0, 1);
+    const double V = std::max(0.0, V_P);
+    const double disc = std::sqrt(std::max(0.0, V * V - 4.0 * detP * detG));
+    const double V_perp = V + disc > 0.0 ? std::min(V, 2.0 * detP * detG / (V + disc)) : 0.0;  // λ₂
+    const double V_par = V - V_perp;                                                           // λ₁
+    // The axis: the eigenvector of P·G for λ₁, c = (c₀, c₁) in the basis (e, ė).
+    const double A00 = P(0, 0) * g00 + P(0, 1) * g01, A01 = P(0, 0) * g01 + P(0, 1) * g11;
+    const double A10 = P(0, 1) * g00 + P(1, 1) * g01, A11 = P(0, 1) * g01 + P(1, 1) * g11;
+    const Vec3 w1 = A01 * e + (V_par - A00) * ed, w2 = (V_par - A11) * e + A10 * ed;
+    const Vec3 w = w1.squaredNorm() >= w2.squaredNorm() ? w1 : w2;
+    const double wn = w.norm(), en = e.norm(), edn = ed.norm();
+    Vec3 u = Vec3::Zero();
+    if (wn > 1e-12 * (1.0 + V)) u = w / wn;
+    else if (en > 1e-9) u = e / en;
+    else if (edn > 1e-9) u = ed / edn;
+    const double r_par = std::sqrt(V_par * m.pos_fam.pinv11_max);
     t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max) + m.err_p;
     t.own.p0 = v - r_par * u;
     t.own.p1 = v + r_par * u;
