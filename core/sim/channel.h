@@ -16,9 +16,12 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace derg::sim {
+
+struct ChannelSnapshot;  // snapshot.h
 
 struct ChannelConfig {
   double range = 1e9;    // broadcast range, m (centre to centre); valid > 0
@@ -105,6 +108,11 @@ class RadioChannel final : public Channel {
   std::uint64_t neighbour_list_builds() const override { return pos_list_.builds + ref_list_.builds; }
   const ChannelConfig& config() const { return cfg_; }
   int delay_steps() const { return delay_steps_; }
+  // Messages in flight, inboxes and memory, for Simulation::save() / restore() (snapshot.h). A
+  // restore counts as a delivery (deliveries() grows: the inboxes changed). false + `error` when
+  // the snapshot is of another agent count or delay, the channel unchanged.
+  void save(ChannelSnapshot& out) const;
+  bool restore(const ChannelSnapshot& s, std::string& error);
 
  private:
   // Delivers the messages sent at sent_step (initial: the current ones) for the updates at

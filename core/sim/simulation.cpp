@@ -53,7 +53,7 @@ std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err, dt_control_);
   if (!m) return err;
-  gov_model_ = std::move(m);
+  gov_model_ = std::shared_ptr<const governor::Model>(std::move(m));
   cfg_.governor = g;
   redeliver_ = true;  // which messages can act depends on the configuration
   return {};

@@ -15,11 +15,13 @@
 #include "core/sim/channel.h"
 #include "core/sim/flight_modes.h"
 #include "core/sim/neighbour_list.h"
+#include "core/sim/snapshot.h"
 #include "core/sim/step_record.h"
 #include "core/world/neighbour_grid.h"
 #include "core/world/room.h"
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -98,6 +100,13 @@ class Simulation {
   void run_until(double t_end);
   // Restores the initial state (time 0, initial positions, targets at the initial positions).
   void reset();
+  // Copies the state between two steps into `out` (reusing its buffers), and puts one back:
+  // stepping on from a restored snapshot gives the same step records bit for bit as stepping on
+  // from where it was taken (docs/history.md). restore() accepts only snapshots of a simulation
+  // of the same configuration (agent count, channel delay); false + `error` otherwise, the
+  // simulation unchanged.
+  void save(SimSnapshot& out) const;
+  bool restore(const SimSnapshot& s, std::string& error);
 
   // Emergency stop of one agent: motor commands are zero from the next step on; the drone falls,
   // rests on the floor (landed) and stays Disarmed, whatever its target, until arm() or reset().
@@ -152,7 +161,7 @@ class Simulation {
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
   std::uint64_t step_count_ = 0;
-  governor::ModelPtr gov_model_;
+  std::shared_ptr<const governor::Model> gov_model_;  // shared with snapshots
   std::vector<model::QuadState> states_;
   std::vector<model::QuadState> measured_;
   std::vector<Vec3> targets_;
