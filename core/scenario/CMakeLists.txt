@@ -2,7 +2,7 @@
 # replay, headless runner with CSV/JSON outputs. Links derg::core and yaml-cpp.
 add_library(derg_scenario STATIC
   yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp session.cpp runner.cpp default_scenario.cpp swap_workload.cpp
-  falsify.cpp soak.cpp)
+  falsify.cpp soak.cpp history.cpp)
 add_library(derg::scenario ALIAS derg_scenario)
 target_link_libraries(derg_scenario PUBLIC derg::core yaml-cpp::yaml-cpp PRIVATE derg_warnings)
 

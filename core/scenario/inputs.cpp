@@ -6,6 +6,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -209,10 +210,35 @@ bool InputRecorder::open(const std::string& path, std::string& error) {
   }
   path_ = path;
   count_ = 0;
+  ends_.clear();
   if (std::fprintf(f_, "# derg inputs v2\n%s\n", kHeader) < 0 || std::fflush(f_) != 0) {
     error = "cannot write to '" + path + "'";
     return false;
   }
+  ends_.push_back(std::ftell(f_));
+  return true;
+}
+
+bool InputRecorder::truncate(std::size_t count, std::string& error) {
+  if (!f_) {
+    error = "input recorder is not open";
+    return false;
+  }
+  if (count > count_ || ends_.size() != count_ + 1) {
+    error = "cannot cut the input recording '" + path_ + "' to " + std::to_string(count) + " commands: it has " +
+            std::to_string(count_);
+    return false;
+  }
+  if (count == count_) return true;
+  std::error_code ec;
+  if (std::fflush(f_) != 0) ec = std::make_error_code(std::errc::io_error);
+  if (!ec) std::filesystem::resize_file(path_, static_cast<std::uintmax_t>(ends_[count]), ec);
+  if (ec || std::fseek(f_, ends_[count], SEEK_SET) != 0) {
+    error = "cannot cut the input recording '" + path_ + "': " + (ec ? ec.message() : std::string("seek failed"));
+    return false;
+  }
+  ends_.resize(count + 1);
+  count_ = count;
   return true;
 }
 
@@ -234,6 +260,7 @@ bool InputRecorder::record(const TargetCommand& c, std::string& error) {
     return false;
   }
   ++count_;
+  if (ends_.size() == count_) ends_.push_back(std::ftell(f_));
   return true;
 }
 

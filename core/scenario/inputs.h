@@ -22,6 +22,7 @@
 #include "core/scenario/load_error.h"
 #include "core/scenario/scenario.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <iterator>
@@ -54,9 +55,14 @@ class InputRecorder {
   // Flushes and closes; false on a write error.
   bool close(std::string& error);
   std::size_t count() const { return count_; }
+  // Drops the lines after the first `count` commands (the file is cut there, later commands
+  // append after them): a session resumed from the past forgets the commands it gave after that
+  // instant (docs/history.md). false + `error` when count > count() or the file cannot be cut.
+  bool truncate(std::size_t count, std::string& error);
 
  private:
   std::FILE* f_ = nullptr;
+  std::vector<long> ends_;  // file offset after the header and after each command
   std::string path_;
   std::size_t count_ = 0;
 };
@@ -108,6 +114,9 @@ class CommandQueue {
   int apply_due(sim::Simulation& sim, InputRecorder* rec = nullptr,
                 const std::function<void(const TargetCommand&)>& after = {});
   void rewind() { next_ = 0; }
+  // Index of the next command to apply, and setting it (a session snapshot's restore).
+  std::size_t position() const { return next_; }
+  void seek(std::size_t next) { next_ = std::min(next, cmds_.size()); }
   bool done() const { return next_ >= cmds_.size(); }
   const std::vector<TargetCommand>& commands() const { return cmds_; }
 

@@ -198,3 +198,75 @@ RunSummary Session::summary() const {
 }
 
 }  // namespace derg::scenario
+
+namespace derg::scenario {
+
+std::size_t SessionSnapshot::bytes() const {
+  std::size_t b = sizeof(*this) - sizeof(sim) + sim.bytes();
+  b += acc.per_agent.capacity() * sizeof(AgentSummary) + settle.capacity() * sizeof(SettleTrack) +
+       gov_sum.capacity() * sizeof(double) + was_stalled.capacity() + prev_r.capacity() * sizeof(Vec3);
+  for (const AgentSummary& a : acc.per_agent) b += a.settles.capacity() * sizeof(Settle);
+  return b;
+}
+
+void Session::save(SessionSnapshot& o) const {
+  sim_->save(o.sim);
+  o.script_next = script_.position();
+  o.inputs_next = inputs_.position();
+  o.script_on = script_on_;
+  o.recorded = recorded_.size();
+  o.last_recorded = recorded_.empty() ? TargetCommand{} : recorded_.back();
+  o.recorder = rec_;
+  o.recorder_lines = rec_ ? rec_->count() : 0;
+  o.acc = acc_;
+  o.settle = settle_;
+  o.gov_sum = gov_sum_;
+  o.was_stalled = was_stalled_;
+  o.prev_r = prev_r_;
+  o.step_sum = step_sum_;
+  o.gov_all_sum = gov_all_sum_;
+}
+
+bool Session::restore(const SessionSnapshot& s, std::string& error) {
+  const std::size_t n = acc_.per_agent.size();
+  if (s.acc.per_agent.size() != n || s.settle.size() != n || s.prev_r.size() != n) {
+    error = "snapshot of " + std::to_string(s.acc.per_agent.size()) + " agents does not fit a session of " +
+            std::to_string(n);
+    return false;
+  }
+  // The commands recorded up to the snapshot must still be this session's: a snapshot taken in a
+  // future that a restore to an earlier instant left has commands the session no longer holds.
+  auto same = [](const TargetCommand& a, const TargetCommand& b) {
+    return a.t == b.t && a.kind == b.kind && a.agent == b.agent && a.r == b.r && a.setting == b.setting &&
+           a.value == b.value;
+  };
+  if (s.recorded > recorded_.size() || (s.recorded > 0 && !same(recorded_[s.recorded - 1], s.last_recorded))) {
+    error = "snapshot at t = " + std::to_string(s.time()) +
+            " s is not on this session's timeline (its recorded commands were discarded)";
+    return false;
+  }
+  if (rec_ && s.recorder == rec_ && s.recorder_lines > rec_->count()) {
+    error = "snapshot at t = " + std::to_string(s.time()) + " s has more recorder lines than the recorder";
+    return false;
+  }
+  if (!sim_->restore(s.sim, error)) return false;
+  // Later commands belong to a flight that will not be flown: dropped from the recording.
+  if (rec_ && s.recorder == rec_) {
+    std::string e;
+    if (!rec_->truncate(s.recorder_lines, e)) error = e;  // the session is restored all the same
+  }
+  recorded_.resize(s.recorded);
+  script_.seek(s.script_next);
+  inputs_.seek(s.inputs_next);
+  script_on_ = s.script_on;
+  acc_ = s.acc;
+  settle_ = s.settle;
+  gov_sum_ = s.gov_sum;
+  was_stalled_ = s.was_stalled;
+  prev_r_ = s.prev_r;
+  step_sum_ = s.step_sum;
+  gov_all_sum_ = s.gov_all_sum;
+  return true;
+}
+
+}  // namespace derg::scenario

@@ -65,6 +65,37 @@ struct RunSummary {
   std::vector<AgentSummary> per_agent;
 };
 
+// Per-agent settling tracker of a Session: from a target change, the last step end at which
+// ‖p − r‖ > tol.
+struct SettleTrack {
+  bool active = false;
+  Vec3 r = Vec3::Zero();
+  double t_change = 0.0;
+  double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
+  bool inside = false;         // inside at the latest step
+};
+
+// The state of a Session between two steps (docs/history.md): the simulation's snapshot, where
+// the script and the replayed inputs are, the gate, how many operator commands and recorder
+// lines there were, and the metrics. Plain data; saving into the same object reuses its buffers.
+struct SessionSnapshot {
+  sim::SimSnapshot sim;
+  std::size_t script_next = 0, inputs_next = 0;  // next command of each queue
+  bool script_on = true;
+  std::size_t recorded = 0;                 // recorded().size()
+  TargetCommand last_recorded;              // recorded()[recorded − 1] (checks the timeline)
+  const InputRecorder* recorder = nullptr;  // the recorder at the time, and its line count
+  std::size_t recorder_lines = 0;
+  RunSummary acc;
+  std::vector<SettleTrack> settle;
+  std::vector<double> gov_sum;
+  std::vector<char> was_stalled;
+  std::vector<Vec3> prev_r;
+  double step_sum = 0.0, gov_all_sum = 0.0;
+  double time() const { return sim.record.t; }  // (0 before the first step)
+  std::size_t bytes() const;                    // memory held, bytes
+};
+
 struct SessionOptions {
   bool use_script = true;             // the scenario's target script (and take-off) is played
   std::vector<TargetCommand> inputs;  // recorded commands replayed at their times
@@ -103,6 +134,16 @@ class Session {
   // that differ from the scenario's and, if closed, the gate (all at time 0).
   void reset();
 
+  // The whole state between two steps into `out`, and back (docs/history.md). Stepping on from a
+  // restored snapshot gives bit for bit what stepping on from where it was taken gave, for the
+  // same commands. restore() discards the operator commands recorded after the snapshot (in
+  // recorded() and in the recorder's file, when it is the same recorder), so a saved recording
+  // replays the flight finally flown. false + `error` when the snapshot is not of this session
+  // (agent count) or of a future it has left (recorded after a later restore to an earlier
+  // instant), the session unchanged.
+  void save(SessionSnapshot& out) const;
+  bool restore(const SessionSnapshot& s, std::string& error);
+
   // Operator commands (command(), set_script()) with the simulation time they were applied at.
   const std::vector<TargetCommand>& recorded() const { return recorded_; }
   // Metrics so far, means computed and open settling intervals closed (scenario, source,
@@ -115,14 +156,6 @@ class Session {
   std::uint64_t steps() const { return acc_.steps; }
 
  private:
-  // Per-agent settling tracker: from a target change, the last step end at which ‖p − r‖ > tol.
-  struct SettleTrack {
-    bool active = false;
-    Vec3 r = Vec3::Zero();
-    double t_change = 0.0;
-    double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
-    bool inside = false;         // inside at the latest step
-  };
   static void close_settle(const SettleTrack& st, AgentSummary& a);
   void clear_metrics();
   int apply_script_due();
