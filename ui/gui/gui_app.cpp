@@ -5,6 +5,7 @@
 #include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "ui/gui/lessons.h"
+#include "ui/gui/timeline.h"
 #include "ui/render/egl_context.h"
 #include "ui/render/gl_common.h"
 #include "ui/render/gl_renderer.h"
@@ -31,7 +32,7 @@ using teleop::InputEvents;
 
 // [SECTION] setup
 
-GuiApp::GuiApp() = default;
+GuiApp::GuiApp() : timeline_(std::make_unique<Timeline>()) {}
 
 GuiApp::~GuiApp() {
   stop_video();
@@ -248,6 +249,7 @@ void GuiApp::after_load() {
   phase_trail_.clear();
   builder_.reset();
   camera_framed_ = false;
+  timeline_reset();
 }
 
 void GuiApp::reset() {
@@ -459,8 +461,11 @@ void GuiApp::global_keys(const InputEvents& ev) {
     }
     return;
   }
-  if (ev.pressed(kKeySpace)) paused_ = !paused_;
-  if (ev.pressed(kKeyRight) || (ev.presses.size() && ev.presses.back().key == kKeyRight && ev.presses.back().repeat)) {
+  // Left/Right/Home/End/Space on the timeline while it shows the past (panel_timeline.cpp).
+  const bool timeline = timeline_keys(ev);
+  if (!timeline && ev.pressed(kKeySpace)) paused_ = !paused_;
+  if (!timeline && (ev.pressed(kKeyRight) ||
+                    (ev.presses.size() && ev.presses.back().key == kKeyRight && ev.presses.back().repeat))) {
     paused_ = true;
     ++step_requests_;
   }
@@ -554,6 +559,7 @@ void GuiApp::set_target(int agent, const Vec3& r) {
 }
 
 bool GuiApp::command(scenario::TargetCommand c) {
+  if (!resume_from_shown()) return false;  // a command given while the past is shown resumes from it
   std::string e;
   if (!session_->command(c, e)) {
     if (c.kind != scenario::CommandKind::Target) {
@@ -566,6 +572,7 @@ bool GuiApp::command(scenario::TargetCommand c) {
 }
 
 void GuiApp::set_play_script(bool on) {
+  if (!resume_from_shown()) return;
   session_->set_script(on);
   if (dsm_compare_) dsm_compare_->set_script(on);
 }
@@ -680,11 +687,14 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
 // [SECTION] stepping
 
 void GuiApp::step_sim(double wall_dt) {
+  // The past is shown: Run (unpaused) resumes from it; nothing runs otherwise.
+  if (timeline_->scrubbing() && (paused_ || !resume_from_shown())) paused_ = true;
   const double dt_c = 1.0 / simulation().config().control_rate;
   const auto t0 = std::chrono::steady_clock::now();
   int steps = 0;
   auto one = [&]() {
     session_->step();
+    timeline_->observe(*session_);
     if (dsm_compare_) {
       dsm_compare_->step_copies();
       dsm_compare_->observe();
@@ -783,14 +793,13 @@ void GuiApp::build_scene(int w, int h) {
   const int n = simulation().num_agents();
   o.max_graph_edges = n > 20 ? static_cast<std::size_t>(3 * n) : 4000;
   o.layers.labels = settings_.layers.labels && n <= 30;
-  builder_.build(simulation(), w, h, list_);
+  builder_.build(shown(), w, h, list_);  // the instant the timeline shows, or the present
   // GUI overlays: selection rings, hover ring, the grabbed target's height guide.
   const double ring = std::max(0.12, 1.6 * simulation().config().agent_radius);
   for (int a : selection_) {
-    const Vec3 p = simulation().states()[static_cast<std::size_t>(a)].p;
+    const Vec3 p = shown().states()[static_cast<std::size_t>(a)].p;
     list_.spheres.push_back({p, ring, {1.0f, 1.0f, 1.0f, 1.0f}, true});
-    list_.spheres.push_back(
-        {simulation().targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
+    list_.spheres.push_back({shown().targets()[static_cast<std::size_t>(a)], 0.09, {1.0f, 0.95f, 0.3f, 1.0f}, true});
   }
   if (mouse_.hover() >= 0 && !mouse_.dragging()) {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(mouse_.hover())].p;

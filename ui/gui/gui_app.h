@@ -47,6 +47,8 @@ class VideoPipe;
 
 namespace derg::gui {
 
+class Timeline;  // timeline.h
+
 struct GuiOptions {
   std::string scenario;         // scenario file; empty: the embedded default
   std::string script;           // event script (teleop/event_script.h); empty: none
@@ -115,6 +117,19 @@ class GuiApp {
   sim::Simulation& simulation() { return session_->sim(); }
   const sim::Simulation& simulation() const { return session_->sim(); }
   const scenario::Scenario& scenario() const { return scenario_; }
+  // The simulation drawn: while the timeline shows a past instant, a copy restored to it
+  // (panel_timeline.cpp, docs/history.md), else the live one.
+  const sim::Simulation& shown() const;
+  // The timeline: the history of the session, the instant shown, resuming from it.
+  Timeline& timeline() { return *timeline_; }
+  const Timeline& timeline() const { return *timeline_; }
+  // Scrubbing: shows the newest kept instant at or before time t, s (pauses; the present when t
+  // is later), moves `entries` forward or back (Left/Right), or resumes the session from the
+  // instant shown (false + notice if refused; true when not scrubbing). Operator commands given
+  // while scrubbing resume first.
+  void scrub_to(double t);
+  void scrub_step(int entries);
+  bool resume_from_shown();
   const std::vector<scenario::TargetCommand>& recorded_inputs() const { return session_->recorded(); }
   const std::vector<int>& selection() const { return selection_; }
   void select(std::vector<int> agents);
@@ -154,6 +169,11 @@ class GuiApp {
   void camera_control(const teleop::InputEvents& ev, bool wheel_used, int w, int h);
   // teleop
   void teleop_frame(const teleop::InputEvents& ev, int w, int h);
+  // timeline (panel_timeline.cpp)
+  bool timeline_keys(const teleop::InputEvents& ev);  // true when it took Space or Right
+  void timeline_reset();
+  void draw_timeline(int w, int h);
+  void shown_changed();  // the phase trail of the instant shown
   // stepping
   void step_sim(double wall_dt);
   void sample_history();
@@ -210,6 +230,8 @@ class GuiApp {
   governor::GovernorConfig gov_edit_;  // governor settings being edited in the Controls panel
   teleop::GamepadState last_pad_;      // gamepad seen last frame (status bar)
   bool wheel_used_ = false;            // the wheel moved a target this frame (no zoom)
+
+  std::unique_ptr<Timeline> timeline_;  // history ring and the instant shown (timeline.h)
 
   // stepping
   bool paused_ = false;

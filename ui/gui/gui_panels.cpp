@@ -394,7 +394,7 @@ void Panels::safety(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const sim::StepRecord rec = scene::current_record(s);
   const double kappa = s.config().governor.kappa;
   const bool on = s.config().use_governor;
@@ -532,7 +532,7 @@ void Panels::phase(GuiApp& a) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const int sel = a.selection_.empty() ? -1 : a.selection_.front();
   const sim::StepRecord rec = scene::current_record(s);
   if (sel < 0 || sel >= static_cast<int>(rec.agents.size())) {
@@ -669,8 +669,10 @@ void Panels::help(GuiApp& a) {
       {"  T (hold 1 s)", "take off all (motors on again after a landing or a stop)"},
       {"  L (hold 1 s)", "land all: down to the floor, motors off at touch-down"},
       {"  X X (press twice)", "emergency stop: motors off, drones fall; again: unlock teleop"},
-      {"  Space", "pause / run"},
-      {"  Right", "single step (pauses)"},
+      {"  Space", "pause / run (on the timeline: resume from the instant shown)"},
+      {"  Right", "single step (pauses); on the timeline: one frame forward"},
+      {"  Left", "timeline: one frame back (pauses; every layer as it was)"},
+      {"  Home / End", "timeline: oldest / newest instant kept"},
       {"  + / -", "speed x2 / x0.5"},
       {"  Backspace", "reset"},
       {"  G", "governor on / off (direct mode)"},
@@ -712,7 +714,7 @@ void Panels::status(GuiApp& a, int w, int h) {
   ImGui::Begin("##status", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const auto& g = s.config().governor;
   ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.rtf_, a.settings_.speed,
               a.paused_ ? " PAUSED" : "");
@@ -837,6 +839,7 @@ void GuiApp::draw_panels(int w, int h) {
   Panels::phase(*this);
   Panels::lesson(*this);
   Panels::help(*this);
+  draw_timeline(w, h);  // panel_timeline.cpp
   Panels::status(*this, w, h);
   Panels::overlays(*this);
 }

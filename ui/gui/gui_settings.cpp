@@ -52,6 +52,7 @@ bool Settings::load(const std::string& path, std::string& error) {
     get(y, "show_lesson", show_lesson);
     get(y, "speed", speed);
     get(y, "plot_seconds", plot_seconds);
+    get(y, "history_seconds", history_seconds);
     get(y, "trail_seconds", trail_seconds);
     get(y, "field_resolution", field_resolution);
     get(y, "cam_yaw", cam_yaw);
@@ -66,6 +67,7 @@ bool Settings::load(const std::string& path, std::string& error) {
   // Out-of-range values from an edited file are brought back into range.
   speed = std::clamp(speed, 1.0 / 16.0, 16.0);
   plot_seconds = std::clamp(plot_seconds, 1.0, 60.0);
+  history_seconds = std::clamp(history_seconds, 1.0, 3600.0);
   trail_seconds = std::clamp(trail_seconds, 0.5, 30.0);
   field_resolution = std::clamp(field_resolution, 3, 25);
   cam_pitch = std::clamp(cam_pitch, -1.5, 1.5);
@@ -99,6 +101,7 @@ bool Settings::save(const std::string& path, std::string& error) const {
   e << YAML::Key << "show_lesson" << YAML::Value << show_lesson;
   e << YAML::Key << "speed" << YAML::Value << speed;
   e << YAML::Key << "plot_seconds" << YAML::Value << plot_seconds;
+  e << YAML::Key << "history_seconds" << YAML::Value << history_seconds;
   e << YAML::Key << "trail_seconds" << YAML::Value << trail_seconds;
   e << YAML::Key << "field_resolution" << YAML::Value << field_resolution;
   e << YAML::Key << "cam_yaw" << YAML::Value << cam_yaw;

@@ -30,6 +30,7 @@ struct Settings {
   double speed = 1.0;                           // simulated seconds per wall second, [1/16, 16]
   double plot_seconds = 10.0;                   // time span of the plots and trails, s, [1, 60]
   double trail_seconds = 4.0;                   // length of the trails, s, [0.5, 30]
+  double history_seconds = 60.0;                // span of the timeline (docs/history.md), s, [1, 3600]
   int field_resolution = 16;  // arrows along the room's longer side in the navigation-field slice, [3, 25]
   double cam_yaw = -0.6, cam_pitch = 0.55, cam_distance = 0.0;  // last camera (distance 0: frame the room)
   std::string last_scenario;                                    // last opened scenario file
