@@ -131,9 +131,10 @@ void GuiApp::draw_timeline(int w, int h) {
   ImGui::SetNextWindowPos(ImVec2(x, static_cast<float>(h) - bar - 8.0f), ImGuiCond_Always, ImVec2(0.0f, 1.0f));
   ImGui::SetNextWindowSize(ImVec2(width, 0.0f));
   ImGui::SetNextWindowBgAlpha(0.88f);
+  // Appearing at a pause it takes no focus, so the keys (W/S, Left/Right...) stay with the app.
   ImGui::Begin("Timeline", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                   ImGuiWindowFlags_NoSavedSettings);
+                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
   const std::size_t n = hist->size();
   const std::size_t k = timeline_->shown();
   if (ImGui::Button("|<")) scrub_to(-1.0);
