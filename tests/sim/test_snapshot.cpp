@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <string>
 
 using namespace derg;
 
@@ -111,7 +112,10 @@ TEST_P(SnapshotTest, RestoredRunContinuesBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Protocols, SnapshotTest,
-                         ::testing::Values(governor::Protocol::Spheres, governor::Protocol::Tubes));
+                         ::testing::Values(governor::Protocol::Spheres, governor::Protocol::Tubes),
+                         [](const ::testing::TestParamInfo<governor::Protocol>& p) {
+                           return std::string(p.param == governor::Protocol::Spheres ? "Spheres" : "Tubes");
+                         });
 
 TEST(Snapshot, RestoringAnotherSwarmIsRefusedWithAMessage) {
   sim::SimConfig small = swarm(governor::Protocol::Tubes);
