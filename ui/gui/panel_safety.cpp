@@ -22,7 +22,7 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const sim::StepRecord rec = scene::current_record(s);
   const double kappa = s.config().governor.kappa;
   const bool on = s.config().use_governor;
