@@ -23,7 +23,7 @@ void phase(GuiApp& a, UiState& ui, FrameState& f) {
     ImGui::End();
     return;
   }
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const int sel = ui.selection.empty() ? -1 : ui.selection.front();
   const sim::StepRecord rec = scene::current_record(s);
   if (sel < 0 || sel >= static_cast<int>(rec.agents.size())) {

@@ -23,7 +23,7 @@ void status(GuiApp& a, UiState& ui, FrameState& f, int w, int h) {
   ImGui::Begin("##status", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoBringToFrontOnFocus);
-  const sim::Simulation& s = a.simulation();
+  const sim::Simulation& s = a.shown();
   const auto& g = s.config().governor;
   ImGui::Text("t %.2f s | RTF %.2fx (speed %.3gx)%s |", s.time(), a.real_time_factor(), ui.settings.speed,
               a.paused() ? " PAUSED" : "");
