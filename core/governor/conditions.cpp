@@ -2,6 +2,7 @@
 #include "core/governor/conditions.h"
 
 #include "core/governor/governor_model.h"
+#include "core/governor/governor_settings.h"
 
 #include <algorithm>
 #include <cmath>
@@ -59,6 +60,29 @@ std::string check_conditions(const Model& m, double Ts) {
     }
   }
   return os.str();
+}
+
+SettingSpan accepted_span(const GovernorConfig& g, const Setting& s, double lo, double hi, double tol,
+                          const std::function<bool(const GovernorConfig&)>& accepts) {
+  GovernorConfig c = g;
+  const double x0 = std::clamp(s.get(g), lo, hi);
+  auto ok = [&](double x) {
+    s.set(c, x);
+    return accepts(c);
+  };
+  if (!ok(x0)) return {lo, hi};
+  // From the accepted x0 towards `end`: the last accepted value within tol of the first refused.
+  auto edge = [&](double end) {
+    if (ok(end)) return end;
+    double in = x0, out = end;
+    while (std::abs(out - in) > tol) {
+      const double mid = 0.5 * (in + out);
+      (ok(mid) ? in : out) = mid;
+    }
+    return in;
+  };
+  const SettingSpan span{edge(lo), edge(hi)};
+  return span;
 }
 
 }  // namespace derg::governor

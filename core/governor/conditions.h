@@ -5,6 +5,7 @@
 
 #include "core/control/lee_controller.h"
 
+#include <functional>
 #include <string>
 
 namespace derg::governor {
@@ -25,5 +26,20 @@ double least_neighbour_growth(const control::LeeGains& g);
 // Both conditions for the governor period Ts (capped at 0.02 s as in the update, s). Returns an
 // empty string when they hold, else messages naming the fields, the bound and the value.
 std::string check_conditions(const Model& m, double Ts);
+
+struct GovernorConfig;
+struct Setting;
+
+// The interval [lo', hi'] ⊆ [lo, hi] around the current value of the number setting `s` in `g`
+// on which `accepts` holds, every other setting as in g: found by bisection to `tol` from the
+// current value towards each end (the accepted values along one setting form an interval: the
+// conditions above, the cross-field bounds and the error margins are each monotone in every
+// setting). The GUI limits each slider to it, so no slider reaches a refused configuration
+// (docs/robustness.md §2). When the current value itself is refused: {lo, hi} unchanged.
+struct SettingSpan {
+  double lo = 0.0, hi = 0.0;
+};
+SettingSpan accepted_span(const GovernorConfig& g, const Setting& s, double lo, double hi, double tol,
+                          const std::function<bool(const GovernorConfig&)>& accepts);
 
 }  // namespace derg::governor

@@ -48,6 +48,12 @@ Simulation::Simulation(SimConfig cfg)
 
 Simulation::~Simulation() = default;
 
+bool Simulation::accepts_governor_config(const governor::GovernorConfig& g) const {
+  std::string err;
+  return governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err,
+                              dt_control_) != nullptr;
+}
+
 std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
   std::string err;
   governor::ModelPtr m =

@@ -140,6 +140,8 @@ class Simulation {
   // Replaces the governor configuration at run time (e.g. DSM type); returns an error message
   // or empty. Agents' applied references are kept.
   std::string set_governor_config(const governor::GovernorConfig& g);
+  // Whether set_governor_config(g) would accept g (the same checks, nothing changed).
+  bool accepts_governor_config(const governor::GovernorConfig& g) const;
 
   double time() const { return static_cast<double>(step_count_) * dt_control_; }
   std::uint64_t step_count() const { return step_count_; }

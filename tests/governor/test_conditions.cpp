@@ -2,6 +2,7 @@
 // §3): their values, and make_model() at and just beyond each bound.
 #include "core/governor/conditions.h"
 #include "core/governor/governor.h"
+#include "core/governor/governor_settings.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 using namespace derg;
 
@@ -103,4 +105,38 @@ TEST(Conditions, DefaultsHoldWithAMarginAtTheDefaultRate) {
   const double h = 0.002 * c.kappa * c.rho_max;
   EXPECT_LT(5.0 * h, governor::sampled_data_step_bound(*m));
   EXPECT_GT(c.neighbour_growth, governor::least_neighbour_growth(control::LeeGains{}));
+}
+
+// The span a GUI slider is limited to: its ends are accepted by make_model, a step beyond a
+// refused end is refused, and every value inside is accepted (here kappa against the sampled-data
+// bound at a slow control rate, and error_position against the own sphere's margin).
+TEST(Conditions, AcceptedSpanEndsAtTheRefusedValues) {
+  const double Ts = 0.02;  // 50 Hz: the sampled-data bound binds inside the kappa slider
+  auto accepts = [&](const governor::GovernorConfig& c) {
+    std::string e;
+    return build(c, Ts, e) != nullptr;
+  };
+  for (const char* name : {"kappa", "error_position"}) {
+    governor::GovernorConfig g;
+    g.kappa = 1.0;
+    if (std::string_view(name) == "error_position") {  // spheres of 0.2 m: the position margin binds
+      g.protocol = governor::Protocol::Spheres;
+      g.sphere_radius = 0.2;
+      g.error_velocity = 0.05;
+    }
+    const governor::Setting& s = governor::kSettings[static_cast<std::size_t>(governor::setting_index(name))];
+    const double lo = s.slider.lo, hi = s.slider.hi, tol = 1e-4 * (hi - lo);
+    const governor::SettingSpan span = governor::accepted_span(g, s, lo, hi, tol, accepts);
+    std::printf("%s: slider [%g, %g] -> accepted [%g, %g]\n", name, lo, hi, span.lo, span.hi);
+    EXPECT_LT(span.hi, hi) << name;  // the bound binds inside the slider
+    governor::GovernorConfig c = g;
+    s.set(c, span.hi);
+    EXPECT_TRUE(accepts(c)) << name;
+    s.set(c, span.hi + 2.0 * tol);
+    EXPECT_FALSE(accepts(c)) << name;
+    for (int k = 0; k <= 20; ++k) {
+      s.set(c, span.lo + (span.hi - span.lo) * k / 20.0);
+      EXPECT_TRUE(accepts(c)) << name << " at " << s.get(c);
+    }
+  }
 }

@@ -1,6 +1,7 @@
 // The Controls panel: simulation, governor (live), teleop, files.
 #include "ui/gui/panels.h"
 
+#include "core/governor/conditions.h"
 #include "core/governor/governor_settings.h"
 #include "ui/gui/panel_util.h"
 
@@ -103,18 +104,41 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
       apply = true;
     }
     // One slider per setting that has one (governor_settings.h), inside its valid range and
-    // its cross-field rule; applied on release.
+    // its cross-field rule, and limited to the values make_model accepts with the other settings
+    // as they are (no slider reaches a refused configuration); applied on release.
+    {
+      std::vector<double> key;
+      for (const governor::Setting& st : governor::kSettings)
+        if (st.get) key.push_back(st.get(s.config().governor));
+      if (key != ui.slider_spans_for) {
+        ui.slider_spans.assign(governor::kSettingCount, {0.0, 0.0});
+        for (std::size_t k = 0; k < governor::kSettingCount; ++k) {
+          const governor::Setting& st = governor::kSettings[k];
+          if (!st.slider.format) continue;
+          const double tol = 1e-3 * (st.slider.hi - st.slider.lo);
+          const governor::SettingSpan sp =
+              governor::accepted_span(s.config().governor, st, st.slider.lo, st.slider.hi, tol,
+                                      [&](const governor::GovernorConfig& c) { return s.accepts_governor_config(c); });
+          // Ends that bind are kept one tolerance inside (the slider's float rounding).
+          ui.slider_spans[k] = {sp.lo > st.slider.lo ? sp.lo + tol : sp.lo, sp.hi < st.slider.hi ? sp.hi - tol : sp.hi};
+        }
+        ui.slider_spans_for = key;
+      }
+    }
     for (const governor::Setting& st : governor::kSettings) {
       if (!st.slider.format) continue;
       double lo = st.slider.lo, hi = st.slider.hi;
+      const auto& span = ui.slider_spans[static_cast<std::size_t>(&st - governor::kSettings.data())];
+      lo = std::max(lo, span[0]);
+      hi = std::min(hi, span[1]);
       if (st.bound == governor::SettingBound::BelowSetting) {
         const governor::Setting& above =
             governor::kSettings[static_cast<std::size_t>(governor::setting_index(st.below))];
-        hi = std::max(lo + 0.001, above.get(g) - 0.01);
+        hi = std::min(hi, std::max(lo + 0.001, above.get(g) - 0.01));
       }
       for (const governor::Setting& o : governor::kSettings)
         if (o.bound == governor::SettingBound::BelowSetting && std::string_view(o.below) == st.name)
-          lo = o.get(g) + 0.01;
+          lo = std::max(lo, o.get(g) + 0.01);
       float f = static_cast<float>(st.get(g));
       if (ImGui::SliderFloat(st.slider.label ? st.slider.label : st.name, &f, static_cast<float>(lo),
                              static_cast<float>(hi), st.slider.format, ImGuiSliderFlags_AlwaysClamp))

@@ -45,6 +45,11 @@ struct UiState {
   double notice_time = 0.0;           // s left to show it
   std::string lesson_text;            // text of the open lesson
   PlotHistory plots;
+  // The span of each governor slider that make_model accepts with the other settings as they are
+  // (governor::accepted_span, docs/robustness.md §2), per kSettings index, and the setting values
+  // it was found for (recomputed when one changes).
+  std::vector<std::array<double, 2>> slider_spans;
+  std::vector<double> slider_spans_for;
 };
 
 struct FrameState {
