@@ -1,1 +1,1 @@
-target_sources(derg_core PRIVATE rng.cpp tick_clock.cpp)
+target_sources(derg_core PRIVATE error.cpp rng.cpp tick_clock.cpp)

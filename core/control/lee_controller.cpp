@@ -6,7 +6,7 @@
 
 namespace derg::control {
 
-std::string LeeGains::validate() const {
+Error LeeGains::validate() const {
   std::ostringstream os;
   auto check = [&](const char* name, double x, double hi) {
     if (!(std::isfinite(x) && x > 0.0 && x <= hi)) {
@@ -26,7 +26,7 @@ std::string LeeGains::validate() const {
     if (os.tellp() > 0) os << "; ";
     os << "yaw is not finite";
   }
-  return os.str();
+  return Error{os.str()};
 }
 
 ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, const model::QuadState& s,

@@ -15,6 +15,8 @@
 #include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
 
+#include "core/common/error.h"
+
 #include <string>
 
 namespace derg::control {
@@ -33,7 +35,8 @@ struct LeeGains {
   Vec3 kR{0.0104, 0.0104, 0.0042};
   Vec3 kw{0.00066, 0.00066, 0.00056};
   double yaw = 0.0;  // desired yaw, rad
-  std::string validate() const;
+  // No error when all gains are in range, else a message naming the gains and their values.
+  Error validate() const;
 };
 
 struct ControlOutput {

@@ -89,9 +89,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
             " steps exceeds 2000");
   ck.need(std::isfinite(agent_radius) && agent_radius > 0.0 && agent_radius <= 2.0, "agent_radius (R_a)", agent_radius,
           "(0, 2]");
-  if (const std::string e = prm.validate(); !e.empty()) ck.fail("vehicle parameters: " + e);
-  if (const std::string e = gains.validate(); !e.empty()) ck.fail("controller gains: " + e);
-  if (const std::string e = world.room.validate(); !e.empty()) ck.fail("room: " + e);
+  if (const Error e = prm.validate()) ck.fail("vehicle parameters: " + e.message);
+  if (const Error e = gains.validate()) ck.fail("controller gains: " + e.message);
+  if (const Error e = world.room.validate()) ck.fail("room: " + e.message);
   if (!ck.str().empty()) {
     error = ck.str();
     return nullptr;

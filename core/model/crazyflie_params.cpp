@@ -16,7 +16,7 @@ void check(std::ostringstream& os, const char* field, double x, double lo, doubl
 }
 }  // namespace
 
-std::string CrazyflieParams::validate() const {
+Error CrazyflieParams::validate() const {
   std::ostringstream os;
   check(os, "mass", mass, 0.0, 1.0, true);
   check(os, "arm_length", arm_length, 0.0, 0.5, true);
@@ -35,7 +35,7 @@ std::string CrazyflieParams::validate() const {
   check(os, "motor_tau", motor_tau, 0.0, 0.2);
   check(os, "body_radius", body_radius, 0.0, 1.0, true);
   check(os, "gravity", gravity, 0.0, 100.0, true);
-  return os.str();
+  return Error{os.str()};
 }
 
 }  // namespace derg::model

@@ -3,6 +3,8 @@
 
 #include "core/common/types.h"
 
+#include "core/common/error.h"
+
 #include <string>
 
 namespace derg::model {
@@ -24,8 +26,8 @@ struct CrazyflieParams {
   double gravity = kGravity;  // m/s^2
 
   double hover_thrust_per_motor() const { return mass * gravity / 4.0; }  // N
-  // Returns an empty string when all fields are in range, else a message naming the field.
-  std::string validate() const;
+  // No error when all fields are in range, else a message naming the fields and their values.
+  Error validate() const;
 };
 
 }  // namespace derg::model

@@ -41,7 +41,7 @@ void read_vehicle(const Cur& c, model::CrazyflieParams& p) {
   c.opt("motor_tau", p.motor_tau, closed(0.0, 0.2));
   c.opt("body_radius", p.body_radius, open_closed(0.0, 1.0));
   c.opt("gravity", p.gravity, open_closed(0.0, 100.0));
-  if (const std::string e = p.validate(); !e.empty()) c.fail("invalid vehicle parameters: " + e);
+  if (const Error e = p.validate()) c.fail("invalid vehicle parameters: " + e.message);
 }
 
 void read_controller(const Cur& c, control::LeeGains& g) {
@@ -53,7 +53,7 @@ void read_controller(const Cur& c, control::LeeGains& g) {
   c.opt("kR", g.kR, open_closed(0.0, 1.0));
   c.opt("kw", g.kw, open_closed(0.0, 1.0));
   c.opt("yaw", g.yaw, closed(-100.0, 100.0));
-  if (const std::string e = g.validate(); !e.empty()) c.fail("invalid controller gains: " + e);
+  if (const Error e = g.validate()) c.fail("invalid controller gains: " + e.message);
 }
 
 void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor) {

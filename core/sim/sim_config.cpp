@@ -18,7 +18,7 @@ std::string SimConfig::validate() const {
       fail(m.str());
     }
   };
-  if (const std::string e = world.room.validate(); !e.empty()) fail(e);
+  if (const Error e = world.room.validate()) fail(e.message);
   for (std::size_t k = 0; k < world.cylinders.size(); ++k) {
     const auto& c = world.cylinders[k];
     if (!std::isfinite(c.x) || !std::isfinite(c.y) || !(c.radius > 0.0) || !std::isfinite(c.radius))
@@ -42,14 +42,14 @@ std::string SimConfig::validate() const {
   range("stall.time", stall.time, 0.0, 3600.0, true);
   range("stall.progress", stall.progress, 0.0, 1.0, true);
   range("stall.away", stall.away, 0.0, 10.0, true);
-  if (const std::string e = gains.validate(); !e.empty()) fail("controller: " + e);
+  if (const Error e = gains.validate()) fail("controller: " + e.message);
   if (agents.empty()) fail("there must be at least one agent");
   if (agents.size() > 100000) fail("at most 100000 agents are supported");
   for (std::size_t i = 0; i < agents.size(); ++i) {
     const AgentSetup& a = agents[i];
     const std::string who = "agent " + std::to_string(i) + (a.name.empty() ? "" : " (" + a.name + ")");
-    if (const std::string e = a.params.validate(); !e.empty()) {
-      fail(who + ": " + e);
+    if (const Error e = a.params.validate()) {
+      fail(who + ": " + e.message);
       continue;
     }
     if (!a.p0.allFinite() || !std::isfinite(a.yaw0)) {

@@ -16,17 +16,17 @@ double Room::clearance(const Vec3& x) const {
   return std::min(lo.minCoeff(), hi.minCoeff());
 }
 
-std::string Room::validate() const {
+Error Room::validate() const {
   std::ostringstream os;
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(min[i]) || !std::isfinite(max[i])) {
       os << "room bounds must be finite";
-      return os.str();
+      return Error{os.str()};
     }
     if (!(max[i] - min[i] >= 0.2) || max[i] - min[i] > 1e4) {
       os << "room size along "
          << "xyz"[i] << " = " << max[i] - min[i] << " m is outside [0.2, 10000]";
-      return os.str();
+      return Error{os.str()};
     }
   }
   return {};

@@ -4,6 +4,8 @@
 #include "core/common/types.h"
 
 #include <array>
+#include "core/common/error.h"
+
 #include <string>
 #include <vector>
 
@@ -27,7 +29,8 @@ struct Room {
   double clearance(const Vec3& x) const;
   Vec3 size() const { return max - min; }
   Vec3 centre() const { return 0.5 * (min + max); }
-  std::string validate() const;
+  // No error when the bounds are finite and each side is in [0.2, 10000] m.
+  Error validate() const;
 };
 
 // An infinite vertical cylinder (floor to ceiling) of radius `radius` around (x, y).

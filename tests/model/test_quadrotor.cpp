@@ -160,10 +160,10 @@ TEST(Model, QuaternionStaysUnitAndNothingIsNaNOver60sOfAggressiveFlight) {
 
 TEST(Params, ValidateNamesTheBadField) {
   model::CrazyflieParams prm;
-  EXPECT_EQ(prm.validate(), "");
+  EXPECT_EQ(prm.validate().message, "");
   prm.mass = std::nan("");
-  EXPECT_NE(prm.validate().find("mass"), std::string::npos);
+  EXPECT_NE(prm.validate().message.find("mass"), std::string::npos);
   prm = {};
   prm.f_max = 0.05;  // 4 × 0.05 N < m g
-  EXPECT_NE(prm.validate().find("weight"), std::string::npos);
+  EXPECT_NE(prm.validate().message.find("weight"), std::string::npos);
 }
