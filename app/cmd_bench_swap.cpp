@@ -81,12 +81,15 @@ int arrived(const sim::Simulation& s, const std::vector<Vec3>& goals) {
   return k;
 }
 
-SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o) {
+// One run; on an invalid configuration (e.g. from --set) an empty row and `err`.
+SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o, Error& err) {
   using clock = std::chrono::steady_clock;
   scenario::SwapWorkload w = scenario::make_swap(spec);
   for (const auto& [k, v] : o.sets) apply_set(w.sim.governor, k, v);
   omp_set_num_threads(o.threads);
-  sim::Simulation s(w.sim);
+  const std::unique_ptr<sim::Simulation> sp = sim::Simulation::create(w.sim, err);
+  if (!sp) return {};
+  sim::Simulation& s = *sp;
   for (int i = 0; i < s.num_agents(); ++i) s.set_target(i, w.goals[i]);
   SwapRow row;
   row.agents = s.num_agents();
@@ -279,12 +282,11 @@ int cmd_bench_swap(int argc, char** argv) {
           spec.agents = n;
           spec.dsm = dsm;
           spec.protocol = protocol;
-          SwapRow r;
-          try {
-            r = run_one(spec, o);
-          } catch (const std::exception& e) {
+          Error err;
+          const SwapRow r = run_one(spec, o, err);
+          if (err) {
             std::fprintf(stderr, "derg bench: %d agents, %s layout: %s\n", n,
-                         scenario::kSwapLayoutNames[static_cast<int>(layout)], e.what());
+                         scenario::kSwapLayoutNames[static_cast<int>(layout)], err.message.c_str());
             return 1;
           }
           rows.push_back(r);

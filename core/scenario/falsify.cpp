@@ -343,9 +343,8 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     sim::SimConfig check = sc.sim;
     check.governor = to;
     check.use_governor = to_on;
-    const std::string bad = check.validate();
-    if (!bad.empty()) {
-      error = "the governor overrides make an invalid configuration: " + bad;
+    if (const Error bad = check.validate()) {
+      error = "the governor overrides make an invalid configuration: " + bad.message;
       return false;
     }
   }

@@ -152,9 +152,8 @@ bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& er
       }
       governor::GovernorConfig g = sim.config().governor;
       s.set(g, c.value);
-      const std::string e = sim.set_governor_config(g);
-      if (!e.empty()) {
-        error = std::string("governor ") + s.name + ": " + e;
+      if (const Error e = sim.set_governor_config(g)) {
+        error = std::string("governor ") + s.name + ": " + e.message;
         return false;
       }
       return true;

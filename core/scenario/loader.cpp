@@ -263,7 +263,7 @@ struct Loader {
                      [](const TargetCommand& a, const TargetCommand& b) { return a.t < b.t; });
 
     // Backstops: the simulation's and the governor's own validation, on the same error type.
-    if (const std::string e = cfg.validate(); !e.empty()) fail_sim(e);
+    if (const Error e = cfg.validate()) fail_sim(e.message);
     std::string gerr;
     governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
                                                 cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
@@ -272,8 +272,8 @@ struct Loader {
       const Cur g{&file, find_node(doc, "governor"), "governor"};
       g.fail("invalid governor configuration: " + gerr);
     }
-    if (const std::string e = cfg.validate_first_contact(*m); !e.empty()) fail_sim(e);
-    if (const std::string e = cfg.validate_start(); !e.empty()) fail_sim(e);
+    if (const Error e = cfg.validate_first_contact(*m)) fail_sim(e.message);
+    if (const Error e = cfg.validate_start()) fail_sim(e.message);
   }
 
   void read_room(const Cur& c) {

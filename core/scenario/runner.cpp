@@ -155,11 +155,10 @@ std::string log_csv_header() {
 
 bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, std::string& error) {
   out = RunSummary{};
-  std::unique_ptr<Session> session;
-  try {
-    session = std::make_unique<Session>(sc, SessionOptions{opts.use_script, opts.inputs});
-  } catch (const std::exception& ex) {
-    error = std::string("cannot start the simulation: ") + ex.what();
+  Error serr;
+  const std::unique_ptr<Session> session = Session::create(sc, SessionOptions{opts.use_script, opts.inputs}, serr);
+  if (!session) {
+    error = "cannot start the simulation: " + serr.message;
     return false;
   }
   const sim::Simulation& sim = session->sim();

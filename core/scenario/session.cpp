@@ -5,8 +5,17 @@
 
 namespace derg::scenario {
 
+std::unique_ptr<Session> Session::create(const Scenario& sc, SessionOptions opt, Error& err) {
+  std::unique_ptr<sim::Simulation> sim = sim::Simulation::create(sc.sim, err);
+  if (!sim) return nullptr;
+  return std::unique_ptr<Session>(new Session(sc, std::move(opt), std::move(sim)));
+}
+
 Session::Session(const Scenario& sc, SessionOptions opt)
-    : sim_(std::make_unique<sim::Simulation>(sc.sim)),
+    : Session(sc, std::move(opt), std::make_unique<sim::Simulation>(sc.sim)) {}
+
+Session::Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Simulation> sim)
+    : sim_(std::move(sim)),
       base_(sc.sim),
       script_cmds_(opt.use_script ? sc.script : std::vector<TargetCommand>{}),
       script_(script_cmds_),

@@ -72,8 +72,11 @@ struct SessionOptions {
 
 class Session {
  public:
-  // Builds the simulation of sc.sim; throws std::invalid_argument (from the simulation) when
-  // it cannot be built. The script gate starts open.
+  // A session over the simulation of sc.sim, or null with `err` when the simulation cannot be
+  // built (sim::Simulation::create). The script gate starts open.
+  static std::unique_ptr<Session> create(const Scenario& sc, SessionOptions opt, Error& err);
+  // For a scenario whose sc.sim is known to be valid (a loaded scenario is): an invalid one is a
+  // programming error (sim::Simulation's constructor aborts, docs/errors.md).
   explicit Session(const Scenario& sc, SessionOptions opt = {});
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -115,6 +118,7 @@ class Session {
   std::uint64_t steps() const { return acc_.steps; }
 
  private:
+  Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Simulation> sim);
   // Per-agent settling tracker: from a target change, the last step end at which ‖p − r‖ > tol.
   struct SettleTrack {
     bool active = false;

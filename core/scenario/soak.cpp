@@ -58,11 +58,10 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
     error = "warm-up must be in [0, duration) s, got " + fmt("%g", o.warmup);
     return false;
   }
-  std::unique_ptr<sim::Simulation> simp;
-  try {
-    simp = std::make_unique<sim::Simulation>(sc.sim);
-  } catch (const std::exception& ex) {
-    error = std::string("cannot start the simulation: ") + ex.what();
+  Error serr;
+  const std::unique_ptr<sim::Simulation> simp = sim::Simulation::create(sc.sim, serr);
+  if (!simp) {
+    error = "cannot start the simulation: " + serr.message;
     return false;
   }
   sim::Simulation& sim = *simp;

@@ -5,7 +5,7 @@
 
 namespace derg::sim {
 
-std::string SimConfig::validate() const {
+Error SimConfig::validate() const {
   std::ostringstream os;
   auto fail = [&](const std::string& s) {
     if (os.tellp() > 0) os << "; ";
@@ -85,10 +85,10 @@ std::string SimConfig::validate() const {
       }
     }
   }
-  return os.str();
+  return Error{os.str()};
 }
 
-std::string SimConfig::validate_start() const {
+Error SimConfig::validate_start() const {
   std::ostringstream os;
   auto fail = [&](const std::string& m) {
     if (os.tellp() > 0) os << "; ";
@@ -128,10 +128,10 @@ std::string SimConfig::validate_start() const {
       ++reported;
     }
   }
-  return os.str();
+  return Error{os.str()};
 }
 
-std::string SimConfig::validate_first_contact(const governor::Model& m) const {
+Error SimConfig::validate_first_contact(const governor::Model& m) const {
   if (!(channel.range < 1e8)) return {};  // unlimited: every neighbour is in range
   const double Ts = 1.0 / control_rate;
   const double least = least_range(m, channel, Ts);
@@ -140,7 +140,7 @@ std::string SimConfig::validate_first_contact(const governor::Model& m) const {
   os << "channel.range = " << channel.range << " m cannot hear a neighbour before it can act: it must be ≥ " << least
      << " m (for channel.loss = " << channel.loss << ", channel.delay = " << channel.delay
      << " s and these governor settings)";
-  return os.str();
+  return Error{os.str()};
 }
 
 }  // namespace derg::sim

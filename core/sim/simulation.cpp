@@ -8,7 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <stdexcept>
+#include <cstdio>
+#include <cstdlib>
 
 namespace derg::sim {
 
@@ -25,34 +26,57 @@ Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); 
 }  // namespace
 
 namespace {
-// The configuration, checked (the channel is built from it before the constructor's body runs).
-SimConfig checked(SimConfig cfg) {
-  if (const std::string e = cfg.validate(); !e.empty()) throw std::invalid_argument(e);
-  return cfg;
+// The governor model of cfg, after cfg itself is checked (the channel is built from cfg before
+// the constructor's body runs, so nothing is built from an invalid one); null with err if not.
+governor::ModelPtr checked_model(const SimConfig& cfg, Error& err) {
+  err = cfg.validate();
+  if (err) return nullptr;
+  std::string e;
+  governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
+                                              cfg.agent_radius, e, 1.0 / cfg.control_rate);
+  if (!m) err = Error{"governor: " + e};
+  return m;
+}
+
+// The public constructor's precondition (docs/errors.md, rule 3): an invalid configuration
+// there is a programming error, not an input error.
+governor::ModelPtr model_or_abort(const SimConfig& cfg) {
+  Error err;
+  governor::ModelPtr m = checked_model(cfg, err);
+  if (!m) {
+    std::fprintf(stderr, "sim::Simulation: invalid configuration (use Simulation::create): %s\n", err.str().c_str());
+    std::abort();
+  }
+  return m;
 }
 }  // namespace
 
-Simulation::Simulation(SimConfig cfg)
-    : cfg_(checked(std::move(cfg))),
+std::unique_ptr<Simulation> Simulation::create(SimConfig cfg, Error& err) {
+  governor::ModelPtr m = checked_model(cfg, err);
+  if (!m) return nullptr;
+  return std::unique_ptr<Simulation>(new Simulation(std::move(cfg), std::move(m)));
+}
+
+Simulation::Simulation(SimConfig cfg) : Simulation(cfg, model_or_abort(cfg)) {}
+
+Simulation::Simulation(SimConfig cfg, governor::ModelPtr model)
+    : cfg_(std::move(cfg)),
       channel_(cfg_.channel, 1.0 / cfg_.control_rate, cfg_.seed,
                RadioOptions{cfg_.brute_force_neighbours, cfg_.deliver_all_in_radius}) {
   dt_control_ = 1.0 / cfg_.control_rate;
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_control_ / substeps_;
-  std::string err;
-  gov_model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params, cfg_.gains,
-                                    cfg_.agent_radius, err, dt_control_);
-  if (!gov_model_) throw std::invalid_argument("governor: " + err);
+  gov_model_ = std::move(model);
   reset();
 }
 
 Simulation::~Simulation() = default;
 
-std::string Simulation::set_governor_config(const governor::GovernorConfig& g) {
+Error Simulation::set_governor_config(const governor::GovernorConfig& g) {
   std::string err;
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err, dt_control_);
-  if (!m) return err;
+  if (!m) return Error{err};
   gov_model_ = std::move(m);
   cfg_.governor = g;
   redeliver_ = true;  // which messages can act depends on the configuration

@@ -7,6 +7,7 @@
 // Results are bit-identical for a given seed whatever the number of OpenMP threads.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/common/types.h"
 #include "core/control/lee_controller.h"
 #include "core/governor/governor.h"
@@ -20,6 +21,7 @@
 #include "core/world/room.h"
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -67,24 +69,28 @@ struct SimConfig {
   // (as with tubes) instead of only those that can act in the receiver's next update (same
   // states; larger inboxes, and the diagnostics count the neighbours that cannot act too).
   bool deliver_all_in_radius = false;
-  // Returns an empty string when valid, else a message naming the field.
-  std::string validate() const;
+  // No error when valid, else a message naming the fields and their values.
+  Error validate() const;
   // First contact (docs/robustness.md): with a limited channel.range, a neighbour coming into
   // range must be heard before its message can act; returns a message naming channel.range, its
-  // value and the least range (sim::least_range) when it is shorter, else an empty string. `m`
+  // value and the least range (sim::least_range) when it is shorter, else no error. `m`
   // is the governor model built from this configuration. Scenario validation calls it; the
   // Simulation accepts shorter ranges (e.g. to study them).
-  std::string validate_first_contact(const governor::Model& m) const;
+  Error validate_first_contact(const governor::Model& m) const;
   // Starts the protocol cannot leave (docs/theory.md §6.4): with fixed spheres, agents whose
   // references start inside each other's δ_a layer; returns a message naming the pairs, their
-  // spacing and the spacing needed, else an empty string. Scenario validation calls it; the
+  // spacing and the spacing needed, else no error. Scenario validation calls it; the
   // Simulation accepts such starts.
-  std::string validate_start() const;
+  Error validate_start() const;
 };
 
 class Simulation {
  public:
-  // Throws std::invalid_argument with a message naming the bad field when cfg is invalid.
+  // The simulation of cfg, or null with `err` naming the bad field when cfg is invalid
+  // (SimConfig::validate()) or the governor model cannot be built from it ("governor: …").
+  static std::unique_ptr<Simulation> create(SimConfig cfg, Error& err);
+  // For a cfg known to be valid (validated, or built by code that keeps it valid): an invalid
+  // one is a programming error, reported on stderr before std::abort() (docs/errors.md).
   explicit Simulation(SimConfig cfg);
   ~Simulation();
   Simulation(const Simulation&) = delete;
@@ -115,9 +121,9 @@ class Simulation {
 
   // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
   void set_use_governor(bool on);
-  // Replaces the governor configuration at run time (e.g. DSM type); returns an error message
-  // or empty. Agents' applied references are kept.
-  std::string set_governor_config(const governor::GovernorConfig& g);
+  // Replaces the governor configuration at run time (e.g. DSM type); on an error (the model
+  // cannot be built from g) nothing changes. Agents' applied references are kept.
+  Error set_governor_config(const governor::GovernorConfig& g);
 
   double time() const { return static_cast<double>(step_count_) * dt_control_; }
   std::uint64_t step_count() const { return step_count_; }
@@ -140,6 +146,8 @@ class Simulation {
   std::uint64_t neighbour_list_builds() const { return pos_list_.builds + channel_.neighbour_list_builds(); }
 
  private:
+  Simulation(SimConfig cfg, governor::ModelPtr model);  // model: built from cfg, not null
+
   void phase_governor();
   void exchange();
   void phase_physics();

@@ -288,11 +288,11 @@ TEST(Safety, RunTimeDsmSwitchKeepsStatesValid) {
     run(s, s.time() + 0.7, m);
     g.dsm = d;
     g.protocol = p;
-    ASSERT_EQ(s.set_governor_config(g), "");
+    ASSERT_EQ(s.set_governor_config(g).message, "");
   }
   g.dsm = DsmType::OptimalLyapunov;
   g.protocol = Protocol::Tubes;
-  ASSERT_EQ(s.set_governor_config(g), "");
+  ASSERT_EQ(s.set_governor_config(g).message, "");
   const double t = run_until_arrived(s, goal, 0.05, s.time() + 20.0, m);
   std::printf("run-time switches: arrived %.2f s, violations %llu\n", t, static_cast<unsigned long long>(m.violations));
   EXPECT_EQ(m.violations, 0u);

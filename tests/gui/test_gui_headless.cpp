@@ -235,7 +235,7 @@ TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
   g.delta_a = 0.021;
   g.sphere_radius = 0.2345678901234567;
   g.protocol = governor::Protocol::Tubes;
-  ASSERT_EQ(o.app.simulation().set_governor_config(g), "");
+  ASSERT_EQ(o.app.simulation().set_governor_config(g).message, "");
   const std::string out = (std::filesystem::temp_directory_path() / "derg_gui_saved.yaml").string();
   std::string err;
   ASSERT_TRUE(o.app.save_scenario(out, err)) << err;

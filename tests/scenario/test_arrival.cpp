@@ -67,16 +67,16 @@ TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
   Scenario sc = load_scenario(test::asset("swap16.yaml"), err);
   ASSERT_TRUE(err.ok()) << err.str();
   sc.sim.governor.protocol = Protocol::Spheres;
-  EXPECT_EQ(sc.sim.validate_start(), "");
+  EXPECT_EQ(sc.sim.validate_start().message, "");
   sc.sim.governor.sphere_adaptive = false;
   sc.sim.governor.sphere_radius = 0.2;  // ring spacing 0.624 m < 2·0.1 + 2·0.2 + 0.03 + 1.5·1.5/500
-  EXPECT_EQ(sc.sim.validate(), "");     // the Simulation itself accepts it (to study it)
-  const std::string e = sc.sim.validate_start();
+  EXPECT_EQ(sc.sim.validate().message, "");  // the Simulation itself accepts it (to study it)
+  const std::string e = sc.sim.validate_start().message;
   EXPECT_NE(e.find("agents 0 and 1 start 0.62"), std::string::npos) << e;
   EXPECT_NE(e.find("at least 0.634"), std::string::npos) << e;
   EXPECT_NE(e.find("sphere_adaptive"), std::string::npos) << e;
   sc.sim.governor.sphere_radius = 0.19;  // 0.6145 m needed: fits
-  EXPECT_EQ(sc.sim.validate_start(), "");
+  EXPECT_EQ(sc.sim.validate_start().message, "");
   // derg validate (the loader) refuses the file, naming the pair.
   test::TempDir dir("fixed");
   std::string text = test::read_file(test::asset("swap16.yaml"));

@@ -134,7 +134,7 @@ TEST(ScenarioFuzz, MutatedScenariosNeverCrashOrHang) {
       ASSERT_LE(sc.sim.agents.size(), static_cast<std::size_t>(kMaxAgents));
       ASSERT_GT(sc.duration, 0.0);
       ASSERT_LE(sc.duration, kMaxDuration);
-      ASSERT_TRUE(sc.sim.validate().empty()) << sc.sim.validate();
+      ASSERT_TRUE(sc.sim.validate().ok()) << sc.sim.validate().message;
       for (const TargetCommand& c : sc.script) {
         ASSERT_TRUE(std::isfinite(c.t) && c.r.allFinite());
         ASSERT_GE(c.agent, 0);

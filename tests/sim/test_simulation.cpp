@@ -256,26 +256,23 @@ TEST(Simulation, RejectsNonFiniteTargets) {
   EXPECT_TRUE(s.set_target(0, Vec3(0, 0, 1)));
 }
 
-TEST(Simulation, InvalidConfigurationThrowsNamingTheField) {
+TEST(Simulation, InvalidConfigurationIsRefusedNamingTheField) {
   sim::SimConfig c = four_in_a_room(true);
   c.physics_rate = 750.0;
-  try {
-    sim::Simulation s(c);
-    FAIL() << "expected an exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("physics_rate"), std::string::npos) << e.what();
-  }
+  Error e;
+  EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
+  EXPECT_NE(e.message.find("physics_rate"), std::string::npos) << e.message;
   c = four_in_a_room(true);
   c.agents[1].p0 = c.agents[0].p0 + Vec3(0.05, 0, 0);
-  EXPECT_THROW(sim::Simulation{c}, std::invalid_argument);
+  EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
+  EXPECT_FALSE(e.ok());
   c = four_in_a_room(true);
   c.agents[2].p0 = Vec3(2.5, 0, 1);
-  try {
-    sim::Simulation s(c);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("agent 2"), std::string::npos) << e.what();
-  }
+  EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
+  EXPECT_NE(e.message.find("agent 2"), std::string::npos) << e.message;
+  c = four_in_a_room(true);
+  EXPECT_NE(sim::Simulation::create(c, e), nullptr);
+  EXPECT_TRUE(e.ok()) << e.message;
 }
 
 TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
@@ -482,8 +479,8 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
         if (events && k == 200) {  // a run-time change that widens the influence margin
           governor::GovernorConfig g = c.governor;
           g.zeta_a = 0.5;
-          ASSERT_EQ(a.set_governor_config(g), "");
-          ASSERT_EQ(b.set_governor_config(g), "");
+          ASSERT_EQ(a.set_governor_config(g).message, "");
+          ASSERT_EQ(b.set_governor_config(g).message, "");
         }
         if (events && k == 300) {  // land one agent, then re-arm it where it is
           a.land(5);

@@ -83,7 +83,7 @@ TEST(Stall, TheStallTimeIsASetting) {
   ASSERT_GT(first, 0.0);
   EXPECT_GT(first, 3.0);
   c.stall.time = 0.0;
-  EXPECT_NE(c.validate().find("stall.time"), std::string::npos);
+  EXPECT_NE(c.validate().message.find("stall.time"), std::string::npos);
 }
 
 }  // namespace

@@ -13,7 +13,9 @@ DsmCompare::DsmCompare(const scenario::Scenario& sc, scenario::Session& main) : 
     copy.sim = main.sim().config();
     copy.sim.governor.dsm = static_cast<governor::DsmType>(k);
     auto& s = copies_[static_cast<std::size_t>(k)];
-    s = std::make_unique<scenario::Session>(copy);
+    Error err;
+    s = scenario::Session::create(copy, {}, err);
+    if (!s) throw std::invalid_argument(err.message);
     if (!main.script_on()) s->set_script(false);
   }
   reset();

@@ -173,11 +173,10 @@ bool GuiApp::open_scenario(const std::string& path, std::string& error) {
     error = le.str();
     return false;
   }
-  std::unique_ptr<scenario::Session> s;
-  try {
-    s = std::make_unique<scenario::Session>(sc);
-  } catch (const std::exception& e) {
-    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + e.what();
+  Error serr;
+  std::unique_ptr<scenario::Session> s = scenario::Session::create(sc, {}, serr);
+  if (!s) {
+    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + serr.message;
     return false;
   }
   // The script stays off across a load: the new recording starts with `0,script,off`.
