@@ -24,10 +24,10 @@ static void BM_GovernorUpdate(benchmark::State& state) {
   world::World world;
   model::CrazyflieParams prm;
   control::LeeGains gains;
-  std::string err;
+  Error err;
   ModelPtr m = make_model(cfg, world, prm, gains, 0.1, err);
   if (!m) {
-    state.SkipWithError(err.c_str());
+    state.SkipWithError(err.message.c_str());
     return;
   }
   if (full) m->pred.terminal = nullptr;

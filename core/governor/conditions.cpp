@@ -38,7 +38,7 @@ double step_response_peak(const control::LeeGains& g) {
 
 double least_neighbour_growth(const control::LeeGains& g) { return 1.5 * step_response_peak(g); }
 
-std::string check_conditions(const Model& m, double Ts) {
+Error check_conditions(const Model& m, double Ts) {
   std::ostringstream os;
   const double ts = std::clamp(Ts, 0.0, 0.02);
   const double h = ts * m.cfg.kappa * m.cfg.rho_max;
@@ -58,7 +58,7 @@ std::string check_conditions(const Model& m, double Ts) {
          << ")";
     }
   }
-  return os.str();
+  return Error{os.str()};
 }
 
 }  // namespace derg::governor

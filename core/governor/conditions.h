@@ -3,6 +3,7 @@
 // make_model() calls check_conditions(); the bounds are exposed for tests and the GUI.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/control/lee_controller.h"
 
 #include <string>
@@ -22,8 +23,8 @@ double step_response_peak(const control::LeeGains& g);
 // Least neighbour_growth the delay argument supports (docs/robustness.md §3): 1.5 × the step
 // response peak (about 1.54 for the default gains).
 double least_neighbour_growth(const control::LeeGains& g);
-// Both conditions for the governor period Ts (capped at 0.02 s as in the update, s). Returns an
-// empty string when they hold, else messages naming the fields, the bound and the value.
-std::string check_conditions(const Model& m, double Ts);
+// Both conditions for the governor period Ts (capped at 0.02 s as in the update, s). No error
+// when they hold, else messages naming the fields, the bound and the value.
+Error check_conditions(const Model& m, double Ts);
 
 }  // namespace derg::governor

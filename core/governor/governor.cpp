@@ -50,8 +50,8 @@ bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && 
 }  // namespace
 
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
-                    const control::LeeGains& gains, double agent_radius, std::string& error, double Ts) {
-  error.clear();
+                    const control::LeeGains& gains, double agent_radius, Error& err, double Ts) {
+  err.clear();
   Checker ck;
   const GovernorConfig& c = cfg;
   // Each setting against its descriptor (governor_settings.h): its interval and cross-field bound.
@@ -93,7 +93,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   if (const Error e = gains.validate()) ck.fail("controller gains: " + e.message);
   if (const Error e = world.room.validate()) ck.fail("room: " + e.message);
   if (!ck.str().empty()) {
-    error = ck.str();
+    err = Error{ck.str()};
     return nullptr;
   }
 
@@ -117,7 +117,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     std::ostringstream os;
     os << "governor.motor_torque_reserve = " << c.motor_torque_reserve << " leaves the thrust interval [" << m.T_min
        << ", " << m.T_max << "] N, which does not contain the weight " << weight << " N";
-    error = os.str();
+    err = Error{os.str()};
     return nullptr;
   }
   // §3.2 thrust rows: ‖K_p e + K_d ė‖ ≤ min(T_max − mg, mg − T_min)/m keeps T in [T_min, T_max].
@@ -135,8 +135,8 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     const OptimalP pxy = optimal_p(gains.kp_xy, gains.kd_xy, {1.0, 0.0}, c.lyap_decay);
     const OptimalP pz = optimal_p(gains.kp_z, gains.kd_z, {1.0, 0.0}, c.lyap_decay);
     if (!(txy.ok && tz.ok && pxy.ok && pz.ok)) {
-      error = "governor.lyap_decay = " + std::to_string(c.lyap_decay) +
-              ": no optimally aligned Lyapunov matrix exists for these gains (decrease lyap_decay)";
+      err = Error{"governor.lyap_decay = " + std::to_string(c.lyap_decay) +
+                  ": no optimally aligned Lyapunov matrix exists for these gains (decrease lyap_decay)"};
       return nullptr;
     }
     m.thrust_fam.set(txy.P, tz.P);
@@ -163,7 +163,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   m.r_lo = world.room.min + shrink;
   m.r_hi = world.room.max - shrink;
   if ((m.r_lo.array() > m.r_hi.array()).any()) {
-    error = "room is smaller than 2·(agent_radius + governor.delta_w) along some axis";
+    err = Error{"room is smaller than 2·(agent_radius + governor.delta_w) along some axis"};
     return nullptr;
   }
   m.u_max = c.kappa * c.rho_max;
@@ -189,8 +189,8 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
   // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
-  if (std::string e = check_conditions(m, Ts); !e.empty()) {
-    error = std::move(e);
+  if (Error e = check_conditions(m, Ts)) {
+    err = std::move(e);
     return nullptr;
   }
   return mp;

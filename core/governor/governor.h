@@ -5,6 +5,7 @@
 //   v ← v + Ts · Δ · ρ,     Δ = max(0, min_j Δ_j)      (§1, §11)
 #pragma once
 
+#include "core/common/error.h"
 #include "core/common/types.h"
 #include "core/control/lee_controller.h"
 #include "core/governor/governor_config.h"
@@ -36,11 +37,11 @@ struct ModelDeleter {
 };
 using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 
-// Builds the model. Returns null and sets `error` when the configuration is invalid, including
+// Builds the model. Returns null and fills `err` when the configuration is invalid, including
 // when it breaks the sampled-data or inflation condition for the governor period Ts, s
 // (conditions.h, docs/robustness.md §2, §3).
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
-                    const control::LeeGains& gains, double agent_radius, std::string& error, double Ts = 0.002);
+                    const control::LeeGains& gains, double agent_radius, Error& err, double Ts = 0.002);
 
 struct State {
   Vec3 v = Vec3::Zero();  // applied reference, m

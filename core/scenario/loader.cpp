@@ -264,13 +264,13 @@ struct Loader {
 
     // Backstops: the simulation's and the governor's own validation, on the same error type.
     if (const Error e = cfg.validate()) fail_sim(e.message);
-    std::string gerr;
+    Error gerr;
     governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
                                                 cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
     if (!m) {
-      if (gerr.empty()) gerr = "the governor rejected the configuration";
+      if (gerr.ok()) gerr.message = "the governor rejected the configuration";
       const Cur g{&file, find_node(doc, "governor"), "governor"};
-      g.fail("invalid governor configuration: " + gerr);
+      g.fail("invalid governor configuration: " + gerr.message);
     }
     if (const Error e = cfg.validate_first_contact(*m)) fail_sim(e.message);
     if (const Error e = cfg.validate_start()) fail_sim(e.message);

@@ -577,9 +577,10 @@ void SceneBuilder::sample_governor_field(const sim::Simulation& sim, const sim::
     fc.gains = cfg.gains;
     fc.agent = i;
     fc.sim = &sim;
-    field_error_.clear();
+    Error err;
     fc.model = governor::make_model(cfg.governor, cfg.world, cfg.agents[static_cast<std::size_t>(i)].params, cfg.gains,
-                                    cfg.agent_radius, field_error_);
+                                    cfg.agent_radius, err);
+    field_error_ = err.message;
   }
   if (!fc.model) return;
   at = field_grid(cfg, rec, options);

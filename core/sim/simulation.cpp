@@ -31,10 +31,9 @@ namespace {
 governor::ModelPtr checked_model(const SimConfig& cfg, Error& err) {
   err = cfg.validate();
   if (err) return nullptr;
-  std::string e;
   governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
-                                              cfg.agent_radius, e, 1.0 / cfg.control_rate);
-  if (!m) err = Error{"governor: " + e};
+                                              cfg.agent_radius, err, 1.0 / cfg.control_rate);
+  if (!m) err.message = "governor: " + err.message;
   return m;
 }
 
@@ -73,10 +72,10 @@ Simulation::Simulation(SimConfig cfg, governor::ModelPtr model)
 Simulation::~Simulation() = default;
 
 Error Simulation::set_governor_config(const governor::GovernorConfig& g) {
-  std::string err;
+  Error err;
   governor::ModelPtr m =
       governor::make_model(g, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius, err, dt_control_);
-  if (!m) return Error{err};
+  if (!m) return err;
   gov_model_ = std::move(m);
   cfg_.governor = g;
   redeliver_ = true;  // which messages can act depends on the configuration

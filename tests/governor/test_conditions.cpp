@@ -22,7 +22,7 @@ world::World room() {
   return w;
 }
 
-governor::ModelPtr build(const governor::GovernorConfig& g, double Ts, std::string& err) {
+governor::ModelPtr build(const governor::GovernorConfig& g, double Ts, Error& err) {
   return governor::make_model(g, room(), model::CrazyflieParams{}, control::LeeGains{}, 0.1, err, Ts);
 }
 
@@ -54,17 +54,17 @@ TEST(Conditions, LeastGrowthIsOneAndAHalfStepResponsePeaks) {
 TEST(Conditions, NeighbourGrowthAtTheBoundIsAcceptedJustBelowRejected) {
   const double g_min = governor::least_neighbour_growth(control::LeeGains{});
   governor::GovernorConfig c;  // tubes
-  std::string err;
+  Error err;
   c.neighbour_growth = g_min;
-  EXPECT_TRUE(build(c, 0.002, err)) << err;
+  EXPECT_TRUE(build(c, 0.002, err)) << err.message;
   c.neighbour_growth = g_min * 0.999;
   EXPECT_FALSE(build(c, 0.002, err));
-  EXPECT_TRUE(has(err, "governor.neighbour_growth")) << err;
-  EXPECT_TRUE(has(err, num(c.neighbour_growth))) << err;
-  EXPECT_TRUE(has(err, num(g_min))) << err;
+  EXPECT_TRUE(has(err.message, "governor.neighbour_growth")) << err.message;
+  EXPECT_TRUE(has(err.message, num(c.neighbour_growth))) << err.message;
+  EXPECT_TRUE(has(err.message, num(g_min))) << err.message;
   // Spheres do not use the growth factor: not checked.
   c.protocol = governor::Protocol::Spheres;
-  EXPECT_TRUE(build(c, 0.002, err)) << err;
+  EXPECT_TRUE(build(c, 0.002, err)) << err.message;
 }
 
 TEST(Conditions, SampledDataStepAtTheBoundIsAcceptedJustBeyondRejected) {
@@ -72,23 +72,23 @@ TEST(Conditions, SampledDataStepAtTheBoundIsAcceptedJustBeyondRejected) {
     governor::GovernorConfig c;
     c.protocol = proto;
     c.kappa = 6.0;  // u = 9 m/s: the bound falls below the update's 0.02 s cap
-    std::string err;
+    Error err;
     governor::ModelPtr m = build(c, 0.001, err);
-    ASSERT_TRUE(m) << err;
+    ASSERT_TRUE(m) << err.message;
     const double h_max = governor::sampled_data_step_bound(*m);
     EXPECT_GT(h_max, 0.0);
     EXPECT_LE(h_max, c.dsm_length);
     const double Ts_max = h_max / (c.kappa * c.rho_max);
     ASSERT_LT(Ts_max, 0.02);
-    EXPECT_TRUE(build(c, Ts_max * (1.0 - 1e-9), err)) << err;
+    EXPECT_TRUE(build(c, Ts_max * (1.0 - 1e-9), err)) << err.message;
     EXPECT_FALSE(build(c, Ts_max * 1.001, err));
-    EXPECT_TRUE(has(err, "governor.kappa")) << err;
-    EXPECT_TRUE(has(err, "governor.rho_max")) << err;
-    EXPECT_TRUE(has(err, num(h_max))) << err;
+    EXPECT_TRUE(has(err.message, "governor.kappa")) << err.message;
+    EXPECT_TRUE(has(err.message, "governor.rho_max")) << err.message;
+    EXPECT_TRUE(has(err.message, num(h_max))) << err.message;
     // A longer dsm_length moves the distance bound out.
     c.dsm_length = 0.3;
     governor::ModelPtr m2 = build(c, 0.001, err);
-    ASSERT_TRUE(m2) << err;
+    ASSERT_TRUE(m2) << err.message;
     EXPECT_GT(governor::sampled_data_step_bound(*m2), h_max);
     std::printf("%s, kappa 6, rho_max 1.5: step bound %.4f m, least control rate %.0f Hz\n",
                 proto == governor::Protocol::Tubes ? "tubes" : "spheres", h_max, 1.0 / Ts_max);
@@ -97,9 +97,9 @@ TEST(Conditions, SampledDataStepAtTheBoundIsAcceptedJustBeyondRejected) {
 
 TEST(Conditions, DefaultsHoldWithAMarginAtTheDefaultRate) {
   governor::GovernorConfig c;
-  std::string err;
+  Error err;
   governor::ModelPtr m = build(c, 0.002, err);
-  ASSERT_TRUE(m) << err;
+  ASSERT_TRUE(m) << err.message;
   const double h = 0.002 * c.kappa * c.rho_max;
   EXPECT_LT(5.0 * h, governor::sampled_data_step_bound(*m));
   EXPECT_GT(c.neighbour_growth, governor::least_neighbour_growth(control::LeeGains{}));

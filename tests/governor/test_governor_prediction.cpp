@@ -26,9 +26,9 @@ Errors compare(double pred_dt, const model::QuadState& x0, const Vec3& v, bool p
   GovernorConfig cfg;
   cfg.dsm = DsmType::Trajectory;
   cfg.pred_dt = pred_dt;
-  std::string err;
+  Error err;
   ModelPtr m = make_model(cfg, world, prm, gains, 0.1, err);
-  EXPECT_TRUE(m) << err;
+  EXPECT_TRUE(m) << err.message;
   m->pred.terminal = nullptr;  // full horizon, no early stop
   PredictionResult pr;
   predict_closed_loop(m->pred, x0, v, pr);
@@ -103,7 +103,7 @@ TEST(Prediction, IsDeterministic) {
   control::LeeGains gains;
   GovernorConfig cfg;
   cfg.dsm = DsmType::Trajectory;
-  std::string err;
+  Error err;
   ModelPtr m = make_model(cfg, world, prm, gains, 0.1, err);
   model::QuadState x0;
   x0.p = Vec3(0.1, 0.2, 1.0);

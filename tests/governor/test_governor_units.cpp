@@ -357,9 +357,9 @@ struct Fixture {
   model::CrazyflieParams prm;
   control::LeeGains gains;
   ModelPtr make(GovernorConfig c) {
-    std::string err;
+    Error err;
     ModelPtr m = make_model(c, world, prm, gains, 0.1, err);
-    EXPECT_TRUE(m) << err;
+    EXPECT_TRUE(m) << err.message;
     return m;
   }
 };
@@ -386,28 +386,28 @@ GovernorConfig cfg_of(int dsm, int proto) {
 
 TEST(Update, ValidationNamesTheField) {
   Fixture f;
-  std::string err;
+  Error err;
   GovernorConfig c;
   c.delta_w = 0.5;  // > zeta_w
   EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
-  EXPECT_NE(err.find("delta_w"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("delta_w"), std::string::npos) << err.message;
   c = GovernorConfig{};
   c.kappa = -1;
   EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
-  EXPECT_NE(err.find("kappa"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("kappa"), std::string::npos) << err.message;
   c = GovernorConfig{};
   c.motor_torque_reserve = 0.073;  // T_min = 0.292 N > weight 0.284 N
   EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
-  EXPECT_NE(err.find("motor_torque_reserve"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("motor_torque_reserve"), std::string::npos) << err.message;
   c = GovernorConfig{};
   c.pred_horizon = 10;
   c.pred_dt = 0.001;
   EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
-  EXPECT_NE(err.find("pred_horizon"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("pred_horizon"), std::string::npos) << err.message;
   c = GovernorConfig{};
   c.lyap_decay = 100;
   EXPECT_FALSE(make_model(c, f.world, f.prm, f.gains, 0.1, err));
-  EXPECT_NE(err.find("lyap_decay"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("lyap_decay"), std::string::npos) << err.message;
 }
 
 TEST(Update, StartsAtPositionMovesTowardTargetAndStaysFiniteAtTarget) {

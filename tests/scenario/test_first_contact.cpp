@@ -120,11 +120,11 @@ targets:
 }
 
 double least_range_of(const scenario::Scenario& sc) {
-  std::string err;
+  Error err;
   const sim::SimConfig& c = sc.sim;
   governor::ModelPtr m =
       governor::make_model(c.governor, c.world, c.agents.front().params, c.gains, c.agent_radius, err);
-  EXPECT_TRUE(m) << err;
+  EXPECT_TRUE(m) << err.message;
   return sim::least_range(*m, c.channel, 1.0 / c.control_rate);
 }
 

@@ -126,24 +126,24 @@ TEST(GovernorSettings, MakeModelReportsTheDescriptorsRange) {
   world::World w;
   const model::CrazyflieParams prm{};
   const control::LeeGains gains{};
-  std::string err;
+  Error err;
   governor::GovernorConfig g;
-  ASSERT_TRUE(governor::make_model(g, w, prm, gains, 0.1, err)) << err;
+  ASSERT_TRUE(governor::make_model(g, w, prm, gains, 0.1, err)) << err.message;
   g.kappa = 11.0;
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.kappa = 11 is outside (0, 10]");
+  EXPECT_EQ(err.message, "governor.kappa = 11 is outside (0, 10]");
   g = {};
   g.delta_a = g.zeta_a;
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.delta_a = 0.3 is outside (0, zeta_a)");
+  EXPECT_EQ(err.message, "governor.delta_a = 0.3 is outside (0, zeta_a)");
   g = {};
   g.lyap_decay = 2.0 * std::min(gains.kd_xy, gains.kd_z);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.lyap_decay = 8 is outside [0, 2·min(kd_xy, kd_z))");
+  EXPECT_EQ(err.message, "governor.lyap_decay = 8 is outside [0, 2·min(kd_xy, kd_z))");
   g = {};
   g.dsm = static_cast<governor::DsmType>(3);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.dsm = 3 is outside {lyapunov, optimal_lyapunov, trajectory}");
+  EXPECT_EQ(err.message, "governor.dsm = 3 is outside {lyapunov, optimal_lyapunov, trajectory}");
 }
 
 }  // namespace

@@ -27,9 +27,9 @@ struct Swarm {
     world::World w;
     w.room.min = Vec3(-50, -50, 0);
     w.room.max = Vec3(50, 50, 3);
-    std::string err;
+    Error err;
     model = governor::make_model(g, w, model::CrazyflieParams{}, control::LeeGains{}, 0.1, err);
-    EXPECT_TRUE(model) << err;
+    EXPECT_TRUE(model) << err.message;
     gov.resize(p.size());
     states.resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) {
