@@ -155,15 +155,14 @@ int cmd_falsify(int argc, char** argv) {
     falsify_usage(stderr);
     return 2;
   }
-  scenario::LoadError err;
+  Error err;
   const scenario::Scenario sc = scenario::load_scenario(scenario_path, err);
   if (!err.ok()) {
     std::fprintf(stderr, "%s\n", err.str().c_str());
     return 2;
   }
-  const std::string bad = scenario::validate_falsify_options(sc, fo);
-  if (!bad.empty()) {
-    std::fprintf(stderr, "derg falsify: %s\n", bad.c_str());
+  if (const Error bad = scenario::validate_falsify_options(sc, fo)) {
+    std::fprintf(stderr, "derg falsify: %s\n", bad.message.c_str());
     return 2;
   }
   // Progress bar on a terminal only (stderr).
@@ -180,15 +179,14 @@ int cmd_falsify(int argc, char** argv) {
     };
   }
   scenario::FalsifyResult res;
-  std::string ferr;
-  const bool ok = scenario::falsify(sc, fo, res, ferr);
+  const Error ferr = scenario::falsify(sc, fo, res);
   if (tty) std::fprintf(stderr, "\n");
-  if (!ok) {
-    std::fprintf(stderr, "derg falsify: %s\n", ferr.c_str());
+  if (ferr) {
+    std::fprintf(stderr, "derg falsify: %s\n", ferr.message.c_str());
     return 1;
   }
-  if (!scenario::write_falsify_inputs(out_path, sc, res, ferr)) {
-    std::fprintf(stderr, "derg falsify: %s\n", ferr.c_str());
+  if (const Error werr = scenario::write_falsify_inputs(out_path, sc, res)) {
+    std::fprintf(stderr, "derg falsify: %s\n", werr.message.c_str());
     return 1;
   }
   if (!quiet) {

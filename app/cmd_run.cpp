@@ -144,7 +144,7 @@ int cmd_run(int argc, char** argv) {
   }
 
   // Scenario: a file or the embedded default. Invalid: report and write nothing.
-  scenario::LoadError err;
+  Error err;
   scenario::Scenario sc =
       scenario_path.empty() ? scenario::load_default_scenario(err) : scenario::load_scenario(scenario_path, err);
   if (!err.ok()) {
@@ -184,7 +184,10 @@ int cmd_run(int argc, char** argv) {
       return 1;
     }
     opts.frame_fps = fps;
-    opts.on_frame = [&frames](const sim::Simulation& s, std::string& e) { return frames->write(s, e); };
+    opts.on_frame = [&frames](const sim::Simulation& s) {
+      std::string e;
+      return frames->write(s, e) ? Error{} : Error{e};
+    };
 #else
     std::fprintf(stderr,
                  "derg run: --frames/--video need the EGL renderer, which this build does not have "
@@ -207,20 +210,19 @@ int cmd_run(int argc, char** argv) {
   }
 
   scenario::RunSummary sum;
-  std::string rerr;
-  const bool ok = scenario::run_scenario(sc, opts, sum, rerr);
+  const Error rerr = scenario::run_scenario(sc, opts, sum);
   if (tty) std::printf("\n");
 #ifdef DERG_HAVE_RENDER
   if (frames) {
     std::string ferr;
-    if (!frames->close(ferr) && ok) {
+    if (!frames->close(ferr) && rerr.ok()) {
       std::fprintf(stderr, "derg run: frame output: %s\n", ferr.c_str());
       return 1;
     }
   }
 #endif
-  if (!ok) {
-    std::fprintf(stderr, "derg run: %s\n", rerr.c_str());
+  if (rerr) {
+    std::fprintf(stderr, "derg run: %s\n", rerr.message.c_str());
     return 1;
   }
   if (!quiet) {

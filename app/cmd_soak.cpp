@@ -81,7 +81,7 @@ int cmd_soak(int argc, char** argv) {
       return 2;
     }
   }
-  scenario::LoadError err;
+  Error err;
   const scenario::Scenario sc =
       scenario_path.empty() ? scenario::load_default_scenario(err) : scenario::load_scenario(scenario_path, err);
   if (!err.ok()) {
@@ -100,12 +100,11 @@ int cmd_soak(int argc, char** argv) {
     };
   }
   scenario::SoakResult r;
-  std::string serr;
-  const bool ok = scenario::run_soak(sc, so, r, serr);
+  const Error serr = scenario::run_soak(sc, so, r);
   if (tty) std::fprintf(stderr, "\n");
-  if (!ok) {
-    std::fprintf(stderr, "derg soak: %s\n", serr.c_str());
-    return serr.find("must be") != std::string::npos ? 2 : 1;
+  if (serr) {
+    std::fprintf(stderr, "derg soak: %s\n", serr.message.c_str());
+    return serr.message.find("must be") != std::string::npos ? 2 : 1;
   }
   std::printf("%s", scenario::soak_summary_text(r).c_str());
   return (r.nan_states > 0 || r.violations > 0 || r.max_quat_error > 1e-9) ? 3 : 0;

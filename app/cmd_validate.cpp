@@ -25,7 +25,7 @@ int cmd_validate(int argc, char** argv) {
           "Prints 'FILE: ok' or 'FILE:LINE:COLUMN: FIELD: what is wrong'; exit 1 if any is invalid.\n");
       return 0;
     }
-    scenario::LoadError err;
+    Error err;
     const scenario::Scenario sc = scenario::load_scenario(arg, err);
     if (!err.ok()) {
       std::fprintf(stderr, "%s\n", err.str().c_str());

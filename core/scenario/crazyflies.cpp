@@ -66,7 +66,7 @@ CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyfliePa
 
 }  // namespace detail
 
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, LoadError& err,
+CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, Error& err,
                                int max_robots) {
   err.clear();
   try {

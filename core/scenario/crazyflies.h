@@ -7,9 +7,9 @@
 // firmware_params, motion_capture, ...) is accepted and ignored. See docs/scenario-format.md.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/common/types.h"
 #include "core/model/crazyflie_params.h"
-#include "core/scenario/load_error.h"
 
 #include <string>
 #include <vector>
@@ -33,7 +33,7 @@ struct CrazyfliesFile {
 
 // Reads `path`; `base` are the parameters before derg_vehicle overrides. At most max_robots
 // robots are accepted (checked before anything is built). On failure fills err.
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, LoadError& err,
+CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, Error& err,
                                int max_robots = 10000);
 
 }  // namespace derg::scenario

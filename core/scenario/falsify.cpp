@@ -249,8 +249,7 @@ double summary_margin(const Scenario& sc, const RunSummary& s) {
   return std::min(s.min_separation - 2.0 * sc.sim.agent_radius, s.min_clearance);
 }
 
-bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& inputs, double duration, Margin& m,
-                     std::string& error) {
+Error evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& inputs, double duration, Margin& m) {
   const Scenario* run = &sc;
   Scenario shortened;
   if (duration > 0.0 && duration != sc.duration) {
@@ -267,12 +266,12 @@ bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& input
   RunOptions opts;
   opts.inputs = inputs;
   opts.frame_fps = sc.sim.control_rate;
-  opts.on_frame = [&](const sim::Simulation& s, std::string&) {
+  opts.on_frame = [&](const sim::Simulation& s) -> Error {
     const sim::StepRecord& r = s.record();
-    if (r.agents.empty()) return true;
+    if (r.agents.empty()) return {};
     const double pair = r.min_separation - two_r;
     const double v = std::min(pair, r.min_clearance);
-    if (v >= best) return true;
+    if (v >= best) return {};
     best = v;
     t_best = r.t;
     const int n = static_cast<int>(r.agents.size());
@@ -285,50 +284,50 @@ bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& input
         break;
       }
     }
-    return true;
+    return {};
   };
   RunSummary sum;
-  if (!run_scenario(*run, opts, sum, error)) return false;
+  if (Error e = run_scenario(*run, opts, sum)) return e;
   m = Margin{};
   m.value = summary_margin(sc, sum);
-  if (m.value >= 1e8) return true;
+  if (m.value >= 1e8) return {};
   m.t = t_best;
   m.a = a;
   m.b = b;
   if (a < 0) m.where = "?";
   else if (b >= 0) m.where = "pair " + agent_name(sc, std::min(a, b)) + "-" + agent_name(sc, std::max(a, b));
   else m.where = agent_name(sc, a) + " / " + surface_name(sc, p_best);
-  return true;
+  return {};
 }
 
-std::string validate_falsify_options(const Scenario& sc, const FalsifyOptions& o) {
-  if (o.budget_evals < 0) return "budget of evaluations must be ≥ 0, got " + std::to_string(o.budget_evals);
+Error validate_falsify_options(const Scenario& sc, const FalsifyOptions& o) {
+  if (o.budget_evals < 0) return Error{"budget of evaluations must be ≥ 0, got " + std::to_string(o.budget_evals)};
   if (!(o.budget_seconds >= 0.0) || !std::isfinite(o.budget_seconds))
-    return "budget of seconds must be ≥ 0, got " + fmt("%g", o.budget_seconds);
+    return Error{"budget of seconds must be ≥ 0, got " + fmt("%g", o.budget_seconds)};
   if (o.budget_evals == 0 && o.budget_seconds == 0.0)
-    return "no budget: give an evaluation budget (≥ 1) or a time budget (> 0 s)";
+    return Error{"no budget: give an evaluation budget (≥ 1) or a time budget (> 0 s)"};
   if (!(o.duration >= 0.0) || o.duration > sc.duration)
-    return "duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " + fmt("%g", o.duration);
-  if (o.threads < 0) return "threads must be ≥ 0, got " + std::to_string(o.threads);
-  if (o.batch < 1) return "batch must be ≥ 1, got " + std::to_string(o.batch);
+    return Error{"duration must be in (0, " + fmt("%g", sc.duration) + "] s (the scenario's), got " +
+                 fmt("%g", o.duration)};
+  if (o.threads < 0) return Error{"threads must be ≥ 0, got " + std::to_string(o.threads)};
+  if (o.batch < 1) return Error{"batch must be ≥ 1, got " + std::to_string(o.batch)};
   if (o.max_moves < 1 || o.max_moves > 100)
-    return "moves per candidate must be in [1, 100], got " + std::to_string(o.max_moves);
-  if (o.governor < -1 || o.governor > 1) return "governor must be -1 (keep), 0 (off) or 1 (on)";
+    return Error{"moves per candidate must be in [1, 100], got " + std::to_string(o.max_moves)};
+  if (o.governor < -1 || o.governor > 1) return Error{"governor must be -1 (keep), 0 (off) or 1 (on)"};
   auto known = [](const auto& names, const std::string& v) {
     return std::find_if(names.begin(), names.end(), [&](const char* s) { return v == s; }) != names.end();
   };
   if (!o.dsm.empty() && !known(governor::kDsmTypeNames, o.dsm))
-    return "unknown DSM '" + o.dsm + "' (lyapunov, optimal_lyapunov, trajectory)";
+    return Error{"unknown DSM '" + o.dsm + "' (lyapunov, optimal_lyapunov, trajectory)"};
   if (!o.protocol.empty() && !known(governor::kProtocolNames, o.protocol))
-    return "unknown protocol '" + o.protocol + "' (spheres, tubes)";
-  if (sc.sim.agents.empty()) return "the scenario has no agents";
-  return "";
+    return Error{"unknown protocol '" + o.protocol + "' (spheres, tubes)"};
+  if (sc.sim.agents.empty()) return Error{"the scenario has no agents"};
+  return {};
 }
 
-bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, std::string& error) {
+Error falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out) {
   out = FalsifyResult{};
-  error = validate_falsify_options(sc, o);
-  if (!error.empty()) return false;
+  if (Error e = validate_falsify_options(sc, o)) return e;
   const auto wall0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
 
@@ -344,8 +343,7 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     check.governor = to;
     check.use_governor = to_on;
     if (const Error bad = check.validate()) {
-      error = "the governor overrides make an invalid configuration: " + bad.message;
-      return false;
+      return Error{"the governor overrides make an invalid configuration: " + bad.message};
     }
   }
   const std::vector<TargetCommand> prefix = governor_changes(0.0, sc.sim, sc.sim.use_governor, to, to_on);
@@ -396,13 +394,16 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
       try {
         const std::size_t kk = static_cast<std::size_t>(k);
         const std::vector<TargetCommand> cmds = sp.commands(cands[kk], prefix);
+        Error e;
         if (seeds[kk] == sc.sim.seed) {
-          ok[kk] = evaluate_margin(sc, cmds, sp.horizon, ms[kk], errs[kk]);
+          e = evaluate_margin(sc, cmds, sp.horizon, ms[kk]);
         } else {
           Scenario other = sc;
           other.sim.seed = seeds[kk];
-          ok[kk] = evaluate_margin(other, cmds, sp.horizon, ms[kk], errs[kk]);
+          e = evaluate_margin(other, cmds, sp.horizon, ms[kk]);
         }
+        ok[kk] = e.ok();
+        errs[kk] = std::move(e.message);
       } catch (const std::exception& ex) {
         errs[static_cast<std::size_t>(k)] = ex.what();
       }
@@ -411,8 +412,7 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
     int gen_best = -1;
     for (int k = 0; k < count; ++k) {
       if (!ok[static_cast<std::size_t>(k)]) {
-        error = "candidate run failed: " + errs[static_cast<std::size_t>(k)];
-        return false;
+        return Error{"candidate run failed: " + errs[static_cast<std::size_t>(k)]};
       }
       if (gen == 0 && k == 0) out.nominal = ms[0];
       if (gen_best < 0 || ms[static_cast<std::size_t>(k)].value < ms[static_cast<std::size_t>(gen_best)].value)
@@ -456,15 +456,15 @@ bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, st
   if (sp.horizon < sc.duration) {
     Scenario full = sc;
     full.sim.seed = best_seed;
-    if (!evaluate_margin(full, out.inputs, sc.duration, out.best, error)) return false;
+    if (Error e = evaluate_margin(full, out.inputs, sc.duration, out.best)) return e;
   } else {
     out.best = out.search_best;
   }
   out.wall_time = elapsed();
-  return true;
+  return {};
 }
 
-bool write_falsify_inputs(const std::string& path, const Scenario& sc, const FalsifyResult& r, std::string& error) {
+Error write_falsify_inputs(const std::string& path, const Scenario& sc, const FalsifyResult& r) {
   std::string text = "# derg inputs v2\n";
   text += "# derg falsify: scenario " + sc.name + " (" + sc.source + "), " + std::to_string(r.evaluations) +
           " evaluations of " + fmt("%g", r.duration) + " s\n";
@@ -482,22 +482,19 @@ bool write_falsify_inputs(const std::string& path, const Scenario& sc, const Fal
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) {
-      error = "cannot create '" + tmp + "'";
-      return false;
+      return Error{"cannot create '" + tmp + "'"};
     }
     f << text;
     f.flush();
     if (!f) {
-      error = "write to '" + tmp + "' failed";
-      return false;
+      return Error{"write to '" + tmp + "' failed"};
     }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    error = "cannot rename '" + tmp + "' to '" + path + "'";
     std::remove(tmp.c_str());
-    return false;
+    return Error{"cannot rename '" + tmp + "' to '" + path + "'"};
   }
-  return true;
+  return {};
 }
 
 std::string falsify_summary_text(const Scenario& sc, const FalsifyResult& r) {

@@ -4,6 +4,7 @@
 // (docs/scenario-format.md "Falsifier"). Every candidate is one run_scenario() call.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/scenario/runner.h"
 #include "core/scenario/scenario.h"
 
@@ -28,9 +29,8 @@ struct Margin {
 double summary_margin(const Scenario& sc, const RunSummary& s);
 
 // Runs sc for `duration` s (≤ 0: the scenario's) with the script and `inputs` applied (as `derg run
-// SCENARIO --inputs FILE` does) and measures its margin. False with `error` if the run fails.
-bool evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& inputs, double duration, Margin& m,
-                     std::string& error);
+// SCENARIO --inputs FILE` does) and measures its margin. An error if the run fails.
+Error evaluate_margin(const Scenario& sc, const std::vector<TargetCommand>& inputs, double duration, Margin& m);
 
 struct FalsifyProgress {
   int evaluations = 0;       // candidate runs done
@@ -67,18 +67,19 @@ struct FalsifyResult {
   std::uint64_t seed = 0;             // the scenario seed of the worst case (the scenario's unless vary_seed)
 };
 
-// Empty when the options are valid for sc, else a message naming the option, its bound and value.
-std::string validate_falsify_options(const Scenario& sc, const FalsifyOptions& o);
+// No error when the options are valid for sc, else a message naming the option, its bound and
+// value.
+Error validate_falsify_options(const Scenario& sc, const FalsifyOptions& o);
 
 // Searches for the inputs minimising the margin: random restarts plus a (1+λ) local search that
 // perturbs times, durations and points of the incumbent's moves, with a step size adapted by
 // success. Candidates of one generation are evaluated in parallel; generation and selection are
 // sequential and seeded, so with an evaluation budget the result does not depend on the thread
-// count. False with `error` on invalid options or a failed run.
-bool falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out, std::string& error);
+// count. An error on invalid options or a failed run.
+Error falsify(const Scenario& sc, const FalsifyOptions& o, FalsifyResult& out);
 
 // Writes the result's inputs as an input file (header comments state the margin and where).
-bool write_falsify_inputs(const std::string& path, const Scenario& sc, const FalsifyResult& r, std::string& error);
+Error write_falsify_inputs(const std::string& path, const Scenario& sc, const FalsifyResult& r);
 
 // A few lines: evaluations, margins (nominal, best), where and when.
 std::string falsify_summary_text(const Scenario& sc, const FalsifyResult& r);

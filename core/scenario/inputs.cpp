@@ -104,63 +104,55 @@ std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from
   return out;
 }
 
-bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& error) {
+Error apply_command(sim::Simulation& sim, const TargetCommand& c) {
   const bool agent_ok = c.agent >= 0 && c.agent < sim.num_agents();
   switch (c.kind) {
     case CommandKind::Target:
       if (!agent_ok || !sim.set_target(c.agent, c.r)) {
-        error = "target of agent " + std::to_string(c.agent) + " refused (no such agent or not finite)";
-        return false;
+        return Error{"target of agent " + std::to_string(c.agent) + " refused (no such agent or not finite)"};
       }
-      return true;
+      return {};
     case CommandKind::Land:
     case CommandKind::EmergencyStop:
     case CommandKind::Arm:
       if (!agent_ok) {
-        error = std::string(kind_word(c.kind)) + ": no agent " + std::to_string(c.agent);
-        return false;
+        return Error{std::string(kind_word(c.kind)) + ": no agent " + std::to_string(c.agent)};
       }
       if (c.kind == CommandKind::Land) sim.land(c.agent);
       else if (c.kind == CommandKind::EmergencyStop) sim.emergency_stop(c.agent);
       else sim.arm(c.agent);
-      return true;
+      return {};
     case CommandKind::Script:
       // Gates the script queue of the Session that runs it (session.h); the simulation is untouched.
       if (c.value != 0.0 && c.value != 1.0) {
-        error = "script must be on or off";
-        return false;
+        return Error{"script must be on or off"};
       }
-      return true;
+      return {};
     case CommandKind::Governor: {
       if (c.setting < 0 || c.setting >= kGovernorSettingCount) {
-        error = "unknown governor setting index " + std::to_string(c.setting);
-        return false;
+        return Error{"unknown governor setting index " + std::to_string(c.setting)};
       }
       const governor::Setting& s = setting(c.setting);
       if (s.kind == governor::SettingKind::Switch) {
         if (!governor::setting_fits(s, c.value)) {
-          error = "governor enabled must be true or false";
-          return false;
+          return Error{"governor enabled must be true or false"};
         }
         sim.set_use_governor(c.value != 0.0);
-        return true;
+        return {};
       }
       if (!governor::setting_fits(s, c.value)) {
-        error = std::string("governor ") + s.name + ": value " + format_setting(c.setting, c.value) +
-                " does not fit the setting";
-        return false;
+        return Error{std::string("governor ") + s.name + ": value " + format_setting(c.setting, c.value) +
+                     " does not fit the setting"};
       }
       governor::GovernorConfig g = sim.config().governor;
       s.set(g, c.value);
       if (const Error e = sim.set_governor_config(g)) {
-        error = std::string("governor ") + s.name + ": " + e.message;
-        return false;
+        return Error{std::string("governor ") + s.name + ": " + e.message};
       }
-      return true;
+      return {};
     }
   }
-  error = "unknown command kind";
-  return false;
+  return Error{"unknown command kind"};
 }
 
 std::string format_command(const TargetCommand& c) {
@@ -196,60 +188,54 @@ InputRecorder::~InputRecorder() {
   if (f_) std::fclose(f_);
 }
 
-bool InputRecorder::open(const std::string& path, std::string& error) {
+Error InputRecorder::open(const std::string& path) {
   if (f_) {
     std::fclose(f_);
     f_ = nullptr;
   }
   f_ = std::fopen(path.c_str(), "wb");
   if (!f_) {
-    error = "cannot create input recording '" + path + "'";
-    return false;
+    return Error{"cannot create input recording '" + path + "'"};
   }
   path_ = path;
   count_ = 0;
   if (std::fprintf(f_, "# derg inputs v2\n%s\n", kHeader) < 0 || std::fflush(f_) != 0) {
-    error = "cannot write to '" + path + "'";
-    return false;
+    return Error{"cannot write to '" + path + "'"};
   }
-  return true;
+  return {};
 }
 
-bool InputRecorder::record(const TargetCommand& c, std::string& error) {
+Error InputRecorder::record(const TargetCommand& c) {
   if (!f_) {
-    error = "input recorder is not open";
-    return false;
+    return Error{"input recorder is not open"};
   }
   const bool bad_agent = c.kind == CommandKind::Governor || c.kind == CommandKind::Script ? false : c.agent < 0;
   const bool bad_setting = c.kind == CommandKind::Governor &&
                            (c.setting < 0 || c.setting >= kGovernorSettingCount || !std::isfinite(c.value));
   if (!std::isfinite(c.t) || c.t < 0.0 || !c.r.allFinite() || bad_agent || bad_setting) {
-    error = "refusing to record a command with a negative or non-finite time, agent, target or setting";
-    return false;
+    return Error{"refusing to record a command with a negative or non-finite time, agent, target or setting"};
   }
   const std::string line = format_command(c) + "\n";
   if (std::fwrite(line.data(), 1, line.size(), f_) != line.size() || std::fflush(f_) != 0) {
-    error = "write to '" + path_ + "' failed";
-    return false;
+    return Error{"write to '" + path_ + "' failed"};
   }
   ++count_;
-  return true;
+  return {};
 }
 
-bool InputRecorder::close(std::string& error) {
-  if (!f_) return true;
+Error InputRecorder::close() {
+  if (!f_) return {};
   const bool ok = std::fflush(f_) == 0;
   const bool closed = std::fclose(f_) == 0;
   f_ = nullptr;
   if (!ok || !closed) {
-    error = "closing '" + path_ + "' failed";
-    return false;
+    return Error{"closing '" + path_ + "' failed"};
   }
-  return true;
+  return {};
 }
 
 std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name, int num_agents,
-                                                   LoadError& err) {
+                                                   Error& err) {
   err.clear();
   static const char* kCols[] = {"t_s", "agent", "x_m", "y_m", "z_m"};
   std::vector<TargetCommand> out;
@@ -400,7 +386,7 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
   return out;
 }
 
-std::vector<TargetCommand> read_inputs(const std::string& path, int num_agents, LoadError& err) {
+std::vector<TargetCommand> read_inputs(const std::string& path, int num_agents, Error& err) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     err.clear();
@@ -423,14 +409,13 @@ int CommandQueue::apply_due(sim::Simulation& sim, InputRecorder* rec,
   // A command of time t applies before the first step whose start time sim.time() is ≥ t.
   const double now = sim.time();
   int n = 0;
-  std::string err;
   while (next_ < cmds_.size() && cmds_[next_].t <= now) {
     const TargetCommand& c = cmds_[next_++];
-    if (!apply_command(sim, c, err)) continue;
+    if (apply_command(sim, c)) continue;  // refused: skipped
     if (rec) {
       TargetCommand done = c;
       done.t = now;
-      rec->record(done, err);
+      (void)rec->record(done);  // a failed write does not stop the queue
     }
     ++n;
     if (after) after(c);

@@ -18,8 +18,8 @@
 // unchanged.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/governor/governor_settings.h"
-#include "core/scenario/load_error.h"
 #include "core/scenario/scenario.h"
 
 #include <cstdio>
@@ -42,17 +42,14 @@ class InputRecorder {
   InputRecorder(const InputRecorder&) = delete;
   InputRecorder& operator=(const InputRecorder&) = delete;
 
-  // Creates (truncates) the file and writes the header; false and `error` on failure.
-  bool open(const std::string& path, std::string& error);
+  // Creates (truncates) the file and writes the header.
+  Error open(const std::string& path);
   bool is_open() const { return f_ != nullptr; }
-  // Appends one command. Returns false (and keeps the file open) on a write error or a
-  // non-finite value.
-  bool record(const TargetCommand& c, std::string& error);
-  bool record(double t, int agent, const Vec3& r, std::string& error) {
-    return record(TargetCommand{t, agent, r}, error);
-  }
-  // Flushes and closes; false on a write error.
-  bool close(std::string& error);
+  // Appends one command. An error (the file stays open) on a write error or a non-finite value.
+  Error record(const TargetCommand& c);
+  Error record(double t, int agent, const Vec3& r) { return record(TargetCommand{t, agent, r}); }
+  // Flushes and closes; an error on a write error.
+  Error close();
   std::size_t count() const { return count_; }
 
  private:
@@ -82,18 +79,18 @@ TargetCommand script_command(double t, bool on);
 std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
                                             const governor::GovernorConfig& to, bool to_on);
 
-// Applies one command to a simulation now (whatever its t). Returns false with `error` when
-// the simulation refuses it (unknown agent, non-finite target, invalid governor setting).
-bool apply_command(sim::Simulation& sim, const TargetCommand& c, std::string& error);
+// Applies one command to a simulation now (whatever its t). An error when the simulation
+// refuses it (unknown agent, non-finite target, invalid governor setting).
+Error apply_command(sim::Simulation& sim, const TargetCommand& c);
 
 // One command as a line of the file (no newline).
 std::string format_command(const TargetCommand& c);
 
 // Reads an input file. `num_agents` bounds the agent column (≤ 0: not checked). On failure
 // returns {} and fills err (file:line:column, column name).
-std::vector<TargetCommand> read_inputs(const std::string& path, int num_agents, LoadError& err);
+std::vector<TargetCommand> read_inputs(const std::string& path, int num_agents, Error& err);
 std::vector<TargetCommand> read_inputs_from_string(const std::string& text, const std::string& name, int num_agents,
-                                                   LoadError& err);
+                                                   Error& err);
 
 // Applies time-ordered commands to a simulation: before each step, every pending command with
 // t ≤ sim.time() (the step's start time) is applied in order (apply_command). Session

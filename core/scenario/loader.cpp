@@ -125,7 +125,7 @@ Origin origin_of(const Cur& c) {
 }
 
 [[noreturn]] void fail_origin(const Origin& o, const std::string& msg) {
-  LoadError e;
+  Error e;
   e.file = o.file;
   e.line = o.line;
   e.column = o.column;
@@ -337,7 +337,7 @@ struct Loader {
     } catch (LoadFailure& f) {
       // A missing file is reported at the scenario's field that names it.
       if (f.err.line == 0 && f.err.field == "crazyflies.file") {
-        LoadError e = f.err;
+        Error e = f.err;
         const YAML::Mark m = pc.node.Mark();
         e.message = "cannot open crazyflies file '" + p.string() + "' (missing or unreadable)";
         e.file = file;
@@ -527,14 +527,14 @@ struct Loader {
 
 }  // namespace
 
-Scenario load(std::string_view text, const std::string& name, const std::string& base_dir, LoadError& err) {
+Scenario load(std::string_view text, const std::string& name, const std::string& base_dir, Error& err) {
   err.clear();
   Loader l;
   l.file = name;
   l.base_dir = base_dir;
   try {
     if (text.size() > (64u << 20)) {
-      LoadError e;
+      Error e;
       e.file = name;
       e.message = "scenario text is larger than 64 MiB";
       throw LoadFailure{e};
@@ -560,7 +560,7 @@ Scenario load(std::string_view text, const std::string& name, const std::string&
 
 }  // namespace detail
 
-Scenario load_scenario(const std::string& path, LoadError& err) {
+Scenario load_scenario(const std::string& path, Error& err) {
   err.clear();
   std::string text;
   try {
@@ -574,12 +574,12 @@ Scenario load_scenario(const std::string& path, LoadError& err) {
   return detail::load(text, path, dir, err);
 }
 
-Scenario load_scenario_from_string(std::string_view text, const std::string& name, LoadError& err,
+Scenario load_scenario_from_string(std::string_view text, const std::string& name, Error& err,
                                    const std::string& base_dir) {
   return detail::load(text, name, base_dir, err);
 }
 
-Scenario load_default_scenario(LoadError& err) {
+Scenario load_default_scenario(Error& err) {
   return detail::load(default_scenario_text(), kDefaultScenarioName, {}, err);
 }
 

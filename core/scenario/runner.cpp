@@ -34,27 +34,27 @@ void num(std::string& s, double x) {
 // A file written under a temporary name and renamed into place by commit(); removed otherwise.
 class AtomicFile {
  public:
-  bool open(const fs::path& final_path, std::string& error) {
+  Error open(const fs::path& final_path) {
     final_ = final_path;
     tmp_ = final_path;
     tmp_ += ".part";
     f_ = std::fopen(tmp_.c_str(), "wb");
-    if (!f_) error = "cannot create '" + tmp_.string() + "'";
-    return f_ != nullptr;
+    if (!f_) return Error{"cannot create '" + tmp_.string() + "'"};
+    return {};
   }
   bool write(const std::string& s) { return f_ && std::fwrite(s.data(), 1, s.size(), f_) == s.size(); }
-  bool commit(std::string& error) {
-    if (!f_) return false;
+  // `what` is the error when the file is not open (a failed open was reported already).
+  Error commit(const std::string& what) {
+    if (!f_) return Error{what};
     const bool ok = std::fflush(f_) == 0 && std::fclose(f_) == 0;
     f_ = nullptr;
     std::error_code ec;
     if (ok) fs::rename(tmp_, final_, ec);
     if (!ok || ec) {
-      error = "cannot write '" + final_.string() + "'";
       fs::remove(tmp_, ec);
-      return false;
+      return Error{"cannot write '" + final_.string() + "'"};
     }
-    return true;
+    return {};
   }
   ~AtomicFile() {
     if (f_) {
@@ -153,14 +153,11 @@ std::string log_csv_header() {
   return h;
 }
 
-bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, std::string& error) {
+Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out) {
   out = RunSummary{};
   Error serr;
   const std::unique_ptr<Session> session = Session::create(sc, SessionOptions{opts.use_script, opts.inputs}, serr);
-  if (!session) {
-    error = "cannot start the simulation: " + serr.message;
-    return false;
-  }
+  if (!session) return Error{"cannot start the simulation: " + serr.message};
   const sim::Simulation& sim = session->sim();
   const int n = sim.num_agents();
   const double rate = sc.sim.control_rate;
@@ -174,27 +171,28 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   if (write_files) {
     std::error_code ec;
     fs::create_directories(opts.out_dir, ec);
-    if (ec) {
-      error = "cannot create output folder '" + opts.out_dir + "': " + ec.message();
-      return false;
+    if (ec) return Error{"cannot create output folder '" + opts.out_dir + "': " + ec.message()};
+    if (write_log) {
+      if (Error e = log_file.open(fs::path(opts.out_dir) / "log.csv")) return e;
+      log_file.write(log_csv_header());
     }
-    if (write_log && !log_file.open(fs::path(opts.out_dir) / "log.csv", error)) return false;
-    if (write_log) log_file.write(log_csv_header());
   }
   InputRecorder rec;
-  if (!opts.record_inputs.empty() && !rec.open(opts.record_inputs, error)) return false;
+  if (!opts.record_inputs.empty()) {
+    if (Error e = rec.open(opts.record_inputs)) return e;
+  }
   if (rec.is_open()) session->set_recorder(&rec);
 
   // Frames at t = k / fps.
   std::uint64_t next_frame = 0;
-  auto frames_due = [&](double t) {
+  auto frames_due = [&](double t) -> Error {
     while (opts.on_frame && opts.frame_fps > 0.0 && static_cast<double>(next_frame) / opts.frame_fps <= t + 1e-9) {
-      if (!opts.on_frame(sim, error)) return false;
+      if (Error e = opts.on_frame(sim)) return e;
       ++next_frame;
     }
-    return true;
+    return {};
   };
-  if (!frames_due(0.0)) return false;
+  if (Error e = frames_due(0.0)) return e;
 
   std::string buf;
   buf.reserve(1 << 20);
@@ -209,14 +207,11 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
       for (int i = 0; i < n; ++i) append_row(buf, r.agents[static_cast<std::size_t>(i)], r.t, i);
       log_rows += static_cast<std::uint64_t>(n);
       if (buf.size() > (1u << 20)) {
-        if (!log_file.write(buf)) {
-          error = "write to log.csv failed";
-          return false;
-        }
+        if (!log_file.write(buf)) return Error{"write to log.csv failed"};
         buf.clear();
       }
     }
-    if (!frames_due(sim.time())) return false;
+    if (Error e = frames_due(sim.time())) return e;
     if (opts.progress) {
       const int p = static_cast<int>(200.0 * static_cast<double>(k + 1) / static_cast<double>(steps));
       if (p != last_progress) {
@@ -235,22 +230,18 @@ bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, s
   out.log_rows = log_rows;
 
   // Commit the outputs.
-  if (!rec.close(error)) return false;
+  if (Error e = rec.close()) return e;
   if (write_log) {
-    if (!log_file.write(buf) || !log_file.commit(error)) {
-      if (error.empty()) error = "write to log.csv failed";
-      return false;
-    }
+    if (!log_file.write(buf)) return Error{"write to log.csv failed"};
+    if (Error e = log_file.commit("write to log.csv failed")) return e;
   }
   if (write_files) {
     AtomicFile js;
-    if (!js.open(fs::path(opts.out_dir) / "summary.json", error)) return false;
-    if (!js.write(summary_json(out)) || !js.commit(error)) {
-      if (error.empty()) error = "write to summary.json failed";
-      return false;
-    }
+    if (Error e = js.open(fs::path(opts.out_dir) / "summary.json")) return e;
+    if (!js.write(summary_json(out))) return Error{"write to summary.json failed"};
+    if (Error e = js.commit("write to summary.json failed")) return e;
   }
-  return true;
+  return {};
 }
 
 std::string summary_json(const RunSummary& s) {

@@ -4,6 +4,7 @@
 // thin shells over run_scenario().
 #pragma once
 
+#include "core/common/error.h"
 #include "core/scenario/inputs.h"
 #include "core/scenario/scenario.h"
 #include "core/scenario/session.h"
@@ -26,15 +27,16 @@ struct RunOptions {
   std::function<void(double)> progress;
   // Frame sink: called at t = 0 and then after the first step ending at or after each k / fps.
   double frame_fps = 0.0;  // Hz; ≤ 0 disables frames
-  std::function<bool(const sim::Simulation&, std::string& error)> on_frame;
+  // An error from it stops the run and is run_scenario()'s error.
+  std::function<Error(const sim::Simulation&)> on_frame;
   // Called once with the simulation after the last step (e.g. to compare final states).
   std::function<void(const sim::Simulation&)> on_finish;
 };
 
-// Runs sc with opts; fills out. Returns false with `error` when the simulation cannot be built or
-// an output cannot be written (outputs are then left untouched: files are written to temporary
-// names and renamed at the end).
-bool run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out, std::string& error);
+// Runs sc with opts; fills out. An error when the simulation cannot be built or an output cannot
+// be written (outputs are then left untouched: files are written to temporary names and renamed
+// at the end).
+Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out);
 
 // summary.json text for a run (deterministic fields first; timing fields are wall-clock).
 std::string summary_json(const RunSummary& s);

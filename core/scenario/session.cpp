@@ -57,10 +57,7 @@ void Session::reset() {
   const sim::SimConfig& now = sim_->config();
   for (const TargetCommand& c : governor_changes(0.0, base_, base_.use_governor, now.governor, now.use_governor)) {
     recorded_.push_back(c);
-    if (rec_) {
-      std::string e;
-      rec_->record(c, e);
-    }
+    if (rec_) (void)rec_->record(c);  // a failed write does not stop the session
   }
   // The gate stays closed across a reset, as a recorded `0,script,off` after the script's
   // commands of time 0 (which a replay applies before it reads that line).
@@ -86,21 +83,18 @@ int Session::apply_due() {
   return k + m;
 }
 
-bool Session::command(TargetCommand c, std::string& error) {
+Error Session::command(TargetCommand c) {
   apply_due();
   c.t = sim_->time();
-  if (!apply_command(*sim_, c, error)) return false;
+  if (Error e = apply_command(*sim_, c)) return e;
   if (c.kind == CommandKind::Script) {
     set_script(c.value != 0.0);
-    return true;
+    return {};
   }
   recorded_.push_back(c);
-  if (rec_) {
-    std::string e;
-    rec_->record(c, e);
-  }
+  if (rec_) (void)rec_->record(c);  // a failed write does not refuse the command
   ++acc_.commands_applied;
-  return true;
+  return {};
 }
 
 void Session::set_script(bool on) {
@@ -109,10 +103,7 @@ void Session::set_script(bool on) {
   script_on_ = on;
   const TargetCommand c = script_command(sim_->time(), on);
   recorded_.push_back(c);
-  if (rec_) {
-    std::string e;
-    rec_->record(c, e);
-  }
+  if (rec_) (void)rec_->record(c);  // a failed write does not stop the session
   if (on) apply_script_due();
 }
 

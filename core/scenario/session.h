@@ -90,8 +90,8 @@ class Session {
   // the number applied. step() and command() call it first.
   int apply_due();
   // An operator command given now: the due commands first, then c with its t replaced by the
-  // simulation time. Recorded (recorded()) when the simulation accepts it; false + `error` if not.
-  bool command(TargetCommand c, std::string& error);
+  // simulation time. Recorded (recorded()) when the simulation accepts it; an error if not.
+  Error command(TargetCommand c);
   // Opens or closes the script gate now, as a recorded `script,on|off` command: the script's due
   // commands first (while open), and on opening its backlog at once. No-op when unchanged.
   void set_script(bool on);

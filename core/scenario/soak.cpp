@@ -40,29 +40,25 @@ std::uint64_t resident_set_bytes() {
   return resident * static_cast<std::uint64_t>(page > 0 ? page : 4096);
 }
 
-bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::string& error) {
+Error run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out) {
   out = SoakResult{};
   if (!(o.duration > 0.0 && o.duration <= 1e6)) {
-    error = "soak duration must be in (0, 1e6] s, got " + fmt("%g", o.duration);
-    return false;
+    return Error{"soak duration must be in (0, 1e6] s, got " + fmt("%g", o.duration)};
   }
   if (!(o.drag_gap > 0.0 && std::isfinite(o.drag_gap))) {
-    error = "drag gap must be > 0 s, got " + fmt("%g", o.drag_gap);
-    return false;
+    return Error{"drag gap must be > 0 s, got " + fmt("%g", o.drag_gap)};
   }
   if (!(o.check_rate > 0.0 && o.check_rate <= sc.sim.control_rate)) {
-    error = "check rate must be in (0, " + fmt("%g", sc.sim.control_rate) + "] Hz, got " + fmt("%g", o.check_rate);
-    return false;
+    return Error{"check rate must be in (0, " + fmt("%g", sc.sim.control_rate) + "] Hz, got " +
+                 fmt("%g", o.check_rate)};
   }
   if (!(o.warmup >= 0.0 && o.warmup < o.duration)) {
-    error = "warm-up must be in [0, duration) s, got " + fmt("%g", o.warmup);
-    return false;
+    return Error{"warm-up must be in [0, duration) s, got " + fmt("%g", o.warmup)};
   }
   Error serr;
   const std::unique_ptr<sim::Simulation> simp = sim::Simulation::create(sc.sim, serr);
   if (!simp) {
-    error = "cannot start the simulation: " + serr.message;
-    return false;
+    return Error{"cannot start the simulation: " + serr.message};
   }
   sim::Simulation& sim = *simp;
   const int n = sim.num_agents();
@@ -85,7 +81,6 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
   double drag_t0 = 0.0, drag_dur = 0.0, next_drag = o.drag_gap * 2.0 * u();
   Vec3 drag_a = Vec3::Zero(), drag_b = Vec3::Zero();
 
-  std::string cmd_error;
   int last_progress = -1;
   bool warm = false;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -95,7 +90,7 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
     while (!sc.script.empty() && sc.script[next].t + loop * period <= t) {
       TargetCommand c = sc.script[next];
       c.t += loop * period;
-      if (apply_command(sim, c, cmd_error)) ++out.commands;
+      if (apply_command(sim, c).ok()) ++out.commands;
       if (++next == sc.script.size()) {
         next = 0;
         ++loop;
@@ -126,7 +121,7 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
       c.t = t;
       c.agent = drag_agent;
       c.r = drag_a + (drag_b - drag_a) * f;
-      if (apply_command(sim, c, cmd_error)) ++out.commands;
+      if (apply_command(sim, c).ok()) ++out.commands;
       if (f >= 1.0) {
         drag_agent = -1;
         next_drag = t + o.drag_gap * 2.0 * u();
@@ -167,7 +162,7 @@ bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::st
   out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.steps = steps;
   out.sim_time = sim.time();
-  return true;
+  return {};
 }
 
 std::string soak_summary_text(const SoakResult& r) {

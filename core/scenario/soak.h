@@ -4,6 +4,7 @@
 // `derg soak` and tests/scenario/test_soak.cpp run it (docs/scenario-format.md "Soak").
 #pragma once
 
+#include "core/common/error.h"
 #include "core/scenario/scenario.h"
 
 #include <cstdint>
@@ -42,9 +43,8 @@ struct SoakResult {
 // Resident set size of this process, bytes (/proc/self/statm; 0 where unavailable).
 std::uint64_t resident_set_bytes();
 
-// Flies the soak; false with `error` when the options are invalid or the simulation cannot be
-// built.
-bool run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out, std::string& error);
+// Flies the soak; an error when the options are invalid or the simulation cannot be built.
+Error run_soak(const Scenario& sc, const SoakOptions& o, SoakResult& out);
 
 // A few lines: times, checks, NaN count, quaternion error, violations, margin, memory.
 std::string soak_summary_text(const SoakResult& r);

@@ -11,8 +11,8 @@ namespace derg::scenario::detail {
 
 namespace {
 
-LoadError make_error(const std::string* file, const YAML::Node& n, const std::string& field, const std::string& msg) {
-  LoadError e;
+Error make_error(const std::string* file, const YAML::Node& n, const std::string& field, const std::string& msg) {
+  Error e;
   e.file = file ? *file : std::string();
   if (n.IsDefined()) {
     const YAML::Mark m = n.Mark();
@@ -50,26 +50,6 @@ std::string lower(std::string s) {
 }
 
 }  // namespace
-
-}  // namespace derg::scenario::detail
-
-namespace derg::scenario {
-
-std::string LoadError::str() const {
-  std::string s;
-  s.append(file.empty() ? std::string_view("<input>") : std::string_view(file));
-  if (line > 0) {
-    s.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
-  }
-  s.append(": ");
-  if (!field.empty()) s.append(field).append(": ");
-  s.append(message);
-  return s;
-}
-
-}  // namespace derg::scenario
-
-namespace derg::scenario::detail {
 
 std::string Range::str() const {
   std::string s = lo_open ? "(" : "[";
@@ -284,7 +264,7 @@ bool nesting_ok(const std::string& text, int limit, int& line, int& col) {
 YAML::Node parse_yaml(const std::string& text, const std::string& file) {
   int line = 0, col = 0;
   if (!nesting_ok(text, 64, line, col)) {
-    LoadError e;
+    Error e;
     e.file = file;
     e.line = line;
     e.column = col;
@@ -294,7 +274,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& file) {
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& ex) {
-    LoadError e;
+    Error e;
     e.file = file;
     if (ex.mark.line >= 0) {
       e.line = ex.mark.line + 1;
@@ -308,7 +288,7 @@ YAML::Node parse_yaml(const std::string& text, const std::string& file) {
 std::string read_text_file(const std::string& path, const std::string& field, std::size_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    LoadError e;
+    Error e;
     e.file = path;
     e.field = field;
     e.message = "cannot open the file (missing or unreadable)";
@@ -319,7 +299,7 @@ std::string read_text_file(const std::string& path, const std::string& field, st
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
     text.append(buf, static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes) {
-      LoadError e;
+      Error e;
       e.file = path;
       e.field = field;
       e.message = "file is larger than " + std::to_string(max_bytes) + " bytes";

@@ -1,11 +1,11 @@
 // Internal to derg::scenario: strict, position-aware reading of yaml-cpp nodes. Every reader
-// knows its file and YAML path; on bad input it throws LoadFailure carrying a LoadError with
+// knows its file and YAML path; on bad input it throws LoadFailure carrying an Error with
 // file:line:column, the path and what was expected. The public entry points (loader.h,
 // inputs.h) catch it; it never leaves the library.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/common/types.h"
-#include "core/scenario/load_error.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -20,7 +20,7 @@
 namespace derg::scenario::detail {
 
 struct LoadFailure {
-  LoadError err;
+  Error err;
 };
 
 // Closed or open numeric interval [lo, hi] / (lo, hi] etc.

@@ -177,7 +177,7 @@ TEST(GuiHeadless, KeysPauseStepAndToggleTheGovernor) {
   const auto p = (std::filesystem::temp_directory_path() / "derg_gui_inputs.csv").string();
   std::string err;
   ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
+  Error le;
   const auto back = scenario::read_inputs(p, 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(back.size(), o.app.recorded_inputs().size());
@@ -239,7 +239,7 @@ TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
   const std::string out = (std::filesystem::temp_directory_path() / "derg_gui_saved.yaml").string();
   std::string err;
   ASSERT_TRUE(o.app.save_scenario(out, err)) << err;
-  scenario::LoadError le;
+  Error le;
   const scenario::Scenario sc = scenario::load_scenario(out, le);
   ASSERT_TRUE(le.ok()) << le.str();
   const governor::GovernorConfig& h = sc.sim.governor;
@@ -270,7 +270,7 @@ void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, co
   const auto p = (std::filesystem::temp_directory_path() / file).string();
   std::string err;
   ASSERT_TRUE(app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
+  Error le;
   scenario::Scenario sc = scenario::load_scenario(scen, le);
   ASSERT_TRUE(le.ok()) << le.str();
   const sim::Simulation& gs = app.simulation();
@@ -285,7 +285,7 @@ void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, co
     check(rep);
   };
   scenario::RunSummary sum;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  ASSERT_EQ(scenario::run_scenario(sc, ro, sum).message, "");
 }
 
 // A session with target drags AND live governor changes (G key, DSM type, protocol, sliders),

@@ -28,7 +28,7 @@ class ShippedArrival : public ::testing::TestWithParam<std::tuple<const char*, P
 
 TEST_P(ShippedArrival, EveryTargetIsReachedWithZeroViolations) {
   const auto [file, protocol] = GetParam();
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario(test::asset(file), err);
   ASSERT_TRUE(err.ok()) << err.str();
   sc.sim.governor.protocol = protocol;
@@ -37,8 +37,7 @@ TEST_P(ShippedArrival, EveryTargetIsReachedWithZeroViolations) {
   sc.duration += 20.0;
   RunOptions o;
   RunSummary s;
-  std::string rerr;
-  ASSERT_TRUE(run_scenario(sc, o, s, rerr)) << rerr;
+  ASSERT_EQ(run_scenario(sc, o, s).message, "");
   std::printf("%s", summary_text(s).c_str());
   EXPECT_EQ(s.violations, 0u) << "min separation " << s.min_separation << " m";
   // Every agent reaches its last target before the end (within the settle tolerance, for good).
@@ -63,13 +62,13 @@ INSTANTIATE_TEST_SUITE_P(Assets, ShippedArrival,
 // A start that fixed spheres cannot leave is refused, naming the agents and the spacing needed;
 // adaptive spheres (the default) fly it.
 TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario(test::asset("swap16.yaml"), err);
   ASSERT_TRUE(err.ok()) << err.str();
   sc.sim.governor.protocol = Protocol::Spheres;
   EXPECT_EQ(sc.sim.validate_start().message, "");
   sc.sim.governor.sphere_adaptive = false;
-  sc.sim.governor.sphere_radius = 0.2;  // ring spacing 0.624 m < 2·0.1 + 2·0.2 + 0.03 + 1.5·1.5/500
+  sc.sim.governor.sphere_radius = 0.2;       // ring spacing 0.624 m < 2·0.1 + 2·0.2 + 0.03 + 1.5·1.5/500
   EXPECT_EQ(sc.sim.validate().message, "");  // the Simulation itself accepts it (to study it)
   const std::string e = sc.sim.validate_start().message;
   EXPECT_NE(e.find("agents 0 and 1 start 0.62"), std::string::npos) << e;
@@ -81,7 +80,7 @@ TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
   test::TempDir dir("fixed");
   std::string text = test::read_file(test::asset("swap16.yaml"));
   text += "governor: {protocol: spheres, sphere_adaptive: false, sphere_radius: 0.2}\n";
-  LoadError lerr;
+  Error lerr;
   load_scenario(dir.write("s.yaml", text), lerr);
   EXPECT_NE(lerr.str().find("inside each other's delta_a layer"), std::string::npos) << lerr.str();
 }
@@ -89,7 +88,7 @@ TEST(ShippedArrivalStart, FixedSpheresInsideEachOthersLayerAreRefused) {
 // The stall settings are a scenario section, range-checked like every other.
 TEST(StallSection, LoadsAndNamesAnOutOfRangeField) {
   const std::string base = "version: 1\nagents:\n  - {position: [0, 0, 1]}\n";
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario_from_string(base + "stall: {time: 2.5, progress: 0.02, away: 0.3}\n", "s.yaml", err);
   ASSERT_TRUE(err.ok()) << err.str();
   EXPECT_EQ(sc.sim.stall.time, 2.5);
@@ -163,7 +162,7 @@ TEST(SwapWorkload, ScenarioFileLoadsBackToTheSameSwap) {
   const SwapWorkload w = make_swap(spec);
   test::TempDir dir("swap");
   const std::string path = dir.write("swap.yaml", swap_scenario_yaml(spec, w, 40.0));
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario(path, err);
   ASSERT_TRUE(err.ok()) << err.str();
   ASSERT_EQ(sc.sim.agents.size(), w.sim.agents.size());

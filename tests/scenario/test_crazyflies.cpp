@@ -15,7 +15,7 @@ namespace {
 const std::string kData = DERG_TEST_DATA;
 
 TEST(Crazyflies, RealCrazyswarm2FileLoadsUnchanged) {
-  LoadError err;
+  Error err;
   const CrazyfliesFile f = load_crazyflies(kData + "/crazyswarm2/crazyflies.yaml", {}, err);
   ASSERT_TRUE(err.ok()) << err.str();
   EXPECT_EQ(f.fileversion, 3);
@@ -31,7 +31,7 @@ TEST(Crazyflies, RealCrazyswarm2FileLoadsUnchanged) {
 }
 
 TEST(Crazyflies, ScenarioWithRealFileSkipsDisabledAndStartsLanded) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario(kData + "/scenarios/crazyswarm2_real.yaml", err);
   ASSERT_TRUE(err.ok()) << err.str();
   ASSERT_EQ(sc.sim.agents.size(), 1u);  // cf5 is disabled
@@ -44,7 +44,7 @@ TEST(Crazyflies, ScenarioWithRealFileSkipsDisabledAndStartsLanded) {
 }
 
 TEST(Crazyflies, PrecedenceRobotsOverTypesOverAll) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario(kData + "/scenarios/precedence.yaml", err);
   ASSERT_TRUE(err.ok()) << err.str();
   // a (robot enabled), b (type enables), d (robot re-enables a disabled type); c, e disabled.
@@ -66,7 +66,7 @@ TEST(Crazyflies, ErrorsPointIntoTheCrazyfliesFile) {
   test::TempDir dir("cf");
   dir.write("cf.yaml", "fileversion: 3\nrobots:\n  x:\n    enabled: true\n    initial_position: [0, 0]\n");
   dir.write("s.yaml", "version: 1\ncrazyflies: cf.yaml\n");
-  LoadError err;
+  Error err;
   load_scenario(dir.file("s.yaml"), err);
   ASSERT_FALSE(err.ok());
   EXPECT_EQ(err.file, dir.file("cf.yaml"));
@@ -93,7 +93,7 @@ TEST(Crazyflies, ErrorsPointIntoTheCrazyfliesFile) {
 }
 
 TEST(Crazyflies, TeleopYamlIsNotACrazyfliesFile) {
-  LoadError err;
+  Error err;
   load_crazyflies(kData + "/crazyswarm2/teleop.yaml", {}, err);
   ASSERT_FALSE(err.ok());
   EXPECT_EQ(err.field, "robots");

@@ -29,14 +29,14 @@ agents:
 )";
 
 Scenario load_text(const char* text) {
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario_from_string(text, "pair", err);
   EXPECT_TRUE(err.ok()) << err.str();
   return sc;
 }
 
 Scenario load_asset(const std::string& name) {
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario(test::asset(name), err);
   EXPECT_TRUE(err.ok()) << err.str();
   return sc;
@@ -54,8 +54,7 @@ TEST(Falsify, FindsAViolationInDirectMode) {
   o.budget_evals = 24;
   o.seed = 3;
   FalsifyResult r;
-  std::string error;
-  ASSERT_TRUE(falsify(sc, o, r, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r).message, "");
   EXPECT_EQ(r.evaluations, 24);
   EXPECT_GT(r.nominal.value, 0.5);  // hovering 1.2 m apart, 0.9 m from the nearest wall
   EXPECT_LT(r.best.value, 0.0) << falsify_summary_text(sc, r);
@@ -72,8 +71,7 @@ TEST(Falsify, GovernorOnDefaultScenarioHasNoNegativeMargin) {
   o.duration = 12.0;  // candidates fly the first 12 s; the worst is flown again over all 28 s
   o.seed = 5;
   FalsifyResult r;
-  std::string error;
-  ASSERT_TRUE(falsify(sc, o, r, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r).message, "");
   EXPECT_EQ(r.evaluations, 6);
   EXPECT_GE(r.search_best.value, 0.0) << falsify_summary_text(sc, r);
   EXPECT_GE(r.best.value, 0.0) << falsify_summary_text(sc, r);
@@ -92,10 +90,9 @@ TEST(Falsify, WrittenFileReplaysToTheSameMarginBitForBit) {
   o.governor = 1;  // governor on through a command at t = 0 in the file
   o.dsm = "trajectory";
   FalsifyResult r;
-  std::string error;
-  ASSERT_TRUE(falsify(sc, o, r, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r).message, "");
   const std::string path = dir.file("worst.csv");
-  ASSERT_TRUE(write_falsify_inputs(path, sc, r, error)) << error;
+  ASSERT_EQ(write_falsify_inputs(path, sc, r).message, "");
   // The file starts with the overrides at t = 0.
   const std::string text = test::read_file(path);
   EXPECT_NE(text.find("\n0,governor,enabled,true\n"), std::string::npos) << text;
@@ -104,7 +101,7 @@ TEST(Falsify, WrittenFileReplaysToTheSameMarginBitForBit) {
   const std::size_t at = text.find("# margin_m = ");
   ASSERT_NE(at, std::string::npos) << text;
   EXPECT_EQ(std::stod(text.substr(at + 13)), r.best.value);
-  LoadError err;
+  Error err;
   const std::vector<TargetCommand> back = read_inputs(path, static_cast<int>(sc.sim.agents.size()), err);
   ASSERT_TRUE(err.ok()) << err.str();
   ASSERT_EQ(back.size(), r.inputs.size());
@@ -113,16 +110,16 @@ TEST(Falsify, WrittenFileReplaysToTheSameMarginBitForBit) {
   RunOptions ro;
   ro.inputs = back;
   RunSummary sum;
-  ASSERT_TRUE(run_scenario(sc, ro, sum, error)) << error;
+  ASSERT_EQ(run_scenario(sc, ro, sum).message, "");
   EXPECT_EQ(summary_margin(sc, sum), r.best.value);  // bit for bit
   Margin again;
-  ASSERT_TRUE(evaluate_margin(sc, back, 0.0, again, error)) << error;
+  ASSERT_EQ(evaluate_margin(sc, back, 0.0, again).message, "");
   EXPECT_EQ(again.value, r.best.value);
   EXPECT_EQ(again.t, r.best.t);
   EXPECT_EQ(again.where, r.best.where);
   // The search's own figure over its 3 s equals a 3 s replay.
   Margin short_run;
-  ASSERT_TRUE(evaluate_margin(sc, back, 3.0, short_run, error)) << error;
+  ASSERT_EQ(evaluate_margin(sc, back, 3.0, short_run).message, "");
   EXPECT_EQ(short_run.value, r.search_best.value);
 }
 
@@ -134,11 +131,10 @@ TEST(Falsify, ResultDoesNotDependOnTheThreadCount) {
   o.seed = 11;
   o.duration = 2.0;
   FalsifyResult r1, r2;
-  std::string error;
   o.threads = 1;
-  ASSERT_TRUE(falsify(sc, o, r1, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r1).message, "");
   o.threads = 2;
-  ASSERT_TRUE(falsify(sc, o, r2, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r2).message, "");
   EXPECT_EQ(r1.best.value, r2.best.value);
   EXPECT_EQ(r1.best.t, r2.best.t);
   EXPECT_EQ(r1.search_best.value, r2.search_best.value);
@@ -146,7 +142,7 @@ TEST(Falsify, ResultDoesNotDependOnTheThreadCount) {
   // A different seed searches differently.
   o.seed = 12;
   FalsifyResult r3;
-  ASSERT_TRUE(falsify(sc, o, r3, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r3).message, "");
   EXPECT_NE(file_lines(r1.inputs), file_lines(r3.inputs));
 }
 
@@ -163,14 +159,13 @@ TEST(Falsify, SearchedSeedIsReportedAndReplays) {
   o.governor = 1;
   o.vary_seed = true;
   FalsifyResult r;
-  std::string error;
-  ASSERT_TRUE(falsify(sc, o, r, error)) << error;
+  ASSERT_EQ(falsify(sc, o, r).message, "");
   // The realisation matters: the nominal inputs under two seeds give different margins.
   Margin m1, m2;
   Scenario other = sc;
   other.sim.seed = sc.sim.seed + 1;
-  ASSERT_TRUE(evaluate_margin(sc, {}, 0.0, m1, error)) << error;
-  ASSERT_TRUE(evaluate_margin(other, {}, 0.0, m2, error)) << error;
+  ASSERT_EQ(evaluate_margin(sc, {}, 0.0, m1).message, "");
+  ASSERT_EQ(evaluate_margin(other, {}, 0.0, m2).message, "");
   EXPECT_NE(m1.value, m2.value);
   // The replay with the reported seed (derg run --seed) gives the reported margin.
   Scenario replay = sc;
@@ -178,7 +173,7 @@ TEST(Falsify, SearchedSeedIsReportedAndReplays) {
   RunOptions ro;
   ro.inputs = r.inputs;
   RunSummary sum;
-  ASSERT_TRUE(run_scenario(replay, ro, sum, error)) << error;
+  ASSERT_EQ(run_scenario(replay, ro, sum).message, "");
   EXPECT_EQ(summary_margin(sc, sum), r.best.value);
   // The text names the seed when it is not the scenario's.
   if (r.seed != sc.sim.seed) {
@@ -187,7 +182,7 @@ TEST(Falsify, SearchedSeedIsReportedAndReplays) {
   // Without vary_seed the scenario's seed is kept.
   o.vary_seed = false;
   FalsifyResult fixed;
-  ASSERT_TRUE(falsify(sc, o, fixed, error)) << error;
+  ASSERT_EQ(falsify(sc, o, fixed).message, "");
   EXPECT_EQ(fixed.seed, sc.sim.seed);
 }
 
@@ -195,9 +190,9 @@ TEST(Falsify, BadOptionsGiveAClearMessage) {
   const Scenario sc = load_text(kPair);
   auto message = [&](FalsifyOptions o) {
     FalsifyResult r;
-    std::string error;
-    EXPECT_FALSE(falsify(sc, o, r, error));
-    EXPECT_EQ(error, validate_falsify_options(sc, o));
+    std::string error = falsify(sc, o, r).message;
+    EXPECT_FALSE(error.empty());
+    EXPECT_EQ(error, validate_falsify_options(sc, o).message);
     return error;
   };
   FalsifyOptions o;
@@ -224,11 +219,11 @@ TEST(Falsify, BadOptionsGiveAClearMessage) {
   o = FalsifyOptions{};
   o.budget_seconds = -1.0;
   EXPECT_NE(message(o).find("budget of seconds"), std::string::npos);
-  EXPECT_EQ(validate_falsify_options(sc, FalsifyOptions{}), "");
+  EXPECT_EQ(validate_falsify_options(sc, FalsifyOptions{}).message, "");
   // An unwritable output path is reported, not thrown.
   FalsifyResult r;
-  std::string error;
-  EXPECT_FALSE(write_falsify_inputs("/nonexistent-dir/x/worst.csv", sc, r, error));
+  std::string error = write_falsify_inputs("/nonexistent-dir/x/worst.csv", sc, r).message;
+  EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("/nonexistent-dir/x/worst.csv"), std::string::npos) << error;
 }
 

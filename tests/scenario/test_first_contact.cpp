@@ -16,7 +16,7 @@ using namespace derg;
 namespace {
 
 scenario::Scenario headon_loss() {
-  scenario::LoadError err;
+  Error err;
   scenario::Scenario sc = scenario::load_scenario(std::string(DERG_TEST_DATA) + "/scenarios/headon_loss.yaml", err);
   EXPECT_TRUE(err.message.empty()) << err.message;
   return sc;
@@ -29,8 +29,7 @@ struct Outcome {
 
 Outcome run(const scenario::Scenario& sc) {
   scenario::RunSummary s;
-  std::string err;
-  EXPECT_TRUE(scenario::run_scenario(sc, scenario::RunOptions{}, s, err)) << err;
+  EXPECT_EQ(scenario::run_scenario(sc, scenario::RunOptions{}, s).message, "");
   return Outcome{s.violations, s.min_separation};
 }
 
@@ -133,7 +132,7 @@ double least_range_of(const scenario::Scenario& sc) {
 // A range below the least range is rejected naming channel.range, its value and the least range;
 // at the least range the pair, coming into range of each other at full speed, flies safely.
 TEST(FirstContact, RangeAtTheLimitFliesSafelyAndBelowIsRejected) {
-  scenario::LoadError err;
+  Error err;
   const scenario::Scenario probe = scenario::load_scenario_from_string(limited_yaml(1e7), "probe", err);
   ASSERT_TRUE(err.ok()) << err.message;
   const double least = least_range_of(probe);

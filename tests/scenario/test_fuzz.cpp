@@ -116,7 +116,7 @@ TEST(ScenarioFuzz, MutatedScenariosNeverCrashOrHang) {
       std::string text = s.text;
       for (int m = 0, k = 1 + static_cast<int>(rng() % 3); m < k; ++m) text = mutate(std::move(text), rng);
       SCOPED_TRACE(s.name + " mutation " + std::to_string(i));
-      LoadError err;
+      Error err;
       const auto t0 = std::chrono::steady_clock::now();
       const Scenario sc = load_scenario_from_string(text, s.name, err, s.dir);
       const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -95,7 +95,7 @@ TEST(GovernorSettings, LoaderRangesAndInputLinesFollowTheDescriptors) {
     if (s.kind == SettingKind::Number) {
       const governor::SettingInterval& r = s.interval;
       const double out = r.hi + 1.0;
-      LoadError le;
+      Error le;
       load_scenario_from_string(head + "governor:\n  " + s.name + ": " + governor::setting_number_text(out) + "\n",
                                 "r.yaml", le);
       ASSERT_FALSE(le.ok()) << s.name;
@@ -112,7 +112,7 @@ TEST(GovernorSettings, LoaderRangesAndInputLinesFollowTheDescriptors) {
     const double v = governor_setting_value(cfg, static_cast<int>(i));
     const TargetCommand c = governor_command(1.5, static_cast<int>(i), v);
     const std::string line = format_command(c);
-    LoadError le;
+    Error le;
     const auto back = read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n" + line + "\n", "in.csv", 1, le);
     ASSERT_TRUE(le.ok()) << line << ": " << le.str();
     ASSERT_EQ(back.size(), 1u);

@@ -52,12 +52,11 @@ TEST(InputEvents, EveryKindFormatsAndReadsBackExactly) {
   EXPECT_EQ(format_command(cmds[10]), "1.2,arm,1");
   test::TempDir dir("ev");
   InputRecorder rec;
-  std::string err;
-  ASSERT_TRUE(rec.open(dir.file("in.csv"), err)) << err;
-  for (const auto& c : cmds) ASSERT_TRUE(rec.record(c, err)) << err;
-  ASSERT_TRUE(rec.close(err));
+  ASSERT_EQ(rec.open(dir.file("in.csv")).message, "");
+  for (const auto& c : cmds) ASSERT_EQ(rec.record(c).message, "");
+  ASSERT_EQ(rec.close().message, "");
   EXPECT_EQ(test::read_file(dir.file("in.csv")).rfind("# derg inputs v2\n", 0), 0u);
-  LoadError le;
+  Error le;
   const auto back = read_inputs(dir.file("in.csv"), 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(back.size(), cmds.size());
@@ -90,7 +89,7 @@ TEST(InputEvents, BadEventLinesNameLineColumnAndField) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.line);
-    LoadError e;
+    Error e;
     const auto cmds = read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n" + c.line + "\n", "in.csv", 4, e);
     EXPECT_TRUE(cmds.empty());
     ASSERT_FALSE(e.ok());
@@ -102,24 +101,27 @@ TEST(InputEvents, BadEventLinesNameLineColumnAndField) {
 }
 
 TEST(InputEvents, ApplyCommandChangesTheSimulationAndRefusesInvalidSettings) {
-  LoadError le;
+  Error le;
   const Scenario sc = load_scenario_from_string(kTwo, "events.yaml", le);
   ASSERT_TRUE(le.ok()) << le.str();
   sim::Simulation s(sc.sim);
   std::string err;
-  ASSERT_TRUE(apply_command(s, gov(0, "dsm", 1.0), err)) << err;
+  ASSERT_EQ(apply_command(s, gov(0, "dsm", 1.0)).message, "");
   EXPECT_EQ(s.config().governor.dsm, governor::DsmType::OptimalLyapunov);
-  ASSERT_TRUE(apply_command(s, gov(0, "zeta_a", 0.45), err)) << err;
+  ASSERT_EQ(apply_command(s, gov(0, "zeta_a", 0.45)).message, "");
   EXPECT_EQ(s.config().governor.zeta_a, 0.45);
-  ASSERT_TRUE(apply_command(s, gov(0, "enabled", 0.0), err)) << err;
+  ASSERT_EQ(apply_command(s, gov(0, "enabled", 0.0)).message, "");
   EXPECT_FALSE(s.config().use_governor);
   // δ_w above ζ_w is refused by the governor; the configuration is kept.
-  EXPECT_FALSE(apply_command(s, gov(0, "delta_w", 0.5), err));
+  err = apply_command(s, gov(0, "delta_w", 0.5)).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("delta_w"), std::string::npos) << err;
   EXPECT_EQ(s.config().governor.delta_w, sc.sim.governor.delta_w);
-  EXPECT_FALSE(apply_command(s, gov(0, "dsm", 3.0), err));
-  EXPECT_FALSE(apply_command(s, action(0, CommandKind::Land, 5), err));
-  ASSERT_TRUE(apply_command(s, action(0, CommandKind::EmergencyStop, 1), err));
+  err = apply_command(s, gov(0, "dsm", 3.0)).message;
+  EXPECT_FALSE(err.empty());
+  err = apply_command(s, action(0, CommandKind::Land, 5)).message;
+  EXPECT_FALSE(err.empty());
+  ASSERT_EQ(apply_command(s, action(0, CommandKind::EmergencyStop, 1)).message, "");
   EXPECT_EQ(s.mode(1), sim::FlightMode::Disarmed);
   // governor_changes lists exactly the settings that differ, in table order.
   governor::GovernorConfig g = s.config().governor;
@@ -137,7 +139,7 @@ TEST(InputEvents, ApplyCommandChangesTheSimulationAndRefusesInvalidSettings) {
 // recorded with --record-inputs, replays from the file to the same final state bit for bit.
 TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
   test::TempDir dir("evrun");
-  LoadError le;
+  Error le;
   const Scenario sc = load_scenario_from_string(kTwo, "events.yaml", le);
   ASSERT_TRUE(le.ok()) << le.str();
   const std::vector<TargetCommand> session = {
@@ -178,8 +180,7 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
   a.record_inputs = dir.file("rec.csv");
   a.on_finish = grab(fa);
   RunSummary sa;
-  std::string err;
-  ASSERT_TRUE(run_scenario(sc, a, sa, err)) << err;
+  ASSERT_EQ(run_scenario(sc, a, sa).message, "");
   EXPECT_EQ(sa.commands_applied, session.size());
   EXPECT_EQ(fa.g.dsm, governor::DsmType::OptimalLyapunov);
   EXPECT_EQ(fa.g.protocol, governor::Protocol::Tubes);
@@ -197,7 +198,7 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
   b.inputs = rec;
   b.on_finish = grab(fb);
   RunSummary sb;
-  ASSERT_TRUE(run_scenario(sc, b, sb, err)) << err;
+  ASSERT_EQ(run_scenario(sc, b, sb).message, "");
   for (int i = 0; i < 2; ++i) {
     SCOPED_TRACE(i);
     EXPECT_EQ(fb.x[i].p, fa.x[i].p);
@@ -215,7 +216,7 @@ TEST(InputEvents, RecordedRunWithGovernorChangesReplaysBitIdentically) {
     if (cmd.kind != CommandKind::Governor) c.inputs.push_back(cmd);
   c.on_finish = grab(fc);
   RunSummary scs;
-  ASSERT_TRUE(run_scenario(sc, c, scs, err)) << err;
+  ASSERT_EQ(run_scenario(sc, c, scs).message, "");
   EXPECT_NE(fc.x[0].p, fa.x[0].p);
 }
 
@@ -228,7 +229,7 @@ TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
       - {t: 0.5, p: [-0.8, 1.0, 1.0]}
       - {t: 2.0, p: [-0.8, -1.0, 1.0]}
 )";
-  LoadError le;
+  Error le;
   const Scenario sc = load_scenario_from_string(yaml, "script.yaml", le);
   ASSERT_TRUE(le.ok()) << le.str();
   const TargetCommand off = script_command(1.0, false), on = script_command(5.0, true);
@@ -252,8 +253,7 @@ TEST(InputEvents, ScriptOffAndOnGateTheScenarioScript) {
     Vec3 r = Vec3::Zero();
     o.on_finish = [&r](const sim::Simulation& s) { r = s.targets()[0]; };
     RunSummary sum;
-    std::string err;
-    EXPECT_TRUE(run_scenario(s2, o, sum, err)) << err;
+    EXPECT_EQ(run_scenario(s2, o, sum).message, "");
     return r;
   };
   EXPECT_EQ(final_target({}, 4.0), Vec3(-0.8, -1.0, 1.0));         // the whole script

@@ -12,14 +12,14 @@ namespace derg::scenario {
 namespace {
 
 Scenario load_ok(const std::string& text, const std::string& base_dir = {}) {
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario_from_string(text, "test.yaml", err, base_dir);
   EXPECT_TRUE(err.ok()) << err.str();
   return sc;
 }
 
-LoadError load_err(const std::string& text, const std::string& base_dir = {}) {
-  LoadError err;
+Error load_err(const std::string& text, const std::string& base_dir = {}) {
+  Error err;
   load_scenario_from_string(text, "test.yaml", err, base_dir);
   EXPECT_FALSE(err.ok()) << "expected an error for:\n" << text;
   return err;
@@ -220,7 +220,7 @@ targets:
 }
 
 TEST(ScenarioLoader, EmbeddedDefaultLoadsAndMatchesAsset) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_default_scenario(err);
   ASSERT_TRUE(err.ok()) << err.str();
   EXPECT_EQ(sc.sim.agents.size(), 4u);
@@ -287,7 +287,7 @@ TEST(ScenarioLoader, EveryErrorKindNamesPositionAndField) {
   };
   for (const ErrCase& c : cases) {
     SCOPED_TRACE(c.what);
-    const LoadError e = load_err(c.text);
+    const Error e = load_err(c.text);
     EXPECT_EQ(e.file, "test.yaml");
     if (c.line > 0) {
       EXPECT_EQ(e.line, c.line) << e.str();
@@ -306,7 +306,7 @@ TEST(ScenarioLoader, EveryErrorKindNamesPositionAndField) {
 }
 
 TEST(ScenarioLoader, MissingScenarioFileIsAnError) {
-  LoadError err;
+  Error err;
   load_scenario("/nonexistent/derg/scenario.yaml", err);
   ASSERT_FALSE(err.ok());
   EXPECT_EQ(err.file, "/nonexistent/derg/scenario.yaml");
@@ -315,7 +315,7 @@ TEST(ScenarioLoader, MissingScenarioFileIsAnError) {
 
 TEST(ScenarioLoader, RejectsDeepNestingBeforeParsing) {
   const std::string text = "version: 1\nagents: " + std::string(100000, '[') + "\n";
-  const LoadError e = load_err(text);
+  const Error e = load_err(text);
   EXPECT_EQ(e.line, 2);
   EXPECT_EQ(e.column, 8 + 65);  // the 65th bracket
   EXPECT_NE(e.message.find("nested"), std::string::npos) << e.str();
@@ -324,7 +324,7 @@ TEST(ScenarioLoader, RejectsDeepNestingBeforeParsing) {
 TEST(ScenarioLoader, RejectsHugeAgentListBeforeBuilding) {
   std::string text = "version: 1\nagents:\n";
   for (int i = 0; i < kMaxAgents + 1; ++i) text += "  - {position: [0, 0, 1]}\n";
-  const LoadError e = load_err(text);
+  const Error e = load_err(text);
   EXPECT_EQ(e.field, "agents");
   EXPECT_NE(e.message.find("at most"), std::string::npos) << e.str();
 }

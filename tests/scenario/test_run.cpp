@@ -18,7 +18,7 @@ namespace derg::scenario {
 namespace {
 
 Scenario default_short(double duration) {
-  LoadError err;
+  Error err;
   Scenario sc = load_default_scenario(err);
   EXPECT_TRUE(err.ok()) << err.str();
   sc.duration = duration;
@@ -41,11 +41,10 @@ TEST(Replay, RecordedCommandsReproduceTheLogBitForBit) {
   a.out_dir = dir.file("a");
   a.record_inputs = dir.file("inputs.csv");
   RunSummary sa;
-  std::string err;
-  ASSERT_TRUE(run_scenario(sc, a, sa, err)) << err;
+  ASSERT_EQ(run_scenario(sc, a, sa).message, "");
   EXPECT_EQ(sa.commands_applied, 8u);  // four take-offs and one formation of four
 
-  LoadError le;
+  Error le;
   const std::vector<TargetCommand> cmds = read_inputs(a.record_inputs, 4, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(cmds.size(), 8u);
@@ -55,7 +54,7 @@ TEST(Replay, RecordedCommandsReproduceTheLogBitForBit) {
   b.use_script = false;
   b.inputs = cmds;
   RunSummary sb;
-  ASSERT_TRUE(run_scenario(sc, b, sb, err)) << err;
+  ASSERT_EQ(run_scenario(sc, b, sb).message, "");
   const std::string la = test::read_file(dir.file("a/log.csv"));
   const std::string lb = test::read_file(dir.file("b/log.csv"));
   ASSERT_GT(la.size(), 1000u);
@@ -66,12 +65,12 @@ TEST(Replay, RecordedCommandsReproduceTheLogBitForBit) {
   c.out_dir = dir.file("c");
   c.inputs.pop_back();
   RunSummary scs;
-  ASSERT_TRUE(run_scenario(sc, c, scs, err)) << err;
+  ASSERT_EQ(run_scenario(sc, c, scs).message, "");
   EXPECT_FALSE(la == test::read_file(dir.file("c/log.csv")));
 }
 
 TEST(Replay, CommandAppliesAtFirstStepStartingAtOrAfterItsTime) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario_from_string("version: 1\nagents:\n  - {position: [0, 0, 1]}\n", "t.yaml", err);
   ASSERT_TRUE(err.ok()) << err.str();
   sim::Simulation sim(sc.sim);
@@ -100,15 +99,16 @@ TEST(Inputs, RecorderWritesReadableFileIncrementally) {
   test::TempDir dir("rec");
   InputRecorder rec;
   std::string err;
-  ASSERT_TRUE(rec.open(dir.file("in.csv"), err)) << err;
-  ASSERT_TRUE(rec.record(0.1, 2, Vec3(0.1, -0.2, 1.0 / 3.0), err));
+  ASSERT_EQ(rec.open(dir.file("in.csv")).message, "");
+  ASSERT_EQ(rec.record(0.1, 2, Vec3(0.1, -0.2, 1.0 / 3.0)).message, "");
   // Flushed after each line: another reader sees it before close.
   EXPECT_NE(test::read_file(dir.file("in.csv")).find("0.1,2,0.1,-0.2,0.3333333333333333"), std::string::npos);
-  ASSERT_TRUE(rec.record(0.2, 0, Vec3(1, 2, 3), err));
-  EXPECT_FALSE(rec.record(0.3, 0, Vec3(std::nan(""), 0, 0), err));
-  ASSERT_TRUE(rec.close(err)) << err;
+  ASSERT_EQ(rec.record(0.2, 0, Vec3(1, 2, 3)).message, "");
+  err = rec.record(0.3, 0, Vec3(std::nan(""), 0, 0)).message;
+  EXPECT_FALSE(err.empty());
+  ASSERT_EQ(rec.close().message, "");
   EXPECT_EQ(rec.count(), 2u);
-  LoadError le;
+  Error le;
   const auto cmds = read_inputs(dir.file("in.csv"), 3, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(cmds.size(), 2u);
@@ -133,7 +133,7 @@ TEST(Inputs, BadInputFilesNameLineColumnAndColumnName) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
-    LoadError e;
+    Error e;
     const auto cmds = read_inputs_from_string(c.text, "in.csv", 4, e);
     EXPECT_TRUE(cmds.empty());
     ASSERT_FALSE(e.ok());
@@ -142,14 +142,14 @@ TEST(Inputs, BadInputFilesNameLineColumnAndColumnName) {
     EXPECT_EQ(e.field, c.field) << e.str();
     EXPECT_NE(e.message.find(c.part), std::string::npos) << e.str();
   }
-  LoadError e;
+  Error e;
   read_inputs("/nonexistent/in.csv", 1, e);
   EXPECT_FALSE(e.ok());
 }
 
 TEST(RunOutputs, CsvAndSummaryContent) {
   test::TempDir dir("csv");
-  LoadError le;
+  Error le;
   const Scenario sc = load_scenario_from_string(R"(version: 1
 name: step
 duration: 4.0
@@ -175,8 +175,7 @@ outputs: {log_rate: 25}
     last_progress = f;
   };
   RunSummary s;
-  std::string err;
-  ASSERT_TRUE(run_scenario(sc, o, s, err)) << err;
+  ASSERT_EQ(run_scenario(sc, o, s).message, "");
   EXPECT_DOUBLE_EQ(last_progress, 1.0);
   EXPECT_LE(progress_calls, 201);
 
@@ -253,8 +252,8 @@ TEST(RunOutputs, UnwritableOutputFolderFailsCleanly) {
   RunOptions o;
   o.out_dir = dir.file("blocker");
   RunSummary s;
-  std::string err;
-  EXPECT_FALSE(run_scenario(default_short(0.1), o, s, err));
+  std::string err = run_scenario(default_short(0.1), o, s).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("blocker"), std::string::npos) << err;
 }
 

@@ -31,7 +31,7 @@ targets:
 )";
 
 Scenario load(double duration) {
-  LoadError le;
+  Error le;
   Scenario sc = load_scenario_from_string(kScenario, "session.yaml", le);
   EXPECT_TRUE(le.ok()) << le.str();
   sc.duration = duration;
@@ -68,8 +68,7 @@ TEST(Session, SteppingGivesTheStatesAndSummaryOfRunScenario) {
     expect_same(rep, s.sim());
   };
   RunSummary sum;
-  std::string err;
-  ASSERT_TRUE(run_scenario(sc, o, sum, err)) << err;
+  ASSERT_EQ(run_scenario(sc, o, sum).message, "");
   EXPECT_TRUE(compared);
   EXPECT_EQ(s.sim().config().governor.kappa, 0.8);
 
@@ -127,22 +126,23 @@ TEST(Session, RecordedOperatorCommandsReplayBitIdentically) {
   std::string err;
   for (int k = 0; k < 600; ++k) {
     if (k == 100) {
-      ASSERT_TRUE(live.command(TargetCommand{0.0, 1, Vec3(0.0, 0.9, 1.4)}, err)) << err;
+      ASSERT_EQ(live.command(TargetCommand{0.0, 1, Vec3(0.0, 0.9, 1.4)}).message, "");
     }
     if (k == 150) live.set_script(false);
     if (k == 200) {
-      ASSERT_TRUE(live.command(governor_command(0.0, governor_setting_index("zeta_a"), 0.45), err)) << err;
+      ASSERT_EQ(live.command(governor_command(0.0, governor_setting_index("zeta_a"), 0.45)).message, "");
     }
     if (k == 260) {
-      ASSERT_TRUE(live.command(TargetCommand{0.0, 0, Vec3(0.5, 0.5, 1.0)}, err)) << err;
+      ASSERT_EQ(live.command(TargetCommand{0.0, 0, Vec3(0.5, 0.5, 1.0)}).message, "");
     }
     if (k == 400) live.set_script(true);
     if (k == 300) {
-      EXPECT_FALSE(live.command(TargetCommand{0.0, 7, Vec3(0.0, 0.0, 1.0)}, err));  // no agent 7: refused
+      err = live.command(TargetCommand{0.0, 7, Vec3(0.0, 0.0, 1.0)}).message;
+      EXPECT_FALSE(err.empty());  // no agent 7: refused
       EXPECT_NE(err.find("agent 7"), std::string::npos) << err;
     }
     if (k == 450) {
-      ASSERT_TRUE(live.command(agent_command(0.0, CommandKind::Land, 1), err)) << err;
+      ASSERT_EQ(live.command(agent_command(0.0, CommandKind::Land, 1)).message, "");
     }
     live.step();
   }
@@ -165,13 +165,12 @@ TEST(Session, RecorderWritesEveryAppliedCommandAndResetStartsOver) {
   const Scenario sc = load(0.0);
   Session s(sc, SessionOptions{true, some_inputs()});
   InputRecorder rec;
-  std::string err;
-  ASSERT_TRUE(rec.open(dir.file("rec.csv"), err)) << err;
+  ASSERT_EQ(rec.open(dir.file("rec.csv")).message, "");
   s.set_recorder(&rec);
   for (int k = 0; k < 1000; ++k) s.step();  // 2 s
-  ASSERT_TRUE(rec.close(err)) << err;
+  ASSERT_EQ(rec.close().message, "");
   s.set_recorder(nullptr);
-  LoadError le;
+  Error le;
   const auto back = read_inputs(dir.file("rec.csv"), 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
   EXPECT_EQ(back.size(), s.summary().commands_applied);

@@ -14,13 +14,12 @@ namespace {
 class Shipped : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Shipped, RunsWithZeroViolations) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario(test::asset(GetParam()), err);
   ASSERT_TRUE(err.ok()) << err.str();
   RunOptions o;  // no output folder: nothing written
   RunSummary s;
-  std::string rerr;
-  ASSERT_TRUE(run_scenario(sc, o, s, rerr)) << rerr;
+  ASSERT_EQ(run_scenario(sc, o, s).message, "");
   std::printf("%s", summary_text(s).c_str());
   EXPECT_GT(s.commands_applied, 0u);
   EXPECT_EQ(s.violations, 0u) << "min separation " << s.min_separation << " m, min clearance " << s.min_clearance

@@ -11,7 +11,7 @@ namespace derg::scenario {
 namespace {
 
 TEST(Soak, DefaultScenarioMinutesWithRandomDrags) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_scenario(test::asset("default.yaml"), err);
   ASSERT_TRUE(err.ok()) << err.str();
   SoakOptions o;
@@ -19,8 +19,7 @@ TEST(Soak, DefaultScenarioMinutesWithRandomDrags) {
   o.warmup = 30.0;
   o.seed = 4;
   SoakResult r;
-  std::string error;
-  ASSERT_TRUE(run_soak(sc, o, r, error)) << error;
+  ASSERT_EQ(run_soak(sc, o, r).message, "");
   SCOPED_TRACE(soak_summary_text(r));
   EXPECT_NEAR(r.sim_time, 150.0, 1e-6);
   EXPECT_EQ(r.loops, 6);
@@ -39,23 +38,26 @@ TEST(Soak, DefaultScenarioMinutesWithRandomDrags) {
 }
 
 TEST(Soak, BadOptionsAreNamed) {
-  LoadError err;
+  Error err;
   const Scenario sc = load_default_scenario(err);
   ASSERT_TRUE(err.ok());
   SoakResult r;
   std::string error;
   SoakOptions o;
   o.duration = -1.0;
-  EXPECT_FALSE(run_soak(sc, o, r, error));
+  error = run_soak(sc, o, r).message;
+  EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("soak duration must be in (0, 1e6] s, got -1"), std::string::npos) << error;
   o = SoakOptions{};
   o.drag_gap = 0.0;
-  EXPECT_FALSE(run_soak(sc, o, r, error));
+  error = run_soak(sc, o, r).message;
+  EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("drag gap"), std::string::npos) << error;
   o = SoakOptions{};
   o.duration = 10.0;
   o.warmup = 10.0;
-  EXPECT_FALSE(run_soak(sc, o, r, error));
+  error = run_soak(sc, o, r).message;
+  EXPECT_FALSE(error.empty());
   EXPECT_NE(error.find("warm-up must be in [0, duration)"), std::string::npos) << error;
 }
 

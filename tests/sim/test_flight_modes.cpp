@@ -14,7 +14,7 @@ namespace derg::scenario {
 namespace {
 
 Scenario load(const std::string& text) {
-  LoadError err;
+  Error err;
   Scenario sc = load_scenario_from_string(text, "modes.yaml", err);
   EXPECT_TRUE(err.ok()) << err.str();
   return sc;

@@ -40,9 +40,9 @@ void DsmCompare::reset() {
 
 void DsmCompare::command(const scenario::TargetCommand& c) {
   if (c.kind == scenario::CommandKind::Governor && c.setting == scenario::governor_setting_index("dsm")) return;
-  std::string err;
+  // A copy's refusal is not reported: the main session's result is what the operator sees.
   for (int k = 0; k < kViews; ++k)
-    if (k != main_view_) copies_[static_cast<std::size_t>(k)]->command(c, err);
+    if (k != main_view_) (void)copies_[static_cast<std::size_t>(k)]->command(c);
 }
 
 void DsmCompare::set_script(bool on) {

@@ -167,7 +167,7 @@ void GuiApp::shutdown() {
 }
 
 bool GuiApp::open_scenario(const std::string& path, std::string& error) {
-  scenario::LoadError le;
+  Error le;
   scenario::Scenario sc = path.empty() ? scenario::load_default_scenario(le) : scenario::load_scenario(path, le);
   if (!le.ok()) {
     error = le.str();
@@ -267,10 +267,12 @@ void GuiApp::select(std::vector<int> agents) {
 
 bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
   scenario::InputRecorder rec;
-  if (!rec.open(path, error)) return false;
+  Error e = rec.open(path);
   for (const auto& c : session_->recorded())
-    if (!rec.record(c, error)) return false;
-  return rec.close(error);
+    if (!e) e = rec.record(c);
+  if (!e) e = rec.close();
+  error = e.message;
+  return e.ok();
 }
 
 bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
@@ -318,7 +320,7 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
   }
   if (!replaced) out << "\n" << gov.str();
   // Check that what is written loads.
-  scenario::LoadError le;
+  Error le;
   scenario::load_scenario_from_string(out.str(), path, le,
                                       std::filesystem::path(scenario_path_).parent_path().string());
   if (!le.ok()) {
@@ -553,10 +555,9 @@ void GuiApp::set_target(int agent, const Vec3& r) {
 }
 
 bool GuiApp::command(scenario::TargetCommand c) {
-  std::string e;
-  if (!session_->command(c, e)) {
+  if (const Error e = session_->command(c)) {
     if (c.kind != scenario::CommandKind::Target) {
-      notify(e, 6.0);
+      notify(e.message, 6.0);
     }
     return false;
   }
