@@ -36,16 +36,13 @@ int key_from_name(const std::string& name) {
   return -1;
 }
 
-bool parse_event_script(const std::string& text, const std::string& name, EventScript& out, std::string& error) {
+Error parse_event_script(const std::string& text, const std::string& name, EventScript& out) {
   EventScript s;
   s.source = name;
   std::istringstream in(text);
   std::string line;
   int ln = 0;
-  auto fail = [&](const std::string& msg) {
-    error = name + ":" + std::to_string(ln) + ": " + msg;
-    return false;
-  };
+  auto fail = [&](const std::string& msg) { return Error{name + ":" + std::to_string(ln) + ": " + msg}; };
   while (std::getline(in, line)) {
     ++ln;
     if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
@@ -117,18 +114,17 @@ bool parse_event_script(const std::string& text, const std::string& name, EventS
   std::stable_sort(s.actions.begin(), s.actions.end(),
                    [](const ScriptAction& x, const ScriptAction& y) { return x.frame < y.frame; });
   out = std::move(s);
-  return true;
+  return {};
 }
 
-bool load_event_script(const std::string& path, EventScript& out, std::string& error) {
+Error load_event_script(const std::string& path, EventScript& out) {
   std::ifstream f(path);
   if (!f) {
-    error = path + ": cannot open the event script";
-    return false;
+    return Error{path + ": cannot open the event script"};
   }
   std::stringstream ss;
   ss << f.rdbuf();
-  return parse_event_script(ss.str(), path, out, error);
+  return parse_event_script(ss.str(), path, out);
 }
 
 }  // namespace derg::teleop

@@ -15,6 +15,7 @@
 // Frames count from 0. Commands at the same frame apply in file order.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/common/types.h"
 
 #include <string>
@@ -47,8 +48,9 @@ struct EventScript {
 // −1 when unknown (case-insensitive).
 int key_from_name(const std::string& name);
 
-// Parses a script; false and a message "FILE:LINE: ..." on the first bad line.
-bool parse_event_script(const std::string& text, const std::string& name, EventScript& out, std::string& error);
-bool load_event_script(const std::string& path, EventScript& out, std::string& error);
+// Parses a script into `out` (unchanged on an error); the error's message is "FILE:LINE: ..."
+// for the first bad line.
+Error parse_event_script(const std::string& text, const std::string& name, EventScript& out);
+Error load_event_script(const std::string& path, EventScript& out);
 
 }  // namespace derg::teleop

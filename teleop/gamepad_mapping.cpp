@@ -37,23 +37,23 @@ std::string check_axis(const char* name, const AxisMap& a) {
 std::string check_button(const char* name, const ButtonMap& b) {
   if (b.button < -1 || b.button > 14)
     return std::string("buttons.") + name + ".button must be in [-1, 14], got " + std::to_string(b.button);
-  const std::string g = b.guard.validate();
-  return g.empty() ? g : std::string("buttons.") + name + ": " + g;
+  const Error g = b.guard.validate();
+  return g.ok() ? std::string() : std::string("buttons.") + name + ": " + g.message;
 }
 
 }  // namespace
 
-std::string GamepadMapping::validate() const {
+Error GamepadMapping::validate() const {
   for (auto [n, a] : {std::pair{"forward", &forward}, {"right", &right}, {"up", &up}})
-    if (auto e = check_axis(n, *a); !e.empty()) return e;
+    if (auto e = check_axis(n, *a); !e.empty()) return Error{e};
   for (auto [n, b] : {std::pair{"next_drone", &next_drone},
                       {"previous_drone", &previous_drone},
                       {"take_off", &take_off},
                       {"land", &land},
                       {"emergency_stop", &emergency_stop}})
-    if (auto e = check_button(n, *b); !e.empty()) return e;
-  if (!(take_off_height > 0.0 && take_off_height <= 10.0)) return "take_off_height must be in (0, 10] m";
-  if (!(land_height >= 0.0 && land_height <= 10.0)) return "land_height must be in [0, 10] m";
+    if (auto e = check_button(n, *b); !e.empty()) return Error{e};
+  if (!(take_off_height > 0.0 && take_off_height <= 10.0)) return Error{"take_off_height must be in (0, 10] m"};
+  if (!(land_height >= 0.0 && land_height <= 10.0)) return Error{"land_height must be in [0, 10] m"};
   return {};
 }
 
@@ -153,55 +153,47 @@ bool read_crazyswarm2(const Ctx& c, const YAML::Node& params, GamepadMapping& m,
 
 }  // namespace
 
-bool load_gamepad_mapping(const std::string& path, GamepadMapping& out, std::string& error) {
+Error load_gamepad_mapping(const std::string& path, GamepadMapping& out) {
   Ctx c{path};
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    error = path + ": cannot open the gamepad mapping file";
-    return false;
+    return Error{path + ": cannot open the gamepad mapping file"};
   } catch (const YAML::ParserException& e) {
-    error = path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg;
-    return false;
+    return Error{path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg};
   }
   GamepadMapping m;
-  if (!root.IsMap()) {
-    error = path + ": expected a map at the top level";
-    return false;
-  }
+  std::string error;  // the field readers' message
+  if (!root.IsMap()) return Error{path + ": expected a map at the top level"};
   if (const YAML::Node cs = root["/teleop"]; cs && cs["ros__parameters"]) {
-    if (!read_crazyswarm2(c, cs["ros__parameters"], m, error)) return false;
+    if (!read_crazyswarm2(c, cs["ros__parameters"], m, error)) return Error{error};
   } else {
     if (const YAML::Node v = root["version"]; v && v.as<int>(0) != 1) {
-      error = c.where(v, "version") + ": expected 1";
-      return false;
+      return Error{c.where(v, "version") + ": expected 1"};
     }
     const YAML::Node axes = root["axes"];
     const YAML::Node buttons = root["buttons"];
     if (axes && (!read_axis(c, axes, "forward", m.forward, error) || !read_axis(c, axes, "right", m.right, error) ||
                  !read_axis(c, axes, "up", m.up, error)))
-      return false;
+      return Error{error};
     if (buttons &&
         (!read_button(c, buttons, "next_drone", m.next_drone, error) ||
          !read_button(c, buttons, "previous_drone", m.previous_drone, error) ||
          !read_button(c, buttons, "take_off", m.take_off, error) || !read_button(c, buttons, "land", m.land, error) ||
          !read_button(c, buttons, "emergency_stop", m.emergency_stop, error)))
-      return false;
+      return Error{error};
     if (!read(c, root, "take_off_height", "", m.take_off_height, error) ||
         !read(c, root, "land_height", "", m.land_height, error))
-      return false;
+      return Error{error};
   }
-  if (const std::string e = m.validate(); !e.empty()) {
-    error = path + ": " + e;
-    return false;
-  }
+  if (const Error e = m.validate()) return Error{path + ": " + e.message};
   m.source = path;
   out = m;
-  return true;
+  return {};
 }
 
-bool save_gamepad_mapping(const std::string& path, const GamepadMapping& m, std::string& error) {
+Error save_gamepad_mapping(const std::string& path, const GamepadMapping& m) {
   YAML::Emitter y;
   auto axis = [&](const char* n, const AxisMap& a) {
     y << YAML::Key << n << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "axis" << YAML::Value << a.axis
@@ -229,11 +221,11 @@ bool save_gamepad_mapping(const std::string& path, const GamepadMapping& m, std:
     << YAML::Value << m.land_height << YAML::EndMap;
   std::ofstream f(path);
   if (!f) {
-    error = path + ": cannot write the gamepad mapping file";
-    return false;
+    return Error{path + ": cannot write the gamepad mapping file"};
   }
   f << y.c_str() << "\n";
-  return static_cast<bool>(f);
+  if (!f) return Error{path + ": write to the gamepad mapping file failed"};
+  return {};
 }
 
 // [SECTION] operator input

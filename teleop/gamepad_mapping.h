@@ -8,6 +8,7 @@
 // (Crazyswarm2's teleop.yaml also states its deadband in the output unit.)
 #pragma once
 
+#include "core/common/error.h"
 #include "teleop/guarded_button.h"
 #include "teleop/input_events.h"
 
@@ -41,15 +42,16 @@ struct GamepadMapping {
   double land_height = 0.0;      // target height above the floor when landing, m; valid [0, 10]
   std::string source;            // file it was read from (empty: built-in defaults)
 
-  std::string validate() const;
+  // No error when every field is in range, else a message naming the first field out of range.
+  Error validate() const;
 };
 
 // Reads a mapping file. Accepts derg's format (assets/gamepad.yaml) or a Crazyswarm2
-// teleop.yaml (its cmd_vel_world axes and takeoff / land / emergency buttons). Returns false and
-// sets `error` (naming the file and the field) when the file is missing or wrong.
-bool load_gamepad_mapping(const std::string& path, GamepadMapping& out, std::string& error);
+// teleop.yaml (its cmd_vel_world axes and takeoff / land / emergency buttons) into `out`. An
+// error (naming the file and the field; `out` unchanged) when the file is missing or wrong.
+Error load_gamepad_mapping(const std::string& path, GamepadMapping& out);
 // Writes the mapping in derg's format.
-bool save_gamepad_mapping(const std::string& path, const GamepadMapping& m, std::string& error);
+Error save_gamepad_mapping(const std::string& path, const GamepadMapping& m);
 
 // What the operator asks for this frame.
 struct Intent {

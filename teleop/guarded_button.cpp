@@ -2,9 +2,9 @@
 
 namespace derg::teleop {
 
-std::string GuardSpec::validate() const {
-  if (guard == Guard::Hold && !(hold > 0.0 && hold <= 10.0)) return "hold must be in (0, 10] s";
-  if (guard == Guard::DoublePress && !(window > 0.0 && window <= 5.0)) return "window must be in (0, 5] s";
+Error GuardSpec::validate() const {
+  if (guard == Guard::Hold && !(hold > 0.0 && hold <= 10.0)) return Error{"hold must be in (0, 10] s"};
+  if (guard == Guard::DoublePress && !(window > 0.0 && window <= 5.0)) return Error{"window must be in (0, 5] s"};
   return {};
 }
 

@@ -2,6 +2,8 @@
 // for `hold` seconds, or on the second press within `window` seconds, or at once when unguarded.
 #pragma once
 
+#include "core/common/error.h"
+
 #include <string>
 
 namespace derg::teleop {
@@ -12,7 +14,7 @@ struct GuardSpec {
   Guard guard = Guard::None;  // how the press must be confirmed
   double hold = 1.0;          // Guard::Hold: seconds held before firing, valid (0, 10]
   double window = 0.5;        // Guard::DoublePress: max seconds between the two presses, valid (0, 5]
-  std::string validate() const;
+  Error validate() const;
 };
 
 class GuardedButton {

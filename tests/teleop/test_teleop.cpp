@@ -84,20 +84,18 @@ TEST(GamepadMapping, AxisSignMaxSpeedAndContinuousDeadband) {
 
 TEST(GamepadMapping, ShippedMappingLoads) {
   GamepadMapping m;
-  std::string err;
-  ASSERT_TRUE(load_gamepad_mapping(std::string(DERG_SOURCE_DIR) + "/assets/gamepad.yaml", m, err)) << err;
+  ASSERT_EQ(load_gamepad_mapping(std::string(DERG_SOURCE_DIR) + "/assets/gamepad.yaml", m).message, "");
   EXPECT_EQ(m.forward.axis, 1);
   EXPECT_EQ(m.forward.sign, -1.0);
   EXPECT_EQ(m.take_off.button, 7);
   EXPECT_EQ(m.take_off.guard.guard, Guard::Hold);
   EXPECT_EQ(m.emergency_stop.guard.guard, Guard::DoublePress);
-  EXPECT_TRUE(m.validate().empty());
+  EXPECT_TRUE(m.validate().ok());
 }
 
 TEST(GamepadMapping, Crazyswarm2TeleopYamlLoads) {
   GamepadMapping m;
-  std::string err;
-  ASSERT_TRUE(load_gamepad_mapping(std::string(DERG_TEST_DATA) + "/crazyswarm2/teleop.yaml", m, err)) << err;
+  ASSERT_EQ(load_gamepad_mapping(std::string(DERG_TEST_DATA) + "/crazyswarm2/teleop.yaml", m).message, "");
   EXPECT_EQ(m.forward.axis, 5);
   EXPECT_DOUBLE_EQ(m.forward.max_speed, 0.5);
   EXPECT_DOUBLE_EQ(m.forward.deadband, 0.1);
@@ -112,13 +110,16 @@ TEST(GamepadMapping, BadValuesNameTheField) {
   GamepadMapping m;
   std::string err;
   const auto p = write_temp("derg_bad_pad.yaml", "version: 1\naxes:\n  forward: {axis: 9}\n");
-  EXPECT_FALSE(load_gamepad_mapping(p, m, err));
+  err = load_gamepad_mapping(p, m).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("axes.forward.axis"), std::string::npos) << err;
   const auto q = write_temp("derg_bad_pad2.yaml", "version: 1\nbuttons:\n  land: {button: 6, guard: sometimes}\n");
-  EXPECT_FALSE(load_gamepad_mapping(q, m, err));
+  err = load_gamepad_mapping(q, m).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("buttons.land.guard"), std::string::npos) << err;
   EXPECT_NE(err.find(":3"), std::string::npos) << err;  // the line
-  EXPECT_FALSE(load_gamepad_mapping("/nonexistent/pad.yaml", m, err));
+  err = load_gamepad_mapping("/nonexistent/pad.yaml", m).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("/nonexistent/pad.yaml"), std::string::npos);
 }
 
@@ -126,11 +127,10 @@ TEST(GamepadMapping, SaveAndLoadRoundTrip) {
   GamepadMapping m;
   m.right.max_speed = 1.25;
   m.land.guard = {Guard::DoublePress, 1.0, 0.7};
-  std::string err;
   const auto p = (std::filesystem::temp_directory_path() / "derg_pad_rt.yaml").string();
-  ASSERT_TRUE(save_gamepad_mapping(p, m, err)) << err;
+  ASSERT_EQ(save_gamepad_mapping(p, m).message, "");
   GamepadMapping r;
-  ASSERT_TRUE(load_gamepad_mapping(p, r, err)) << err;
+  ASSERT_EQ(load_gamepad_mapping(p, r).message, "");
   EXPECT_DOUBLE_EQ(r.right.max_speed, 1.25);
   EXPECT_EQ(r.land.guard.guard, Guard::DoublePress);
   EXPECT_DOUBLE_EQ(r.land.guard.window, 0.7);
@@ -321,19 +321,21 @@ TEST(MouseTeleop, TargetsStayInsideTheBounds) {
 TEST(EventScript, ParsesAndReportsTheLine) {
   EventScript s;
   std::string err;
-  ASSERT_TRUE(
-      parse_event_script("fixed_dt 0.02\nat 3 move 10 20\nat 1 key Space # pause\n"
-                         "at 5 move_world 1 2 3\nat 6 screenshot /tmp/x.png\nat 7 quit\n",
-                         "s.txt", s, err))
-      << err;
+  const Error parsed = parse_event_script(
+      "fixed_dt 0.02\nat 3 move 10 20\nat 1 key Space # pause\n"
+      "at 5 move_world 1 2 3\nat 6 screenshot /tmp/x.png\nat 7 quit\n",
+      "s.txt", s);
+  ASSERT_EQ(parsed.message, "");
   EXPECT_DOUBLE_EQ(s.fixed_dt, 0.02);
   ASSERT_EQ(s.actions.size(), 5u);
   EXPECT_EQ(s.actions[0].kind, ScriptAction::Kind::Key);  // sorted by frame
   EXPECT_EQ(s.actions[0].key, kKeySpace);
   EXPECT_EQ(s.last_frame(), 7);
-  EXPECT_FALSE(parse_event_script("at 1 move 10\n", "s.txt", s, err));
+  err = parse_event_script("at 1 move 10\n", "s.txt", s).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("s.txt:1"), std::string::npos) << err;
-  EXPECT_FALSE(parse_event_script("\nat 2 key NoSuchKey\n", "s.txt", s, err));
+  err = parse_event_script("\nat 2 key NoSuchKey\n", "s.txt", s).message;
+  EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("s.txt:2"), std::string::npos) << err;
   EXPECT_EQ(key_from_name("F1"), kKeyF1);
   EXPECT_EQ(key_from_name("right"), kKeyRight);

@@ -127,14 +127,17 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   }
   if (!mapping.empty()) {
     teleop::GamepadMapping m;
-    std::string e;
-    if (teleop::load_gamepad_mapping(mapping, m, e)) operator_.set_mapping(m);
-    else notify(e + " (built-in gamepad mapping used)", 6.0);
+    if (const Error e = teleop::load_gamepad_mapping(mapping, m))
+      notify(e.message + " (built-in gamepad mapping used)", 6.0);
+    else operator_.set_mapping(m);
   }
 
   // Event script (test hook).
   if (!opt_.script.empty()) {
-    if (!teleop::load_event_script(opt_.script, script_, error)) return false;
+    if (const Error e = teleop::load_event_script(opt_.script, script_)) {
+      error = e.message;
+      return false;
+    }
     have_script_ = true;
   }
 
