@@ -177,17 +177,14 @@ int cmd_run(int argc, char** argv) {
     fo.fps = fps;
     fo.width = width;
     fo.height = height;
-    std::string ferr;
+    Error ferr;
     frames = ui::FrameOutput::open(fo, sc.sim, ferr);
     if (!frames) {
-      std::fprintf(stderr, "derg run: cannot open frame output: %s\n", ferr.c_str());
+      std::fprintf(stderr, "derg run: cannot open frame output: %s\n", ferr.message.c_str());
       return 1;
     }
     opts.frame_fps = fps;
-    opts.on_frame = [&frames](const sim::Simulation& s) {
-      std::string e;
-      return frames->write(s, e) ? Error{} : Error{e};
-    };
+    opts.on_frame = [&frames](const sim::Simulation& s) { return frames->write(s); };
 #else
     std::fprintf(stderr,
                  "derg run: --frames/--video need the EGL renderer, which this build does not have "
@@ -214,9 +211,9 @@ int cmd_run(int argc, char** argv) {
   if (tty) std::printf("\n");
 #ifdef DERG_HAVE_RENDER
   if (frames) {
-    std::string ferr;
-    if (!frames->close(ferr) && rerr.ok()) {
-      std::fprintf(stderr, "derg run: frame output: %s\n", ferr.c_str());
+    const Error ferr = frames->close();
+    if (ferr && rerr.ok()) {
+      std::fprintf(stderr, "derg run: frame output: %s\n", ferr.message.c_str());
       return 1;
     }
   }

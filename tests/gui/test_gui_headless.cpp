@@ -38,9 +38,11 @@ struct Offscreen {
   gui::GuiApp app;
   std::string err;
   bool start(const std::string& scenario) {
-    ctx = ui::EglContext::create(err);
-    if (!ctx) return false;
-    if (!fb.create(kW, kH, 0, err)) return false;
+    Error e;
+    ctx = ui::EglContext::create(e);
+    if (!e) e = fb.create(kW, kH, 0);
+    err = e.message;
+    if (e) return false;
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;
@@ -130,8 +132,7 @@ TEST(GuiHeadless, DragIntoAWallKeepsTheDroneOutAndDrawsThePanels) {
   EXPECT_GT(room, 5000) << "the room was not drawn";
 
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_headless.png").string();
-  std::string err;
-  EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;
+  EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
 }
 
@@ -347,8 +348,7 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
     std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
     o.fb.read_rgb(rgb.data());
     const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_estop.png").string();
-    std::string e;
-    EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), e)) << e;
+    EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
     std::printf("screenshot: %s\n", shot.c_str());
   }
   // Release the stop (X X), take off (hold T 1 s), then land (hold L 1 s).
@@ -454,9 +454,10 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   ui::OffscreenTarget fb;
   gui::GuiApp app;
   std::string err;
-  ctx = ui::EglContext::create(err);
-  ASSERT_TRUE(ctx) << err;
-  ASSERT_TRUE(fb.create(kW, kH, 0, err)) << err;
+  Error e;
+  ctx = ui::EglContext::create(e);
+  ASSERT_TRUE(ctx) << e.message;
+  ASSERT_EQ(fb.create(kW, kH, 0).message, "");
   gui::GuiOptions opt;
   opt.persist = false;
   opt.lesson = 3;
@@ -486,7 +487,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
       EXPECT_LT(x0, c.sim(2).states()[0].p.x());
       fb.read_rgb(rgb.data());
       const std::string mid = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson_mid.png").string();
-      EXPECT_TRUE(ui::write_png(mid, kW, kH, rgb.data(), err)) << err;
+      EXPECT_EQ(ui::write_png(mid, kW, kH, rgb.data()).message, "");
       std::printf("screenshot: %s (t = %.2f s)\n", mid.c_str(), app.simulation().time());
     }
   }
@@ -523,7 +524,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   // The picture: three views, each with its label (PNG for a look).
   fb.read_rgb(rgb.data());
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson.png").string();
-  EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;
+  EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
   // Each third has drawn content (not the clear colour) and a light separator at its left edge.
   for (int k = 0; k < 3; ++k) {

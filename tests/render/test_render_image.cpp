@@ -41,7 +41,7 @@ class RenderTest : public ::testing::Test {
     ctx_ = ui::EglContext::create(error_).release();
     if (!ctx_) return;
     renderer_ = new ui::GlRenderer;
-    if (!renderer_->init(error_)) {
+    if ((error_ = renderer_->init())) {
       delete renderer_;
       renderer_ = nullptr;
     }
@@ -53,13 +53,12 @@ class RenderTest : public ::testing::Test {
     ctx_ = nullptr;
   }
   void SetUp() override {
-    ASSERT_NE(ctx_, nullptr) << "EGL headless context unavailable: " << error_;
-    ASSERT_NE(renderer_, nullptr) << "GL renderer failed to initialise: " << error_;
+    ASSERT_NE(ctx_, nullptr) << "EGL headless context unavailable: " << error_.message;
+    ASSERT_NE(renderer_, nullptr) << "GL renderer failed to initialise: " << error_.message;
   }
   Image render(const scene::DrawList& list, const scene::Camera& cam, int w, int h, int samples = 0) {
     ui::OffscreenTarget t;
-    std::string err;
-    EXPECT_TRUE(t.create(w, h, samples, err)) << err;
+    EXPECT_EQ(t.create(w, h, samples).message, "");
     t.bind();
     renderer_->render(list, cam, w, h);
     Image img;
@@ -71,11 +70,11 @@ class RenderTest : public ::testing::Test {
   }
   static ui::EglContext* ctx_;
   static ui::GlRenderer* renderer_;
-  static std::string error_;
+  static Error error_;
 };
 ui::EglContext* RenderTest::ctx_ = nullptr;
 ui::GlRenderer* RenderTest::renderer_ = nullptr;
-std::string RenderTest::error_;
+Error RenderTest::error_;
 
 bool close_to(const Rgb& a, const scene::Color& b, float tol) {
   return std::abs(a.r - b.r) < tol && std::abs(a.g - b.g) < tol && std::abs(a.b - b.b) < tol;
@@ -349,14 +348,14 @@ TEST_F(RenderTest, FrameOutputWritesPngFrames) {
   fo.frames_dir = (dir / "frames").string();
   fo.width = 320;
   fo.height = 180;
-  std::string err;
+  Error err;
   auto out = ui::FrameOutput::open(fo, cfg, err);
-  ASSERT_TRUE(out) << err;
+  ASSERT_TRUE(out) << err.message;
   for (int k = 0; k < 2; ++k) {
     s.step();
-    ASSERT_TRUE(out->write(s, err)) << err;
+    ASSERT_EQ(out->write(s).message, "");
   }
-  EXPECT_TRUE(out->close(err)) << err;
+  EXPECT_EQ(out->close().message, "");
   for (const char* name : {"frame_000000.png", "frame_000001.png"}) {
     const fs::path p = dir / "frames" / name;
     ASSERT_TRUE(fs::exists(p)) << p;
@@ -382,14 +381,14 @@ TEST_F(RenderTest, FrameOutputVideoThroughFfmpeg) {
   fo.width = 160;
   fo.height = 96;
   fo.fps = 10;
-  std::string err;
+  Error err;
   auto out = ui::FrameOutput::open(fo, cfg, err);
-  ASSERT_TRUE(out) << err;
+  ASSERT_TRUE(out) << err.message;
   for (int k = 0; k < 5; ++k) {
     s.step();
-    ASSERT_TRUE(out->write(s, err)) << err;
+    ASSERT_EQ(out->write(s).message, "");
   }
-  ASSERT_TRUE(out->close(err)) << err;
+  ASSERT_EQ(out->close().message, "");
   EXPECT_GT(fs::file_size(dir / "run.mp4"), 500u);
   fs::remove_all(dir);
 }
@@ -403,14 +402,14 @@ TEST_F(RenderTest, FfmpegDyingIsAnErrorNotACrash) {
   fo.width = 160;
   fo.height = 96;
   fo.codec = "no_such_encoder";  // ffmpeg exits at once: the pipe breaks
-  std::string err;
+  Error err;
   auto out = ui::FrameOutput::open(fo, cfg, err);
-  ASSERT_TRUE(out) << err;
+  ASSERT_TRUE(out) << err.message;
   bool failed = false;
-  for (int k = 0; k < 50 && !failed; ++k) failed = !out->write(s, err);
-  if (!failed) failed = !out->close(err);
+  for (int k = 0; k < 50 && !failed; ++k) failed = static_cast<bool>(err = out->write(s));
+  if (!failed) failed = static_cast<bool>(err = out->close());
   EXPECT_TRUE(failed);
-  EXPECT_NE(err.find("ffmpeg"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("ffmpeg"), std::string::npos) << err.message;
   fs::remove_all(dir);
 }
 
@@ -420,31 +419,32 @@ TEST_F(RenderTest, MissingFfmpegIsAClearError) {
   setenv("PATH", "/nonexistent", 1);
   ui::FrameOptions fo;
   fo.video_path = "/tmp/never.mp4";
-  std::string err;
+  Error err;
   auto out = ui::FrameOutput::open(fo, two_agents(), err);
   setenv("PATH", saved.c_str(), 1);
   EXPECT_FALSE(out);
-  EXPECT_NE(err.find("ffmpeg"), std::string::npos) << err;
-  EXPECT_NE(err.find("PATH"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("ffmpeg"), std::string::npos) << err.message;
+  EXPECT_NE(err.message.find("PATH"), std::string::npos) << err.message;
 }
 
 TEST_F(RenderTest, BadOptionsAreNamed) {
   ui::FrameOptions fo;
   fo.frames_dir = "/tmp/x";
   fo.width = 4;
-  std::string err;
+  Error err;
   EXPECT_FALSE(ui::FrameOutput::open(fo, two_agents(), err));
-  EXPECT_NE(err.find("frame size"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("frame size"), std::string::npos) << err.message;
   fo.width = 321;
   fo.frames_dir.clear();
   fo.video_path = "/tmp/x.mp4";
   EXPECT_FALSE(ui::FrameOutput::open(fo, two_agents(), err));
-  EXPECT_NE(err.find("even"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("even"), std::string::npos) << err.message;
 }
 
 TEST(PngWriter, UnwritablePathIsNamed) {
   std::vector<unsigned char> rgb(4 * 4 * 3, 128);
-  std::string err;
-  EXPECT_FALSE(ui::write_png("/nonexistent/dir/x.png", 4, 4, rgb.data(), err));
-  EXPECT_NE(err.find("/nonexistent/dir/x.png"), std::string::npos) << err;
+  Error err;
+  err = ui::write_png("/nonexistent/dir/x.png", 4, 4, rgb.data());
+  EXPECT_FALSE(err.ok());
+  EXPECT_NE(err.message.find("/nonexistent/dir/x.png"), std::string::npos) << err.message;
 }

@@ -17,7 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(VideoPipe, OddSizeQuotedPathAndSigpipeRestored) {
-  std::string ffmpeg, err;
+  std::string ffmpeg;
+  Error err;
   ASSERT_TRUE(ui::find_in_path("ffmpeg", ffmpeg)) << "ffmpeg must be installed for the video test";
   struct sigaction before {
   }, during{}, after{};
@@ -33,19 +34,20 @@ TEST(VideoPipe, OddSizeQuotedPathAndSigpipeRestored) {
   vo.preset = "veryfast";
   vo.crop_to_even = false;
   EXPECT_FALSE(ui::VideoPipe::open(vo, err));
-  EXPECT_NE(err.find("even"), std::string::npos) << err;
+  EXPECT_NE(err.message.find("even"), std::string::npos) << err.message;
   vo.crop_to_even = true;
   auto v = ui::VideoPipe::open(vo, err);
-  ASSERT_TRUE(v) << err;
+  ASSERT_TRUE(v) << err.message;
   ASSERT_EQ(sigaction(SIGPIPE, nullptr, &during), 0);
   EXPECT_EQ(during.sa_handler, SIG_IGN);
   std::vector<unsigned char> rgb(static_cast<std::size_t>(vo.width) * vo.height * 3, 128);
-  for (int k = 0; k < 5; ++k) ASSERT_TRUE(v->write(rgb.data(), err)) << err;
-  ASSERT_TRUE(v->close(err)) << err;
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(v->write(rgb.data()).message, "");
+  ASSERT_EQ(v->close().message, "");
   EXPECT_GT(fs::file_size(vo.path), 100u);
   ASSERT_EQ(sigaction(SIGPIPE, nullptr, &after), 0);
   EXPECT_EQ(after.sa_handler, before.sa_handler);
-  EXPECT_FALSE(v->write(rgb.data(), err));  // closed
+  err = v->write(rgb.data());
+  EXPECT_FALSE(err.ok());  // closed
   fs::remove_all(dir);
 }
 

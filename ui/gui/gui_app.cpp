@@ -114,8 +114,8 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
 
   // The shared 3-D renderer.
   renderer_ = std::make_unique<ui::GlRenderer>();
-  if (!renderer_->init(error)) {
-    error = "3-D renderer: " + error;
+  if (const Error e = renderer_->init()) {
+    error = "3-D renderer: " + e.message;
     return false;
   }
 
@@ -900,7 +900,9 @@ bool GuiApp::screenshot(const std::string& path, std::string& error) {
   }
   pixels_.resize(static_cast<std::size_t>(fb_w_) * fb_h_ * 3);
   ui::read_drawn_framebuffer_rgb(fb_w_, fb_h_, pixels_.data());
-  return ui::write_png(path, fb_w_, fb_h_, pixels_.data(), error);
+  const Error e = ui::write_png(path, fb_w_, fb_h_, pixels_.data());
+  error = e.message;
+  return e.ok();
 }
 
 bool GuiApp::start_video(const std::string& path, int w, int h, std::string& error) {
@@ -918,19 +920,22 @@ bool GuiApp::start_video(const std::string& path, int w, int h, std::string& err
   vo.fps = 30;
   vo.preset = "veryfast";
   vo.crop_to_even = true;
-  video_ = ui::VideoPipe::open(vo, error);
-  if (!video_) return false;
+  Error e;
+  video_ = ui::VideoPipe::open(vo, e);
+  if (!video_) {
+    error = e.message;
+    return false;
+  }
   notify("recording video to " + path + " (F9 stops)", 3.0);
   return true;
 }
 
 void GuiApp::stop_video() {
   if (!video_) return;
-  std::string e;
-  const bool ok = video_->close(e);
+  const Error e = video_->close();
   const std::string path = video_->path();
   video_.reset();
-  notify(ok ? "video written to " + path : e, 5.0);
+  notify(e.ok() ? "video written to " + path : e.message, 5.0);
 }
 
 void GuiApp::write_video_frame(int w, int h) {
@@ -942,10 +947,9 @@ void GuiApp::write_video_frame(int w, int h) {
   }
   pixels_.resize(static_cast<std::size_t>(w) * h * 3);
   ui::read_drawn_framebuffer_rgb(w, h, pixels_.data());
-  std::string e;
-  if (!video_->write(pixels_.data(), e)) {
+  if (const Error e = video_->write(pixels_.data())) {
     video_.reset();
-    notify("video stopped: " + e, 6.0);
+    notify("video stopped: " + e.message, 6.0);
   }
 }
 

@@ -105,22 +105,23 @@ EGLDisplay open_display(std::string& platform, std::string& error) {
 
 }  // namespace
 
-std::unique_ptr<EglContext> EglContext::create(std::string& error) {
-  error.clear();
+std::unique_ptr<EglContext> EglContext::create(Error& err) {
+  err.clear();
+  std::string error;  // open_display()'s message
   std::unique_ptr<EglContext> c(new EglContext);
   EGLDisplay dpy = open_display(c->platform_, error);
   if (dpy == EGL_NO_DISPLAY) {
-    error += kHint;
+    err = Error{error + kHint};
     return nullptr;
   }
   c->display_ = dpy;
   const char* ext = eglQueryString(dpy, EGL_EXTENSIONS);
   if (!has_ext(ext, "EGL_KHR_surfaceless_context")) {
-    error = std::string("EGL: the display lacks EGL_KHR_surfaceless_context") + kHint;
+    err = Error{std::string("EGL: the display lacks EGL_KHR_surfaceless_context") + kHint};
     return nullptr;
   }
   if (!eglBindAPI(EGL_OPENGL_API)) {
-    error = "EGL: eglBindAPI(EGL_OPENGL_API) failed: " + egl_error_name(eglGetError()) + kHint;
+    err = Error{"EGL: eglBindAPI(EGL_OPENGL_API) failed: " + egl_error_name(eglGetError()) + kHint};
     return nullptr;
   }
   // A config is needed unless EGL_KHR_no_config_context; ask for any desktop-GL capable one.
@@ -129,7 +130,7 @@ std::unique_ptr<EglContext> EglContext::create(std::string& error) {
     const EGLint attrs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
     EGLint n = 0;
     if (!eglChooseConfig(dpy, attrs, &cfg, 1, &n) || n < 1) {
-      error = "EGL: no config supports desktop OpenGL: " + egl_error_name(eglGetError()) + kHint;
+      err = Error{"EGL: no config supports desktop OpenGL: " + egl_error_name(eglGetError()) + kHint};
       return nullptr;
     }
   }
@@ -138,12 +139,12 @@ std::unique_ptr<EglContext> EglContext::create(std::string& error) {
       EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attrs);
   if (ctx == EGL_NO_CONTEXT) {
-    error = "EGL: cannot create an OpenGL 3.3 core context: " + egl_error_name(eglGetError()) + kHint;
+    err = Error{"EGL: cannot create an OpenGL 3.3 core context: " + egl_error_name(eglGetError()) + kHint};
     return nullptr;
   }
   c->context_ = ctx;
   if (!c->make_current()) {
-    error = "EGL: eglMakeCurrent without a surface failed: " + egl_error_name(eglGetError()) + kHint;
+    err = Error{"EGL: eglMakeCurrent without a surface failed: " + egl_error_name(eglGetError()) + kHint};
     return nullptr;
   }
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
@@ -176,15 +177,14 @@ void OffscreenTarget::destroy() {
   fbo_ = resolve_fbo_ = color_ = depth_ = resolve_color_ = 0;
 }
 
-bool OffscreenTarget::create(int width, int height, int samples, std::string& error) {
+Error OffscreenTarget::create(int width, int height, int samples) {
   destroy();
   GLint max_size = 0, max_samples = 0;
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (width < 1 || height < 1 || width > max_size || height > max_size) {
-    error = "offscreen framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
-            std::to_string(max_size);
-    return false;
+    return Error{"offscreen framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) +
+                 " is outside 1.." + std::to_string(max_size)};
   }
   w_ = width;
   h_ = height;
@@ -215,11 +215,10 @@ bool OffscreenTarget::create(int width, int height, int samples, std::string& er
   if (st != GL_FRAMEBUFFER_COMPLETE) {
     char b[64];
     std::snprintf(b, sizeof b, "offscreen framebuffer incomplete (status 0x%x)", unsigned(st));
-    error = b;
     destroy();
-    return false;
+    return Error{b};
   }
-  return true;
+  return {};
 }
 
 void OffscreenTarget::bind() {

@@ -2,6 +2,8 @@
 // surfaceless platform first, then an EGL device. Rendering goes into an OffscreenTarget (FBO).
 #pragma once
 
+#include "core/common/error.h"
+
 #include <memory>
 #include <string>
 
@@ -10,12 +12,13 @@ namespace derg::ui {
 class EglContext {
  public:
   // Creates the context and makes it current on this thread; null and a message naming the
-  // failing EGL step (and what to install) when EGL or GL 3.3 is unavailable.
-  static std::unique_ptr<EglContext> create(std::string& error);
+  // failing EGL step (and what to install) in `err` when EGL or GL 3.3 is unavailable.
+  static std::unique_ptr<EglContext> create(Error& err);
   ~EglContext();
   EglContext(const EglContext&) = delete;
   EglContext& operator=(const EglContext&) = delete;
-  // Makes the context current on the calling thread again; false if EGL refuses.
+  // Makes the context current on the calling thread again; false if EGL refuses (nothing more to
+  // say: docs/errors.md, rule 5).
   bool make_current();
   // "surfaceless" or "device", and the GL renderer string (e.g. "llvmpipe ...").
   const std::string& platform() const { return platform_; }
@@ -37,8 +40,9 @@ class OffscreenTarget {
   OffscreenTarget(const OffscreenTarget&) = delete;
   OffscreenTarget& operator=(const OffscreenTarget&) = delete;
   // (Re)creates buffers of width × height pixels with `samples` (0 or 1: no MSAA; clamped to the
-  // implementation's maximum). false + message if the framebuffer is incomplete.
-  bool create(int width, int height, int samples, std::string& error);
+  // implementation's maximum). An error if the size is out of range or the framebuffer is
+  // incomplete.
+  Error create(int width, int height, int samples);
   // Binds the framebuffer to draw into and sets the viewport.
   void bind();
   // Resolves (if multisampled) and reads the image as tightly packed RGB8, top row first.

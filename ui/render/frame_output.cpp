@@ -35,38 +35,37 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 FrameOutput::FrameOutput() : gl_(std::make_unique<Gl>()) {}
 
 FrameOutput::~FrameOutput() {
-  std::string ignored;
-  close(ignored);
+  (void)close();
   if (gl_ && gl_->ctx) gl_->ctx->make_current();
   gl_.reset();  // GL objects go before the context
 }
 
 const std::string& FrameOutput::gl_renderer() const { return gl_->ctx->renderer(); }
 
-std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const sim::SimConfig& cfg, std::string& error) {
-  error.clear();
+std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const sim::SimConfig& cfg, Error& err) {
+  err.clear();
   // Options.
   if (opt.width < 16 || opt.width > 8192 || opt.height < 16 || opt.height > 8192) {
-    error =
-        "frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) + " is outside 16..8192 pixels";
+    err = Error{"frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
+                " is outside 16..8192 pixels"};
     return nullptr;
   }
   if (!(opt.fps > 0.0 && opt.fps <= 240.0)) {
-    error = "fps = " + std::to_string(opt.fps) + " is outside (0, 240]";
+    err = Error{"fps = " + std::to_string(opt.fps) + " is outside (0, 240]"};
     return nullptr;
   }
   if (opt.frames_dir.empty() && opt.video_path.empty()) {
-    error = "frame output needs a frames directory or a video path";
+    err = Error{"frame output needs a frames directory or a video path"};
     return nullptr;
   }
   if (!opt.video_path.empty() && (opt.width % 2 || opt.height % 2)) {
-    error = "video frames must have an even width and height (yuv420p), got " + std::to_string(opt.width) + "x" +
-            std::to_string(opt.height);
+    err = Error{"video frames must have an even width and height (yuv420p), got " + std::to_string(opt.width) + "x" +
+                std::to_string(opt.height)};
     return nullptr;
   }
   std::string ffmpeg;
-  if (!opt.video_path.empty() && !VideoPipe::find_ffmpeg(opt.video_path, ffmpeg, error)) {
-    error += " (install ffmpeg, or write PNG frames only)";
+  if (!opt.video_path.empty() && (err = VideoPipe::find_ffmpeg(opt.video_path, ffmpeg))) {
+    err.message += " (install ffmpeg, or write PNG frames only)";
     return nullptr;
   }
 
@@ -80,7 +79,7 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
   if (!opt.frames_dir.empty()) {
     fs::create_directories(opt.frames_dir, ec);
     if (ec || !fs::is_directory(opt.frames_dir)) {
-      error = "cannot create the frames directory " + opt.frames_dir + (ec ? ": " + ec.message() : "");
+      err = Error{"cannot create the frames directory " + opt.frames_dir + (ec ? ": " + ec.message() : "")};
       return nullptr;
     }
   }
@@ -89,17 +88,17 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
     if (!parent.empty()) {
       fs::create_directories(parent, ec);
       if (ec || !fs::is_directory(parent)) {
-        error = "cannot create the directory of the video " + opt.video_path + (ec ? ": " + ec.message() : "");
+        err = Error{"cannot create the directory of the video " + opt.video_path + (ec ? ": " + ec.message() : "")};
         return nullptr;
       }
     }
   }
 
   // GL: headless context, offscreen target, renderer.
-  fo->gl_->ctx = EglContext::create(error);
+  fo->gl_->ctx = EglContext::create(err);
   if (!fo->gl_->ctx) return nullptr;
-  if (!fo->gl_->target.create(opt.width, opt.height, opt.samples, error)) return nullptr;
-  if (!fo->gl_->renderer.init(error)) return nullptr;
+  if ((err = fo->gl_->target.create(opt.width, opt.height, opt.samples))) return nullptr;
+  if ((err = fo->gl_->renderer.init())) return nullptr;
   fo->rgb_.resize(std::size_t(opt.width) * opt.height * 3);
 
   // Video: an ffmpeg child reading raw RGB frames on stdin.
@@ -110,19 +109,15 @@ std::unique_ptr<FrameOutput> FrameOutput::open(const FrameOptions& opt, const si
     vo.height = opt.height;
     vo.fps = opt.fps;
     vo.codec = opt.codec;
-    fo->video_ = VideoPipe::open(vo, error);
+    fo->video_ = VideoPipe::open(vo, err);
     if (!fo->video_) return nullptr;
     fo->codec_ = fo->video_->codec();
   }
   return fo;
 }
 
-bool FrameOutput::write(const sim::Simulation& sim, std::string& error) {
-  error.clear();
-  if (closed_) {
-    error = "frame output is closed";
-    return false;
-  }
+Error FrameOutput::write(const sim::Simulation& sim) {
+  if (closed_) return Error{"frame output is closed"};
   auto t = std::chrono::steady_clock::now();
   gl_->ctx->make_current();
   builder_.observe(scene::current_record(sim));
@@ -141,28 +136,29 @@ bool FrameOutput::write(const sim::Simulation& sim, std::string& error) {
   if (!opt_.frames_dir.empty()) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", frames_);
-    if (!write_png((fs::path(opt_.frames_dir) / name).string(), opt_.width, opt_.height, rgb_.data(), error))
-      return false;
+    if (Error e = write_png((fs::path(opt_.frames_dir) / name).string(), opt_.width, opt_.height, rgb_.data()))
+      return e;
   }
-  if (video_ && !video_->write(rgb_.data(), error)) {
-    video_.reset();
-    return false;
+  if (video_) {
+    if (Error e = video_->write(rgb_.data())) {
+      video_.reset();
+      return e;
+    }
   }
   timing_.output = ms_since(t1);
   ++frames_;
-  return true;
+  return {};
 }
 
-bool FrameOutput::close(std::string& error) {
-  error.clear();
-  if (closed_) return true;
+Error FrameOutput::close() {
+  if (closed_) return {};
   closed_ = true;
-  bool ok = true;
+  Error err;
   if (video_) {
-    ok = video_->close(error);
+    err = video_->close();
     video_.reset();
   }
-  return ok;
+  return err;
 }
 
 }  // namespace derg::ui

@@ -3,9 +3,9 @@
 // never buffered in memory).
 //
 //   FrameOptions fo; fo.frames_dir = "out/frames"; fo.video_path = "out/run.mp4";
-//   auto out = FrameOutput::open(fo, cfg, err);   // null + message if EGL or ffmpeg is missing
-//   every 1/fps s of simulated time: out->write(sim, err);
-//   out->close(err);                               // waits for ffmpeg, reports its failure
+//   auto out = FrameOutput::open(fo, cfg, err);   // null + err if EGL or ffmpeg is missing
+//   every 1/fps s of simulated time: Error e = out->write(sim);
+//   e = out->close();                              // waits for ffmpeg, reports its failure
 #pragma once
 
 #include "core/scene/camera.h"
@@ -35,19 +35,19 @@ struct FrameOptions {
 
 class FrameOutput {
  public:
-  // Creates the EGL context, the renderer and the outputs. Null and a message when EGL cannot
+  // Creates the EGL context, the renderer and the outputs. Null and `err` when EGL cannot
   // initialise, ffmpeg is not on PATH (only if video_path is set), a directory cannot be created
   // or an option is out of range.
-  static std::unique_ptr<FrameOutput> open(const FrameOptions& opt, const sim::SimConfig& cfg, std::string& error);
+  static std::unique_ptr<FrameOutput> open(const FrameOptions& opt, const sim::SimConfig& cfg, Error& err);
   ~FrameOutput();  // closes (ignoring errors) if close() was not called
   FrameOutput(const FrameOutput&) = delete;
   FrameOutput& operator=(const FrameOutput&) = delete;
 
   // Renders the simulation's current state (and adds it to the trails); writes the PNG and/or
-  // sends the frame to ffmpeg. false + message on a write error or when ffmpeg has exited.
-  bool write(const sim::Simulation& sim, std::string& error);
+  // sends the frame to ffmpeg. An error on a write error or when ffmpeg has exited.
+  Error write(const sim::Simulation& sim);
   // Finishes the video (waits for ffmpeg and checks its exit status). Idempotent.
-  bool close(std::string& error);
+  Error close();
 
   int frames_written() const { return frames_; }
   // The last rendered image, RGB8, rows top first (width × height × 3 bytes).

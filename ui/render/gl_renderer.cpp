@@ -917,9 +917,10 @@ struct GlRenderer::Impl {
 GlRenderer::GlRenderer() : impl_(std::make_unique<Impl>()) {}
 GlRenderer::~GlRenderer() = default;
 
-bool GlRenderer::init(std::string& error) {
-  error.clear();
-  return impl_->init(error);
+Error GlRenderer::init() {
+  std::string error;
+  if (!impl_->init(error)) return Error{error};
+  return {};
 }
 
 void GlRenderer::render(const scene::DrawList& list, const scene::Camera& cam, int width, int height) {

@@ -11,6 +11,7 @@
 // restored, so a GUI draws its own UI afterwards as usual.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/scene/camera.h"
 #include "core/scene/draw_list.h"
 
@@ -32,8 +33,8 @@ class GlRenderer {
   ~GlRenderer();
   GlRenderer(const GlRenderer&) = delete;
   GlRenderer& operator=(const GlRenderer&) = delete;
-  // Compiles shaders and builds meshes; a GL 3.3 context must be current. false + message on error.
-  bool init(std::string& error);
+  // Compiles shaders and builds meshes; a GL 3.3 context must be current.
+  Error init();
   // Clears and draws the list into the bound framebuffer of size width × height (pixels).
   void render(const scene::DrawList& list, const scene::Camera& cam, int width, int height);
   // Counters of the last render() (for the HUD and benchmarks).

@@ -8,10 +8,9 @@
 
 namespace derg::ui {
 
-bool write_png(const std::string& path, int width, int height, const unsigned char* rgb, std::string& error) {
+Error write_png(const std::string& path, int width, int height, const unsigned char* rgb) {
   if (width < 1 || height < 1 || !rgb) {
-    error = "PNG " + path + ": empty image";
-    return false;
+    return Error{"PNG " + path + ": empty image"};
   }
   // Fast settings (the defaults try every row filter at the highest level: ~5x slower for
   // rendered frames that compress about as well).
@@ -19,10 +18,9 @@ bool write_png(const std::string& path, int width, int height, const unsigned ch
   stbi_write_force_png_filter = 1;  // "sub": good for smooth shading and flat colour
   errno = 0;
   if (!stbi_write_png(path.c_str(), width, height, 3, rgb, width * 3)) {
-    error = "cannot write PNG " + path + (errno ? std::string(": ") + std::strerror(errno) : std::string());
-    return false;
+    return Error{"cannot write PNG " + path + (errno ? std::string(": ") + std::strerror(errno) : std::string())};
   }
-  return true;
+  return {};
 }
 
 }  // namespace derg::ui

@@ -67,26 +67,25 @@ bool find_in_path(const std::string& name, std::string& found) {
   return false;
 }
 
-bool VideoPipe::find_ffmpeg(const std::string& video_path, std::string& ffmpeg, std::string& error) {
-  if (find_in_path("ffmpeg", ffmpeg)) return true;
-  error = "video output " + video_path + " needs the ffmpeg program, which is not on PATH";
-  return false;
+Error VideoPipe::find_ffmpeg(const std::string& video_path, std::string& ffmpeg) {
+  if (find_in_path("ffmpeg", ffmpeg)) return {};
+  return Error{"video output " + video_path + " needs the ffmpeg program, which is not on PATH"};
 }
 
-std::unique_ptr<VideoPipe> VideoPipe::open(const VideoOptions& opt, std::string& error) {
-  error.clear();
+std::unique_ptr<VideoPipe> VideoPipe::open(const VideoOptions& opt, Error& err) {
+  err.clear();
   if (opt.width < 2 || opt.height < 2) {
-    error = "video: frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) + " is too small";
+    err = Error{"video: frame size " + std::to_string(opt.width) + "x" + std::to_string(opt.height) + " is too small"};
     return nullptr;
   }
   if (!opt.crop_to_even && (opt.width % 2 || opt.height % 2)) {
-    error = "video frames must have an even width and height (yuv420p), got " + std::to_string(opt.width) + "x" +
-            std::to_string(opt.height);
+    err = Error{"video frames must have an even width and height (yuv420p), got " + std::to_string(opt.width) + "x" +
+                std::to_string(opt.height)};
     return nullptr;
   }
   std::string ffmpeg;
-  if (!find_ffmpeg(opt.path, ffmpeg, error)) {
-    error += " (install ffmpeg)";
+  if ((err = find_ffmpeg(opt.path, ffmpeg))) {
+    err.message += " (install ffmpeg)";
     return nullptr;
   }
   std::unique_ptr<VideoPipe> v(new VideoPipe);
@@ -99,7 +98,7 @@ std::unique_ptr<VideoPipe> VideoPipe::open(const VideoOptions& opt, std::string&
   char tmpl[] = "/tmp/derg-ffmpeg-XXXXXX";
   const int fd = mkstemp(tmpl);
   if (fd < 0) {
-    error = std::string("cannot create a temporary file for ffmpeg's messages: ") + std::strerror(errno);
+    err = Error{std::string("cannot create a temporary file for ffmpeg's messages: ") + std::strerror(errno)};
     return nullptr;
   }
   ::close(fd);
@@ -125,47 +124,41 @@ std::unique_ptr<VideoPipe> VideoPipe::open(const VideoOptions& opt, std::string&
   }
   v->ffmpeg_ = popen(cmd.c_str(), "w");
   if (!v->ffmpeg_) {
-    error = std::string("cannot start ffmpeg: ") + std::strerror(errno);
+    err = Error{std::string("cannot start ffmpeg: ") + std::strerror(errno)};
     return nullptr;
   }
   return v;
 }
 
-VideoPipe::~VideoPipe() {
-  std::string ignored;
-  close(ignored);
-}
+VideoPipe::~VideoPipe() { (void)close(); }
 
-bool VideoPipe::write(const unsigned char* rgb, std::string& error) {
-  if (!ffmpeg_) {
-    error = "video " + opt_.path + " is closed";
-    return false;
-  }
+Error VideoPipe::write(const unsigned char* rgb) {
+  if (!ffmpeg_) return Error{"video " + opt_.path + " is closed"};
   const std::size_t size = static_cast<std::size_t>(opt_.width) * opt_.height * 3;
   if (std::fwrite(rgb, 1, size, ffmpeg_) != size || std::fflush(ffmpeg_) != 0) {
     const std::string why = std::strerror(errno);
     pclose(ffmpeg_);
     ffmpeg_ = nullptr;
     const std::string log = read_head(log_);
-    error = "ffmpeg stopped accepting frames for " + opt_.path + " (" + why + ")" +
-            (log.empty() ? std::string() : ": " + log);
-    close(error);  // removes the log, restores SIGPIPE; the error above stays
-    return false;
+    Error e{"ffmpeg stopped accepting frames for " + opt_.path + " (" + why + ")" +
+            (log.empty() ? std::string() : ": " + log)};
+    (void)close();  // removes the log, restores SIGPIPE (ffmpeg is reaped already: no error of its own)
+    return e;
   }
-  return true;
+  return {};
 }
 
-bool VideoPipe::close(std::string& error) {
-  bool ok = true;
+Error VideoPipe::close() {
+  Error err;
   if (ffmpeg_) {
     const int st = pclose(ffmpeg_);
     ffmpeg_ = nullptr;
     if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
       const std::string log = read_head(log_);
-      error = "ffmpeg failed to write " + opt_.path +
-              (st != -1 && WIFEXITED(st) ? " (exit status " + std::to_string(WEXITSTATUS(st)) + ")" : std::string()) +
-              (log.empty() ? std::string() : ": " + log);
-      ok = false;
+      err =
+          Error{"ffmpeg failed to write " + opt_.path +
+                (st != -1 && WIFEXITED(st) ? " (exit status " + std::to_string(WEXITSTATUS(st)) + ")" : std::string()) +
+                (log.empty() ? std::string() : ": " + log)};
     }
   }
   if (!log_.empty()) {
@@ -174,7 +167,7 @@ bool VideoPipe::close(std::string& error) {
     log_.clear();
   }
   restore_sigpipe();
-  return ok;
+  return err;
 }
 
 void VideoPipe::restore_sigpipe() {

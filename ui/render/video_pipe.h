@@ -4,10 +4,12 @@
 // error, not a killed process); close() restores the previous handler.
 //
 //   VideoOptions vo; vo.path = "run.mp4"; vo.width = 1280; vo.height = 720;
-//   auto v = VideoPipe::open(vo, err);   // null + message if ffmpeg is missing or cannot start
-//   v->write(rgb, err);                  // width × height × 3 bytes, rows top first
-//   v->close(err);                       // waits for ffmpeg, reports its failure with its messages
+//   auto v = VideoPipe::open(vo, err);   // null + err if ffmpeg is missing or cannot start
+//   Error e = v->write(rgb);             // width × height × 3 bytes, rows top first
+//   e = v->close();                      // waits for ffmpeg, reports its failure with its messages
 #pragma once
+
+#include "core/common/error.h"
 
 #include <cstdio>
 #include <memory>
@@ -27,21 +29,21 @@ struct VideoOptions {
 
 class VideoPipe {
  public:
-  // Starts ffmpeg. Null and a message when ffmpeg is not on PATH, the size is not usable or the
+  // Starts ffmpeg. Null and `err` when ffmpeg is not on PATH, the size is not usable or the
   // child cannot be started.
-  static std::unique_ptr<VideoPipe> open(const VideoOptions& opt, std::string& error);
-  // The ffmpeg program on PATH (`ffmpeg` = its path); false + "video output <path> needs the
-  // ffmpeg program, which is not on PATH".
-  static bool find_ffmpeg(const std::string& video_path, std::string& ffmpeg, std::string& error);
+  static std::unique_ptr<VideoPipe> open(const VideoOptions& opt, Error& err);
+  // The ffmpeg program on PATH (`ffmpeg` = its path), else the error "video output <path> needs
+  // the ffmpeg program, which is not on PATH".
+  static Error find_ffmpeg(const std::string& video_path, std::string& ffmpeg);
   ~VideoPipe();  // closes, ignoring errors, if close() was not called
   VideoPipe(const VideoPipe&) = delete;
   VideoPipe& operator=(const VideoPipe&) = delete;
 
-  // Sends one frame (width × height × 3 bytes). false + message when ffmpeg stopped reading
-  // (the pipe is then closed).
-  bool write(const unsigned char* rgb, std::string& error);
+  // Sends one frame (width × height × 3 bytes). An error when ffmpeg stopped reading (the pipe
+  // is then closed).
+  Error write(const unsigned char* rgb);
   // Waits for ffmpeg and checks its exit status. Idempotent.
-  bool close(std::string& error);
+  Error close();
 
   const std::string& path() const { return opt_.path; }
   const std::string& codec() const { return codec_; }  // the encoder in use
@@ -59,7 +61,8 @@ class VideoPipe {
   void* old_sigpipe_ = nullptr;  // struct sigaction
 };
 
-// True when an executable `name` is found in a directory of $PATH (its full path in `found`).
+// True when an executable `name` is found in a directory of $PATH (its full path in `found`); a
+// lookup with nothing to report but "not found" (docs/errors.md, rule 5).
 bool find_in_path(const std::string& name, std::string& found);
 
 }  // namespace derg::ui
