@@ -3,27 +3,32 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 namespace derg::scenario {
 
-std::string HistoryConfig::validate(double control_rate) const {
+Error HistoryConfig::validate(double control_rate) const {
   if (!(seconds > 0.0 && seconds <= 86400.0))
-    return "history.seconds: expected a span in (0, 86400] s, got " + std::to_string(seconds);
+    return Error{"history.seconds: expected a span in (0, 86400] s, got " + std::to_string(seconds)};
   if (!(rate >= 0.0 && rate <= control_rate))
-    return "history.rate: expected [0, " + std::to_string(control_rate) + "] Hz (0: the log rate), got " +
-           std::to_string(rate);
+    return Error{"history.rate: expected [0, " + std::to_string(control_rate) + "] Hz (0: the log rate), got " +
+                 std::to_string(rate)};
   if (max_bytes < (std::size_t{1} << 20))
-    return "history.max_bytes: expected at least 1 MiB, got " + std::to_string(max_bytes);
+    return Error{"history.max_bytes: expected at least 1 MiB, got " + std::to_string(max_bytes)};
   return {};
 }
 
+std::unique_ptr<History> History::create(const HistoryConfig& cfg, double control_rate, double log_rate, Error& err) {
+  err.clear();
+  if (!(control_rate > 0.0 && std::isfinite(control_rate))) err = Error{"history: control rate must be > 0 Hz"};
+  else if (Error e = cfg.validate(control_rate)) err = e;
+  else if (const double rate = cfg.rate > 0.0 ? cfg.rate : log_rate; !(rate > 0.0 && std::isfinite(rate)))
+    err = Error{"history: log rate must be > 0 Hz"};
+  if (!err.ok()) return nullptr;
+  return std::unique_ptr<History>(new History(cfg, control_rate, log_rate));
+}
+
 History::History(const HistoryConfig& cfg, double control_rate, double log_rate) : cfg_(cfg) {
-  if (!(control_rate > 0.0 && std::isfinite(control_rate)))
-    throw std::invalid_argument("history: control rate must be > 0 Hz");
-  if (const std::string e = cfg.validate(control_rate); !e.empty()) throw std::invalid_argument(e);
   const double rate = cfg.rate > 0.0 ? cfg.rate : log_rate;
-  if (!(rate > 0.0 && std::isfinite(rate))) throw std::invalid_argument("history: log rate must be > 0 Hz");
   control_rate_ = control_rate;
   // Whole control steps between entries, as the log's decimation (runner.cpp).
   every_ = static_cast<std::uint64_t>(std::max(1L, std::lround(control_rate / rate)));
@@ -76,14 +81,12 @@ void History::capture(const Session& s) {
   }
 }
 
-bool History::resume(std::size_t k, Session& s, std::string& error) {
-  if (k >= count_) {
-    error = "history: no entry " + std::to_string(k) + " (" + std::to_string(count_) + " kept)";
-    return false;
-  }
-  if (!s.restore(at(k), error)) return false;
+Error History::resume(std::size_t k, Session& s, std::string& warning) {
+  warning.clear();
+  if (k >= count_) return Error{"history: no entry " + std::to_string(k) + " (" + std::to_string(count_) + " kept)"};
+  if (Error e = s.restore(at(k), warning)) return e;
   count_ = k + 1;
-  return true;
+  return {};
 }
 
 std::size_t History::index_at(double t) const {

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,15 +24,15 @@ struct HistoryConfig {
   double rate = 0.0;                             // entries per simulated second, Hz; 0: the scenario's
                                                  // log_rate; valid [0, control_rate]
   std::size_t max_bytes = std::size_t{1} << 30;  // memory cap of the entries, bytes; valid ≥ 1 MiB
-  // Empty when valid, else a message naming the field.
-  std::string validate(double control_rate) const;
+  // An error naming the field when invalid.
+  Error validate(double control_rate) const;
 };
 
 class History {
  public:
   // control_rate: the session's control rate, Hz; log_rate: the scenario's (used when
-  // cfg.rate is 0). Throws std::invalid_argument naming the field when cfg is invalid.
-  History(const HistoryConfig& cfg, double control_rate, double log_rate);
+  // cfg.rate is 0). Null and `err` naming the field when they are invalid.
+  static std::unique_ptr<History> create(const HistoryConfig& cfg, double control_rate, double log_rate, Error& err);
 
   // After each Session::step(): takes a snapshot when the step count is a multiple of every().
   // Returns true when it did.
@@ -40,8 +41,9 @@ class History {
   // (time 0) or when the timeline is opened between two entries.
   void capture(const Session& s);
   // Restores entry k into the session and drops the newer entries (a future that will not be
-  // flown). false + `error` if the session refuses it (session.h), the history unchanged.
-  bool resume(std::size_t k, Session& s, std::string& error);
+  // flown). An error if the session refuses it (session.h), the history unchanged; `warning` as
+  // Session::restore's.
+  Error resume(std::size_t k, Session& s, std::string& warning);
   void clear();
 
   std::size_t size() const { return count_; }
@@ -61,6 +63,7 @@ class History {
   std::size_t bytes() const;
 
  private:
+  History(const HistoryConfig& cfg, double control_rate, double log_rate);  // valid arguments
   HistoryConfig cfg_;
   double control_rate_ = 500.0;
   std::uint64_t every_ = 10;

@@ -41,7 +41,7 @@ void read_vehicle(const Cur& c, model::CrazyflieParams& p) {
   c.opt("motor_tau", p.motor_tau, closed(0.0, 0.2));
   c.opt("body_radius", p.body_radius, open_closed(0.0, 1.0));
   c.opt("gravity", p.gravity, open_closed(0.0, 100.0));
-  if (const std::string e = p.validate(); !e.empty()) c.fail("invalid vehicle parameters: " + e);
+  if (const Error e = p.validate()) c.fail("invalid vehicle parameters: " + e.message);
 }
 
 void read_controller(const Cur& c, control::LeeGains& g) {
@@ -53,7 +53,7 @@ void read_controller(const Cur& c, control::LeeGains& g) {
   c.opt("kR", g.kR, open_closed(0.0, 1.0));
   c.opt("kw", g.kw, open_closed(0.0, 1.0));
   c.opt("yaw", g.yaw, closed(-100.0, 100.0));
-  if (const std::string e = g.validate(); !e.empty()) c.fail("invalid controller gains: " + e);
+  if (const Error e = g.validate()) c.fail("invalid controller gains: " + e.message);
 }
 
 void read_governor(const Cur& c, governor::GovernorConfig& g, bool& use_governor) {
@@ -125,7 +125,7 @@ Origin origin_of(const Cur& c) {
 }
 
 [[noreturn]] void fail_origin(const Origin& o, const std::string& msg) {
-  LoadError e;
+  Error e;
   e.file = o.file;
   e.line = o.line;
   e.column = o.column;
@@ -269,17 +269,17 @@ struct Loader {
                      [](const TargetCommand& a, const TargetCommand& b) { return a.t < b.t; });
 
     // Backstops: the simulation's and the governor's own validation, on the same error type.
-    if (const std::string e = cfg.validate(); !e.empty()) fail_sim(e);
-    std::string gerr;
+    if (const Error e = cfg.validate()) fail_sim(e.message);
+    Error gerr;
     governor::ModelPtr m = governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains,
                                                 cfg.agent_radius, gerr, 1.0 / cfg.control_rate);
     if (!m) {
-      if (gerr.empty()) gerr = "the governor rejected the configuration";
+      if (gerr.ok()) gerr.message = "the governor rejected the configuration";
       const Cur g{&file, find_node(doc, "governor"), "governor"};
-      g.fail("invalid governor configuration: " + gerr);
+      g.fail("invalid governor configuration: " + gerr.message);
     }
-    if (const std::string e = cfg.validate_first_contact(*m); !e.empty()) fail_sim(e);
-    if (const std::string e = cfg.validate_start(); !e.empty()) fail_sim(e);
+    if (const Error e = cfg.validate_first_contact(*m)) fail_sim(e.message);
+    if (const Error e = cfg.validate_start()) fail_sim(e.message);
   }
 
   void read_room(const Cur& c) {
@@ -343,7 +343,7 @@ struct Loader {
     } catch (LoadFailure& f) {
       // A missing file is reported at the scenario's field that names it.
       if (f.err.line == 0 && f.err.field == "crazyflies.file") {
-        LoadError e = f.err;
+        Error e = f.err;
         const YAML::Mark m = pc.node.Mark();
         e.message = "cannot open crazyflies file '" + p.string() + "' (missing or unreadable)";
         e.file = file;
@@ -536,14 +536,14 @@ struct Loader {
 
 }  // namespace
 
-Scenario load(std::string_view text, const std::string& name, const std::string& base_dir, LoadError& err) {
+Scenario load(std::string_view text, const std::string& name, const std::string& base_dir, Error& err) {
   err.clear();
   Loader l;
   l.file = name;
   l.base_dir = base_dir;
   try {
     if (text.size() > (64u << 20)) {
-      LoadError e;
+      Error e;
       e.file = name;
       e.message = "scenario text is larger than 64 MiB";
       throw LoadFailure{e};
@@ -569,7 +569,7 @@ Scenario load(std::string_view text, const std::string& name, const std::string&
 
 }  // namespace detail
 
-Scenario load_scenario(const std::string& path, LoadError& err) {
+Scenario load_scenario(const std::string& path, Error& err) {
   err.clear();
   std::string text;
   try {
@@ -583,12 +583,12 @@ Scenario load_scenario(const std::string& path, LoadError& err) {
   return detail::load(text, path, dir, err);
 }
 
-Scenario load_scenario_from_string(std::string_view text, const std::string& name, LoadError& err,
+Scenario load_scenario_from_string(std::string_view text, const std::string& name, Error& err,
                                    const std::string& base_dir) {
   return detail::load(text, name, base_dir, err);
 }
 
-Scenario load_default_scenario(LoadError& err) {
+Scenario load_default_scenario(Error& err) {
   return detail::load(default_scenario_text(), kDefaultScenarioName, {}, err);
 }
 

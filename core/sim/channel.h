@@ -109,10 +109,10 @@ class RadioChannel final : public Channel {
   const ChannelConfig& config() const { return cfg_; }
   int delay_steps() const { return delay_steps_; }
   // Messages in flight, inboxes and memory, for Simulation::save() / restore() (snapshot.h). A
-  // restore counts as a delivery (deliveries() grows: the inboxes changed). false + `error` when
-  // the snapshot is of another agent count or delay, the channel unchanged.
+  // restore counts as a delivery (deliveries() grows: the inboxes changed). An error when the
+  // snapshot is of another agent count or delay, the channel unchanged.
   void save(ChannelSnapshot& out) const;
-  bool restore(const ChannelSnapshot& s, std::string& error);
+  Error restore(const ChannelSnapshot& s);
 
  private:
   // Delivers the messages sent at sent_step (initial: the current ones) for the updates at

@@ -5,7 +5,7 @@
 
 namespace derg::sim {
 
-std::string SimConfig::validate() const {
+Error SimConfig::validate() const {
   std::ostringstream os;
   auto fail = [&](const std::string& s) {
     if (os.tellp() > 0) os << "; ";
@@ -18,7 +18,7 @@ std::string SimConfig::validate() const {
       fail(m.str());
     }
   };
-  if (const std::string e = world.room.validate(); !e.empty()) fail(e);
+  if (const Error e = world.room.validate()) fail(e.message);
   for (std::size_t k = 0; k < world.cylinders.size(); ++k) {
     const auto& c = world.cylinders[k];
     if (!std::isfinite(c.x) || !std::isfinite(c.y) || !(c.radius > 0.0) || !std::isfinite(c.radius))
@@ -45,14 +45,14 @@ std::string SimConfig::validate() const {
   range("stall.time", stall.time, 0.0, 3600.0, true);
   range("stall.progress", stall.progress, 0.0, 1.0, true);
   range("stall.away", stall.away, 0.0, 10.0, true);
-  if (const std::string e = gains.validate(); !e.empty()) fail("controller: " + e);
+  if (const Error e = gains.validate()) fail("controller: " + e.message);
   if (agents.empty()) fail("there must be at least one agent");
   if (agents.size() > 100000) fail("at most 100000 agents are supported");
   for (std::size_t i = 0; i < agents.size(); ++i) {
     const AgentSetup& a = agents[i];
     const std::string who = "agent " + std::to_string(i) + (a.name.empty() ? "" : " (" + a.name + ")");
-    if (const std::string e = a.params.validate(); !e.empty()) {
-      fail(who + ": " + e);
+    if (const Error e = a.params.validate()) {
+      fail(who + ": " + e.message);
       continue;
     }
     if (!a.p0.allFinite() || !std::isfinite(a.yaw0)) {
@@ -88,10 +88,10 @@ std::string SimConfig::validate() const {
       }
     }
   }
-  return os.str();
+  return Error{os.str()};
 }
 
-std::string SimConfig::validate_start() const {
+Error SimConfig::validate_start() const {
   std::ostringstream os;
   auto fail = [&](const std::string& m) {
     if (os.tellp() > 0) os << "; ";
@@ -131,10 +131,10 @@ std::string SimConfig::validate_start() const {
       ++reported;
     }
   }
-  return os.str();
+  return Error{os.str()};
 }
 
-std::string SimConfig::validate_first_contact(const governor::Model& m) const {
+Error SimConfig::validate_first_contact(const governor::Model& m) const {
   if (!(channel.range < 1e8)) return {};  // unlimited: every neighbour is in range
   const double Ts = 1.0 / control_rate;
   const double least = least_range(m, channel, Ts);
@@ -143,7 +143,7 @@ std::string SimConfig::validate_first_contact(const governor::Model& m) const {
   os << "channel.range = " << channel.range << " m cannot hear a neighbour before it can act: it must be ≥ " << least
      << " m (for channel.loss = " << channel.loss << ", channel.delay = " << channel.delay
      << " s and these governor settings)";
-  return os.str();
+  return Error{os.str()};
 }
 
 }  // namespace derg::sim

@@ -26,9 +26,11 @@ struct Offscreen {
   gui::GuiApp app;
   std::string err;
   bool start(const std::string& scenario) {
-    ctx = ui::EglContext::create(err);
-    if (!ctx) return false;
-    if (!fb.create(kW, kH, 0, err)) return false;
+    Error e;
+    ctx = ui::EglContext::create(e);
+    if (!e) e = fb.create(kW, kH, 0);
+    err = e.message;
+    if (e) return false;
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;

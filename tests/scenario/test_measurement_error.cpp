@@ -17,7 +17,7 @@ using namespace derg;
 namespace {
 
 scenario::Scenario load(const std::string& text) {
-  scenario::LoadError err;
+  Error err;
   scenario::Scenario sc = scenario::load_scenario_from_string(text, "measurement_error", err);
   EXPECT_TRUE(err.message.empty()) << err.message;
   return sc;
@@ -157,7 +157,7 @@ TEST(MeasurementError, AdversarialErrorBetweenTwoDronesNeedsTheMargin) {
 
 // A bound the thrust budget or the own set cannot absorb is refused, naming the fields.
 TEST(MeasurementError, BoundsTheMarginsCannotCoverAreRefused) {
-  scenario::LoadError err;
+  Error err;
   scenario::load_scenario_from_string(
       "version: 1\nname: x\nagents:\n  - {name: a, position: [0, 0, 1]}\n"
       "governor: {error_position: 0.1, error_velocity: 1.0}\n",

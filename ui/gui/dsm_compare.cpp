@@ -13,7 +13,9 @@ DsmCompare::DsmCompare(const scenario::Scenario& sc, scenario::Session& main) : 
     copy.sim = main.sim().config();
     copy.sim.governor.dsm = static_cast<governor::DsmType>(k);
     auto& s = copies_[static_cast<std::size_t>(k)];
-    s = std::make_unique<scenario::Session>(copy);
+    Error err;
+    s = scenario::Session::create(copy, {}, err);
+    if (!s) throw std::invalid_argument(err.message);
     if (!main.script_on()) s->set_script(false);
   }
   reset();
@@ -38,9 +40,9 @@ void DsmCompare::reset() {
 
 void DsmCompare::command(const scenario::TargetCommand& c) {
   if (c.kind == scenario::CommandKind::Governor && c.setting == scenario::governor_setting_index("dsm")) return;
-  std::string err;
+  // A copy's refusal is not reported: the main session's result is what the operator sees.
   for (int k = 0; k < kViews; ++k)
-    if (k != main_view_) copies_[static_cast<std::size_t>(k)]->command(c, err);
+    if (k != main_view_) (void)copies_[static_cast<std::size_t>(k)]->command(c);
 }
 
 void DsmCompare::set_script(bool on) {

@@ -116,8 +116,8 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
 
   // The shared 3-D renderer.
   renderer_ = std::make_unique<ui::GlRenderer>();
-  if (!renderer_->init(error)) {
-    error = "3-D renderer: " + error;
+  if (const Error e = renderer_->init()) {
+    error = "3-D renderer: " + e.message;
     return false;
   }
 
@@ -129,14 +129,17 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   }
   if (!mapping.empty()) {
     teleop::GamepadMapping m;
-    std::string e;
-    if (teleop::load_gamepad_mapping(mapping, m, e)) operator_.set_mapping(m);
-    else notify(e + " (built-in gamepad mapping used)", 6.0);
+    if (const Error e = teleop::load_gamepad_mapping(mapping, m))
+      notify(e.message + " (built-in gamepad mapping used)", 6.0);
+    else operator_.set_mapping(m);
   }
 
   // Event script (test hook).
   if (!opt_.script.empty()) {
-    if (!teleop::load_event_script(opt_.script, script_, error)) return false;
+    if (const Error e = teleop::load_event_script(opt_.script, script_)) {
+      error = e.message;
+      return false;
+    }
     have_script_ = true;
   }
 
@@ -170,17 +173,16 @@ void GuiApp::shutdown() {
 }
 
 bool GuiApp::open_scenario(const std::string& path, std::string& error) {
-  scenario::LoadError le;
+  Error le;
   scenario::Scenario sc = path.empty() ? scenario::load_default_scenario(le) : scenario::load_scenario(path, le);
   if (!le.ok()) {
     error = le.str();
     return false;
   }
-  std::unique_ptr<scenario::Session> s;
-  try {
-    s = std::make_unique<scenario::Session>(sc);
-  } catch (const std::exception& e) {
-    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + e.what();
+  Error serr;
+  std::unique_ptr<scenario::Session> s = scenario::Session::create(sc, {}, serr);
+  if (!s) {
+    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + serr.message;
     return false;
   }
   // The script stays off across a load: the new recording starts with `0,script,off`.
@@ -272,10 +274,12 @@ void GuiApp::select(std::vector<int> agents) {
 
 bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
   scenario::InputRecorder rec;
-  if (!rec.open(path, error)) return false;
+  Error e = rec.open(path);
   for (const auto& c : session_->recorded())
-    if (!rec.record(c, error)) return false;
-  return rec.close(error);
+    if (!e) e = rec.record(c);
+  if (!e) e = rec.close();
+  error = e.message;
+  return e.ok();
 }
 
 bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
@@ -323,7 +327,7 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
   }
   if (!replaced) out << "\n" << gov.str();
   // Check that what is written loads.
-  scenario::LoadError le;
+  Error le;
   scenario::load_scenario_from_string(out.str(), path, le,
                                       std::filesystem::path(scenario_path_).parent_path().string());
   if (!le.ok()) {
@@ -562,10 +566,9 @@ void GuiApp::set_target(int agent, const Vec3& r) {
 
 bool GuiApp::command(scenario::TargetCommand c) {
   if (!resume_from_shown()) return false;  // a command given while the past is shown resumes from it
-  std::string e;
-  if (!session_->command(c, e)) {
+  if (const Error e = session_->command(c)) {
     if (c.kind != scenario::CommandKind::Target) {
-      notify(e, 6.0);
+      notify(e.message, 6.0);
     }
     return false;
   }
@@ -909,7 +912,9 @@ bool GuiApp::screenshot(const std::string& path, std::string& error) {
   }
   pixels_.resize(static_cast<std::size_t>(fs_.fb_w) * fs_.fb_h * 3);
   ui::read_drawn_framebuffer_rgb(fs_.fb_w, fs_.fb_h, pixels_.data());
-  return ui::write_png(path, fs_.fb_w, fs_.fb_h, pixels_.data(), error);
+  const Error e = ui::write_png(path, fs_.fb_w, fs_.fb_h, pixels_.data());
+  error = e.message;
+  return e.ok();
 }
 
 bool GuiApp::start_video(const std::string& path, int w, int h, std::string& error) {
@@ -927,19 +932,22 @@ bool GuiApp::start_video(const std::string& path, int w, int h, std::string& err
   vo.fps = 30;
   vo.preset = "veryfast";
   vo.crop_to_even = true;
-  video_ = ui::VideoPipe::open(vo, error);
-  if (!video_) return false;
+  Error e;
+  video_ = ui::VideoPipe::open(vo, e);
+  if (!video_) {
+    error = e.message;
+    return false;
+  }
   notify("recording video to " + path + " (F9 stops)", 3.0);
   return true;
 }
 
 void GuiApp::stop_video() {
   if (!video_) return;
-  std::string e;
-  const bool ok = video_->close(e);
+  const Error e = video_->close();
   const std::string path = video_->path();
   video_.reset();
-  notify(ok ? "video written to " + path : e, 5.0);
+  notify(e.ok() ? "video written to " + path : e.message, 5.0);
 }
 
 void GuiApp::write_video_frame(int w, int h) {
@@ -951,10 +959,9 @@ void GuiApp::write_video_frame(int w, int h) {
   }
   pixels_.resize(static_cast<std::size_t>(w) * h * 3);
   ui::read_drawn_framebuffer_rgb(w, h, pixels_.data());
-  std::string e;
-  if (!video_->write(pixels_.data(), e)) {
+  if (const Error e = video_->write(pixels_.data())) {
     video_.reset();
-    notify("video stopped: " + e, 6.0);
+    notify("video stopped: " + e.message, 6.0);
   }
 }
 

@@ -16,11 +16,8 @@ const sim::Simulation& GuiApp::shown() const { return timeline_->view(simulation
 void GuiApp::timeline_reset() {
   scenario::HistoryConfig cfg;
   cfg.seconds = ui_.settings.history_seconds;
-  try {
-    timeline_->reset(*session_, cfg, scenario_.outputs.log_rate);
-  } catch (const std::invalid_argument& e) {
-    notify(std::string("timeline: ") + e.what(), 6.0);
-  }
+  if (const Error e = timeline_->reset(*session_, cfg, scenario_.outputs.log_rate))
+    notify("timeline: " + e.message, 6.0);
 }
 
 void GuiApp::shown_changed() {
@@ -64,8 +61,8 @@ bool GuiApp::resume_from_shown() {
   const bool at_present = timeline_->shown() + 1 == h->size();
   const double t = h->time(timeline_->shown());
   std::string e;
-  if (!timeline_->resume(*session_, e)) {
-    notify("cannot resume: " + e, 6.0);
+  if (const Error err = timeline_->resume(*session_, e)) {
+    notify("cannot resume: " + err.message, 6.0);
     return false;
   }
   if (!e.empty()) notify(e, 6.0);  // restored, but the recorder file could not be cut
