@@ -113,9 +113,9 @@ int cmd_gui(int argc, char** argv) {
     }
   }
   opt.lesson = lesson - 1;
-  std::string error;
-  const int rc = gui::run_window(opt, win, error);
-  if (!error.empty()) std::fprintf(stderr, "derg gui: %s\n", error.c_str());
+  Error err;
+  const int rc = gui::run_window(opt, win, err);
+  if (err) std::fprintf(stderr, "derg gui: %s\n", err.message.c_str());
   return rc;
 }
 

@@ -232,7 +232,7 @@ Error Session::restore(const SessionSnapshot& s, std::string& warning) {
   const std::size_t n = acc_.per_agent.size();
   if (s.acc.per_agent.size() != n || s.settle.size() != n || s.prev_r.size() != n) {
     return Error{"snapshot of " + std::to_string(s.acc.per_agent.size()) + " agents does not fit a session of " +
-            std::to_string(n)};
+                 std::to_string(n)};
   }
   // The commands recorded up to the snapshot must still be this session's: a snapshot taken in a
   // future that a restore to an earlier instant left has commands the session no longer holds.
@@ -242,7 +242,7 @@ Error Session::restore(const SessionSnapshot& s, std::string& warning) {
   };
   if (s.recorded > recorded_.size() || (s.recorded > 0 && !same(recorded_[s.recorded - 1], s.last_recorded))) {
     return Error{"snapshot at t = " + std::to_string(s.time()) +
-            " s is not on this session's timeline (its recorded commands were discarded)"};
+                 " s is not on this session's timeline (its recorded commands were discarded)"};
   }
   if (rec_ && s.recorder == rec_ && s.recorder_lines > rec_->count()) {
     return Error{"snapshot at t = " + std::to_string(s.time()) + " s has more recorder lines than the recorder"};

@@ -93,8 +93,8 @@ Error RadioChannel::restore(const ChannelSnapshot& s) {
   if (s.agents != static_cast<int>(n) || s.sent.size() != slots * n || s.inbox_start.size() != n + 1 ||
       s.held_start.size() != n + 1 || s.mem_start.size() != n + 1) {
     return Error{"channel snapshot of " + std::to_string(s.agents) + " agents and " +
-            std::to_string(n > 0 ? s.sent.size() / n : 0) + " ring slots does not fit a channel of " +
-            std::to_string(n) + " agents and " + std::to_string(slots) + " slots"};
+                 std::to_string(n > 0 ? s.sent.size() / n : 0) + " ring slots does not fit a channel of " +
+                 std::to_string(n) + " agents and " + std::to_string(slots) + " slots"};
   }
   for (std::size_t k = 0; k < s.inbox_code.size(); ++k) {
     const std::int64_t c = s.inbox_code[k];
@@ -121,7 +121,9 @@ Error RadioChannel::restore(const ChannelSnapshot& s) {
       const std::int64_t c = s.inbox_code[k];
       const auto held_index = static_cast<std::size_t>(-c - 1);
       if (c < 0 && held_index >= held.size()) {
-        return Error{"channel snapshot: inbox entry " + std::to_string(k) + " points past its receiver's copies"};  // (only a hand-made snapshot gets here; the channel is then partly restored)
+        return Error{
+            "channel snapshot: inbox entry " + std::to_string(k) +
+            " points past its receiver's copies"};  // (only a hand-made snapshot gets here; the channel is then partly restored)
       }
       box.push_back(c >= 0 ? &sent_[static_cast<std::size_t>(c) / n][static_cast<std::size_t>(c) % n]
                            : &held[held_index]);
@@ -165,7 +167,8 @@ Error Simulation::restore(const SimSnapshot& s) {
   const std::size_t slots = static_cast<std::size_t>(channel_.delay_steps()) + 2;
   if (s.states.size() != n || s.targets.size() != n || s.gov.size() != n || s.record.agents.size() != n ||
       s.floor_cleared.size() != n || s.stall_target.size() != n || !s.model) {
-    return Error{"snapshot of " + std::to_string(s.states.size()) + " agents does not fit a simulation of " + std::to_string(n)};
+    return Error{"snapshot of " + std::to_string(s.states.size()) + " agents does not fit a simulation of " +
+                 std::to_string(n)};
   }
   if (s.channel.agents != static_cast<int>(n) || s.channel.sent.size() != slots * n) {
     return Error{"snapshot of another channel (delay or agent count) than this simulation's"};

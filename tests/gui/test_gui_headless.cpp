@@ -46,7 +46,9 @@ struct Offscreen {
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;
-    return app.init(o, err);
+    e = app.init(o);
+    err = e.message;
+    return !e;
   }
   gui::FrameResult frame(teleop::InputEvents ev) {
     ev.dt = 1.0 / 60.0;
@@ -176,8 +178,7 @@ TEST(GuiHeadless, KeysPauseStepAndToggleTheGovernor) {
   EXPECT_NEAR(d.z(), 0.0, 1e-12);
   // Inputs recorded with the sim time replay through the scenario's input format.
   const auto p = (std::filesystem::temp_directory_path() / "derg_gui_inputs.csv").string();
-  std::string err;
-  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
+  ASSERT_EQ(o.app.save_inputs(p).message, "");
   Error le;
   const auto back = scenario::read_inputs(p, 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
@@ -239,7 +240,7 @@ TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
   ASSERT_EQ(o.app.simulation().set_governor_config(g).message, "");
   const std::string out = (std::filesystem::temp_directory_path() / "derg_gui_saved.yaml").string();
   std::string err;
-  ASSERT_TRUE(o.app.save_scenario(out, err)) << err;
+  ASSERT_EQ(o.app.save_scenario(out).message, "");
   Error le;
   const scenario::Scenario sc = scenario::load_scenario(out, le);
   ASSERT_TRUE(le.ok()) << le.str();
@@ -269,8 +270,7 @@ void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, co
                              const std::function<void(const sim::Simulation&)>& check, bool& compared,
                              std::size_t& n_read) {
   const auto p = (std::filesystem::temp_directory_path() / file).string();
-  std::string err;
-  ASSERT_TRUE(app.save_inputs(p, err)) << err;
+  ASSERT_EQ(app.save_inputs(p).message, "");
   Error le;
   scenario::Scenario sc = scenario::load_scenario(scen, le);
   ASSERT_TRUE(le.ok()) << le.str();
@@ -453,7 +453,6 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   std::unique_ptr<ui::EglContext> ctx;
   ui::OffscreenTarget fb;
   gui::GuiApp app;
-  std::string err;
   Error e;
   ctx = ui::EglContext::create(e);
   ASSERT_TRUE(ctx) << e.message;
@@ -461,7 +460,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   gui::GuiOptions opt;
   opt.persist = false;
   opt.lesson = 3;
-  ASSERT_TRUE(app.init(opt, err)) << err;
+  ASSERT_EQ(app.init(opt).message, "");
   ASSERT_NE(app.dsm_compare(), nullptr);
   const gui::DsmCompare& c = *app.dsm_compare();
   for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<int>(c.dsm(k)), k);
@@ -537,7 +536,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
     EXPECT_GT(n, 3000) << "view " << k << " looks empty";
   }
   // Another lesson ends the comparison and gives the side panels back.
-  ASSERT_TRUE(app.open_lesson(0, err)) << err;
+  ASSERT_EQ(app.open_lesson(0).message, "");
   EXPECT_EQ(app.dsm_compare(), nullptr);
   EXPECT_TRUE(app.settings().show_controls);
   frame({});

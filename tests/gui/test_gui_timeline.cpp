@@ -34,7 +34,9 @@ struct Offscreen {
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;
-    return app.init(o, err);
+    e = app.init(o);
+    err = e.message;
+    return !e;
   }
   gui::FrameResult frame(teleop::InputEvents ev) {
     ev.dt = 1.0 / 60.0;

@@ -1,24 +1,24 @@
 #include "ui/gui/dsm_compare.h"
 
-#include <stdexcept>
-
 namespace derg::gui {
 
-DsmCompare::DsmCompare(const scenario::Scenario& sc, scenario::Session& main) : main_(&main) {
-  main_view_ = static_cast<int>(main.sim().config().governor.dsm);
+std::unique_ptr<DsmCompare> DsmCompare::create(const scenario::Scenario& sc, scenario::Session& main, Error& err) {
+  err.clear();
+  std::unique_ptr<DsmCompare> c(new DsmCompare(main));
+  c->main_view_ = static_cast<int>(main.sim().config().governor.dsm);
   for (int k = 0; k < kViews; ++k) {
-    dsm_[static_cast<std::size_t>(k)] = static_cast<governor::DsmType>(k);
-    if (k == main_view_) continue;
+    c->dsm_[static_cast<std::size_t>(k)] = static_cast<governor::DsmType>(k);
+    if (k == c->main_view_) continue;
     scenario::Scenario copy = sc;
     copy.sim = main.sim().config();
     copy.sim.governor.dsm = static_cast<governor::DsmType>(k);
-    auto& s = copies_[static_cast<std::size_t>(k)];
-    Error err;
+    auto& s = c->copies_[static_cast<std::size_t>(k)];
     s = scenario::Session::create(copy, {}, err);
-    if (!s) throw std::invalid_argument(err.message);
+    if (!s) return nullptr;
     if (!main.script_on()) s->set_script(false);
   }
-  reset();
+  c->reset();
+  return c;
 }
 
 sim::Simulation& DsmCompare::sim(int k) {

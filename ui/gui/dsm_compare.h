@@ -25,9 +25,8 @@ class DsmCompare {
   static constexpr int kViews = 3;  // one view per DSM type, in DsmType order
 
   // Copies of `sc` (with main's present configuration and script gate) with the DSM types
-  // other than main's (main is owned by the caller). Throws std::invalid_argument (from the
-  // simulation) if a copy cannot be built.
-  DsmCompare(const scenario::Scenario& sc, scenario::Session& main);
+  // other than main's (main is owned by the caller). Null and `err` if a copy cannot be built.
+  static std::unique_ptr<DsmCompare> create(const scenario::Scenario& sc, scenario::Session& main, Error& err);
 
   // The simulation of view k (0 = the caller's). Views are ordered by DSM type.
   sim::Simulation& sim(int k);
@@ -53,6 +52,7 @@ class DsmCompare {
   double tolerance = 0.05;           // m
 
  private:
+  explicit DsmCompare(scenario::Session& main) : main_(&main) {}
   struct Track {
     std::vector<Vec3> r;            // targets at the latest change
     double t_change = 0.0;          // s

@@ -103,10 +103,11 @@ bool display_available() {
   return true;
 }
 
-int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::string& error) {
+int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& err) {
+  err.clear();
   glfwSetErrorCallback(on_error);
   if (!glfwInit()) {
-    error = "cannot initialise GLFW (no display?): " + g_glfw_error;
+    err = Error{"cannot initialise GLFW (no display?): " + g_glfw_error};
     return 1;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -117,7 +118,7 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
   glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
   GLFWwindow* w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
   if (!w) {
-    error = "cannot open a window with OpenGL 3.3: " + g_glfw_error;
+    err = Error{"cannot open a window with OpenGL 3.3: " + g_glfw_error};
     glfwTerminate();
     return 1;
   }
@@ -133,7 +134,7 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
       glfwWindowHint(GLFW_SAMPLES, 0);
       w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
       if (!w) {
-        error = "cannot open a window with OpenGL 3.3: " + g_glfw_error;
+        err = Error{"cannot open a window with OpenGL 3.3: " + g_glfw_error};
         glfwTerminate();
         return 1;
       }
@@ -150,7 +151,7 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, std::stri
   int code = 0;
   {
     GuiApp app;
-    if (!app.init(app_opt, error)) {
+    if ((err = app.init(app_opt))) {
       glfwDestroyWindow(w);
       glfwTerminate();
       return 1;

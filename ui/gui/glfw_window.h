@@ -22,7 +22,7 @@ struct WindowOptions {
 bool display_available();
 
 // Opens the window, runs the app until it quits or the window closes. Returns the exit code;
-// `error` is set when the window or the app could not start (exit code 1).
-int run_window(const GuiOptions& app_opt, const WindowOptions& win, std::string& error);
+// `err` is set when the window or the app could not start (exit code 1).
+int run_window(const GuiOptions& app_opt, const WindowOptions& win, Error& err);
 
 }  // namespace derg::gui

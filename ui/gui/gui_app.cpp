@@ -49,7 +49,7 @@ std::string GuiApp::config_path(const char* file) const {
   return dir.empty() ? std::string() : dir + "/" + file;
 }
 
-bool GuiApp::init(const GuiOptions& opt, std::string& error) {
+Error GuiApp::init(const GuiOptions& opt) {
   opt_ = opt;
   const double ui = std::clamp(opt_.ui_scale, 0.5, 4.0);
 
@@ -60,8 +60,7 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
 
   // Settings first: they choose layers, panels, speed and the gamepad mapping.
   if (opt_.persist) {
-    std::string e;
-    if (!ui_.settings.load(config_path("gui.yaml"), e)) notify(e + " (defaults used)", 6.0);
+    if (const Error e = ui_.settings.load(config_path("gui.yaml"))) notify(e.message + " (defaults used)", 6.0);
     ini_path_ = config_path("imgui.ini");
     if (!ini_path_.empty()) {
       std::error_code ec;
@@ -109,16 +108,14 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
   style.ScaleAllSizes(static_cast<float>(ui));
   io.FontGlobalScale = static_cast<float>(ui);
   if (!ImGui_ImplOpenGL3_Init("#version 330")) {
-    error = "the ImGui OpenGL3 backend failed to initialise (needs OpenGL 3.3)";
-    return false;
+    return Error{"the ImGui OpenGL3 backend failed to initialise (needs OpenGL 3.3)"};
   }
   imgui_backend_ = true;
 
   // The shared 3-D renderer.
   renderer_ = std::make_unique<ui::GlRenderer>();
   if (const Error e = renderer_->init()) {
-    error = "3-D renderer: " + e.message;
-    return false;
+    return Error{"3-D renderer: " + e.message};
   }
 
   // Gamepad mapping: command line, settings, assets/gamepad.yaml, built-in defaults.
@@ -136,23 +133,21 @@ bool GuiApp::init(const GuiOptions& opt, std::string& error) {
 
   // Event script (test hook).
   if (!opt_.script.empty()) {
-    if (const Error e = teleop::load_event_script(opt_.script, script_)) {
-      error = e.message;
-      return false;
-    }
+    if (Error e = teleop::load_event_script(opt_.script, script_)) return e;
     have_script_ = true;
   }
 
   // Scenario.
-  if (!open_scenario(opt_.scenario, error)) return false;
-  if (opt_.lesson >= 0 && !open_lesson(opt_.lesson, error)) return false;
+  if (Error e = open_scenario(opt_.scenario)) return e;
+  if (opt_.lesson >= 0)
+    if (Error e = open_lesson(opt_.lesson)) return e;
   std::snprintf(ui_.path_buf, sizeof ui_.path_buf, "%s",
                 opt_.scenario.empty() ? "scenario.yaml" : opt_.scenario.c_str());
   std::snprintf(ui_.inputs_buf, sizeof ui_.inputs_buf, "inputs.csv");
   std::snprintf(ui_.shot_buf, sizeof ui_.shot_buf, "derg-screenshot.png");
   std::snprintf(ui_.video_buf, sizeof ui_.video_buf, "derg-video.mp4");
   last_frame_time_ = std::chrono::steady_clock::now();
-  return true;
+  return {};
 }
 
 void GuiApp::shutdown() {
@@ -162,9 +157,8 @@ void GuiApp::shutdown() {
     ui_.settings.cam_yaw = camera_.yaw;
     ui_.settings.cam_pitch = camera_.pitch;
     ui_.settings.cam_distance = camera_.distance;
-    std::string e;
     const std::string p = config_path("gui.yaml");
-    if (!p.empty()) ui_.settings.save(p, e);
+    if (!p.empty()) (void)ui_.settings.save(p);  // at shutdown: nowhere left to show a failure
     if (imgui_ && !ini_path_.empty()) {
       ImGui::SetCurrentContext(imgui_);
       ImGui::SaveIniSettingsToDisk(ini_path_.c_str());
@@ -172,18 +166,16 @@ void GuiApp::shutdown() {
   }
 }
 
-bool GuiApp::open_scenario(const std::string& path, std::string& error) {
+Error GuiApp::open_scenario(const std::string& path) {
   Error le;
   scenario::Scenario sc = path.empty() ? scenario::load_default_scenario(le) : scenario::load_scenario(path, le);
   if (!le.ok()) {
-    error = le.str();
-    return false;
+    return Error{le.str()};
   }
   Error serr;
   std::unique_ptr<scenario::Session> s = scenario::Session::create(sc, {}, serr);
   if (!s) {
-    error = (path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + serr.message;
-    return false;
+    return Error{(path.empty() ? std::string(scenario::kDefaultScenarioName) : path) + ": " + serr.message};
   }
   // The script stays off across a load: the new recording starts with `0,script,off`.
   const bool script_on = !session_ || session_->script_on();
@@ -196,40 +188,35 @@ bool GuiApp::open_scenario(const std::string& path, std::string& error) {
   ui_.lesson_text.clear();
   if (!path.empty()) ui_.settings.last_scenario = path;
   after_load();
-  return true;
+  return {};
 }
 
-bool GuiApp::open_lesson(int index, std::string& error) {
+Error GuiApp::open_lesson(int index) {
   const auto& ls = lessons();
   if (index < 0 || index >= static_cast<int>(ls.size())) {
-    error = "no lesson " + std::to_string(index);
-    return false;
+    return Error{"no lesson " + std::to_string(index)};
   }
   const std::string file =
       *ls[index].file ? find_asset(std::string("scenarios/lessons/") + ls[index].file) : std::string();
   if (*ls[index].file && file.empty()) {
-    error = std::string("lesson scenario assets/scenarios/lessons/") + ls[index].file + " not found";
-    return false;
+    return Error{std::string("lesson scenario assets/scenarios/lessons/") + ls[index].file + " not found"};
   }
-  if (!open_scenario(file, error)) return false;
+  if (Error e = open_scenario(file)) return e;
   lesson_ = index;
   ui_.lesson_text = ls[index].text;
   ui_.settings.show_lesson = true;
   if (ls[index].governor_off) set_governor(simulation().config().governor, false);
   if (ls[index].compare_dsm) {
-    try {
-      dsm_compare_ = std::make_unique<DsmCompare>(scenario_, *session_);
-    } catch (const std::exception& e) {
-      error = std::string("DSM comparison: ") + e.what();
-      return false;
-    }
+    Error e;
+    dsm_compare_ = DsmCompare::create(scenario_, *session_, e);
+    if (!dsm_compare_) return Error{"DSM comparison: " + e.message};
     // The three views need the window: the side panels are hidden while the lesson is open.
     panels_before_compare_ = {ui_.settings.show_controls, ui_.settings.show_safety, ui_.settings.show_plots,
                               ui_.settings.show_phase};
     ui_.settings.show_controls = ui_.settings.show_safety = ui_.settings.show_plots = ui_.settings.show_phase = false;
     camera_framed_ = false;
   }
-  return true;
+  return {};
 }
 
 void GuiApp::end_compare() {
@@ -272,17 +259,16 @@ void GuiApp::select(std::vector<int> agents) {
   ui_.selection = std::move(agents);
 }
 
-bool GuiApp::save_inputs(const std::string& path, std::string& error) const {
+Error GuiApp::save_inputs(const std::string& path) const {
   scenario::InputRecorder rec;
   Error e = rec.open(path);
   for (const auto& c : session_->recorded())
     if (!e) e = rec.record(c);
   if (!e) e = rec.close();
-  error = e.message;
-  return e.ok();
+  return e;
 }
 
-bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
+Error GuiApp::save_scenario(const std::string& path) const {
   // The scenario is written as its source text with the governor section replaced by every
   // governor setting in force (the GUI's choices included), at full precision.
   std::string text;
@@ -291,8 +277,7 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
   } else {
     std::ifstream f(scenario_path_);
     if (!f) {
-      error = scenario_path_ + ": cannot read the scenario to save it";
-      return false;
+      return Error{scenario_path_ + ": cannot read the scenario to save it"};
     }
     std::stringstream ss;
     ss << f.rdbuf();
@@ -331,16 +316,15 @@ bool GuiApp::save_scenario(const std::string& path, std::string& error) const {
   scenario::load_scenario_from_string(out.str(), path, le,
                                       std::filesystem::path(scenario_path_).parent_path().string());
   if (!le.ok()) {
-    error = "the saved scenario would not load: " + le.str();
-    return false;
+    return Error{"the saved scenario would not load: " + le.str()};
   }
   std::ofstream f(path);
   if (!f) {
-    error = path + ": cannot write the scenario";
-    return false;
+    return Error{path + ": cannot write the scenario"};
   }
   f << out.str();
-  return static_cast<bool>(f);
+  if (!f) return Error{path + ": writing the scenario failed"};
+  return {};
 }
 
 const ImDrawData* GuiApp::draw_data() const {
@@ -490,9 +474,8 @@ void GuiApp::global_keys(const InputEvents& ev) {
   if (ev.pressed(kKeyF9)) {
     if (video_) stop_video();
     else {
-      std::string e;
-      if (!start_video(ui_.video_buf, fs_.fb_w, fs_.fb_h, e)) {
-        notify(e, 5.0);
+      if (const Error e = start_video(ui_.video_buf, fs_.fb_w, fs_.fb_h)) {
+        notify(e.message, 5.0);
       }
     }
   }
@@ -822,8 +805,8 @@ void GuiApp::build_scene(int w, int h) {
   }
 }
 
-bool GuiApp::ensure_view_targets(int w, int h, std::string& error) {
-  if (view_fbo_[0] && view_w_ == w && view_h_ == h) return true;
+Error GuiApp::ensure_view_targets(int w, int h) {
+  if (view_fbo_[0] && view_w_ == w && view_h_ == h) return {};
   release_view_targets();
   glGenFramebuffers(3, view_fbo_.data());
   glGenTextures(3, view_tex_.data());
@@ -843,16 +826,15 @@ bool GuiApp::ensure_view_targets(int w, int h, std::string& error) {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
                               view_depth_[static_cast<std::size_t>(k)]);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-      error = "the view framebuffer is incomplete";
       release_view_targets();
-      return false;
+      return Error{"the view framebuffer is incomplete"};
     }
   }
   glBindTexture(GL_TEXTURE_2D, 0);
   glBindRenderbuffer(GL_RENDERBUFFER, 0);
   view_w_ = w;
   view_h_ = h;
-  return true;
+  return {};
 }
 
 void GuiApp::release_view_targets() {
@@ -874,9 +856,8 @@ void GuiApp::render_scene(int w, int h) {
   const int vw = std::max(1, w / DsmCompare::kViews);
   GLint dst = 0;
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
-  std::string e;
-  if (!ensure_view_targets(vw, h, e)) {
-    notify("DSM comparison views: " + e + " (one view shown)", 6.0);
+  if (const Error e = ensure_view_targets(vw, h)) {
+    notify("DSM comparison views: " + e.message + " (one view shown)", 6.0);
     glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
     renderer_->render(list_, camera_, w, h);
     return;
@@ -905,23 +886,19 @@ void GuiApp::render_scene(int w, int h) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
-bool GuiApp::screenshot(const std::string& path, std::string& error) {
+Error GuiApp::screenshot(const std::string& path) {
   if (fs_.fb_w <= 0 || fs_.fb_h <= 0) {
-    error = "nothing drawn yet";
-    return false;
+    return Error{"nothing drawn yet"};
   }
   pixels_.resize(static_cast<std::size_t>(fs_.fb_w) * fs_.fb_h * 3);
   ui::read_drawn_framebuffer_rgb(fs_.fb_w, fs_.fb_h, pixels_.data());
-  const Error e = ui::write_png(path, fs_.fb_w, fs_.fb_h, pixels_.data());
-  error = e.message;
-  return e.ok();
+  return ui::write_png(path, fs_.fb_w, fs_.fb_h, pixels_.data());
 }
 
-bool GuiApp::start_video(const std::string& path, int w, int h, std::string& error) {
-  if (video_) return true;
+Error GuiApp::start_video(const std::string& path, int w, int h) {
+  if (video_) return {};
   if (w <= 0 || h <= 0) {
-    error = "video: no frame size yet";
-    return false;
+    return Error{"video: no frame size yet"};
   }
   // Raw RGB frames go to an ffmpeg child through a pipe (ui/render/video_pipe.h); nothing is
   // buffered here. An odd window size is cropped to even (yuv420p).
@@ -934,12 +911,9 @@ bool GuiApp::start_video(const std::string& path, int w, int h, std::string& err
   vo.crop_to_even = true;
   Error e;
   video_ = ui::VideoPipe::open(vo, e);
-  if (!video_) {
-    error = e.message;
-    return false;
-  }
+  if (!video_) return e;
   notify("recording video to " + path + " (F9 stops)", 3.0);
-  return true;
+  return {};
 }
 
 void GuiApp::stop_video() {
@@ -1025,15 +999,13 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
 
   // Captures of the finished frame.
   for (const std::string& p : pending_shots_) {
-    std::string e;
-    if (!screenshot(p, e)) {
-      notify(e, 6.0);
+    if (const Error e = screenshot(p)) {
+      notify(e.message, 6.0);
       res.exit_code = 1;
     }
   }
   pending_shots_.clear();
   if (!fs_.screenshot_request.empty()) {
-    std::string e;
     std::string path = fs_.screenshot_request;
     if (path == "derg-screenshot.png") {
       char buf[64];
@@ -1041,7 +1013,8 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
       std::strftime(buf, sizeof buf, "derg-%Y%m%d-%H%M%S.png", std::localtime(&now));
       path = buf;
     }
-    notify(screenshot(path, e) ? "screenshot saved to " + path : e, 4.0);
+    const Error e = screenshot(path);
+    notify(e ? e.message : "screenshot saved to " + path, 4.0);
     fs_.screenshot_request.clear();
   }
   write_video_frame(fb_w, fb_h);

@@ -91,17 +91,17 @@ class GuiApp {
 
   // Creates the ImGui context, the OpenGL3 ImGui backend and the 3-D renderer (a GL 3.3 context
   // must be current) and loads the scenario. false + message on error.
-  bool init(const GuiOptions& opt, std::string& error);
+  Error init(const GuiOptions& opt);
   // One frame into the bound framebuffer (fb_w × fb_h px).
   FrameResult frame(const teleop::InputEvents& ev, int fb_w, int fb_h);
   // Saves settings and imgui.ini, stops any video, releases GL objects (context still current).
   void shutdown();
 
   // [SECTION] operations, also used by the tests and the menu
-  bool open_scenario(const std::string& path, std::string& error);  // empty: embedded default
-  bool open_lesson(int index, std::string& error);
-  bool save_scenario(const std::string& path, std::string& error) const;
-  bool save_inputs(const std::string& path, std::string& error) const;
+  Error open_scenario(const std::string& path);  // empty: embedded default
+  Error open_lesson(int index);
+  Error save_scenario(const std::string& path) const;
+  Error save_inputs(const std::string& path) const;
   void reset();
   void set_target(int agent, const Vec3& r);  // what teleop calls: sets and records
   // Applies one operator command now (its t is replaced by the sim time) and records it:
@@ -116,7 +116,7 @@ class GuiApp {
   void take_off_all();
   void land_all();
   void emergency_stop();
-  bool screenshot(const std::string& path, std::string& error);  // of the last drawn frame
+  Error screenshot(const std::string& path);  // of the last drawn frame
 
   // [SECTION] state for tests and the window adapter
   sim::Simulation& simulation() { return session_->sim(); }
@@ -170,7 +170,7 @@ class GuiApp {
   const teleop::MouseTeleop& mouse() const { return mouse_; }
   int lesson() const { return lesson_; }  // open lesson, −1: none
   bool recording() const { return video_ != nullptr; }
-  bool start_video(const std::string& path, int w, int h, std::string& error);
+  Error start_video(const std::string& path, int w, int h);
   void stop_video();
   void set_camera_preset(int which, int w, int h);
   void notify(std::string text, double seconds);  // the status bar's notice for `seconds` s
@@ -197,9 +197,9 @@ class GuiApp {
   void after_load();
   // drawing
   void build_scene(int w, int h);
-  void render_scene(int w, int h);                             // the 3-D view(s) into the bound framebuffer
-  void end_compare();                                          // leaves the DSM comparison, panels as before
-  bool ensure_view_targets(int w, int h, std::string& error);  // the comparison's view textures
+  void render_scene(int w, int h);          // the 3-D view(s) into the bound framebuffer
+  void end_compare();                       // leaves the DSM comparison, panels as before
+  Error ensure_view_targets(int w, int h);  // the comparison's view textures
   void release_view_targets();
   void draw_panels(int w, int h);
   void write_video_frame(int w, int h);

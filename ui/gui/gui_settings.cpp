@@ -22,13 +22,12 @@ void get(const YAML::Node& n, const char* key, T& v) {
 }
 }  // namespace
 
-bool Settings::load(const std::string& path, std::string& error) {
-  if (!std::filesystem::exists(path)) return true;
+Error Settings::load(const std::string& path) {
+  if (!std::filesystem::exists(path)) return {};
   try {
     const YAML::Node y = YAML::LoadFile(path);
     if (!y.IsMap()) {
-      error = path + ": expected a map of settings";
-      return false;
+      return Error{path + ": expected a map of settings"};
     }
     if (const YAML::Node l = y["layers"]) {
       get(l, "room", layers.room);
@@ -61,8 +60,7 @@ bool Settings::load(const std::string& path, std::string& error) {
     get(y, "last_scenario", last_scenario);
     get(y, "gamepad_mapping", gamepad_mapping);
   } catch (const YAML::Exception& e) {
-    error = path + ":" + std::to_string(e.mark.line + 1) + ": bad settings file: " + e.msg;
-    return false;
+    return Error{path + ":" + std::to_string(e.mark.line + 1) + ": bad settings file: " + e.msg};
   }
   // Out-of-range values from an edited file are brought back into range.
   speed = std::clamp(speed, 1.0 / 16.0, 16.0);
@@ -72,10 +70,10 @@ bool Settings::load(const std::string& path, std::string& error) {
   field_resolution = std::clamp(field_resolution, 3, 25);
   cam_pitch = std::clamp(cam_pitch, -1.5, 1.5);
   cam_distance = std::clamp(cam_distance, 0.0, 200.0);
-  return true;
+  return {};
 }
 
-bool Settings::save(const std::string& path, std::string& error) const {
+Error Settings::save(const std::string& path) const {
   YAML::Emitter e;
   e << YAML::Comment("derg GUI settings (rewritten on exit)");
   e << YAML::BeginMap;
@@ -114,8 +112,7 @@ bool Settings::save(const std::string& path, std::string& error) const {
   std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
   std::ofstream f(path);
   if (!f) {
-    error = path + ": cannot write the settings file";
-    return false;
+    return Error{path + ": cannot write the settings file"};
   }
   f << e.c_str() << "\n";
   return static_cast<bool>(f);

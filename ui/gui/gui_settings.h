@@ -37,8 +37,8 @@ struct Settings {
   std::string gamepad_mapping;  // mapping file chosen by the user (empty: assets/gamepad.yaml)
 
   // Reads `path` (missing file: defaults, true). false + message if it is malformed.
-  bool load(const std::string& path, std::string& error);
-  bool save(const std::string& path, std::string& error) const;
+  Error load(const std::string& path);
+  Error save(const std::string& path) const;
 };
 
 // $XDG_CONFIG_HOME/derg, else $HOME/.config/derg, else "" (created on save).

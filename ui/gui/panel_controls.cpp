@@ -133,21 +133,20 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
   if (ImGui::CollapsingHeader("Files")) {
     ImGui::InputText("scenario", ui.path_buf, sizeof ui.path_buf);
     if (ImGui::Button("Open")) {
-      std::string e;
-      a.notify(a.open_scenario(ui.path_buf, e) ? std::string("opened ") + ui.path_buf : e, 6.0);
+      const Error e = a.open_scenario(ui.path_buf);
+      a.notify(e ? e.message : std::string("opened ") + ui.path_buf, 6.0);
     }
     ImGui::SameLine();
     if (ImGui::Button("Save")) {
-      std::string e;
-      a.notify(a.save_scenario(ui.path_buf, e) ? std::string("saved ") + ui.path_buf : e, 6.0);
+      const Error e = a.save_scenario(ui.path_buf);
+      a.notify(e ? e.message : std::string("saved ") + ui.path_buf, 6.0);
     }
     ImGui::InputText("inputs", ui.inputs_buf, sizeof ui.inputs_buf);
     if (ImGui::Button("Save recorded inputs")) {
-      std::string e;
-      a.notify(a.save_inputs(ui.inputs_buf, e)
-                   ? std::to_string(a.recorded_inputs().size()) + " commands saved to " + ui.inputs_buf +
-                         " (replay: derg run SCENARIO --inputs " + ui.inputs_buf + ")"
-                   : e,
+      const Error e = a.save_inputs(ui.inputs_buf);
+      a.notify(e ? e.message
+                 : std::to_string(a.recorded_inputs().size()) + " commands saved to " + ui.inputs_buf +
+                       " (replay: derg run SCENARIO --inputs " + ui.inputs_buf + ")",
                8.0);
     }
     ImGui::SameLine();
@@ -157,8 +156,7 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
     if (ImGui::Button(a.recording() ? "Stop video (F9)" : "Start video (F9)")) {
       if (a.recording()) a.stop_video();
       else {
-        std::string e;
-        if (!a.start_video(ui.video_buf, f.fb_w, f.fb_h, e)) a.notify(e, 6.0);
+        if (const Error e = a.start_video(ui.video_buf, f.fb_w, f.fb_h)) a.notify(e.message, 6.0);
       }
     }
   }

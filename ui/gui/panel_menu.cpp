@@ -20,15 +20,13 @@ void menu(GuiApp& a, UiState& ui, FrameState& f) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open default scenario")) {
-      std::string e;
-      if (!a.open_scenario("", e)) a.notify(e, 6.0);
+      if (const Error e = a.open_scenario("")) a.notify(e.message, 6.0);
     }
     if (ImGui::MenuItem("Screenshot", "Ctrl+P")) f.screenshot_request = ui.shot_buf;
     if (ImGui::MenuItem(a.recording() ? "Stop video" : "Start video", "F9")) {
       if (a.recording()) a.stop_video();
       else {
-        std::string e;
-        if (!a.start_video(ui.video_buf, f.fb_w, f.fb_h, e)) a.notify(e, 6.0);
+        if (const Error e = a.start_video(ui.video_buf, f.fb_w, f.fb_h)) a.notify(e.message, 6.0);
       }
     }
     ImGui::Separator();
@@ -39,8 +37,7 @@ void menu(GuiApp& a, UiState& ui, FrameState& f) {
     const auto& ls = lessons();
     for (int i = 0; i < static_cast<int>(ls.size()); ++i) {
       if (ImGui::MenuItem(ls[static_cast<std::size_t>(i)].title, nullptr, a.lesson() == i)) {
-        std::string e;
-        if (!a.open_lesson(i, e)) a.notify(e, 5.0);
+        if (const Error e = a.open_lesson(i)) a.notify(e.message, 5.0);
       }
     }
     ImGui::EndMenu();
