@@ -55,9 +55,8 @@ void BM_SnapshotRestore(benchmark::State& state) {
   auto s = flying_swarm(static_cast<int>(state.range(0)));
   sim::SimSnapshot snap;
   s->save(snap);
-  std::string err;
   for (auto _ : state) {
-    if (!s->restore(snap, err)) state.SkipWithError(err.c_str());
+    if (const Error e = s->restore(snap)) state.SkipWithError(e.message.c_str());
     benchmark::DoNotOptimize(s->step_count());
   }
 }

@@ -87,21 +87,19 @@ void RadioChannel::save(ChannelSnapshot& o) const {
   o.last_initial = last_initial_;
 }
 
-bool RadioChannel::restore(const ChannelSnapshot& s, std::string& error) {
+Error RadioChannel::restore(const ChannelSnapshot& s) {
   const std::size_t slots = sent_.size();
   const std::size_t n = slots > 0 ? sent_[0].size() : 0;
   if (s.agents != static_cast<int>(n) || s.sent.size() != slots * n || s.inbox_start.size() != n + 1 ||
       s.held_start.size() != n + 1 || s.mem_start.size() != n + 1) {
-    error = "channel snapshot of " + std::to_string(s.agents) + " agents and " +
-            std::to_string(n > 0 ? s.sent.size() / n : 0) + " ring slots does not fit a channel of " +
-            std::to_string(n) + " agents and " + std::to_string(slots) + " slots";
-    return false;
+    return Error{"channel snapshot of " + std::to_string(s.agents) + " agents and " +
+                 std::to_string(n > 0 ? s.sent.size() / n : 0) + " ring slots does not fit a channel of " +
+                 std::to_string(n) + " agents and " + std::to_string(slots) + " slots"};
   }
   for (std::size_t k = 0; k < s.inbox_code.size(); ++k) {
     const std::int64_t c = s.inbox_code[k];
     if (c >= static_cast<std::int64_t>(slots * n) || (c < 0 && static_cast<std::size_t>(-c - 1) >= s.held.size())) {
-      error = "channel snapshot: inbox entry " + std::to_string(k) + " points nowhere";
-      return false;
+      return Error{"channel snapshot: inbox entry " + std::to_string(k) + " points nowhere"};
     }
   }
   for (std::size_t sl = 0; sl < slots; ++sl)
@@ -123,8 +121,9 @@ bool RadioChannel::restore(const ChannelSnapshot& s, std::string& error) {
       const std::int64_t c = s.inbox_code[k];
       const auto held_index = static_cast<std::size_t>(-c - 1);
       if (c < 0 && held_index >= held.size()) {
-        error = "channel snapshot: inbox entry " + std::to_string(k) + " points past its receiver's copies";
-        return false;  // (only a hand-made snapshot gets here; the channel is then partly restored)
+        return Error{
+            "channel snapshot: inbox entry " + std::to_string(k) +
+            " points past its receiver's copies"};  // (only a hand-made snapshot gets here; the channel is then partly restored)
       }
       box.push_back(c >= 0 ? &sent_[static_cast<std::size_t>(c) / n][static_cast<std::size_t>(c) % n]
                            : &held[held_index]);
@@ -135,7 +134,7 @@ bool RadioChannel::restore(const ChannelSnapshot& s, std::string& error) {
   last_initial_ = s.last_initial;
   ++deliveries_;                               // the inboxes changed
   pos_list_.radius = ref_list_.radius = -1.0;  // caches: rebuilt at their next use
-  return true;
+  return {};
 }
 
 void Simulation::save(SimSnapshot& o) const {
@@ -163,20 +162,18 @@ void Simulation::save(SimSnapshot& o) const {
   channel_.save(o.channel);
 }
 
-bool Simulation::restore(const SimSnapshot& s, std::string& error) {
+Error Simulation::restore(const SimSnapshot& s) {
   const std::size_t n = states_.size();
   const std::size_t slots = static_cast<std::size_t>(channel_.delay_steps()) + 2;
   if (s.states.size() != n || s.targets.size() != n || s.gov.size() != n || s.record.agents.size() != n ||
       s.floor_cleared.size() != n || s.stall_target.size() != n || !s.model) {
-    error =
-        "snapshot of " + std::to_string(s.states.size()) + " agents does not fit a simulation of " + std::to_string(n);
-    return false;
+    return Error{"snapshot of " + std::to_string(s.states.size()) + " agents does not fit a simulation of " +
+                 std::to_string(n)};
   }
   if (s.channel.agents != static_cast<int>(n) || s.channel.sent.size() != slots * n) {
-    error = "snapshot of another channel (delay or agent count) than this simulation's";
-    return false;
+    return Error{"snapshot of another channel (delay or agent count) than this simulation's"};
   }
-  if (!channel_.restore(s.channel, error)) return false;
+  if (Error e = channel_.restore(s.channel)) return e;
   step_count_ = s.step_count;
   cfg_.governor = s.governor;
   gov_model_ = s.model;
@@ -194,7 +191,7 @@ bool Simulation::restore(const SimSnapshot& s, std::string& error) {
   record_ = s.record;
   violations_total_ = s.violations_total;
   pos_list_.radius = -1.0;  // cache: rebuilt at its next use
-  return true;
+  return {};
 }
 
 }  // namespace derg::sim

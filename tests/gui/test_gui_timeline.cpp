@@ -26,13 +26,17 @@ struct Offscreen {
   gui::GuiApp app;
   std::string err;
   bool start(const std::string& scenario) {
-    ctx = ui::EglContext::create(err);
-    if (!ctx) return false;
-    if (!fb.create(kW, kH, 0, err)) return false;
+    Error e;
+    ctx = ui::EglContext::create(e);
+    if (!e) e = fb.create(kW, kH, 0);
+    err = e.message;
+    if (e) return false;
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;
-    return app.init(o, err);
+    e = app.init(o);
+    err = e.message;
+    return !e;
   }
   gui::FrameResult frame(teleop::InputEvents ev) {
     ev.dt = 1.0 / 60.0;

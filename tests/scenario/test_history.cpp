@@ -38,7 +38,7 @@ targets:
 )";
 
 Scenario load() {
-  LoadError le;
+  Error le;
   Scenario sc = load_scenario_from_string(kScenario, "history.yaml", le);
   EXPECT_TRUE(le.ok()) << le.str();
   sc.sim.channel.loss = 0.25;  // the channel's memory and kept copies are part of the state
@@ -52,31 +52,29 @@ constexpr std::uint64_t kSteps = 1200;  // 2.4 s
 
 // The operator of the flight finally flown: commands before step k.
 void operate(Session& s, std::uint64_t k) {
-  std::string err;
-  auto ok = [&](bool b) { ASSERT_TRUE(b) << err; };
-  if (k == 100) ok(s.command(TargetCommand{0.0, 2, Vec3(0.2, -0.7, 1.3)}, err));
-  if (k == 350) ok(s.command(governor_command(0.0, governor_setting_index("dsm"), 1.0), err));
+  auto ok = [&](const Error& e) { ASSERT_EQ(e.message, ""); };
+  if (k == 100) ok(s.command(TargetCommand{0.0, 2, Vec3(0.2, -0.7, 1.3)}));
+  if (k == 350) ok(s.command(governor_command(0.0, governor_setting_index("dsm"), 1.0)));
   if (k == 420) s.set_script(false);
-  if (k == 505) ok(s.command(TargetCommand{0.0, 3, Vec3(0.1, 0.8, 1.1)}, err));
-  if (k == 600) ok(s.command(agent_command(0.0, CommandKind::Land, 1), err));
+  if (k == 505) ok(s.command(TargetCommand{0.0, 3, Vec3(0.1, 0.8, 1.1)}));
+  if (k == 600) ok(s.command(agent_command(0.0, CommandKind::Land, 1)));
   if (k == 700) s.set_script(true);
-  if (k == 903) ok(s.command(governor_command(0.0, governor_setting_index("kappa"), 0.7), err));
-  if (k == 1000) ok(s.command(agent_command(0.0, CommandKind::Arm, 1), err));
-  if (k == 1001) ok(s.command(TargetCommand{0.0, 1, Vec3(0.5, 0.5, 1.0)}, err));
+  if (k == 903) ok(s.command(governor_command(0.0, governor_setting_index("kappa"), 0.7)));
+  if (k == 1000) ok(s.command(agent_command(0.0, CommandKind::Arm, 1)));
+  if (k == 1001) ok(s.command(TargetCommand{0.0, 1, Vec3(0.5, 0.5, 1.0)}));
 }
 
 // Another operator: the future that is scrubbed away.
 void operate_otherwise(Session& s, std::uint64_t k) {
-  std::string err;
   if (k % 37 == 0) {
-    ASSERT_TRUE(s.command(TargetCommand{0.0, static_cast<int>(k % 4), Vec3(0.0, 0.0, 1.8)}, err));
+    ASSERT_EQ(s.command(TargetCommand{0.0, static_cast<int>(k % 4), Vec3(0.0, 0.0, 1.8)}).message, "");
   }
   if (k == 640) {
-    ASSERT_TRUE(s.command(agent_command(0.0, CommandKind::EmergencyStop, 2), err));
+    ASSERT_EQ(s.command(agent_command(0.0, CommandKind::EmergencyStop, 2)).message, "");
   }
   if (k == 700) s.set_script(false);
   if (k == 720) {
-    ASSERT_TRUE(s.command(governor_command(0.0, governor_setting_index("enabled"), 0.0), err));
+    ASSERT_EQ(s.command(governor_command(0.0, governor_setting_index("enabled"), 0.0)).message, "");
   }
 }
 
@@ -111,8 +109,7 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
   // A: flown straight through, recording.
   Session a(sc);
   InputRecorder rec_a;
-  std::string err;
-  ASSERT_TRUE(rec_a.open(dir.file("a.csv"), err)) << err;
+  ASSERT_EQ(rec_a.open(dir.file("a.csv")).message, "");
   a.set_recorder(&rec_a);
   std::vector<std::vector<unsigned char>> flown(kSteps);
   for (std::uint64_t k = 0; k < kSteps; ++k) {
@@ -120,15 +117,18 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
     a.step();
     flown[k] = test::record_bytes(a.sim().record());
   }
-  ASSERT_TRUE(rec_a.close(err)) << err;
+  ASSERT_EQ(rec_a.close().message, "");
 
   // B: the same operator to T0 = 1.0 s, another one up to T1 = 1.9 s (paused there), then back
   // to T0 through the history and the first operator again to the end.
   Session b(sc);
   InputRecorder rec_b;
-  ASSERT_TRUE(rec_b.open(dir.file("b.csv"), err)) << err;
+  ASSERT_EQ(rec_b.open(dir.file("b.csv")).message, "");
   b.set_recorder(&rec_b);
-  History h(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate);
+  Error made_h;
+  std::unique_ptr<History> hp = History::create(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate, made_h);
+  ASSERT_TRUE(hp) << made_h.message;
+  History& h = *hp;
   EXPECT_EQ(h.every(), 10u);  // 500 Hz control, 50 Hz log
   EXPECT_GE(h.capacity(), 3001u);
   h.capture(b);  // time 0
@@ -145,7 +145,9 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
   ASSERT_EQ(h.step(k0), kT0);
   EXPECT_EQ(test::record_bytes(h.record(k0)), flown[kT0 - 1]);  // the past as it was drawn
   EXPECT_EQ(test::record_bytes(h.record(k0 - 20)), flown[kT0 - 201]);
-  ASSERT_TRUE(h.resume(k0, b, err)) << err;
+  std::string warning;
+  ASSERT_EQ(h.resume(k0, b, warning).message, "");
+  EXPECT_EQ(warning, "");
   EXPECT_EQ(h.size(), k0 + 1);  // the newer entries are gone
   EXPECT_EQ(b.sim().step_count(), kT0);
   for (std::uint64_t k = kT0; k < kSteps; ++k) {
@@ -154,7 +156,7 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
     h.observe(b);
     ASSERT_EQ(test::record_bytes(b.sim().record()), flown[k]) << "step " << k;
   }
-  ASSERT_TRUE(rec_b.close(err)) << err;
+  ASSERT_EQ(rec_b.close().message, "");
   expect_same_summary(b.summary(), a.summary());
   // The recordings: operator commands and the recorder's file hold the final flight only.
   ASSERT_EQ(b.recorded().size(), a.recorded().size());
@@ -165,11 +167,11 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
   // The saved recording (as the GUI saves it) replayed as `derg run SCENARIO --inputs FILE` does.
   {
     InputRecorder save;
-    ASSERT_TRUE(save.open(dir.file("saved.csv"), err)) << err;
-    for (const TargetCommand& c : b.recorded()) ASSERT_TRUE(save.record(c, err)) << err;
-    ASSERT_TRUE(save.close(err)) << err;
+    ASSERT_EQ(save.open(dir.file("saved.csv")).message, "");
+    for (const TargetCommand& c : b.recorded()) ASSERT_EQ(save.record(c).message, "");
+    ASSERT_EQ(save.close().message, "");
   }
-  LoadError le;
+  Error le;
   RunOptions o;
   o.inputs = read_inputs(dir.file("saved.csv"), static_cast<int>(sc.sim.agents.size()), le);
   ASSERT_TRUE(le.ok()) << le.str();
@@ -181,7 +183,7 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
     return true;
   };
   RunSummary sum;
-  ASSERT_TRUE(run_scenario(sc, o, sum, err)) << err;
+  ASSERT_EQ(run_scenario(sc, o, sum).message, "");
   ASSERT_EQ(replayed.size(), flown.size());
   for (std::size_t k = 0; k < flown.size(); ++k) ASSERT_EQ(replayed[k], flown[k]) << "step " << k;
 
@@ -197,7 +199,10 @@ TEST(History, RingKeepsTheNewestEntriesWithinItsSpanAndMemoryCap) {
   HistoryConfig cfg;
   cfg.seconds = 0.5;
   cfg.rate = 100.0;  // every 5 steps
-  History h(cfg, sc.sim.control_rate, sc.outputs.log_rate);
+  Error made_h;
+  std::unique_ptr<History> hp = History::create(cfg, sc.sim.control_rate, sc.outputs.log_rate, made_h);
+  ASSERT_TRUE(hp) << made_h.message;
+  History& h = *hp;
   EXPECT_EQ(h.every(), 5u);
   EXPECT_EQ(h.capacity(), 51u);
   for (int k = 0; k < 600; ++k) {
@@ -230,11 +235,14 @@ TEST(History, RingKeepsTheNewestEntriesWithinItsSpanAndMemoryCap) {
 
 // The memory docs/history.md states: the default scenario's history, per second kept.
 TEST(History, DefaultScenarioMemoryPerSecond) {
-  LoadError le;
+  Error le;
   const Scenario sc = load_default_scenario(le);
   ASSERT_TRUE(le.ok()) << le.str();
   Session s(sc);
-  History h(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate);
+  Error made_h;
+  std::unique_ptr<History> hp = History::create(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate, made_h);
+  ASSERT_TRUE(hp) << made_h.message;
+  History& h = *hp;
   h.capture(s);
   while (s.sim().time() < 10.0 - 1e-9) {
     s.step();
@@ -258,43 +266,43 @@ TEST(History, BadConfigurationAndForeignSnapshotsAreRefusedWithAMessage) {
   const Scenario sc = load();
   HistoryConfig bad;
   bad.seconds = -1.0;
-  try {
-    History h(bad, 500.0, 50.0);
-    ADD_FAILURE() << "accepted a negative span";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("history.seconds"), std::string::npos) << e.what();
-  }
+  Error made;
+  EXPECT_EQ(History::create(bad, 500.0, 50.0, made), nullptr);
+  EXPECT_NE(made.message.find("history.seconds"), std::string::npos) << made.message;
   bad = HistoryConfig{};
   bad.rate = 1000.0;
-  EXPECT_NE(bad.validate(500.0).find("history.rate"), std::string::npos);
+  EXPECT_NE(bad.validate(500.0).message.find("history.rate"), std::string::npos);
   bad = HistoryConfig{};
   bad.max_bytes = 10;
-  EXPECT_NE(bad.validate(500.0).find("history.max_bytes"), std::string::npos);
+  EXPECT_NE(bad.validate(500.0).message.find("history.max_bytes"), std::string::npos);
 
   // A snapshot of a future the session has left (after a resume to an earlier instant and new
   // commands) is refused, the session unchanged.
   Session s(sc);
-  History h(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate);
-  std::string err;
+  Error made_h;
+  std::unique_ptr<History> hp = History::create(HistoryConfig{}, sc.sim.control_rate, sc.outputs.log_rate, made_h);
+  ASSERT_TRUE(hp) << made_h.message;
+  History& h = *hp;
   for (int k = 0; k < 300; ++k) {
     if (k == 150) {
-      ASSERT_TRUE(s.command(TargetCommand{0.0, 0, Vec3(0.0, 0.0, 1.5)}, err)) << err;
+      ASSERT_EQ(s.command(TargetCommand{0.0, 0, Vec3(0.0, 0.0, 1.5)}).message, "");
     }
     s.step();
     h.observe(s);
   }
   SessionSnapshot future;
   s.save(future);
-  ASSERT_TRUE(h.resume(h.index_at(0.2), s, err)) << err;
+  std::string warning;
+  ASSERT_EQ(h.resume(h.index_at(0.2), s, warning).message, "");
   EXPECT_TRUE(s.recorded().empty());
-  ASSERT_TRUE(s.command(TargetCommand{0.0, 1, Vec3(0.0, 0.5, 1.5)}, err)) << err;
+  ASSERT_EQ(s.command(TargetCommand{0.0, 1, Vec3(0.0, 0.5, 1.5)}).message, "");
   const Vec3 p = s.sim().states()[0].p;
-  EXPECT_FALSE(s.restore(future, err));
-  EXPECT_NE(err.find("timeline"), std::string::npos) << err;
+  const Error refused = s.restore(future, warning);
+  EXPECT_NE(refused.message.find("timeline"), std::string::npos) << refused.message;
   EXPECT_EQ(s.sim().states()[0].p, p);
   EXPECT_EQ(s.recorded().size(), 1u);
-  EXPECT_FALSE(h.resume(h.size(), s, err));
-  EXPECT_NE(err.find("no entry"), std::string::npos) << err;
+  const Error none = h.resume(h.size(), s, warning);
+  EXPECT_NE(none.message.find("no entry"), std::string::npos) << none.message;
 }
 
 }  // namespace

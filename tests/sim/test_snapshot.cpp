@@ -85,12 +85,11 @@ TEST_P(SnapshotTest, RestoredRunContinuesBitForBit) {
   // The snapshot holds the channel's whole state: kept copies and memory are in use.
   EXPECT_FALSE(snap.channel.held.empty());
   EXPECT_FALSE(snap.channel.mem.empty());
-  std::string err;
-  ASSERT_TRUE(b.restore(snap, err)) << err;
+  ASSERT_EQ(b.restore(snap).message, "");
   EXPECT_EQ(b.step_count(), kT0);
   // Restored into a fresh simulation too: nothing outside the snapshot matters.
   sim::Simulation c(cfg);
-  ASSERT_TRUE(c.restore(snap, err)) << err;
+  ASSERT_EQ(c.restore(snap).message, "");
   for (std::uint64_t k = kT0; k < kT; ++k) {
     commands(b, k);
     commands(c, k);
@@ -125,17 +124,16 @@ TEST(Snapshot, RestoringAnotherSwarmIsRefusedWithAMessage) {
   sim::SimSnapshot s;
   a.save(s);
   const Vec3 p = b.states()[0].p;
-  std::string err;
-  EXPECT_FALSE(b.restore(s, err));
-  EXPECT_NE(err.find("16 agents"), std::string::npos) << err;
+  const Error e1 = b.restore(s);
+  EXPECT_NE(e1.message.find("16 agents"), std::string::npos) << e1.message;
   EXPECT_EQ(b.states()[0].p, p);  // unchanged
   EXPECT_EQ(b.step_count(), 0u);
   // Another channel delay: a ring of another length.
   sim::SimConfig slow = swarm(governor::Protocol::Tubes);
   slow.channel.delay = 0.02;
   sim::Simulation d(slow);
-  EXPECT_FALSE(d.restore(s, err));
-  EXPECT_NE(err.find("channel"), std::string::npos) << err;
+  const Error e2 = d.restore(s);
+  EXPECT_NE(e2.message.find("channel"), std::string::npos) << e2.message;
   EXPECT_GT(s.bytes(), 16 * sizeof(sim::AgentRecord));
 }
 

@@ -5,12 +5,15 @@
 
 namespace derg::gui {
 
-void Timeline::reset(const scenario::Session& s, const scenario::HistoryConfig& cfg, double log_rate) {
+Error Timeline::reset(const scenario::Session& s, const scenario::HistoryConfig& cfg, double log_rate) {
   const sim::SimConfig& c = s.sim().config();
-  hist_ = std::make_unique<scenario::History>(cfg, c.control_rate, log_rate);
+  Error err;
+  hist_ = scenario::History::create(cfg, c.control_rate, log_rate, err);
+  if (!hist_) return err;
   view_ = std::make_unique<sim::Simulation>(c);
   shown_ = -1;
   hist_->capture(s);
+  return {};
 }
 
 void Timeline::observe(const scenario::Session& s) {
@@ -21,15 +24,17 @@ void Timeline::open(const scenario::Session& s) {
   if (!hist_ || scrubbing()) return;
   hist_->capture(s);
   shown_ = static_cast<long>(hist_->size()) - 1;
-  std::string e;
-  view_->restore(hist_->at(static_cast<std::size_t>(shown_)).sim, e);
+  (void)view_->restore(hist_->at(static_cast<std::size_t>(shown_)).sim);  // same configuration: fits
 }
 
 void Timeline::show(std::size_t k, scene::TrailHistory& trails) {
   if (!hist_ || hist_->empty() || !scrubbing()) return;
   k = std::min(k, hist_->size() - 1);
   if (static_cast<long>(k) == shown_ && view_->step_count() == hist_->step(k)) return;
-  if (!view_->restore(hist_->at(k).sim, error_)) return;
+  if (const Error e = view_->restore(hist_->at(k).sim)) {
+    error_ = e.message;
+    return;
+  }
   shown_ = static_cast<long>(k);
   // The trails as they were: the entries of the last trail span before k.
   trails.clear();
@@ -43,12 +48,13 @@ void Timeline::step(int d, scene::TrailHistory& trails) {
   show(static_cast<std::size_t>(k), trails);
 }
 
-bool Timeline::resume(scenario::Session& s, std::string& error) {
-  if (!scrubbing()) return true;
-  if (!hist_->resume(static_cast<std::size_t>(shown_), s, error)) return false;
+Error Timeline::resume(scenario::Session& s, std::string& warning) {
+  warning.clear();
+  if (!scrubbing()) return {};
+  if (Error e = hist_->resume(static_cast<std::size_t>(shown_), s, warning)) return e;
   // The trails shown are those of the resumed instant: kept.
   shown_ = -1;
-  return true;
+  return {};
 }
 
 }  // namespace derg::gui

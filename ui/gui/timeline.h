@@ -19,9 +19,9 @@ namespace derg::gui {
 class Timeline {
  public:
   // A new, empty history for the session's scenario (its control and log rates), holding the
-  // session's present instant (time 0 after a load or reset). Throws std::invalid_argument when
-  // cfg is invalid (history.h).
-  void reset(const scenario::Session& s, const scenario::HistoryConfig& cfg, double log_rate);
+  // session's present instant (time 0 after a load or reset). An error naming the field when cfg
+  // is invalid (history.h), the timeline then without history.
+  Error reset(const scenario::Session& s, const scenario::HistoryConfig& cfg, double log_rate);
   // After each live step: a snapshot every history period (nothing while scrubbing).
   void observe(const scenario::Session& s);
 
@@ -35,8 +35,9 @@ class Timeline {
   void step(int d, scene::TrailHistory& trails);
   std::size_t shown() const { return shown_ < 0 ? (hist_ ? hist_->size() - 1 : 0) : static_cast<std::size_t>(shown_); }
   // Restores the session to the instant shown and drops the newer entries (session.h: the
-  // commands recorded after it are discarded); scrubbing ends. false + `error` if refused.
-  bool resume(scenario::Session& s, std::string& error);
+  // commands recorded after it are discarded); scrubbing ends. An error if refused; `warning`
+  // as Session::restore's.
+  Error resume(scenario::Session& s, std::string& warning);
 
   // The simulation to draw: the restored view while scrubbing, else `live`.
   const sim::Simulation& view(const sim::Simulation& live) const { return scrubbing() && view_ ? *view_ : live; }
