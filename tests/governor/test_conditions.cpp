@@ -113,7 +113,7 @@ TEST(Conditions, DefaultsHoldWithAMarginAtTheDefaultRate) {
 TEST(Conditions, AcceptedSpanEndsAtTheRefusedValues) {
   const double Ts = 0.02;  // 50 Hz: the sampled-data bound binds inside the kappa slider
   auto accepts = [&](const governor::GovernorConfig& c) {
-    std::string e;
+    Error e;
     return build(c, Ts, e) != nullptr;
   };
   for (const char* name : {"kappa", "error_position"}) {

@@ -178,9 +178,9 @@ TEST(History, ResumedSessionContinuesBitForBitAndItsRecordingReplaysTheFinalFlig
   ASSERT_EQ(o.inputs.size(), a.recorded().size());
   std::vector<std::vector<unsigned char>> replayed;
   o.frame_fps = sc.sim.control_rate;  // a frame after every step
-  o.on_frame = [&](const sim::Simulation& s, std::string&) {
+  o.on_frame = [&](const sim::Simulation& s) {
     if (s.step_count() > 0) replayed.push_back(test::record_bytes(s.record()));
-    return true;
+    return Error{};
   };
   RunSummary sum;
   ASSERT_EQ(run_scenario(sc, o, sum).message, "");
@@ -227,7 +227,9 @@ TEST(History, RingKeepsTheNewestEntriesWithinItsSpanAndMemoryCap) {
   HistoryConfig small;
   small.max_bytes = std::size_t{1} << 20;
   small.seconds = 3600.0;
-  History c(small, sc.sim.control_rate, sc.outputs.log_rate);
+  std::unique_ptr<History> cp = History::create(small, sc.sim.control_rate, sc.outputs.log_rate, made_h);
+  ASSERT_TRUE(cp) << made_h.message;
+  History& c = *cp;
   c.capture(s);
   EXPECT_LT(c.capacity(), 180001u);
   EXPECT_LE(c.capacity() * c.at(0).bytes(), small.max_bytes);

@@ -42,7 +42,7 @@ void commands(sim::Simulation& s, std::uint64_t k) {
   if (k == 500) {
     governor::GovernorConfig g = s.config().governor;
     g.dsm = governor::DsmType::OptimalLyapunov;
-    ASSERT_EQ(s.set_governor_config(g), "");
+    ASSERT_EQ(s.set_governor_config(g).message, "");
   }
   if (k == 700) {
     s.arm(3);

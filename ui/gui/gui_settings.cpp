@@ -115,7 +115,8 @@ Error Settings::save(const std::string& path) const {
     return Error{path + ": cannot write the settings file"};
   }
   f << e.c_str() << "\n";
-  return static_cast<bool>(f);
+  if (!f) return Error{path + ": writing the settings file failed"};
+  return {};
 }
 
 }  // namespace derg::gui

@@ -3,6 +3,7 @@
 // imgui.ini beside it.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/scene/scene_builder.h"
 
 #include <string>
