@@ -3,6 +3,7 @@
 
 #include "core/governor/governor_config.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -34,6 +35,49 @@ inline bool parse_dsm_list(const std::string& name, std::vector<governor::DsmTyp
     if (name == "all" || name == governor::kDsmTypeNames[static_cast<std::size_t>(k)])
       out.push_back(static_cast<governor::DsmType>(k));
   return !out.empty();
+}
+
+// The value after option argv[i] (i advances to it); null and "derg bench: OPT needs a value" on
+// stderr when there is none.
+inline const char* option_value(int argc, char** argv, int& i, const char* opt) {
+  if (i + 1 >= argc) {
+    std::fprintf(stderr, "derg bench: %s needs a value\n", opt);
+    return nullptr;
+  }
+  return argv[++i];
+}
+
+// The number in v into out when it reads whole and lies in [lo, hi] (lo excluded when lo_open);
+// otherwise "derg bench: OPT expects EXPECTS, got 'v'" on stderr and false.
+inline bool parse_number_option(const char* opt, const char* v, double lo, double hi, bool lo_open, const char* expects,
+                                double& out) {
+  char* end = nullptr;
+  const double x = std::strtod(v, &end);
+  if (*end != '\0' || !(lo_open ? x > lo : x >= lo) || !(x <= hi)) {
+    std::fprintf(stderr, "derg bench: %s expects %s, got '%s'\n", opt, expects, v);
+    return false;
+  }
+  out = x;
+  return true;
+}
+
+// The whole number in v into out when it lies in [lo, hi]; otherwise the message as above.
+inline bool parse_whole_option(const char* opt, const char* v, long lo, long hi, const char* expects, int& out) {
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  if (*end != '\0' || x < lo || x > hi) {
+    std::fprintf(stderr, "derg bench: %s expects %s, got '%s'\n", opt, expects, v);
+    return false;
+  }
+  out = static_cast<int>(x);
+  return true;
+}
+
+// --dsm NAME|all into out; otherwise the message naming the DSMs.
+inline bool parse_dsm_option(const char* v, std::vector<governor::DsmType>& out) {
+  if (parse_dsm_list(v, out)) return true;
+  std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
+  return false;
 }
 
 }  // namespace derg::app

@@ -145,13 +145,7 @@ int cmd_bench(int argc, char** argv) {
   BenchOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto need = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "derg bench: %s needs a value\n", what);
-        return nullptr;
-      }
-      return argv[++i];
-    };
+    auto need = [&](const char* opt) { return option_value(argc, argv, i, opt); };
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
@@ -169,11 +163,7 @@ int cmd_bench(int argc, char** argv) {
       }
     } else if (a == "--dsm") {
       const char* v = need("--dsm");
-      if (!v) return 2;
-      if (!parse_dsm_list(v, o.dsms)) {
-        std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
-        return 2;
-      }
+      if (!v || !parse_dsm_option(v, o.dsms)) return 2;
     } else if (a == "--protocol") {
       const char* v = need("--protocol");
       if (!v) return 2;
@@ -186,32 +176,17 @@ int cmd_bench(int argc, char** argv) {
       }
     } else if (a == "--reps" || a == "--naive-max") {
       const char* v = need(a.c_str());
-      if (!v) return 2;
-      char* end = nullptr;
-      const long x = std::strtol(v, &end, 10);
-      if (*end != '\0' || x < (a == "--reps" ? 1 : 0) || x > 1000000) {
-        std::fprintf(stderr, "derg bench: %s expects a whole number, got '%s'\n", a.c_str(), v);
+      if (!v || !parse_whole_option(a.c_str(), v, a == "--reps" ? 1 : 0, 1000000, "a whole number",
+                                    a == "--reps" ? o.reps : o.naive_max))
         return 2;
-      }
-      (a == "--reps" ? o.reps : o.naive_max) = static_cast<int>(x);
     } else if (a == "--warmup") {
       const char* v = need("--warmup");
-      if (!v) return 2;
-      char* end = nullptr;
-      o.warmup = std::strtod(v, &end);
-      if (*end != '\0' || !(o.warmup >= 0.0 && o.warmup <= 60.0)) {
-        std::fprintf(stderr, "derg bench: --warmup expects simulated seconds in [0, 60], got '%s'\n", v);
+      if (!v || !parse_number_option("--warmup", v, 0.0, 60.0, false, "simulated seconds in [0, 60]", o.warmup))
         return 2;
-      }
     } else if (a == "--rep-seconds") {
       const char* v = need("--rep-seconds");
-      if (!v) return 2;
-      char* end = nullptr;
-      o.rep_seconds = std::strtod(v, &end);
-      if (*end != '\0' || !(o.rep_seconds > 0.0 && o.rep_seconds <= 60.0)) {
-        std::fprintf(stderr, "derg bench: --rep-seconds expects a number in (0, 60], got '%s'\n", v);
+      if (!v || !parse_number_option("--rep-seconds", v, 0.0, 60.0, true, "a number in (0, 60]", o.rep_seconds))
         return 2;
-      }
     } else {
       std::fprintf(stderr, "derg bench: unknown option '%s'\n", a.c_str());
       usage(stderr);

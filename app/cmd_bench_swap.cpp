@@ -161,13 +161,7 @@ int cmd_bench_swap(int argc, char** argv) {
   SwapOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto need = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "derg bench: %s needs a value\n", what);
-        return nullptr;
-      }
-      return argv[++i];
-    };
+    auto need = [&](const char* opt) { return option_value(argc, argv, i, opt); };
     if (a == "--workload") {
       if (!need("--workload")) return 2;  // checked by the caller
     } else if (a == "--help" || a == "-h") {
@@ -196,11 +190,7 @@ int cmd_bench_swap(int argc, char** argv) {
       }
     } else if (a == "--dsm") {
       const char* v = need("--dsm");
-      if (!v) return 2;
-      if (!parse_dsm_list(v, o.dsms)) {
-        std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
-        return 2;
-      }
+      if (!v || !parse_dsm_option(v, o.dsms)) return 2;
     } else if (a == "--protocol") {
       const char* v = need("--protocol");
       if (!v) return 2;
@@ -214,23 +204,11 @@ int cmd_bench_swap(int argc, char** argv) {
       }
     } else if (a == "--threads") {
       const char* v = need("--threads");
-      if (!v) return 2;
-      char* end = nullptr;
-      const long t = std::strtol(v, &end, 10);
-      if (*end != '\0' || t < 1 || t > 256) {
-        std::fprintf(stderr, "derg bench: --threads expects a whole number in [1, 256], got '%s'\n", v);
-        return 2;
-      }
-      o.threads = static_cast<int>(t);
+      if (!v || !parse_whole_option("--threads", v, 1, 256, "a whole number in [1, 256]", o.threads)) return 2;
     } else if (a == "--duration") {
       const char* v = need("--duration");
-      if (!v) return 2;
-      char* end = nullptr;
-      o.duration = std::strtod(v, &end);
-      if (*end != '\0' || !(o.duration > 0.0 && o.duration <= 3600.0)) {
-        std::fprintf(stderr, "derg bench: --duration expects simulated seconds in (0, 3600], got '%s'\n", v);
+      if (!v || !parse_number_option("--duration", v, 0.0, 3600.0, true, "simulated seconds in (0, 3600]", o.duration))
         return 2;
-      }
     } else if (a == "--set") {
       const char* v = need("--set");
       if (!v) return 2;

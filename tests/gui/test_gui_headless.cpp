@@ -3,6 +3,7 @@
 // target into a wall; the drone must stay out of it and the panels must be drawn.
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
+#include "tests/gui/offscreen.h"
 #include "ui/gui/gui_app.h"
 #include "ui/render/egl_context.h"
 #include "ui/render/png_writer.h"
@@ -19,8 +20,6 @@ using namespace derg;
 
 namespace {
 
-constexpr int kW = 1280, kH = 800;
-
 std::string write_scenario(const std::string& name, const std::string& agents) {
   const auto p = std::filesystem::temp_directory_path() / name;
   std::ofstream(p) << "version: 1\nname: gui-test\nduration: 60\n"
@@ -32,35 +31,9 @@ std::string write_scenario(const std::string& name, const std::string& agents) {
   return p.string();
 }
 
-struct Offscreen {
-  std::unique_ptr<ui::EglContext> ctx;
-  ui::OffscreenTarget fb;
-  gui::GuiApp app;
-  std::string err;
-  bool start(const std::string& scenario) {
-    Error e;
-    ctx = ui::EglContext::create(e);
-    if (!e) e = fb.create(kW, kH, 0);
-    err = e.message;
-    if (e) return false;
-    gui::GuiOptions o;
-    o.persist = false;
-    o.scenario = scenario;
-    e = app.init(o);
-    err = e.message;
-    return !e;
-  }
-  gui::FrameResult frame(teleop::InputEvents ev) {
-    ev.dt = 1.0 / 60.0;
-    fb.bind();
-    return app.frame(ev, kW, kH);
-  }
-  scene::Vec2 px(const Vec3& x) {
-    scene::Vec2 p(-1, -1);
-    EXPECT_TRUE(app.camera().project(x, kW, kH, p));
-    return p;
-  }
-};
+using test::kH;
+using test::kW;
+using test::Offscreen;
 
 teleop::InputEvents mouse(const scene::Vec2& p, bool down) {
   teleop::InputEvents ev;
