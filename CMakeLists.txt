@@ -32,6 +32,8 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
 endif()
 find_package(Threads REQUIRED)
+# Cyclone DDS (C API and idlc_generate) for derg agent and derg swarm (docs/dds.md).
+find_package(CycloneDDS REQUIRED CONFIG)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 

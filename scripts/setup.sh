@@ -37,6 +37,8 @@ DERG_PACKAGES=(
   libgl1-mesa-dri libglx-mesa0 libegl-mesa0
   # virtual display for GUI tests, video export
   xvfb xauth ffmpeg
+  # DDS transport (derg agent, derg swarm): Cyclone DDS C library and its IDL compiler idlc
+  cyclonedds-dev cyclonedds-tools
 )
 
 missing_packages() {

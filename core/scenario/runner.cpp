@@ -143,6 +143,8 @@ std::string sep_json(double d) { return d >= 1e8 ? std::string("null") : json_nu
 
 }  // namespace
 
+void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i) { append_row(s, a, t, i); }
+
 std::string log_csv_header() {
   std::string h =
       "t_s,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,vref_x_m,vref_y_m,vref_z_m,"

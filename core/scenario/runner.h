@@ -42,5 +42,7 @@ std::string summary_json(const RunSummary& s);
 std::string summary_text(const RunSummary& s);
 // The CSV header of log.csv.
 std::string log_csv_header();
+// Appends the log.csv row of agent i at time t (s) from its step record.
+void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i);
 
 }  // namespace derg::scenario
