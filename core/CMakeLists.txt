@@ -19,3 +19,5 @@ add_subdirectory(sim)
 add_subdirectory(scene)
 # derg::scenario: a library of its own over derg::core (adds yaml-cpp).
 add_subdirectory(scenario)
+# derg::dds: agents as separate processes over Cyclone DDS (docs/dds.md).
+add_subdirectory(dds)

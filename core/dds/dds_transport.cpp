@@ -1,0 +1,628 @@
+// Cyclone DDS transport of the swarm (docs/dds.md): domain and QoS set-up, the agent process's
+// loop and the coordinator's lock-step.
+#include "core/dds/dds_transport.h"
+
+#include "derg_wire.h"
+
+#include <dds/dds.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace derg::dds {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::uint64_t now_ns() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count());
+}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr const char* kExchangeTopic = "derg_exchange";
+constexpr const char* kTickTopic = "derg_tick";
+constexpr const char* kStateTopic = "derg_agent_state";
+// History depth of every reader and writer in lock-step: one sample per sender is all the
+// protocol has outstanding, a few more keep a forged sample with a genuine sender's key from
+// displacing the genuine one (docs/dds.md "QoS").
+constexpr int32_t kLockstepDepth = 4;
+constexpr dds_duration_t kPoll = DDS_MSECS(20);
+
+std::string dds_error(const char* what, dds_return_t rc) {
+  return std::string(what) + " failed: " + dds_strretcode(rc);
+}
+
+bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+// The entities every derg process has: the domain (loopback configuration), a participant, the
+// three topics, a waitset.
+struct Participant {
+  dds_entity_t domain = 0, pp = 0, exchange = 0, tick = 0, state = 0, ws = 0;
+  bool own_domain = false;
+  ~Participant() {
+    if (pp > 0) dds_delete(pp);
+    if (own_domain && domain > 0) dds_delete(domain);
+  }
+  bool open(int domain_id, int participants, std::string& error) {
+    if (domain_id < 0 || domain_id > kMaxDomain) {
+      error = "domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]";
+      return false;
+    }
+    const std::string xml = loopback_config(participants);
+    domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
+    // An existing domain of this process (e.g. a test's second participant) is used as it is.
+    own_domain = domain > 0;
+    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+      error = dds_error("dds_create_domain", domain);
+      return false;
+    }
+    pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+    if (pp < 0) {
+      error = dds_error("dds_create_participant", pp);
+      return false;
+    }
+    exchange = dds_create_topic(pp, &derg_wire_Exchange_desc, kExchangeTopic, nullptr, nullptr);
+    tick = dds_create_topic(pp, &derg_wire_Tick_desc, kTickTopic, nullptr, nullptr);
+    state = dds_create_topic(pp, &derg_wire_AgentState_desc, kStateTopic, nullptr, nullptr);
+    ws = dds_create_waitset(pp);
+    for (dds_entity_t e : {exchange, tick, state, ws})
+      if (e < 0) {
+        error = dds_error("creating the topics", e);
+        return false;
+      }
+    return true;
+  }
+  // Lock-step QoS: reliable, keep last kLockstepDepth, volatile.
+  static dds_qos_t* qos() {
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kLockstepDepth);
+    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    return q;
+  }
+  dds_entity_t writer(dds_entity_t topic) {
+    dds_qos_t* q = qos();
+    const dds_entity_t w = dds_create_writer(pp, topic, q, nullptr);
+    dds_delete_qos(q);
+    return w;
+  }
+  // A reader whose unread samples wake the waitset.
+  dds_entity_t reader(dds_entity_t topic) {
+    dds_qos_t* q = qos();
+    const dds_entity_t r = dds_create_reader(pp, topic, q, nullptr);
+    dds_delete_qos(q);
+    if (r < 0) return r;
+    const dds_entity_t c = dds_create_readcondition(r, DDS_ANY_STATE);
+    if (c < 0) return c;
+    const dds_return_t rc = dds_waitset_attach(ws, c, c);
+    return rc < 0 ? rc : r;
+  }
+  void wait(dds_duration_t timeout) const { dds_waitset_wait(ws, nullptr, 0, timeout); }
+};
+
+// Takes every available sample of a reader and calls fn(const T&) for each valid one.
+template <class T, class Fn>
+void take_all(dds_entity_t rd, Fn&& fn) {
+  constexpr int kMax = 64;
+  for (;;) {
+    void* buf[kMax] = {};
+    dds_sample_info_t info[kMax];
+    const dds_return_t n = dds_take(rd, buf, info, kMax, kMax);
+    if (n <= 0) return;
+    for (int i = 0; i < n; ++i)
+      if (info[i].valid_data) fn(*static_cast<const T*>(buf[i]));
+    dds_return_loan(rd, buf, n);
+    if (n < kMax) return;
+  }
+}
+
+void put3(double* d, const Vec3& v) {
+  d[0] = v.x();
+  d[1] = v.y();
+  d[2] = v.z();
+}
+Vec3 get3(const double* d) { return Vec3(d[0], d[1], d[2]); }
+
+// Checks an exchange sample's header and fields; the reason it is refused or nullptr.
+std::uint64_t* refuse_exchange(const derg_wire_Exchange& s, std::uint64_t run, int n, Rejected& rj) {
+  if (s.run != run) return &rj.other_run;
+  if (s.sender < 0 || s.sender >= n) return &rj.unknown_sender;
+  if (s.step == kHello) return nullptr;
+  const double* vs[] = {s.v, s.p, s.p0, s.p1, s.gov_v, s.true_p, s.true_v};
+  for (const double* v : vs)
+    if (!finite3(v)) return &rj.malformed;
+  if (!std::isfinite(s.stamp) || s.stamp < 0.0 || !std::isfinite(s.radius) || s.radius < 0.0) return &rj.malformed;
+  return nullptr;
+}
+
+Broadcast to_broadcast(const derg_wire_Exchange& s) {
+  Broadcast b;
+  governor::Message& m = b.gov.last_msg;
+  m.sender = s.sender;
+  m.stamp = s.stamp;
+  m.v = get3(s.v);
+  m.p = get3(s.p);
+  m.p0 = get3(s.p0);
+  m.p1 = get3(s.p1);
+  m.radius = s.radius;
+  b.gov.v = get3(s.gov_v);
+  b.gov.started = true;
+  b.true_p = get3(s.true_p);
+  b.true_v = get3(s.true_v);
+  return b;
+}
+
+derg_wire_Exchange to_wire(const Broadcast& b, int id, std::uint64_t run, std::uint64_t step) {
+  derg_wire_Exchange s{};
+  const governor::Message& m = b.gov.last_msg;
+  s.sender = id;
+  s.run = run;
+  s.step = step;
+  s.stamp = m.stamp;
+  put3(s.v, m.v);
+  put3(s.p, m.p);
+  put3(s.p0, m.p0);
+  put3(s.p1, m.p1);
+  s.radius = m.radius;
+  put3(s.gov_v, b.gov.v);
+  put3(s.true_p, b.true_p);
+  put3(s.true_v, b.true_v);
+  s.sent_ns = now_ns();
+  return s;
+}
+
+std::string rejected_json(const Rejected& r) {
+  return "{\"other_run\": " + std::to_string(r.other_run) + ", \"unknown_sender\": " +
+         std::to_string(r.unknown_sender) + ", \"malformed\": " + std::to_string(r.malformed) +
+         ", \"wrong_step\": " + std::to_string(r.wrong_step) + "}";
+}
+
+}  // namespace
+
+std::string loopback_config(int participants) {
+  // Unicast discovery probes the ports of participant indices 0..MaxAutoParticipantIndex on
+  // each peer: room for every process of the swarm and a few more (tests, viewers).
+  const int max_index = std::max(9, participants + 4);
+  return "<CycloneDDS><Domain id=\"any\">"
+         "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>" +
+         std::to_string(max_index) +
+         "</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The agent process.
+
+bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, std::string& error) {
+  std::unique_ptr<AgentCore> core;
+  try {
+    core = std::make_unique<AgentCore>(sc.sim, id);
+  } catch (const std::exception& ex) {
+    error = std::string("cannot start the agent: ") + ex.what();
+    return false;
+  }
+  const int n = core->num_agents();
+  Participant P;
+  if (!P.open(opt.domain, n + 1, error)) return false;
+  const dds_entity_t ex_wr = P.writer(P.exchange), st_wr = P.writer(P.state);
+  const dds_entity_t ex_rd = P.reader(P.exchange), tk_rd = P.reader(P.tick);
+  for (dds_entity_t e : {ex_wr, st_wr, ex_rd, tk_rd})
+    if (e < 0) {
+      error = dds_error("creating readers and writers", e);
+      return false;
+    }
+  Rejected rj;
+  auto refuse = [&](std::uint64_t* reason, const char* what) {
+    ++*reason;
+    if (opt.verbose) std::fprintf(stderr, "derg agent %d: rejected a %s sample\n", id, what);
+  };
+  // Broadcasts received for the step being run (core->step_count()), by sender.
+  std::vector<Broadcast> all(static_cast<std::size_t>(n));
+  std::vector<char> got(static_cast<std::size_t>(n), 0), heard(static_cast<std::size_t>(n), 0);
+  std::vector<std::uint64_t> latency;
+  heard[static_cast<std::size_t>(id)] = 1;
+  auto drain_exchange = [&]() {
+    take_all<derg_wire_Exchange>(ex_rd, [&](const derg_wire_Exchange& s) {
+      if (std::uint64_t* why = refuse_exchange(s, opt.run, n, rj)) return refuse(why, "exchange");
+      if (s.sender == id) return;
+      const auto j = static_cast<std::size_t>(s.sender);
+      if (s.step == kHello) {
+        heard[j] = 1;
+        return;
+      }
+      if (s.step != core->step_count()) return refuse(&rj.wrong_step, "exchange");
+      all[j] = to_broadcast(s);
+      got[j] = 1;
+      const std::uint64_t t = now_ns();
+      latency.push_back(t > s.sent_ns ? t - s.sent_ns : 0);
+    });
+  };
+  // Ticks: the next one for this agent's step, if it came.
+  bool have_tick = false, coordinator = false, done = false;
+  std::vector<scenario::TargetCommand> cmds;
+  auto t_tick = Clock::now();
+  auto drain_ticks = [&]() {
+    take_all<derg_wire_Tick>(tk_rd, [&](const derg_wire_Tick& s) {
+      if (s.run != opt.run) return refuse(&rj.other_run, "tick");
+      t_tick = Clock::now();
+      coordinator = true;
+      if (s.done) {
+        done = true;
+        return;
+      }
+      if (s.hello) return;
+      if (s.step != core->step_count() || have_tick) return refuse(&rj.wrong_step, "tick");
+      cmds.clear();
+      for (std::uint32_t c = 0; c < s.commands._length; ++c) {
+        const derg_wire_Command& w = s.commands._buffer[c];
+        if (w.agent != id) continue;
+        scenario::TargetCommand tc;
+        tc.kind = static_cast<scenario::CommandKind>(std::clamp(w.kind, 0, 5));
+        tc.agent = w.agent;
+        tc.r = Vec3(w.x, w.y, w.z);
+        tc.t = core->time();
+        cmds.push_back(tc);
+      }
+      have_tick = true;
+    });
+  };
+
+  // Start: hello on the exchange topic until every other agent and the coordinator are heard,
+  // then ready on the state topic until the first tick (docs/dds.md "Start").
+  auto t_hello = Clock::now() - std::chrono::seconds(1);
+  while (!have_tick && !done) {
+    if (seconds_since(t_hello) >= 0.02) {
+      t_hello = Clock::now();
+      const derg_wire_Exchange h = to_wire(Broadcast{}, id, opt.run, kHello);
+      dds_write(ex_wr, &h);
+      if (coordinator && std::all_of(heard.begin(), heard.end(), [](char c) { return c != 0; })) {
+        derg_wire_AgentState r{};
+        r.sender = id;
+        r.run = opt.run;
+        r.step = kHello;
+        dds_write(st_wr, &r);
+      }
+    }
+    P.wait(kPoll);
+    drain_exchange();
+    drain_ticks();
+    if (seconds_since(t_tick) > opt.idle_timeout) {
+      error = "no coordinator heard for " + std::to_string(opt.idle_timeout) + " s (domain " +
+              std::to_string(opt.domain) + ", run " + std::to_string(opt.run) + ")";
+      return false;
+    }
+  }
+
+  std::vector<double> subs;
+  while (!done) {
+    while (!have_tick && !done) {
+      P.wait(kPoll);
+      drain_exchange();
+      drain_ticks();
+      if (seconds_since(t_tick) > opt.idle_timeout) {
+        error = "the coordinator went silent at step " + std::to_string(core->step_count()) + " for " +
+                std::to_string(opt.idle_timeout) + " s";
+        return false;
+      }
+    }
+    if (done) break;
+    have_tick = false;
+    const std::uint64_t k = core->step_count();
+    if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
+    for (const scenario::TargetCommand& c : cmds) {
+      std::string e;
+      if (!core->apply(c, e) && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.c_str());
+    }
+    const Broadcast mine = core->governor_phase();
+    if (core->governed()) {
+      const derg_wire_Exchange s = to_wire(mine, id, opt.run, k);
+      dds_write(ex_wr, &s);
+      got[static_cast<std::size_t>(id)] = 1;
+      all[static_cast<std::size_t>(id)] = mine;
+      drain_exchange();
+      while (!std::all_of(got.begin(), got.end(), [](char c) { return c != 0; })) {
+        P.wait(kPoll);
+        drain_exchange();
+        drain_ticks();
+        if (done) break;
+        if (seconds_since(t_tick) > opt.idle_timeout) {
+          error = "step " + std::to_string(k) + ": not every agent's broadcast arrived within " +
+                  std::to_string(opt.idle_timeout) + " s";
+          return false;
+        }
+      }
+      if (done) break;
+      core->exchange(all);
+      std::fill(got.begin(), got.end(), 0);
+    }
+    core->physics_phase();
+    // The state of the step.
+    const sim::AgentRecord& a = core->record();
+    derg_wire_AgentState st{};
+    st.sender = id;
+    st.run = opt.run;
+    st.step = k;
+    put3(st.p, a.p);
+    put3(st.vel, a.vel);
+    st.q[0] = a.q.w();
+    st.q[1] = a.q.x();
+    st.q[2] = a.q.y();
+    st.q[3] = a.q.z();
+    put3(st.w, a.w);
+    put3(st.v, a.v);
+    put3(st.r, a.r);
+    for (int m = 0; m < 4; ++m) {
+      st.f[m] = a.f[m];
+      st.f_cmd[m] = a.f_cmd[m];
+    }
+    st.thrust_cmd = a.thrust_cmd;
+    for (int m = 0; m < governor::kDsmCount && m < 7; ++m) st.dsm[m] = a.gov.dsm[static_cast<std::size_t>(m)];
+    st.active = a.gov.active;
+    st.delta = a.gov.delta;
+    st.wall_clearance = a.wall_clearance;
+    st.wall_violations = static_cast<std::uint32_t>(core->wall_violations());
+    st.landed = a.landed;
+    st.saturated = a.saturated;
+    st.motors_off = a.motors_off;
+    st.stalled = a.stalled;
+    st.stalled_for = a.stalled_for;
+    st.gov_seconds = a.gov_seconds;
+    subs.clear();
+    for (const Vec3& p : core->substeps()) subs.insert(subs.end(), {p.x(), p.y(), p.z()});
+    st.substeps._length = st.substeps._maximum = static_cast<std::uint32_t>(subs.size());
+    st.substeps._buffer = subs.data();
+    st.substeps._release = false;
+    st.latency_ns._length = st.latency_ns._maximum = static_cast<std::uint32_t>(latency.size());
+    st.latency_ns._buffer = latency.data();
+    st.latency_ns._release = false;
+    st.rejected = rj.total();
+    dds_write(st_wr, &st);
+    latency.clear();  // from here on: the next step's samples (some may come before its tick)
+  }
+  if (opt.verbose && rj.total() > 0)
+    std::fprintf(stderr, "derg agent %d: rejected %s\n", id, rejected_json(rj).c_str());
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The coordinator.
+
+struct DdsCoordinator::Impl {
+  Participant P;
+  dds_entity_t tk_wr = 0, st_rd = 0;
+  int n = 0, domain = 0;
+  std::uint64_t run = 0;
+  Rejected rj;
+  std::vector<std::uint64_t> agent_rejected;  // latest count each agent reported
+  std::vector<std::uint64_t> latency_ns;      // exchange latencies the agents measured
+  std::vector<double> round_trip;             // tick to the last agent's state, s
+  std::vector<derg_wire_Command> cmd_buf;
+  bool write_tick(std::uint64_t step, bool hello, bool done) {
+    derg_wire_Tick t{};
+    t.run = run;
+    t.step = step;
+    t.hello = hello;
+    t.done = done;
+    t.commands._length = t.commands._maximum = static_cast<std::uint32_t>(cmd_buf.size());
+    t.commands._buffer = cmd_buf.data();
+    t.commands._release = false;
+    return dds_write(tk_wr, &t) >= 0;
+  }
+};
+
+DdsCoordinator::DdsCoordinator() : impl_(std::make_unique<Impl>()) {}
+DdsCoordinator::~DdsCoordinator() = default;
+
+bool DdsCoordinator::open(int domain, std::uint64_t run, int agents, std::string& error) {
+  Impl& m = *impl_;
+  m.n = agents;
+  m.run = run;
+  m.domain = domain;
+  m.agent_rejected.assign(static_cast<std::size_t>(agents), 0);
+  if (!m.P.open(domain, agents + 1, error)) return false;
+  m.tk_wr = m.P.writer(m.P.tick);
+  m.st_rd = m.P.reader(m.P.state);
+  if (m.tk_wr < 0 || m.st_rd < 0) {
+    error = dds_error("creating the coordinator's reader and writer", m.tk_wr < 0 ? m.tk_wr : m.st_rd);
+    return false;
+  }
+  return true;
+}
+
+bool DdsCoordinator::wait_ready(double timeout, std::string& error) {
+  Impl& m = *impl_;
+  std::vector<char> ready(static_cast<std::size_t>(m.n), 0);
+  const auto t0 = Clock::now();
+  auto t_hello = t0 - std::chrono::seconds(1);
+  m.cmd_buf.clear();
+  while (!std::all_of(ready.begin(), ready.end(), [](char c) { return c != 0; })) {
+    if (seconds_since(t_hello) >= 0.02) {
+      t_hello = Clock::now();
+      m.write_tick(kHello, true, false);
+    }
+    m.P.wait(kPoll);
+    take_all<derg_wire_AgentState>(m.st_rd, [&](const derg_wire_AgentState& s) {
+      if (s.run != m.run) return void(++m.rj.other_run);
+      if (s.sender < 0 || s.sender >= m.n) return void(++m.rj.unknown_sender);
+      if (s.step == kHello) ready[static_cast<std::size_t>(s.sender)] = 1;
+    });
+    if (watchdog)
+      if (std::string e = watchdog(); !e.empty()) {
+        error = e;
+        return false;
+      }
+    if (seconds_since(t0) > timeout) {
+      std::string missing;
+      for (int i = 0; i < m.n; ++i)
+        if (!ready[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+      error = "agents not ready after " + std::to_string(timeout) + " s: " + missing;
+      return false;
+    }
+  }
+  return true;
+}
+
+bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
+                          std::string& error) {
+  Impl& m = *impl_;
+  m.cmd_buf.clear();
+  for (const scenario::TargetCommand& c : cmds)
+    m.cmd_buf.push_back(
+        derg_wire_Command{static_cast<int32_t>(c.kind), static_cast<int32_t>(c.agent), c.r.x(), c.r.y(), c.r.z()});
+  const auto t0 = Clock::now();
+  if (!m.write_tick(k, false, false)) {
+    error = "cannot publish the tick";
+    return false;
+  }
+  parts.resize(static_cast<std::size_t>(m.n));
+  std::vector<char> got(static_cast<std::size_t>(m.n), 0);
+  int have = 0;
+  while (have < m.n) {
+    m.P.wait(kPoll);
+    take_all<derg_wire_AgentState>(m.st_rd, [&](const derg_wire_AgentState& s) {
+      if (s.run != m.run) return void(++m.rj.other_run);
+      if (s.sender < 0 || s.sender >= m.n) return void(++m.rj.unknown_sender);
+      if (s.step == kHello) return;
+      const auto i = static_cast<std::size_t>(s.sender);
+      if (s.step != k || got[i]) return void(++m.rj.wrong_step);
+      AgentPart& pt = parts[i];
+      sim::AgentRecord& a = pt.rec;
+      a = sim::AgentRecord{};
+      a.p = get3(s.p);
+      a.vel = get3(s.vel);
+      a.q = Quat(s.q[0], s.q[1], s.q[2], s.q[3]);
+      a.w = get3(s.w);
+      a.v = get3(s.v);
+      a.r = get3(s.r);
+      a.f = Vec4(s.f[0], s.f[1], s.f[2], s.f[3]);
+      a.f_cmd = Vec4(s.f_cmd[0], s.f_cmd[1], s.f_cmd[2], s.f_cmd[3]);
+      a.thrust_cmd = s.thrust_cmd;
+      for (int d = 0; d < governor::kDsmCount && d < 7; ++d) a.gov.dsm[static_cast<std::size_t>(d)] = s.dsm[d];
+      a.gov.active = s.active;
+      a.gov.delta = s.delta;
+      a.wall_clearance = s.wall_clearance;
+      a.landed = s.landed;
+      a.saturated = s.saturated;
+      a.motors_off = s.motors_off;
+      a.stalled = s.stalled;
+      a.stalled_for = s.stalled_for;
+      a.gov_seconds = s.gov_seconds;
+      pt.wall_violations = static_cast<int>(s.wall_violations);
+      a.violation = pt.wall_violations > 0;
+      pt.sub.clear();
+      for (std::uint32_t c = 0; c + 2 < s.substeps._length; c += 3)
+        pt.sub.emplace_back(s.substeps._buffer[c], s.substeps._buffer[c + 1], s.substeps._buffer[c + 2]);
+      for (std::uint32_t c = 0; c < s.latency_ns._length; ++c) m.latency_ns.push_back(s.latency_ns._buffer[c]);
+      m.agent_rejected[i] = s.rejected;
+      got[i] = 1;
+      ++have;
+    });
+    if (have == m.n) break;
+    if (watchdog)
+      if (std::string e = watchdog(); !e.empty()) {
+        error = e;
+        return false;
+      }
+    if (seconds_since(t0) > step_timeout) {
+      std::string missing;
+      for (int i = 0; i < m.n; ++i)
+        if (!got[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+      error = "no state from agents " + missing + " within " + std::to_string(step_timeout) + " s";
+      return false;
+    }
+  }
+  m.round_trip.push_back(seconds_since(t0));
+  return true;
+}
+
+void DdsCoordinator::finish() {
+  Impl& m = *impl_;
+  m.cmd_buf.clear();
+  m.write_tick(kHello, false, true);
+  dds_wait_for_acks(m.tk_wr, DDS_SECS(2));
+}
+
+namespace {
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1),
+                                                           std::ceil(q * static_cast<double>(v.size())) - 1.0));
+  return v[std::max<std::size_t>(0, i)];
+}
+std::string num(double x) {
+  if (!std::isfinite(x)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", x);
+  return b;
+}
+std::string pct_json(const std::vector<double>& v_s) {
+  return "{\"samples\": " + std::to_string(v_s.size()) + ", \"p50_us\": " + num(percentile(v_s, 0.5) * 1e6) +
+         ", \"p95_us\": " + num(percentile(v_s, 0.95) * 1e6) + ", \"p99_us\": " + num(percentile(v_s, 0.99) * 1e6) +
+         ", \"max_us\": " + num(percentile(v_s, 1.0) * 1e6) + "}";
+}
+}  // namespace
+
+double DdsCoordinator::exchange_latency(double q) const {
+  std::vector<double> v(impl_->latency_ns.begin(), impl_->latency_ns.end());
+  for (double& x : v) x *= 1e-9;
+  return percentile(std::move(v), q);
+}
+
+std::uint64_t DdsCoordinator::rejected_total() const {
+  std::uint64_t t = impl_->rj.total();
+  for (std::uint64_t r : impl_->agent_rejected) t += r;
+  return t;
+}
+
+std::string DdsCoordinator::summary_json() const {
+  const Impl& m = *impl_;
+  std::vector<double> lat(m.latency_ns.begin(), m.latency_ns.end());
+  for (double& x : lat) x *= 1e-9;
+  std::uint64_t agents_rejected = 0;
+  for (std::uint64_t r : m.agent_rejected) agents_rejected += r;
+  return "\"dds\": {\"transport\": \"cyclonedds\", \"mode\": \"lockstep\", \"domain\": " + std::to_string(m.domain) +
+         ", \"processes\": " + std::to_string(m.n + 1) + ", \"exchange_latency\": " + pct_json(lat) +
+         ", \"step_round_trip\": " + pct_json(m.round_trip) +
+         ", \"rejected_by_agents\": " + std::to_string(agents_rejected) +
+         ", \"rejected_by_coordinator\": " + rejected_json(m.rj) + "}";
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct ExchangeInjector::Impl {
+  Participant P;
+  dds_entity_t wr = 0;
+};
+
+ExchangeInjector::ExchangeInjector() : impl_(std::make_unique<Impl>()) {}
+ExchangeInjector::~ExchangeInjector() = default;
+
+bool ExchangeInjector::open(int domain, int participants, std::string& error) {
+  if (!impl_->P.open(domain, participants, error)) return false;
+  impl_->wr = impl_->P.writer(impl_->P.exchange);
+  if (impl_->wr < 0) {
+    error = dds_error("dds_create_writer", impl_->wr);
+    return false;
+  }
+  return true;
+}
+
+bool ExchangeInjector::send(Fault fault, std::uint64_t run, int sender, std::uint64_t step) {
+  Broadcast b;
+  b.gov.last_msg.stamp = 0.0;
+  derg_wire_Exchange s = to_wire(b, sender, run, step);
+  if (fault == Fault::NotFinite) s.v[1] = std::nan("");
+  return dds_write(impl_->wr, &s) >= 0;
+}
+
+}  // namespace derg::dds
