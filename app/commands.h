@@ -10,6 +10,8 @@ int cmd_bench_swap(int argc, char** argv);  // derg bench --workload swap [...] 
 int cmd_falsify(int argc, char** argv);     // derg falsify SCENARIO [--budget-evals N] [...]
 int cmd_soak(int argc, char** argv);        // derg soak [SCENARIO] [--duration S] [...]
 int cmd_gui(int argc, char** argv);         // derg gui [SCENARIO]  (also: derg with no argument)
+int cmd_agent(int argc, char** argv);       // derg agent SCENARIO --id I  (one DDS swarm process)
+int cmd_swarm(int argc, char** argv);       // derg swarm SCENARIO --dds [...]
 // True when the GUI can open a window here (built with GLFW and a display is present).
 bool gui_available();
 

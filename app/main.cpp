@@ -22,6 +22,9 @@ void usage(std::FILE* out) {
                "  derg soak [SCENARIO] [options]    long flight, looping script and random drags;\n"
                "                             checks NaN, quaternion norm, violations, memory\n"
                "  derg bench [options]       scaling benchmark (see derg bench --help)\n"
+               "  derg swarm SCENARIO --dds [options]   one process per drone over DDS, lock-step\n"
+               "                             (see derg swarm --help)\n"
+               "  derg agent SCENARIO --id I [options]  one drone of a DDS swarm\n"
                "  derg --help | --version\n");
 }
 
@@ -50,6 +53,8 @@ int main(int argc, char** argv) {
   if (cmd == "falsify") return derg::app::cmd_falsify(argc - 1, argv + 1);
   if (cmd == "soak") return derg::app::cmd_soak(argc - 1, argv + 1);
   if (cmd == "gui") return derg::app::cmd_gui(argc - 1, argv + 1);
+  if (cmd == "agent") return derg::app::cmd_agent(argc - 1, argv + 1);
+  if (cmd == "swarm") return derg::app::cmd_swarm(argc - 1, argv + 1);
   std::fprintf(stderr, "derg: unknown command '%s'\n\n", cmd.c_str());
   usage(stderr);
   return 2;

@@ -1,0 +1,211 @@
+// derg swarm --dds: one process per agent plus the coordinator over Cyclone DDS on loopback
+// (docs/dds.md). A lock-step run gives the same log.csv and summary.json as `derg run`, with 4
+// and 16 agent processes and both protocols; samples of another run, of an unknown sender or
+// with a non-finite field are rejected and counted without changing the run; a killed agent
+// ends the run with an error naming it, and no process is left behind.
+//
+// Every process is started in its own process group and killed with it when a test's time
+// runs out. Each test uses its own DDS domain.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/dds/dds_transport.h"
+#include "core/scenario/loader.h"
+#include "core/scenario/runner.h"
+#include "tests/dds/summary_compare.h"
+#include "tests/scenario/test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace derg::dds {
+namespace {
+
+std::string data(const std::string& name) { return std::string(DERG_TEST_DATA) + "/dds/" + name; }
+
+struct Proc {
+  int status = -1;  // waitpid status; -1: timed out (killed)
+  double seconds = 0.0;
+  std::string err;  // stderr
+};
+
+// Runs DERG_EXE with args in a new process group, stderr to a file; kills the group after
+// `timeout` s. `during` is called about every 5 ms while it runs.
+Proc run_derg(const std::vector<std::string>& args, double timeout, const std::string& err_file,
+              const std::function<void()>& during = {}) {
+  std::vector<std::string> all = {DERG_EXE};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : all) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (std::FILE* f = std::freopen(err_file.c_str(), "w", stderr); !f) _exit(99);
+    std::freopen("/dev/null", "w", stdout);
+    execv(DERG_EXE, argv.data());
+    _exit(98);
+  }
+  setpgid(pid, pid);
+  Proc p;
+  for (;;) {
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) {
+      p.status = st;
+      break;
+    }
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (p.seconds > timeout) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      break;
+    }
+    if (during) during();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  // Whatever the outcome, nothing of the group survives the test.
+  kill(-pid, SIGKILL);
+  p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  p.err = test::read_file(err_file);
+  return p;
+}
+
+// Processes whose command line contains `needle` (other than this one).
+int processes_with(const std::string& needle) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stoi(name) == getpid()) continue;
+    std::string cmd = test::read_file(e.path().string() + "/cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find(needle) != std::string::npos) ++n;
+  }
+  return n;
+}
+
+void expect_same_as_derg_run(const std::string& scenario, const test::TempDir& dir, const std::string& swarm_out) {
+  scenario::LoadError le;
+  const scenario::Scenario sc = scenario::load_scenario(scenario, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  scenario::RunOptions ro;
+  ro.out_dir = dir.file("run");
+  scenario::RunSummary sum;
+  std::string err;
+  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  ASSERT_LT(sum.min_separation, 0.5);  // pairs come close: the exchange matters
+  const std::string a = test::read_file(dir.file("run/log.csv"));
+  const std::string b = test::read_file(swarm_out + "/log.csv");
+  ASSERT_FALSE(b.empty());
+  EXPECT_TRUE(a == b) << "log.csv differs from derg run's at byte " << first_difference(a, b);
+  EXPECT_EQ(deterministic_summary(test::read_file(dir.file("run/summary.json"))),
+            deterministic_summary(test::read_file(swarm_out + "/summary.json")));
+}
+
+struct Case {
+  const char* scenario;
+  int domain;
+};
+
+class LockStep : public ::testing::TestWithParam<Case> {};
+
+TEST_P(LockStep, SameLogAndSummaryAsDergRun) {
+  test::TempDir dir("dds-swarm");
+  const std::string out = dir.file("swarm");
+  const Proc p = run_derg({"swarm", data(GetParam().scenario), "--dds", "--quiet", "--out", out, "--domain",
+                           std::to_string(GetParam().domain), "--step-timeout", "10"},
+                          80.0, dir.file("stderr.txt"));
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << " after " << p.seconds << " s: " << p.err;
+  expect_same_as_derg_run(data(GetParam().scenario), dir, out);
+  const std::string js = test::read_file(out + "/summary.json");
+  EXPECT_NE(js.find("\"dds\": {\"transport\": \"cyclonedds\", \"mode\": \"lockstep\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"rejected_by_agents\": 0,"), std::string::npos) << js;
+  EXPECT_EQ(js.find("\"exchange_latency\": {\"samples\": 0,"), std::string::npos) << js;
+  std::printf("  %s: %.1f s wall\n", GetParam().scenario, p.seconds);
+}
+
+INSTANTIATE_TEST_SUITE_P(Processes, LockStep,
+                         ::testing::Values(Case{"spheres4.yaml", 61}, Case{"tubes4.yaml", 62},
+                                           Case{"swap16_spheres.yaml", 63}, Case{"swap16_tubes.yaml", 64}),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           std::string s = i.param.scenario;
+                           return s.substr(0, s.find('.'));
+                         });
+
+TEST(Faults, ForeignAndMalformedSamplesAreRejectedAndCounted) {
+  test::TempDir dir("dds-foreign");
+  const std::string out = dir.file("swarm");
+  const int domain = 65;
+  const std::uint64_t run = 424242;
+  ExchangeInjector inj;
+  std::string err;
+  ASSERT_TRUE(inj.open(domain, 8, err)) << err;
+  std::uint64_t sent = 0;
+  const Proc p = run_derg({"swarm", data("tubes4.yaml"), "--dds", "--quiet", "--out", out, "--domain",
+                           std::to_string(domain), "--run", std::to_string(run)},
+                          80.0, dir.file("stderr.txt"), [&] {
+                            inj.send(ExchangeInjector::Fault::OtherRun, run + 1, 1, sent);
+                            inj.send(ExchangeInjector::Fault::UnknownSender, run, 99, sent);
+                            inj.send(ExchangeInjector::Fault::NotFinite, run, 2, sent);
+                            ++sent;
+                          });
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << ": " << p.err;
+  ASSERT_GT(sent, 10u);
+  // The run is unchanged, and the agents counted what they refused.
+  expect_same_as_derg_run(data("tubes4.yaml"), dir, out);
+  const std::string js = test::read_file(out + "/summary.json");
+  const std::size_t at = js.find("\"rejected_by_agents\": ");
+  ASSERT_NE(at, std::string::npos) << js;
+  EXPECT_GT(std::stoull(js.substr(at + 22)), 0u) << js;
+}
+
+TEST(Faults, KilledAgentEndsTheRunNamingItAndLeavesNoProcess) {
+  test::TempDir dir("dds-kill");
+  const std::string out = dir.file("swarm");
+  const std::string run = "515151";
+  const Proc p = run_derg({"swarm", data("spheres4.yaml"), "--dds", "--quiet", "--out", out, "--domain", "66",
+                           "--run", run, "--crash-agent", "2", "--crash-step", "150", "--step-timeout", "5"},
+                          60.0, dir.file("stderr.txt"));
+  ASSERT_GE(p.status, 0) << "timed out: " << p.err;
+  ASSERT_TRUE(WIFEXITED(p.status));
+  EXPECT_EQ(WEXITSTATUS(p.status), 1) << p.err;
+  EXPECT_NE(p.err.find("agent 2 exited with status 70"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("step 150"), std::string::npos) << p.err;
+  EXPECT_FALSE(std::filesystem::exists(out + "/log.csv"));
+  EXPECT_LT(p.seconds, 30.0);
+  // No agent outlives the coordinator.
+  int left = 0;
+  for (int k = 0; k < 100 && (left = processes_with("--run " + run)) > 0; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(left, 0);
+}
+
+TEST(Cli, SwarmRefusesBadUsageWithAMessage) {
+  test::TempDir dir("dds-cli");
+  Proc p = run_derg({"swarm", data("tubes4.yaml"), "--out", dir.file("o")}, 20.0, dir.file("e1.txt"));
+  ASSERT_GE(p.status, 0);
+  EXPECT_EQ(WEXITSTATUS(p.status), 2);
+  EXPECT_NE(p.err.find("--dds"), std::string::npos) << p.err;
+  p = run_derg({"swarm", data("tubes4.yaml"), "--dds", "--domain", "231"}, 20.0, dir.file("e2.txt"));
+  EXPECT_EQ(WEXITSTATUS(p.status), 2);
+  EXPECT_NE(p.err.find("--domain"), std::string::npos) << p.err;
+  p = run_derg({"agent", data("tubes4.yaml"), "--id", "4"}, 20.0, dir.file("e3.txt"));
+  EXPECT_EQ(WEXITSTATUS(p.status), 2);
+  EXPECT_NE(p.err.find("4 agents"), std::string::npos) << p.err;
+}
+
+}  // namespace
+}  // namespace derg::dds
