@@ -66,6 +66,8 @@ void agent_usage(std::FILE* out) {
                "  --seed K           override the scenario's seed (as derg run --seed)\n"
                "  --idle-timeout S   give up after S s without the coordinator (default 20)\n"
                "  --crash-at-step K  fault tests: end the process abruptly at step K\n"
+               "  --free-running     step on the wall clock from the coordinator's start time (derg swarm\n"
+               "                     --free-running); default: lock-step on the coordinator's ticks\n"
                "  --verbose          report rejected samples on stderr\n",
                dds::kMaxDomain, dds::kDefaultDomain);
 }
@@ -84,6 +86,8 @@ void swarm_usage(std::FILE* out) {
                "  --seed K             override the scenario's seed\n"
                "  --step-timeout S     fail when a step's states take longer (default 10)\n"
                "  --start-timeout S    fail when the agents are not ready in time (default 30)\n"
+               "  --free-running       agents step on the wall clock and hear what DDS delivers (best\n"
+               "                       effort, keep last 1); a lost agent is reported, the run goes on\n"
                "  --run R              run id (default: a random one); samples of other runs are rejected\n"
                "  --crash-agent I      fault tests: agent I ends abruptly at --crash-step (default 0)\n"
                "  --crash-step K\n"
@@ -154,6 +158,8 @@ int cmd_agent(int argc, char** argv) {
       opt.crash_at_step = v;
     } else if (a == "--verbose") {
       opt.verbose = true;
+    } else if (a == "--free-running") {
+      opt.free_running = true;
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "derg agent: unknown option '%s'\n\n", a.c_str());
       agent_usage(stderr);
@@ -263,7 +269,7 @@ class Children {
 
 int cmd_swarm(int argc, char** argv) {
   std::string path, out_dir = "derg-out";
-  bool dds_on = false, quiet = false, fail_on_violation = false;
+  bool dds_on = false, quiet = false, fail_on_violation = false, free_running = false;
   long long domain = dds::kDefaultDomain, seed = -1, crash_agent = 0, crash_step = -1;
   double duration = 0.0, step_timeout = 10.0, start_timeout = 30.0;
   std::uint64_t run = 0;  // 0: a random one
@@ -323,6 +329,8 @@ int cmd_swarm(int argc, char** argv) {
       if (!integer("--crash-step", crash_step, 0, 1LL << 40)) return 2;
     } else if (a == "--fail-on-violation") {
       fail_on_violation = true;
+    } else if (a == "--free-running") {
+      free_running = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {
@@ -362,7 +370,7 @@ int cmd_swarm(int argc, char** argv) {
 
   dds::DdsCoordinator coord;
   std::string error;
-  if (!coord.open(static_cast<int>(domain), run, n, error)) {
+  if (!coord.open(static_cast<int>(domain), run, n, error, free_running, sc.sim.control_rate)) {
     std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
     return 1;
   }
@@ -374,6 +382,7 @@ int cmd_swarm(int argc, char** argv) {
                                      "--idle-timeout", std::to_string(std::max(step_timeout, start_timeout) + 5.0)};
     if (path.empty()) args.erase(args.begin() + 2);
     if (seed >= 0) args.insert(args.end(), {"--seed", std::to_string(seed)});
+    if (free_running) args.push_back("--free-running");
     if (crash_step >= 0 && i == crash_agent) args.insert(args.end(), {"--crash-at-step", std::to_string(crash_step)});
     if (!kids.spawn(args, error)) {
       std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
@@ -381,6 +390,12 @@ int cmd_swarm(int argc, char** argv) {
     }
   }
   coord.watchdog = [&kids]() { return kids.lost(); };
+  {
+    std::vector<Vec3> p0;
+    for (const sim::AgentSetup& a : sc.sim.agents)
+      p0.push_back(a.landed ? Vec3(a.p0.x(), a.p0.y(), sc.sim.world.room.min.z()) : a.p0);
+    coord.initial_positions(p0);
+  }
   if (!coord.wait_ready(start_timeout, error)) {
     std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
     return 1;
@@ -397,6 +412,8 @@ int cmd_swarm(int argc, char** argv) {
     return 1;
   }
   if (!clean) std::fprintf(stderr, "derg swarm: some agent processes did not exit cleanly\n");
+  // Free-running, an agent lost during the run is part of the result (summary.json "lost_agents").
+  const bool clean_enough = clean || free_running;
   if (!quiet) {
     std::printf("%s", scenario::summary_text(sum).c_str());
     std::printf("  DDS: %d agent processes, exchange latency p50 %.1f us, p99 %.1f us, %llu samples rejected\n", n,
@@ -405,7 +422,7 @@ int cmd_swarm(int argc, char** argv) {
     std::printf("  outputs: %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   }
   if (fail_on_violation && sum.violations > 0) return 3;
-  return clean ? 0 : 1;
+  return clean_enough ? 0 : 1;
 }
 
 }  // namespace derg::app

@@ -176,7 +176,7 @@ Broadcast AgentCore::governor_phase() {
       in.Ts = dt_;
       in.x = &measured_;
       in.r = r;
-      in.inbox_refs = channel_.inbox(id_);
+      in.inbox_refs = current_inbox();
       const std::uint64_t t0 = ticks_now();
       governor::update(*model_, gov_, in, &rec_.gov);
       rec_.gov_seconds = ticks_to_seconds(t0, ticks_now());
@@ -194,6 +194,18 @@ void AgentCore::exchange(std::span<const Broadcast> all) {
   channel_.exchange(sim::ChannelInput{model_.get(), all_gov_, all_x_}, step_);
 }
 
+std::span<const governor::Message* const> AgentCore::current_inbox() const {
+  if (external_) return ext_;
+  return channel_.inbox(id_);
+}
+
+void AgentCore::set_inbox(std::span<const governor::Message> msgs) {
+  external_ = true;
+  ext_msgs_.assign(msgs.begin(), msgs.end());
+  ext_.clear();
+  for (const governor::Message& m : ext_msgs_) ext_.push_back(&m);
+}
+
 void AgentCore::physics_phase() {
   const double floor_z = cfg_.world.room.min.z();
   const double R = cfg_.agent_radius;
@@ -209,7 +221,7 @@ void AgentCore::physics_phase() {
   } else {
     if (modes_.mode(0) == sim::FlightMode::Landing)
       ref = modes_.landing_reference(0, ref, measured_, floor_z, R, cfg_.governor.zeta_w, cfg_.use_governor, dt_,
-                                     channel_.inbox(id_));
+                                     current_inbox());
     ctrl_ = control::lee_control(setup.params, cfg_.gains, measured_, ref);
   }
   // Physics substeps and this agent's wall checks (sim::Simulation::detect_violations()).

@@ -71,6 +71,10 @@ class AgentCore {
   void exchange(std::span<const Broadcast> all);
   // Phase 2: controller and dynamics; completes the step (record(), substeps()).
   void physics_phase();
+  // Free-running (docs/dds.md "Free-running"): from now on the inbox is the given messages (the
+  // newest heard from each neighbour, as the transport delivered them, their stamps saying their
+  // age) instead of the lock-step delivery; exchange() is then not called. Kept until the next call.
+  void set_inbox(std::span<const governor::Message> msgs);
 
   // The record of the last completed step; nearest and nearest_id are left unset (1e9, -1),
   // violation is this agent's wall flag only: the pair checks are the coordinator's.
@@ -80,7 +84,7 @@ class AgentCore {
   // Substeps of the last step with the body outside the room or inside an obstacle.
   int wall_violations() const { return wall_violations_; }
   const model::QuadState& state() const { return x_; }
-  std::span<const governor::Message* const> inbox() const { return channel_.inbox(id_); }
+  std::span<const governor::Message* const> inbox() const { return current_inbox(); }
 
   // Every agent's broadcast at the start (before the first step), as sim::Simulation::reset()
   // makes them; the same for every agent, since it depends on the configuration only.
@@ -107,6 +111,10 @@ class AgentCore {
   sim::AgentRecord rec_;
   std::vector<Vec3> sub_p_;
   int wall_violations_ = 0;
+  bool external_ = false;  // free-running: the inbox is ext_ (set_inbox)
+  std::vector<governor::Message> ext_msgs_;
+  std::vector<const governor::Message*> ext_;
+  std::span<const governor::Message* const> current_inbox() const;
 };
 
 }  // namespace derg::dds

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ constexpr const char* kStateTopic = "derg_agent_state";
 // displacing the genuine one (docs/dds.md "QoS").
 constexpr int32_t kLockstepDepth = 4;
 constexpr dds_duration_t kPoll = DDS_MSECS(20);
+// Free-running: the agents' states to the coordinator are reliable with this much history (it
+// logs every step), the exchange best effort with keep last 1.
+constexpr int32_t kStateDepth = 256;
+// Free-running: the coordinator's heartbeat period (agents give up after idle_timeout without it).
+constexpr double kHeartbeat = 0.1;
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + " failed: " + dds_strretcode(rc);
@@ -79,23 +85,26 @@ struct Participant {
       }
     return true;
   }
-  // Lock-step QoS: reliable, keep last kLockstepDepth, volatile.
-  static dds_qos_t* qos() {
+  // QoS of a reader or writer: reliable or best effort, keep last `depth`, volatile. Lock-step
+  // uses reliable, kLockstepDepth everywhere; free-running best effort, keep last 1 for the
+  // exchange (a radio broadcast: only the newest message of each neighbour matters).
+  static dds_qos_t* qos(bool reliable, int32_t depth) {
     dds_qos_t* q = dds_create_qos();
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kLockstepDepth);
+    if (reliable) dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    else dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
     dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
     return q;
   }
-  dds_entity_t writer(dds_entity_t topic) {
-    dds_qos_t* q = qos();
+  dds_entity_t writer(dds_entity_t topic, bool reliable = true, int32_t depth = kLockstepDepth) {
+    dds_qos_t* q = qos(reliable, depth);
     const dds_entity_t w = dds_create_writer(pp, topic, q, nullptr);
     dds_delete_qos(q);
     return w;
   }
   // A reader whose unread samples wake the waitset.
-  dds_entity_t reader(dds_entity_t topic) {
-    dds_qos_t* q = qos();
+  dds_entity_t reader(dds_entity_t topic, bool reliable = true, int32_t depth = kLockstepDepth) {
+    dds_qos_t* q = qos(reliable, depth);
     const dds_entity_t r = dds_create_reader(pp, topic, q, nullptr);
     dds_delete_qos(q);
     if (r < 0) return r;
@@ -213,8 +222,11 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
   const int n = core->num_agents();
   Participant P;
   if (!P.open(opt.domain, n + 1, error)) return false;
-  const dds_entity_t ex_wr = P.writer(P.exchange), st_wr = P.writer(P.state);
-  const dds_entity_t ex_rd = P.reader(P.exchange), tk_rd = P.reader(P.tick);
+  const bool fr = opt.free_running;
+  const dds_entity_t ex_wr = fr ? P.writer(P.exchange, false, 1) : P.writer(P.exchange);
+  const dds_entity_t st_wr = fr ? P.writer(P.state, true, kStateDepth) : P.writer(P.state);
+  const dds_entity_t ex_rd = fr ? P.reader(P.exchange, false, 1) : P.reader(P.exchange);
+  const dds_entity_t tk_rd = P.reader(P.tick);
   for (dds_entity_t e : {ex_wr, st_wr, ex_rd, tk_rd})
     if (e < 0) {
       error = dds_error("creating readers and writers", e);
@@ -239,7 +251,12 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
         heard[j] = 1;
         return;
       }
-      if (s.step != core->step_count()) return refuse(&rj.wrong_step, "exchange");
+      if (fr) {
+        // Free-running: the newest message heard from each neighbour, whatever its step.
+        if (got[j] && all[j].gov.last_msg.stamp > s.stamp) return;
+      } else if (s.step != core->step_count()) {
+        return refuse(&rj.wrong_step, "exchange");
+      }
       all[j] = to_broadcast(s);
       got[j] = 1;
       const std::uint64_t t = now_ns();
@@ -248,6 +265,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
   };
   // Ticks: the next one for this agent's step, if it came.
   bool have_tick = false, coordinator = false, done = false;
+  std::uint64_t start_ns = 0;
   std::vector<scenario::TargetCommand> cmds;
   auto t_tick = Clock::now();
   auto drain_ticks = [&]() {
@@ -260,8 +278,12 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
         return;
       }
       if (s.hello) return;
-      if (s.step != core->step_count() || have_tick) return refuse(&rj.wrong_step, "tick");
-      cmds.clear();
+      if (fr) {
+        if (start_ns == 0) start_ns = s.start_ns;
+      } else {
+        if (s.step != core->step_count() || have_tick) return refuse(&rj.wrong_step, "tick");
+        cmds.clear();
+      }
       for (std::uint32_t c = 0; c < s.commands._length; ++c) {
         const derg_wire_Command& w = s.commands._buffer[c];
         if (w.agent != id) continue;
@@ -303,6 +325,93 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
   }
 
   std::vector<double> subs;
+  auto publish_state = [&](std::uint64_t k) {
+    const sim::AgentRecord& a = core->record();
+    derg_wire_AgentState st{};
+    st.sender = id;
+    st.run = opt.run;
+    st.step = k;
+    put3(st.p, a.p);
+    put3(st.vel, a.vel);
+    st.q[0] = a.q.w();
+    st.q[1] = a.q.x();
+    st.q[2] = a.q.y();
+    st.q[3] = a.q.z();
+    put3(st.w, a.w);
+    put3(st.v, a.v);
+    put3(st.r, a.r);
+    for (int m = 0; m < 4; ++m) {
+      st.f[m] = a.f[m];
+      st.f_cmd[m] = a.f_cmd[m];
+    }
+    st.thrust_cmd = a.thrust_cmd;
+    for (int m = 0; m < governor::kDsmCount && m < 7; ++m) st.dsm[m] = a.gov.dsm[static_cast<std::size_t>(m)];
+    st.active = a.gov.active;
+    st.delta = a.gov.delta;
+    st.wall_clearance = a.wall_clearance;
+    st.wall_violations = static_cast<std::uint32_t>(core->wall_violations());
+    st.landed = a.landed;
+    st.saturated = a.saturated;
+    st.motors_off = a.motors_off;
+    st.stalled = a.stalled;
+    st.stalled_for = a.stalled_for;
+    st.gov_seconds = a.gov_seconds;
+    subs.clear();
+    for (const Vec3& p : core->substeps()) subs.insert(subs.end(), {p.x(), p.y(), p.z()});
+    st.substeps._length = st.substeps._maximum = static_cast<std::uint32_t>(subs.size());
+    st.substeps._buffer = subs.data();
+    st.substeps._release = false;
+    st.latency_ns._length = st.latency_ns._maximum = static_cast<std::uint32_t>(latency.size());
+    st.latency_ns._buffer = latency.data();
+    st.latency_ns._release = false;
+    st.rejected = rj.total();
+    dds_write(st_wr, &st);
+    latency.clear();  // from here on: the next step's samples (some may come before its tick)
+  };
+
+  if (fr) {
+    // Free-running (docs/dds.md): step k starts at start_ns + k·Ts on the steady clock, which
+    // every process on this machine shares; the inbox is the newest message heard from each
+    // neighbour, aged by its stamp.
+    const double Ts = 1.0 / sc.sim.control_rate;
+    std::vector<governor::Message> inbox;
+    while (!done) {
+      const std::uint64_t k = core->step_count();
+      const std::uint64_t wake = start_ns + static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * Ts * 1e9));
+      for (std::uint64_t t = now_ns(); t + 50000 < wake; t = now_ns()) {
+        P.wait(static_cast<dds_duration_t>(wake - t - 50000));
+        drain_ticks();
+        drain_exchange();
+      }
+      while (now_ns() < wake) {
+      }
+      drain_ticks();
+      drain_exchange();
+      if (done) break;
+      if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
+      if (seconds_since(t_tick) > opt.idle_timeout) {
+        error = "the coordinator went silent at step " + std::to_string(k) + " for " +
+                std::to_string(opt.idle_timeout) + " s";
+        return false;
+      }
+      for (const scenario::TargetCommand& c : cmds) {
+        std::string e;
+        if (!core->apply(c, e) && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.c_str());
+      }
+      cmds.clear();
+      inbox.clear();
+      for (int j = 0; j < n; ++j)
+        if (j != id && got[static_cast<std::size_t>(j)]) inbox.push_back(all[static_cast<std::size_t>(j)].gov.last_msg);
+      core->set_inbox(inbox);
+      const Broadcast mine = core->governor_phase();
+      const derg_wire_Exchange s = to_wire(mine, id, opt.run, k);
+      dds_write(ex_wr, &s);
+      core->physics_phase();
+      publish_state(k);
+    }
+    return true;
+  }
+
   while (!done) {
     while (!have_tick && !done) {
       P.wait(kPoll);
@@ -345,48 +454,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       std::fill(got.begin(), got.end(), 0);
     }
     core->physics_phase();
-    // The state of the step.
-    const sim::AgentRecord& a = core->record();
-    derg_wire_AgentState st{};
-    st.sender = id;
-    st.run = opt.run;
-    st.step = k;
-    put3(st.p, a.p);
-    put3(st.vel, a.vel);
-    st.q[0] = a.q.w();
-    st.q[1] = a.q.x();
-    st.q[2] = a.q.y();
-    st.q[3] = a.q.z();
-    put3(st.w, a.w);
-    put3(st.v, a.v);
-    put3(st.r, a.r);
-    for (int m = 0; m < 4; ++m) {
-      st.f[m] = a.f[m];
-      st.f_cmd[m] = a.f_cmd[m];
-    }
-    st.thrust_cmd = a.thrust_cmd;
-    for (int m = 0; m < governor::kDsmCount && m < 7; ++m) st.dsm[m] = a.gov.dsm[static_cast<std::size_t>(m)];
-    st.active = a.gov.active;
-    st.delta = a.gov.delta;
-    st.wall_clearance = a.wall_clearance;
-    st.wall_violations = static_cast<std::uint32_t>(core->wall_violations());
-    st.landed = a.landed;
-    st.saturated = a.saturated;
-    st.motors_off = a.motors_off;
-    st.stalled = a.stalled;
-    st.stalled_for = a.stalled_for;
-    st.gov_seconds = a.gov_seconds;
-    subs.clear();
-    for (const Vec3& p : core->substeps()) subs.insert(subs.end(), {p.x(), p.y(), p.z()});
-    st.substeps._length = st.substeps._maximum = static_cast<std::uint32_t>(subs.size());
-    st.substeps._buffer = subs.data();
-    st.substeps._release = false;
-    st.latency_ns._length = st.latency_ns._maximum = static_cast<std::uint32_t>(latency.size());
-    st.latency_ns._buffer = latency.data();
-    st.latency_ns._release = false;
-    st.rejected = rj.total();
-    dds_write(st_wr, &st);
-    latency.clear();  // from here on: the next step's samples (some may come before its tick)
+    publish_state(k);
   }
   if (opt.verbose && rj.total() > 0)
     std::fprintf(stderr, "derg agent %d: rejected %s\n", id, rejected_json(rj).c_str());
@@ -406,12 +474,28 @@ struct DdsCoordinator::Impl {
   std::vector<std::uint64_t> latency_ns;      // exchange latencies the agents measured
   std::vector<double> round_trip;             // tick to the last agent's state, s
   std::vector<derg_wire_Command> cmd_buf;
+  // Free-running.
+  bool free = false;
+  double Ts = 0.002;
+  std::uint64_t start_ns = 0;
+  Clock::time_point last_beat;
+  struct Pending {
+    std::vector<AgentPart> parts;
+    std::vector<char> got;
+    int have = 0;
+  };
+  std::map<std::uint64_t, Pending> pending;  // states of steps not yet complete, by step
+  std::vector<AgentPart> last;                // each agent's newest state (fills a missing one)
+  std::vector<std::uint64_t> missing;         // steps an agent's state was missing at its deadline
+  std::uint64_t late = 0;                     // states that came after their step was closed
+  std::vector<std::string> lost;              // agents whose process ended during the run
   bool write_tick(std::uint64_t step, bool hello, bool done) {
     derg_wire_Tick t{};
     t.run = run;
     t.step = step;
     t.hello = hello;
     t.done = done;
+    t.start_ns = start_ns;
     t.commands._length = t.commands._maximum = static_cast<std::uint32_t>(cmd_buf.size());
     t.commands._buffer = cmd_buf.data();
     t.commands._release = false;
@@ -422,15 +506,20 @@ struct DdsCoordinator::Impl {
 DdsCoordinator::DdsCoordinator() : impl_(std::make_unique<Impl>()) {}
 DdsCoordinator::~DdsCoordinator() = default;
 
-bool DdsCoordinator::open(int domain, std::uint64_t run, int agents, std::string& error) {
+bool DdsCoordinator::open(int domain, std::uint64_t run, int agents, std::string& error, bool free_running,
+                          double control_rate) {
   Impl& m = *impl_;
   m.n = agents;
   m.run = run;
   m.domain = domain;
+  m.free = free_running;
+  m.Ts = 1.0 / control_rate;
   m.agent_rejected.assign(static_cast<std::size_t>(agents), 0);
+  m.last.assign(static_cast<std::size_t>(agents), AgentPart{});
+  m.missing.assign(static_cast<std::size_t>(agents), 0);
   if (!m.P.open(domain, agents + 1, error)) return false;
   m.tk_wr = m.P.writer(m.P.tick);
-  m.st_rd = m.P.reader(m.P.state);
+  m.st_rd = free_running ? m.P.reader(m.P.state, true, kStateDepth) : m.P.reader(m.P.state);
   if (m.tk_wr < 0 || m.st_rd < 0) {
     error = dds_error("creating the coordinator's reader and writer", m.tk_wr < 0 ? m.tk_wr : m.st_rd);
     return false;
@@ -471,6 +560,45 @@ bool DdsCoordinator::wait_ready(double timeout, std::string& error) {
   return true;
 }
 
+namespace {
+
+// An agent's state sample as its part of the step; false when a field is not finite or the
+// substeps are missing.
+bool to_part(const derg_wire_AgentState& s, AgentPart& pt) {
+  sim::AgentRecord& a = pt.rec;
+  a = sim::AgentRecord{};
+  a.p = get3(s.p);
+  a.vel = get3(s.vel);
+  a.q = Quat(s.q[0], s.q[1], s.q[2], s.q[3]);
+  a.w = get3(s.w);
+  a.v = get3(s.v);
+  a.r = get3(s.r);
+  a.f = Vec4(s.f[0], s.f[1], s.f[2], s.f[3]);
+  a.f_cmd = Vec4(s.f_cmd[0], s.f_cmd[1], s.f_cmd[2], s.f_cmd[3]);
+  a.thrust_cmd = s.thrust_cmd;
+  for (int d = 0; d < governor::kDsmCount && d < 7; ++d) a.gov.dsm[static_cast<std::size_t>(d)] = s.dsm[d];
+  a.gov.active = s.active;
+  a.gov.delta = s.delta;
+  a.wall_clearance = s.wall_clearance;
+  a.landed = s.landed;
+  a.saturated = s.saturated;
+  a.motors_off = s.motors_off;
+  a.stalled = s.stalled;
+  a.stalled_for = s.stalled_for;
+  a.gov_seconds = s.gov_seconds;
+  pt.wall_violations = static_cast<int>(s.wall_violations);
+  a.violation = pt.wall_violations > 0;
+  pt.sub.clear();
+  for (std::uint32_t c = 0; c + 2 < s.substeps._length; c += 3)
+    pt.sub.emplace_back(s.substeps._buffer[c], s.substeps._buffer[c + 1], s.substeps._buffer[c + 2]);
+  if (pt.sub.empty() || !a.p.allFinite() || !a.vel.allFinite() || !a.r.allFinite()) return false;
+  for (const Vec3& p : pt.sub)
+    if (!p.allFinite()) return false;
+  return true;
+}
+
+}  // namespace
+
 bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
                           std::string& error) {
   Impl& m = *impl_;
@@ -479,76 +607,100 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
     m.cmd_buf.push_back(
         derg_wire_Command{static_cast<int32_t>(c.kind), static_cast<int32_t>(c.agent), c.r.x(), c.r.y(), c.r.z()});
   const auto t0 = Clock::now();
-  if (!m.write_tick(k, false, false)) {
-    error = "cannot publish the tick";
-    return false;
+  if (m.free && m.start_ns == 0) {
+    // The start: step 0 at a time every agent can still meet.
+    m.start_ns = now_ns() + 300'000'000ull;
+    m.write_tick(0, false, false);
+    m.last_beat = Clock::now();
+  } else if (!m.free || !m.cmd_buf.empty()) {
+    if (!m.write_tick(k, false, false)) {
+      error = "cannot publish the tick";
+      return false;
+    }
   }
   parts.resize(static_cast<std::size_t>(m.n));
-  std::vector<char> got(static_cast<std::size_t>(m.n), 0);
-  int have = 0;
-  while (have < m.n) {
-    m.P.wait(kPoll);
+  // Lock-step: wait for every agent's state of step k. Free-running: until step k's deadline
+  // (its wall-clock end plus a grace time), then the newest state of a missing agent stands in.
+  const std::uint64_t deadline =
+      m.start_ns + static_cast<std::uint64_t>(std::llround((static_cast<double>(k + 1) * m.Ts + 0.5) * 1e9));
+  Impl::Pending& here = m.pending[k];
+  if (here.got.empty()) {
+    here.got.assign(static_cast<std::size_t>(m.n), 0);
+    here.parts.resize(static_cast<std::size_t>(m.n));
+  }
+  while (m.pending[k].have < m.n) {
     take_all<derg_wire_AgentState>(m.st_rd, [&](const derg_wire_AgentState& s) {
       if (s.run != m.run) return void(++m.rj.other_run);
       if (s.sender < 0 || s.sender >= m.n) return void(++m.rj.unknown_sender);
       if (s.step == kHello) return;
       const auto i = static_cast<std::size_t>(s.sender);
-      if (s.step != k || got[i]) return void(++m.rj.wrong_step);
-      AgentPart& pt = parts[i];
-      sim::AgentRecord& a = pt.rec;
-      a = sim::AgentRecord{};
-      a.p = get3(s.p);
-      a.vel = get3(s.vel);
-      a.q = Quat(s.q[0], s.q[1], s.q[2], s.q[3]);
-      a.w = get3(s.w);
-      a.v = get3(s.v);
-      a.r = get3(s.r);
-      a.f = Vec4(s.f[0], s.f[1], s.f[2], s.f[3]);
-      a.f_cmd = Vec4(s.f_cmd[0], s.f_cmd[1], s.f_cmd[2], s.f_cmd[3]);
-      a.thrust_cmd = s.thrust_cmd;
-      for (int d = 0; d < governor::kDsmCount && d < 7; ++d) a.gov.dsm[static_cast<std::size_t>(d)] = s.dsm[d];
-      a.gov.active = s.active;
-      a.gov.delta = s.delta;
-      a.wall_clearance = s.wall_clearance;
-      a.landed = s.landed;
-      a.saturated = s.saturated;
-      a.motors_off = s.motors_off;
-      a.stalled = s.stalled;
-      a.stalled_for = s.stalled_for;
-      a.gov_seconds = s.gov_seconds;
-      pt.wall_violations = static_cast<int>(s.wall_violations);
-      a.violation = pt.wall_violations > 0;
-      pt.sub.clear();
-      for (std::uint32_t c = 0; c + 2 < s.substeps._length; c += 3)
-        pt.sub.emplace_back(s.substeps._buffer[c], s.substeps._buffer[c + 1], s.substeps._buffer[c + 2]);
+      if (s.step < k || (!m.free && s.step != k)) return void(m.free ? ++m.late : ++m.rj.wrong_step);
+      Impl::Pending& pd = m.pending[s.step];
+      if (pd.got.empty()) {
+        pd.got.assign(static_cast<std::size_t>(m.n), 0);
+        pd.parts.resize(static_cast<std::size_t>(m.n));
+      }
+      if (pd.got[i]) return void(++m.rj.wrong_step);
+      if (!to_part(s, pd.parts[i])) return void(++m.rj.malformed);
       for (std::uint32_t c = 0; c < s.latency_ns._length; ++c) m.latency_ns.push_back(s.latency_ns._buffer[c]);
       m.agent_rejected[i] = s.rejected;
-      got[i] = 1;
-      ++have;
+      pd.got[i] = 1;
+      ++pd.have;
     });
-    if (have == m.n) break;
+    if (m.pending[k].have >= m.n) break;
+    if (m.free && seconds_since(m.last_beat) >= kHeartbeat) {
+      m.cmd_buf.clear();
+      m.write_tick(kHello, true, false);
+      m.last_beat = Clock::now();
+    }
     if (watchdog)
       if (std::string e = watchdog(); !e.empty()) {
-        error = e;
-        return false;
+        if (!m.free) {
+          error = e;
+          return false;
+        }
+        m.lost.push_back(e);  // free-running: the others go on and treat it as stale
       }
-    if (seconds_since(t0) > step_timeout) {
+    if (m.free && now_ns() > deadline) break;
+    if (!m.free && seconds_since(t0) > step_timeout) {
       std::string missing;
       for (int i = 0; i < m.n; ++i)
-        if (!got[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+        if (!m.pending[k].got[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
       error = "no state from agents " + missing + " within " + std::to_string(step_timeout) + " s";
       return false;
     }
+    m.P.wait(m.free ? DDS_MSECS(2) : kPoll);
   }
+  Impl::Pending& pd = m.pending[k];
+  for (int i = 0; i < m.n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (pd.got[u]) {
+      m.last[u] = pd.parts[u];
+    } else {
+      ++m.missing[u];
+      if (m.last[u].sub.empty()) m.last[u].sub.assign(2, m.last[u].rec.p);
+      m.last[u].wall_violations = 0;
+    }
+    parts[u] = m.last[u];
+  }
+  m.pending.erase(m.pending.begin(), m.pending.upper_bound(k));
   m.round_trip.push_back(seconds_since(t0));
   return true;
+}
+
+void DdsCoordinator::initial_positions(const std::vector<Vec3>& p) {
+  for (std::size_t i = 0; i < p.size() && i < impl_->last.size(); ++i) {
+    impl_->last[i].rec.p = p[i];
+    impl_->last[i].rec.wall_clearance = 1e9;
+    impl_->last[i].sub.assign(2, p[i]);
+  }
 }
 
 void DdsCoordinator::finish() {
   Impl& m = *impl_;
   m.cmd_buf.clear();
   m.write_tick(kHello, false, true);
-  dds_wait_for_acks(m.tk_wr, DDS_SECS(2));
+  dds_wait_for_acks(m.tk_wr, DDS_SECS(1));  // a killed agent never acknowledges: bounded
 }
 
 namespace {
@@ -562,7 +714,7 @@ double percentile(std::vector<double> v, double q) {
 std::string num(double x) {
   if (!std::isfinite(x)) return "null";
   char b[32];
-  std::snprintf(b, sizeof b, "%.3f", x);
+  std::snprintf(b, sizeof b, "%.4g", x);
   return b;
 }
 std::string pct_json(const std::vector<double>& v_s) {
@@ -590,8 +742,24 @@ std::string DdsCoordinator::summary_json() const {
   for (double& x : lat) x *= 1e-9;
   std::uint64_t agents_rejected = 0;
   for (std::uint64_t r : m.agent_rejected) agents_rejected += r;
-  return "\"dds\": {\"transport\": \"cyclonedds\", \"mode\": \"lockstep\", \"domain\": " + std::to_string(m.domain) +
-         ", \"processes\": " + std::to_string(m.n + 1) + ", \"exchange_latency\": " + pct_json(lat) +
+  std::string missing = "[";
+  for (std::size_t i = 0; i < m.missing.size(); ++i) missing += (i ? ", " : "") + std::to_string(m.missing[i]);
+  missing += "]";
+  std::string lost = "[";
+  for (std::size_t i = 0; i < m.lost.size(); ++i) lost += (i ? ", \"" : "\"") + m.lost[i] + "\"";
+  lost += "]";
+  return "\"dds\": {\"transport\": \"cyclonedds\", \"mode\": \"" + std::string(m.free ? "free_running" : "lockstep") +
+         "\", \"domain\": " + std::to_string(m.domain) + ", \"missing_states\": " + missing +
+         ", \"late_states\": " + std::to_string(m.late) + ", \"lost_agents\": " + lost +
+         ", \"processes\": " + std::to_string(m.n + 1) +
+         // Samples the agents received of those their neighbours sent (lock-step: all; free-running,
+         // keep last 1: a sample replaced by a newer one before it was read is lost).
+         ", \"exchange_delivered_fraction\": " +
+         num(m.round_trip.empty() || m.n < 2
+                 ? std::nan("")
+                 : static_cast<double>(m.latency_ns.size()) /
+                       (static_cast<double>(m.round_trip.size()) * m.n * (m.n - 1))) +
+         ", \"exchange_latency\": " + pct_json(lat) +
          ", \"step_round_trip\": " + pct_json(m.round_trip) +
          ", \"rejected_by_agents\": " + std::to_string(agents_rejected) +
          ", \"rejected_by_coordinator\": " + rejected_json(m.rj) + "}";

@@ -40,20 +40,27 @@ struct AgentOptions {
   // Fault tests only: the process ends abruptly (std::_Exit) when it reaches this step (< 0: never).
   std::int64_t crash_at_step = -1;
   bool verbose = false;  // rejected samples are reported on stderr
+  // Free-running (docs/dds.md): steps on the wall clock from the coordinator's start time, the
+  // inbox is what DDS delivered (best effort, keep last 1); otherwise lock-step.
+  bool free_running = false;
 };
 
 // Runs agent `id` of sc until the coordinator ends the run. Returns true when it did; false +
 // error when the agent cannot start, or the coordinator went silent for idle_timeout.
 bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, std::string& error);
 
-// The coordinator of a lock-step run: publishes each step's tick with its commands and waits for
-// every agent's state of that step.
+// The coordinator. Lock-step: publishes each step's tick with its commands and waits for every
+// agent's state of that step. Free-running: publishes the start time, the commands when due and
+// a heartbeat, and closes each step at its wall-clock deadline (a missing agent's newest state
+// stands in, counted; an agent process that ended is reported, and the run goes on).
 class DdsCoordinator final : public SwarmTransport {
  public:
   DdsCoordinator();
   ~DdsCoordinator() override;
-  // Joins `domain` for a run of `agents` agents with id `run`.
-  bool open(int domain, std::uint64_t run, int agents, std::string& error);
+  // Joins `domain` for a run of `agents` agents with id `run`, lock-step or free-running
+  // (control_rate: the agents' step rate, Hz, for the free-running deadlines).
+  bool open(int domain, std::uint64_t run, int agents, std::string& error, bool free_running = false,
+            double control_rate = 500.0);
   // Waits until every agent is ready: it has heard every other agent and the coordinator
   // (docs/dds.md "Start"). False + error after `timeout` s or when the watchdog objects.
   bool wait_ready(double timeout, std::string& error);
@@ -61,6 +68,8 @@ class DdsCoordinator final : public SwarmTransport {
             std::string& error) override;
   // Ends the run: the agents return from run_agent.
   void finish();
+  // Free-running: where each agent is before its first state arrives (the scenario's start), m.
+  void initial_positions(const std::vector<Vec3>& p);
   // Called about every 20 ms while waiting; a non-empty result aborts the wait with it as the
   // error (e.g. "agent 3 was killed by signal 9").
   std::function<std::string()> watchdog;

@@ -24,6 +24,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -191,6 +192,66 @@ TEST(Faults, KilledAgentEndsTheRunNamingItAndLeavesNoProcess) {
   for (int k = 0; k < 100 && (left = processes_with("--run " + run)) > 0; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(left, 0);
+}
+
+// The first number after "key": in js (NaN when absent or null).
+double json_number(const std::string& js, const std::string& key) {
+  const std::size_t at = js.find("\"" + key + "\": ");
+  if (at == std::string::npos) return std::nan("");
+  const std::string rest = js.substr(at + key.size() + 4);
+  if (rest.rfind("null", 0) == 0) return std::nan("");
+  return std::stod(rest);
+}
+
+int count(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(FreeRunning, ArrivesWithoutViolationAndReportsLatency) {
+  test::TempDir dir("dds-free");
+  const std::string out = dir.file("swarm");
+  const Proc p = run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out,
+                           "--domain", "67"},
+                          60.0, dir.file("stderr.txt"));
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << ": " << p.err;
+  const std::string js = test::read_file(out + "/summary.json");
+  EXPECT_NE(js.find("\"mode\": \"free_running\""), std::string::npos) << js;
+  EXPECT_EQ(json_number(js, "violations"), 0.0) << js;
+  // Arrival: every target change settled.
+  EXPECT_EQ(count(js, "\"settling_time_s\": "), 4) << js;
+  EXPECT_EQ(count(js, "\"settling_time_s\": null"), 0) << js;
+  // Latencies DDS produced, measured: finite, ordered percentiles; most samples delivered.
+  const std::string lat = js.substr(js.find("\"exchange_latency\""));
+  const double p50 = json_number(lat, "p50_us"), p95 = json_number(lat, "p95_us"), p99 = json_number(lat, "p99_us");
+  EXPECT_GT(p50, 0.0) << js;
+  EXPECT_LE(p50, p95);
+  EXPECT_LE(p95, p99);
+  EXPECT_GT(json_number(js, "exchange_delivered_fraction"), 0.5) << js;
+  EXPECT_LE(json_number(js, "exchange_delivered_fraction"), 1.0) << js;
+  std::printf("  free-running: exchange latency p50 %.1f us, p95 %.1f us, p99 %.1f us, delivered %.4f\n", p50,
+              p95, p99, json_number(js, "exchange_delivered_fraction"));
+}
+
+TEST(FreeRunning, KilledAgentIsReportedAndTheOthersGoOn) {
+  test::TempDir dir("dds-free-kill");
+  const std::string out = dir.file("swarm");
+  const Proc p = run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out,
+                           "--domain", "68", "--crash-agent", "2", "--crash-step", "500"},
+                          60.0, dir.file("stderr.txt"));
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << ": " << p.err;
+  const std::string js = test::read_file(out + "/summary.json");
+  EXPECT_NE(js.find("\"lost_agents\": [\"agent 2 exited with status 70\"]"), std::string::npos) << js;
+  // Agent 2's states stop at step 500 of 2500; the others' keep coming.
+  const std::string miss = js.substr(js.find("\"missing_states\": [") + 19);
+  std::vector<double> m;
+  for (std::size_t at = 0; m.size() < 4; at = miss.find(',', at) + 1) m.push_back(std::stod(miss.substr(at)));
+  EXPECT_GE(m[2], 1900.0) << js;
+  for (int i : {0, 1, 3}) EXPECT_LT(m[static_cast<std::size_t>(i)], 100.0) << js;
+  EXPECT_EQ(json_number(js, "violations"), 0.0) << js;
 }
 
 TEST(Cli, SwarmRefusesBadUsageWithAMessage) {
