@@ -1,11 +1,14 @@
-// derg agent and derg swarm: the swarm as one process per drone over DDS (docs/dds.md).
+// derg agent, derg swarm and derg crazyswarm: the swarm over DDS (docs/dds.md).
 //   derg agent SCENARIO --id I [--domain N] [--run R]   one drone: its governor and dynamics
 //   derg swarm SCENARIO --dds --out DIR [options]        N agent processes and the coordinator
+//   derg crazyswarm --crazyflies FILE [options]          the governors for a Crazyswarm2 server
 // Exit codes: 0 ok, 1 run or output error (an agent lost, a timeout), 2 invalid scenario or usage,
 // 3 violations with --fail-on-violation.
 #include "app/commands.h"
 
+#include "core/dds/crazyswarm.h"
 #include "core/dds/dds_transport.h"
+#include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
 
@@ -15,6 +18,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -423,6 +427,123 @@ int cmd_swarm(int argc, char** argv) {
   }
   if (fail_on_violation && sum.violations > 0) return 3;
   return clean_enough ? 0 : 1;
+}
+
+namespace {
+
+void crazyswarm_usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: derg crazyswarm (--crazyflies crazyflies.yaml | SCENARIO.yaml) [options]\n"
+               "The governors of a Crazyswarm2 swarm, over DDS with ROS 2's wire names and no ROS\n"
+               "installation (docs/dds.md \"Crazyswarm2\"): reads rt/poses\n"
+               "(motion_capture_tracking_interfaces/msg/NamedPoseArray), publishes each robot's applied\n"
+               "reference on rt/NAME/cmd_position (crazyflie_interfaces/msg/Position) at the control rate.\n"
+               "Robot names: the crazyflies.yaml robots (enabled ones) or the scenario's agents.\n\n"
+               "options:\n"
+               "  --crazyflies FILE   Crazyswarm2 crazyflies.yaml (default room and governor settings)\n"
+               "  --inputs FILE       targets over time (derg input file: t_s,agent,x_m,y_m,z_m)\n"
+               "  --duration S        how long the bridge runs, s (default: the scenario's, 60 with\n"
+               "                      --crazyflies)\n"
+               "  --domain N          DDS domain id, [0, %d] (default %d)\n"
+               "  --start-timeout S   wait this long for every robot's pose (default 10)\n"
+               "  --quiet             no report on stdout\n",
+               dds::kMaxDomain, dds::kDefaultDomain);
+}
+
+}  // namespace
+
+int cmd_crazyswarm(int argc, char** argv) {
+  std::string path, crazyflies, inputs;
+  long long domain = dds::kDefaultDomain;
+  double duration = 0.0;
+  bool quiet = false;
+  dds::BridgeOptions opt;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&](const char* name) -> const char* {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "derg crazyswarm: %s needs a value\n", name);
+        return nullptr;
+      }
+      return argv[++k];
+    };
+    const char* v = nullptr;
+    if (a == "--help" || a == "-h") {
+      crazyswarm_usage(stdout);
+      return 0;
+    } else if (a == "--crazyflies" || a == "--inputs") {
+      if (!(v = value(a.c_str()))) return 2;
+      (a == "--inputs" ? inputs : crazyflies) = v;
+    } else if (a == "--domain") {
+      if (!(v = value("--domain")) || !parse_int(v, domain) || domain < 0 || domain > dds::kMaxDomain) {
+        std::fprintf(stderr, "derg crazyswarm: --domain expects an integer in [0, %d]\n", dds::kMaxDomain);
+        return 2;
+      }
+    } else if (a == "--duration" || a == "--start-timeout") {
+      double d = 0.0;
+      if (!(v = value(a.c_str())) || !parse_num(v, d) || !(d > 0.0 && d <= scenario::kMaxDuration)) {
+        std::fprintf(stderr, "derg crazyswarm: %s expects seconds in (0, 3600]\n", a.c_str());
+        return 2;
+      }
+      (a == "--duration" ? duration : opt.start_timeout) = d;
+    } else if (a == "--quiet" || a == "-q") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "derg crazyswarm: unknown option '%s'\n\n", a.c_str());
+      crazyswarm_usage(stderr);
+      return 2;
+    } else if (path.empty()) {
+      path = a;
+    } else {
+      std::fprintf(stderr, "derg crazyswarm: more than one scenario given\n");
+      return 2;
+    }
+  }
+  if (path.empty() == crazyflies.empty()) {
+    std::fprintf(stderr, "derg crazyswarm: give either --crazyflies FILE or a SCENARIO\n");
+    return 2;
+  }
+  scenario::Scenario sc;
+  if (!crazyflies.empty()) {
+    // The robots of crazyflies.yaml in the default room, flying (their poses say where they are).
+    scenario::LoadError err;
+    const std::string abs = std::filesystem::absolute(crazyflies).string();
+    std::string text = "version: 1\nname: crazyswarm\nduration: 60\ncrazyflies: {file: \"";
+    for (char c : abs) text += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    text += "\"}\n";
+    sc = scenario::load_scenario_from_string(text, crazyflies, err);
+    if (!err.ok()) {
+      std::fprintf(stderr, "%s\n", err.str().c_str());
+      return 2;
+    }
+  } else if (!load(path, sc)) {
+    return 2;
+  }
+  if (duration > 0.0) sc.duration = duration;
+  opt.domain = static_cast<int>(domain);
+  if (!inputs.empty()) {
+    scenario::LoadError err;
+    sc.script = scenario::read_inputs(inputs, static_cast<int>(sc.sim.agents.size()), err);
+    if (!err.ok()) {
+      std::fprintf(stderr, "%s\n", err.str().c_str());
+      return 2;
+    }
+  }
+  dds::BridgeReport rep;
+  std::string error;
+  const bool ok = dds::run_crazyswarm_bridge(sc, opt, rep, error);
+  if (!quiet || !ok)
+    std::printf("derg crazyswarm: %zu robots, %llu steps, %llu setpoints, %llu pose arrays, %llu targets, %llu late "
+                "steps, min separation %.3f m\n",
+                sc.sim.agents.size(), static_cast<unsigned long long>(rep.steps),
+                static_cast<unsigned long long>(rep.setpoints), static_cast<unsigned long long>(rep.pose_updates),
+                static_cast<unsigned long long>(rep.commands), static_cast<unsigned long long>(rep.late_steps),
+                rep.min_separation);
+  if (!ok) {
+    std::fprintf(stderr, "derg crazyswarm: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace derg::app

@@ -12,6 +12,7 @@ int cmd_soak(int argc, char** argv);        // derg soak [SCENARIO] [--duration 
 int cmd_gui(int argc, char** argv);         // derg gui [SCENARIO]  (also: derg with no argument)
 int cmd_agent(int argc, char** argv);       // derg agent SCENARIO --id I  (one DDS swarm process)
 int cmd_swarm(int argc, char** argv);       // derg swarm SCENARIO --dds [...]
+int cmd_crazyswarm(int argc, char** argv);  // derg crazyswarm --crazyflies FILE [...]
 // True when the GUI can open a window here (built with GLFW and a display is present).
 bool gui_available();
 

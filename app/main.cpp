@@ -25,6 +25,7 @@ void usage(std::FILE* out) {
                "  derg swarm SCENARIO --dds [options]   one process per drone over DDS, lock-step\n"
                "                             (see derg swarm --help)\n"
                "  derg agent SCENARIO --id I [options]  one drone of a DDS swarm\n"
+               "  derg crazyswarm --crazyflies FILE [options]   governors for a Crazyswarm2 server\n"
                "  derg --help | --version\n");
 }
 
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   if (cmd == "gui") return derg::app::cmd_gui(argc - 1, argv + 1);
   if (cmd == "agent") return derg::app::cmd_agent(argc - 1, argv + 1);
   if (cmd == "swarm") return derg::app::cmd_swarm(argc - 1, argv + 1);
+  if (cmd == "crazyswarm") return derg::app::cmd_crazyswarm(argc - 1, argv + 1);
   std::fprintf(stderr, "derg: unknown command '%s'\n\n", cmd.c_str());
   usage(stderr);
   return 2;

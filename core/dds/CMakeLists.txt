@@ -4,6 +4,8 @@
 # from derg_wire.idl by Cyclone's idlc at build time.
 enable_language(C)
 idlc_generate(TARGET derg_wire FILES ${CMAKE_CURRENT_SOURCE_DIR}/derg_wire.idl)
-add_library(derg_dds STATIC agent_core.cpp swarm_record.cpp swarm_run.cpp dds_transport.cpp)
+# The ROS 2 types Crazyswarm2 speaks, under their wire names (crazyswarm.h).
+idlc_generate(TARGET derg_ros2_wire FILES ${CMAKE_CURRENT_SOURCE_DIR}/ros2_wire.idl)
+add_library(derg_dds STATIC agent_core.cpp swarm_record.cpp swarm_run.cpp dds_transport.cpp crazyswarm.cpp)
 add_library(derg::dds ALIAS derg_dds)
-target_link_libraries(derg_dds PUBLIC derg::scenario PRIVATE derg_wire CycloneDDS::ddsc derg_warnings)
+target_link_libraries(derg_dds PUBLIC derg::scenario PRIVATE derg_wire derg_ros2_wire CycloneDDS::ddsc derg_warnings)

@@ -10,7 +10,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/dds/crazyswarm.h"
 #include "core/dds/dds_transport.h"
+#include "core/sim/simulation.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
 #include "tests/dds/summary_compare.h"
@@ -23,6 +25,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <sstream>
+#include <regex>
 #include <string>
 #include <cmath>
 #include <thread>
@@ -252,6 +257,121 @@ TEST(FreeRunning, KilledAgentIsReportedAndTheOthersGoOn) {
   EXPECT_GE(m[2], 1900.0) << js;
   for (int i : {0, 1, 3}) EXPECT_LT(m[static_cast<std::size_t>(i)], 100.0) << js;
   EXPECT_EQ(json_number(js, "violations"), 0.0) << js;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Crazyswarm2 (docs/dds.md "Crazyswarm2").
+
+TEST(Crazyswarm, WireNamesAreRos2s) {
+  EXPECT_EQ(ros2_topic("poses"), "rt/poses");
+  EXPECT_EQ(ros2_topic("/cf231/cmd_position"), "rt/cf231/cmd_position");
+  EXPECT_EQ(poses_type_name(), "motion_capture_tracking_interfaces::msg::dds_::NamedPoseArray_");
+  EXPECT_EQ(position_type_name(), "crazyflie_interfaces::msg::dds_::Position_");
+}
+
+// (type, name) of each field: of struct NAME_ in the IDL, of a .msg file (types mapped to IDL).
+using Fields = std::vector<std::pair<std::string, std::string>>;
+Fields idl_fields(const std::string& idl, const std::string& name) {
+  const std::regex re("struct " + name + "_ \\{([^}]*)\\};");
+  std::smatch m;
+  if (!std::regex_search(idl, m, re)) return {};
+  Fields out;
+  std::stringstream body(m[1].str());
+  for (std::string f; std::getline(body, f, ';');) {
+    f = std::regex_replace(f, std::regex("^\\s+|\\s+$"), "");
+    if (f.empty()) continue;
+    const std::size_t sp = f.find_last_of(' ');
+    out.emplace_back(f.substr(0, sp), f.substr(sp + 1));
+  }
+  return out;
+}
+Fields msg_fields(const std::string& pkg, const std::string& name) {
+  std::istringstream in(test::read_file(std::string(DERG_TEST_DATA) + "/crazyswarm2/interfaces/" + pkg + "/msg/" + name + ".msg"));
+  Fields out;
+  for (std::string line; std::getline(in, line);) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream ls(line);
+    std::string type, field;
+    if (!(ls >> type >> field) || field.find('=') != std::string::npos) continue;
+    const bool seq = type.size() > 2 && type.compare(type.size() - 2, 2, "[]") == 0;
+    if (seq) type.resize(type.size() - 2);
+    static const std::map<std::string, std::string> prim = {
+        {"float32", "float"}, {"float64", "double"}, {"string", "string"}, {"int32", "long"}, {"uint32", "unsigned long"}};
+    if (prim.count(type)) {
+      type = prim.at(type);
+    } else {
+      const std::size_t slash = type.find('/');
+      type = (slash == std::string::npos ? pkg : type.substr(0, slash)) + "::msg::dds_::" +
+             (slash == std::string::npos ? type : type.substr(slash + 1)) + "_";
+    }
+    out.emplace_back(seq ? "sequence<" + type + ">" : type, field);
+  }
+  return out;
+}
+
+TEST(Crazyswarm, IdlMatchesTheMsgFiles) {
+  const std::string idl = test::read_file(std::string(DERG_SOURCE_DIR) + "/core/dds/ros2_wire.idl");
+  for (const auto& [pkg, name] : {std::pair<std::string, std::string>{"motion_capture_tracking_interfaces", "NamedPose"},
+                                  {"motion_capture_tracking_interfaces", "NamedPoseArray"},
+                                  {"crazyflie_interfaces", "Position"}}) {
+    const Fields want = msg_fields(pkg, name);
+    ASSERT_FALSE(want.empty()) << pkg << "/" << name;
+    EXPECT_EQ(idl_fields(idl, name), want) << pkg << "/msg/" << name;
+  }
+}
+
+TEST(Crazyswarm, BridgeFliesTheStandInsDronesToTheirTargets) {
+  test::TempDir dir("dds-cs2");
+  const std::string scen = data("crazyswarm4.yaml");
+  scenario::LoadError le;
+  const scenario::Scenario sc = scenario::load_scenario(scen, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  // The stand-in: derg's simulated Crazyflies flown in direct mode to the setpoints received
+  // on rt/NAME/cmd_position, their poses published on rt/poses at the control rate.
+  sim::SimConfig cfg = sc.sim;
+  cfg.use_governor = false;
+  sim::Simulation sim(cfg);
+  std::vector<std::string> names;
+  for (const sim::AgentSetup& a : cfg.agents) names.push_back(a.name);
+  CrazyswarmServer server;
+  std::string err;
+  const int domain = 69;
+  ASSERT_TRUE(server.open(domain, names, err)) << err;
+  std::vector<std::uint64_t> setpoints(names.size(), 0);
+  std::vector<NamedPose> poses(names.size());
+  const double Ts = 1.0 / cfg.control_rate;
+  auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t k = 0;
+  const Proc p = run_derg({"crazyswarm", scen, "--domain", std::to_string(domain), "--quiet"}, 40.0,
+                          dir.file("stderr.txt"), [&] {
+                            // Catch up with the wall clock, 500 Hz.
+                            const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                            for (; static_cast<double>(k) * Ts <= now; ++k) {
+                              for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+                                Vec3 r;
+                                double yaw = 0.0;
+                                if (server.take_position(i, r, yaw)) {
+                                  sim.set_target(i, r);
+                                  ++setpoints[static_cast<std::size_t>(i)];
+                                }
+                              }
+                              sim.step();
+                              for (std::size_t i = 0; i < names.size(); ++i)
+                                poses[i] = NamedPose{names[i], sim.states()[i].p, sim.states()[i].q};
+                              server.publish_poses(poses, sim.time());
+                            }
+                          });
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << ": " << p.err;
+  for (std::size_t i = 0; i < names.size(); ++i) EXPECT_GT(setpoints[i], 100u) << names[i];
+  EXPECT_EQ(sim.violation_count(), 0u);
+  // Arrival: each drone near the last target of the script (the next corner, 0.8 m away).
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Vec3 goal = cfg.agents[i].p0;
+    for (const scenario::TargetCommand& c : sc.script)
+      if (c.agent == static_cast<int>(i)) goal = c.r;
+    EXPECT_LT((sim.states()[i].p - goal).norm(), 0.1) << names[i] << " at " << sim.states()[i].p.transpose();
+  }
 }
 
 TEST(Cli, SwarmRefusesBadUsageWithAMessage) {
