@@ -18,9 +18,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <thread>
@@ -228,7 +228,8 @@ class Children {
       int st = 0;
       if (waitpid(pids_[i], &st, WNOHANG) == pids_[i]) {
         status_[i] = st;
-        if (WIFSIGNALED(st)) return "agent " + std::to_string(i) + " was killed by signal " + std::to_string(WTERMSIG(st));
+        if (WIFSIGNALED(st))
+          return "agent " + std::to_string(i) + " was killed by signal " + std::to_string(WTERMSIG(st));
         return "agent " + std::to_string(i) + " exited with status " + std::to_string(WEXITSTATUS(st));
       }
     }
@@ -381,9 +382,17 @@ int cmd_swarm(int argc, char** argv) {
   coord.step_timeout = step_timeout;
   Children kids;
   for (int i = 0; i < n; ++i) {
-    std::vector<std::string> args = {"derg", "agent", path.empty() ? std::string() : path, "--id", std::to_string(i),
-                                     "--domain", std::to_string(domain), "--run", std::to_string(run),
-                                     "--idle-timeout", std::to_string(std::max(step_timeout, start_timeout) + 5.0)};
+    std::vector<std::string> args = {"derg",
+                                     "agent",
+                                     path.empty() ? std::string() : path,
+                                     "--id",
+                                     std::to_string(i),
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--run",
+                                     std::to_string(run),
+                                     "--idle-timeout",
+                                     std::to_string(std::max(step_timeout, start_timeout) + 5.0)};
     if (path.empty()) args.erase(args.begin() + 2);
     if (seed >= 0) args.insert(args.end(), {"--seed", std::to_string(seed)});
     if (free_running) args.push_back("--free-running");
@@ -533,12 +542,13 @@ int cmd_crazyswarm(int argc, char** argv) {
   std::string error;
   const bool ok = dds::run_crazyswarm_bridge(sc, opt, rep, error);
   if (!quiet || !ok)
-    std::printf("derg crazyswarm: %zu robots, %llu steps, %llu setpoints, %llu pose arrays, %llu targets, %llu late "
-                "steps, min separation %.3f m\n",
-                sc.sim.agents.size(), static_cast<unsigned long long>(rep.steps),
-                static_cast<unsigned long long>(rep.setpoints), static_cast<unsigned long long>(rep.pose_updates),
-                static_cast<unsigned long long>(rep.commands), static_cast<unsigned long long>(rep.late_steps),
-                rep.min_separation);
+    std::printf(
+        "derg crazyswarm: %zu robots, %llu steps, %llu setpoints, %llu pose arrays, %llu targets, %llu late "
+        "steps, min separation %.3f m\n",
+        sc.sim.agents.size(), static_cast<unsigned long long>(rep.steps),
+        static_cast<unsigned long long>(rep.setpoints), static_cast<unsigned long long>(rep.pose_updates),
+        static_cast<unsigned long long>(rep.commands), static_cast<unsigned long long>(rep.late_steps),
+        rep.min_separation);
   if (!ok) {
     std::fprintf(stderr, "derg crazyswarm: %s\n", error.c_str());
     return 1;

@@ -31,7 +31,7 @@ namespace derg::dds {
 // What one agent broadcast at a step, as the others receive it: its governor state (reference
 // and message) and, for the simulated radio's range and delivery filter, its true state.
 struct Broadcast {
-  governor::State gov;      // v and last_msg are read
+  governor::State gov;         // v and last_msg are read
   Vec3 true_p = Vec3::Zero();  // m
   Vec3 true_v = Vec3::Zero();  // m/s
 };

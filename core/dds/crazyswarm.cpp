@@ -273,7 +273,8 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
     if (seconds_since(t_wait) > opt.start_timeout) {
       std::string missing;
       for (int i = 0; i < n; ++i)
-        if (!seen[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + names[static_cast<std::size_t>(i)];
+        if (!seen[static_cast<std::size_t>(i)])
+          missing += (missing.empty() ? "" : ", ") + names[static_cast<std::size_t>(i)];
       error = "no pose on rt/poses for " + missing + " within " + std::to_string(opt.start_timeout) + " s";
       return false;
     }

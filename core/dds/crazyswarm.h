@@ -66,12 +66,12 @@ struct BridgeOptions {
 };
 
 struct BridgeReport {
-  std::uint64_t steps = 0;           // governor steps run
-  std::uint64_t setpoints = 0;       // cmd_position samples published
-  std::uint64_t pose_updates = 0;    // pose arrays received
-  double min_separation = 1e9;       // smallest distance between two robots' poses seen, m
-  std::uint64_t commands = 0;        // script targets applied
-  std::uint64_t late_steps = 0;      // steps begun more than one period late
+  std::uint64_t steps = 0;         // governor steps run
+  std::uint64_t setpoints = 0;     // cmd_position samples published
+  std::uint64_t pose_updates = 0;  // pose arrays received
+  double min_separation = 1e9;     // smallest distance between two robots' poses seen, m
+  std::uint64_t commands = 0;      // script targets applied
+  std::uint64_t late_steps = 0;    // steps begun more than one period late
 };
 
 // Runs the governors of sc's agents (names = the Crazyswarm2 robot names) on the wall clock at

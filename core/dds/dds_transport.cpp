@@ -188,9 +188,9 @@ derg_wire_Exchange to_wire(const Broadcast& b, int id, std::uint64_t run, std::u
 }
 
 std::string rejected_json(const Rejected& r) {
-  return "{\"other_run\": " + std::to_string(r.other_run) + ", \"unknown_sender\": " +
-         std::to_string(r.unknown_sender) + ", \"malformed\": " + std::to_string(r.malformed) +
-         ", \"wrong_step\": " + std::to_string(r.wrong_step) + "}";
+  return "{\"other_run\": " + std::to_string(r.other_run) +
+         ", \"unknown_sender\": " + std::to_string(r.unknown_sender) +
+         ", \"malformed\": " + std::to_string(r.malformed) + ", \"wrong_step\": " + std::to_string(r.wrong_step) + "}";
 }
 
 }  // namespace
@@ -383,8 +383,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
         drain_ticks();
         drain_exchange();
       }
-      while (now_ns() < wake) {
-      }
+      while (now_ns() < wake) {}
       drain_ticks();
       drain_exchange();
       if (done) break;
@@ -485,10 +484,10 @@ struct DdsCoordinator::Impl {
     int have = 0;
   };
   std::map<std::uint64_t, Pending> pending;  // states of steps not yet complete, by step
-  std::vector<AgentPart> last;                // each agent's newest state (fills a missing one)
-  std::vector<std::uint64_t> missing;         // steps an agent's state was missing at its deadline
-  std::uint64_t late = 0;                     // states that came after their step was closed
-  std::vector<std::string> lost;              // agents whose process ended during the run
+  std::vector<AgentPart> last;               // each agent's newest state (fills a missing one)
+  std::vector<std::uint64_t> missing;        // steps an agent's state was missing at its deadline
+  std::uint64_t late = 0;                    // states that came after their step was closed
+  std::vector<std::string> lost;             // agents whose process ended during the run
   bool write_tick(std::uint64_t step, bool hello, bool done) {
     derg_wire_Tick t{};
     t.run = run;
@@ -665,7 +664,8 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
     if (!m.free && seconds_since(t0) > step_timeout) {
       std::string missing;
       for (int i = 0; i < m.n; ++i)
-        if (!m.pending[k].got[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
+        if (!m.pending[k].got[static_cast<std::size_t>(i)])
+          missing += (missing.empty() ? "" : ", ") + std::to_string(i);
       error = "no state from agents " + missing + " within " + std::to_string(step_timeout) + " s";
       return false;
     }
@@ -707,8 +707,8 @@ namespace {
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1),
-                                                           std::ceil(q * static_cast<double>(v.size())) - 1.0));
+  const auto i = static_cast<std::size_t>(
+      std::min<double>(static_cast<double>(v.size() - 1), std::ceil(q * static_cast<double>(v.size())) - 1.0));
   return v[std::max<std::size_t>(0, i)];
 }
 std::string num(double x) {
@@ -755,12 +755,10 @@ std::string DdsCoordinator::summary_json() const {
          // Samples the agents received of those their neighbours sent (lock-step: all; free-running,
          // keep last 1: a sample replaced by a newer one before it was read is lost).
          ", \"exchange_delivered_fraction\": " +
-         num(m.round_trip.empty() || m.n < 2
-                 ? std::nan("")
-                 : static_cast<double>(m.latency_ns.size()) /
-                       (static_cast<double>(m.round_trip.size()) * m.n * (m.n - 1))) +
-         ", \"exchange_latency\": " + pct_json(lat) +
-         ", \"step_round_trip\": " + pct_json(m.round_trip) +
+         num(m.round_trip.empty() || m.n < 2 ? std::nan("")
+                                             : static_cast<double>(m.latency_ns.size()) /
+                                                   (static_cast<double>(m.round_trip.size()) * m.n * (m.n - 1))) +
+         ", \"exchange_latency\": " + pct_json(lat) + ", \"step_round_trip\": " + pct_json(m.round_trip) +
          ", \"rejected_by_agents\": " + std::to_string(agents_rejected) +
          ", \"rejected_by_coordinator\": " + rejected_json(m.rj) + "}";
 }

@@ -22,7 +22,8 @@ SwarmRecord::SwarmRecord(const scenario::Scenario& sc) {
   substeps_ = static_cast<int>(std::lround(c.physics_rate / c.control_rate));
   dt_physics_ = dt_ / substeps_;
   R_ = c.agent_radius;
-  for (const sim::AgentSetup& a : c.agents) a_max_ = std::max(a_max_, 4.0 * a.params.f_max / a.params.mass + a.params.gravity);
+  for (const sim::AgentSetup& a : c.agents)
+    a_max_ = std::max(a_max_, 4.0 * a.params.f_max / a.params.mass + a.params.gravity);
   pos_.resize(static_cast<std::size_t>(n_));
   vel_.assign(static_cast<std::size_t>(n_), Vec3::Zero());
   for (int i = 0; i < n_; ++i) {

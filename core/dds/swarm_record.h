@@ -16,9 +16,9 @@ namespace derg::dds {
 
 // One agent's part of a step.
 struct AgentPart {
-  sim::AgentRecord rec;      // nearest/nearest_id unset; violation: the agent's wall flag
-  std::vector<Vec3> sub;     // position at the end of each physics substep, m
-  int wall_violations = 0;   // substeps outside the room or inside an obstacle
+  sim::AgentRecord rec;     // nearest/nearest_id unset; violation: the agent's wall flag
+  std::vector<Vec3> sub;    // position at the end of each physics substep, m
+  int wall_violations = 0;  // substeps outside the room or inside an obstacle
 };
 
 class SwarmRecord {

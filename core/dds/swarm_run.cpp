@@ -28,8 +28,8 @@ bool LocalAgents::step(std::uint64_t k, std::span<const scenario::TargetCommand>
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (agents_[i]->step_count() != k) {
-      error = "agent " + std::to_string(i) + " is at step " + std::to_string(agents_[i]->step_count()) +
-              ", not " + std::to_string(k);
+      error = "agent " + std::to_string(i) + " is at step " + std::to_string(agents_[i]->step_count()) + ", not " +
+              std::to_string(k);
       return false;
     }
     all_[i] = agents_[i]->governor_phase();

@@ -12,24 +12,24 @@
 
 #include "core/dds/crazyswarm.h"
 #include "core/dds/dds_transport.h"
-#include "core/sim/simulation.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
+#include "core/sim/simulation.h"
 #include "tests/dds/summary_compare.h"
 #include "tests/scenario/test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <regex>
+#include <sstream>
 #include <string>
-#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -182,8 +182,8 @@ TEST(Faults, KilledAgentEndsTheRunNamingItAndLeavesNoProcess) {
   test::TempDir dir("dds-kill");
   const std::string out = dir.file("swarm");
   const std::string run = "515151";
-  const Proc p = run_derg({"swarm", data("spheres4.yaml"), "--dds", "--quiet", "--out", out, "--domain", "66",
-                           "--run", run, "--crash-agent", "2", "--crash-step", "150", "--step-timeout", "5"},
+  const Proc p = run_derg({"swarm", data("spheres4.yaml"), "--dds", "--quiet", "--out", out, "--domain", "66", "--run",
+                           run, "--crash-agent", "2", "--crash-step", "150", "--step-timeout", "5"},
                           60.0, dir.file("stderr.txt"));
   ASSERT_GE(p.status, 0) << "timed out: " << p.err;
   ASSERT_TRUE(WIFEXITED(p.status));
@@ -217,9 +217,9 @@ int count(const std::string& s, const std::string& what) {
 TEST(FreeRunning, ArrivesWithoutViolationAndReportsLatency) {
   test::TempDir dir("dds-free");
   const std::string out = dir.file("swarm");
-  const Proc p = run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out,
-                           "--domain", "67"},
-                          60.0, dir.file("stderr.txt"));
+  const Proc p =
+      run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out, "--domain", "67"},
+               60.0, dir.file("stderr.txt"));
   ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
       << "status " << p.status << ": " << p.err;
   const std::string js = test::read_file(out + "/summary.json");
@@ -236,15 +236,15 @@ TEST(FreeRunning, ArrivesWithoutViolationAndReportsLatency) {
   EXPECT_LE(p95, p99);
   EXPECT_GT(json_number(js, "exchange_delivered_fraction"), 0.5) << js;
   EXPECT_LE(json_number(js, "exchange_delivered_fraction"), 1.0) << js;
-  std::printf("  free-running: exchange latency p50 %.1f us, p95 %.1f us, p99 %.1f us, delivered %.4f\n", p50,
-              p95, p99, json_number(js, "exchange_delivered_fraction"));
+  std::printf("  free-running: exchange latency p50 %.1f us, p95 %.1f us, p99 %.1f us, delivered %.4f\n", p50, p95, p99,
+              json_number(js, "exchange_delivered_fraction"));
 }
 
 TEST(FreeRunning, KilledAgentIsReportedAndTheOthersGoOn) {
   test::TempDir dir("dds-free-kill");
   const std::string out = dir.file("swarm");
-  const Proc p = run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out,
-                           "--domain", "68", "--crash-agent", "2", "--crash-step", "500"},
+  const Proc p = run_derg({"swarm", data("free4.yaml"), "--dds", "--free-running", "--quiet", "--out", out, "--domain",
+                           "68", "--crash-agent", "2", "--crash-step", "500"},
                           60.0, dir.file("stderr.txt"));
   ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
       << "status " << p.status << ": " << p.err;
@@ -286,7 +286,8 @@ Fields idl_fields(const std::string& idl, const std::string& name) {
   return out;
 }
 Fields msg_fields(const std::string& pkg, const std::string& name) {
-  std::istringstream in(test::read_file(std::string(DERG_TEST_DATA) + "/crazyswarm2/interfaces/" + pkg + "/msg/" + name + ".msg"));
+  std::istringstream in(
+      test::read_file(std::string(DERG_TEST_DATA) + "/crazyswarm2/interfaces/" + pkg + "/msg/" + name + ".msg"));
   Fields out;
   for (std::string line; std::getline(in, line);) {
     line = line.substr(0, line.find('#'));
@@ -295,14 +296,17 @@ Fields msg_fields(const std::string& pkg, const std::string& name) {
     if (!(ls >> type >> field) || field.find('=') != std::string::npos) continue;
     const bool seq = type.size() > 2 && type.compare(type.size() - 2, 2, "[]") == 0;
     if (seq) type.resize(type.size() - 2);
-    static const std::map<std::string, std::string> prim = {
-        {"float32", "float"}, {"float64", "double"}, {"string", "string"}, {"int32", "long"}, {"uint32", "unsigned long"}};
+    static const std::map<std::string, std::string> prim = {{"float32", "float"},
+                                                            {"float64", "double"},
+                                                            {"string", "string"},
+                                                            {"int32", "long"},
+                                                            {"uint32", "unsigned long"}};
     if (prim.count(type)) {
       type = prim.at(type);
     } else {
       const std::size_t slash = type.find('/');
-      type = (slash == std::string::npos ? pkg : type.substr(0, slash)) + "::msg::dds_::" +
-             (slash == std::string::npos ? type : type.substr(slash + 1)) + "_";
+      type = (slash == std::string::npos ? pkg : type.substr(0, slash)) +
+             "::msg::dds_::" + (slash == std::string::npos ? type : type.substr(slash + 1)) + "_";
     }
     out.emplace_back(seq ? "sequence<" + type + ">" : type, field);
   }
@@ -311,9 +315,10 @@ Fields msg_fields(const std::string& pkg, const std::string& name) {
 
 TEST(Crazyswarm, IdlMatchesTheMsgFiles) {
   const std::string idl = test::read_file(std::string(DERG_SOURCE_DIR) + "/core/dds/ros2_wire.idl");
-  for (const auto& [pkg, name] : {std::pair<std::string, std::string>{"motion_capture_tracking_interfaces", "NamedPose"},
-                                  {"motion_capture_tracking_interfaces", "NamedPoseArray"},
-                                  {"crazyflie_interfaces", "Position"}}) {
+  for (const auto& [pkg, name] :
+       {std::pair<std::string, std::string>{"motion_capture_tracking_interfaces", "NamedPose"},
+        {"motion_capture_tracking_interfaces", "NamedPoseArray"},
+        {"crazyflie_interfaces", "Position"}}) {
     const Fields want = msg_fields(pkg, name);
     ASSERT_FALSE(want.empty()) << pkg << "/" << name;
     EXPECT_EQ(idl_fields(idl, name), want) << pkg << "/msg/" << name;
@@ -342,25 +347,25 @@ TEST(Crazyswarm, BridgeFliesTheStandInsDronesToTheirTargets) {
   const double Ts = 1.0 / cfg.control_rate;
   auto t0 = std::chrono::steady_clock::now();
   std::uint64_t k = 0;
-  const Proc p = run_derg({"crazyswarm", scen, "--domain", std::to_string(domain), "--quiet"}, 40.0,
-                          dir.file("stderr.txt"), [&] {
-                            // Catch up with the wall clock, 500 Hz.
-                            const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                            for (; static_cast<double>(k) * Ts <= now; ++k) {
-                              for (int i = 0; i < static_cast<int>(names.size()); ++i) {
-                                Vec3 r;
-                                double yaw = 0.0;
-                                if (server.take_position(i, r, yaw)) {
-                                  sim.set_target(i, r);
-                                  ++setpoints[static_cast<std::size_t>(i)];
-                                }
-                              }
-                              sim.step();
-                              for (std::size_t i = 0; i < names.size(); ++i)
-                                poses[i] = NamedPose{names[i], sim.states()[i].p, sim.states()[i].q};
-                              server.publish_poses(poses, sim.time());
-                            }
-                          });
+  const Proc p =
+      run_derg({"crazyswarm", scen, "--domain", std::to_string(domain), "--quiet"}, 40.0, dir.file("stderr.txt"), [&] {
+        // Catch up with the wall clock, 500 Hz.
+        const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        for (; static_cast<double>(k) * Ts <= now; ++k) {
+          for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+            Vec3 r;
+            double yaw = 0.0;
+            if (server.take_position(i, r, yaw)) {
+              sim.set_target(i, r);
+              ++setpoints[static_cast<std::size_t>(i)];
+            }
+          }
+          sim.step();
+          for (std::size_t i = 0; i < names.size(); ++i)
+            poses[i] = NamedPose{names[i], sim.states()[i].p, sim.states()[i].q};
+          server.publish_poses(poses, sim.time());
+        }
+      });
   ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
       << "status " << p.status << ": " << p.err;
   for (std::size_t i = 0; i < names.size(); ++i) EXPECT_GT(setpoints[i], 100u) << names[i];
