@@ -37,9 +37,11 @@ constexpr int32_t kLockstepDepth = 4;
 constexpr dds_duration_t kPoll = DDS_MSECS(20);
 // Free-running: the agents' states to the coordinator are reliable with this much history (it
 // logs every step), the exchange best effort with keep last 1.
-constexpr int32_t kStateDepth = 256;
+constexpr int32_t kStateDepth = 1024;  // 2 s at 500 Hz: a coordinator starved that long loses none
 // Free-running: the coordinator's heartbeat period (agents give up after idle_timeout without it).
 constexpr double kHeartbeat = 0.1;
+// Free-running: how long after its wall-clock end the coordinator waits for a step's states, s.
+constexpr double kGrace = 1.0;
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + " failed: " + dds_strretcode(rc);
@@ -621,7 +623,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
   // Lock-step: wait for every agent's state of step k. Free-running: until step k's deadline
   // (its wall-clock end plus a grace time), then the newest state of a missing agent stands in.
   const std::uint64_t deadline =
-      m.start_ns + static_cast<std::uint64_t>(std::llround((static_cast<double>(k + 1) * m.Ts + 0.5) * 1e9));
+      m.start_ns + static_cast<std::uint64_t>(std::llround((static_cast<double>(k + 1) * m.Ts + kGrace) * 1e9));
   Impl::Pending& here = m.pending[k];
   if (here.got.empty()) {
     here.got.assign(static_cast<std::size_t>(m.n), 0);
