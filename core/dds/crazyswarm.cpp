@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 namespace derg::dds {
@@ -19,6 +20,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// A duration for a message, s, in the shortest form ("0.5", "20").
+std::string seconds_text(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", s);
+  return b;
+}
 
 // One participant in a loopback-only domain (dds_transport.h, loopback_config).
 struct Node {
@@ -275,7 +282,7 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
       for (int i = 0; i < n; ++i)
         if (!seen[static_cast<std::size_t>(i)])
           missing += (missing.empty() ? "" : ", ") + names[static_cast<std::size_t>(i)];
-      error = "no pose on rt/poses for " + missing + " within " + std::to_string(opt.start_timeout) + " s";
+      error = "no pose on rt/poses for " + missing + " within " + seconds_text(opt.start_timeout) + " s";
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -305,7 +312,7 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
     else if (seconds_since(t0) - t > Ts) ++report.late_steps;
     read_poses();
     if (seconds_since(t_pose) > opt.pose_timeout) {
-      error = "no poses for " + std::to_string(opt.pose_timeout) + " s at t = " + std::to_string(t) + " s";
+      error = "no poses for " + seconds_text(opt.pose_timeout) + " s at t = " + seconds_text(t) + " s";
       return false;
     }
     while (next < queue.commands().size() && queue.commands()[next].t <= t) {

@@ -26,6 +26,12 @@ std::uint64_t now_ns() {
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count());
 }
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// A duration for a message, s, in the shortest form ("0.5", "20").
+std::string seconds_text(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", s);
+  return b;
+}
 
 constexpr const char* kExchangeTopic = "derg_exchange";
 constexpr const char* kTickTopic = "derg_tick";
@@ -320,7 +326,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
     drain_exchange();
     drain_ticks();
     if (seconds_since(t_tick) > opt.idle_timeout) {
-      error = "no coordinator heard for " + std::to_string(opt.idle_timeout) + " s (domain " +
+      error = "no coordinator heard for " + seconds_text(opt.idle_timeout) + " s (domain " +
               std::to_string(opt.domain) + ", run " + std::to_string(opt.run) + ")";
       return false;
     }
@@ -391,8 +397,8 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       if (done) break;
       if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
       if (seconds_since(t_tick) > opt.idle_timeout) {
-        error = "the coordinator went silent at step " + std::to_string(k) + " for " +
-                std::to_string(opt.idle_timeout) + " s";
+        error = "the coordinator went silent at step " + std::to_string(k) + " for " + seconds_text(opt.idle_timeout) +
+                " s";
         return false;
       }
       for (const scenario::TargetCommand& c : cmds) {
@@ -420,7 +426,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       drain_ticks();
       if (seconds_since(t_tick) > opt.idle_timeout) {
         error = "the coordinator went silent at step " + std::to_string(core->step_count()) + " for " +
-                std::to_string(opt.idle_timeout) + " s";
+                seconds_text(opt.idle_timeout) + " s";
         return false;
       }
     }
@@ -446,7 +452,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
         if (done) break;
         if (seconds_since(t_tick) > opt.idle_timeout) {
           error = "step " + std::to_string(k) + ": not every agent's broadcast arrived within " +
-                  std::to_string(opt.idle_timeout) + " s";
+                  seconds_text(opt.idle_timeout) + " s";
           return false;
         }
       }
@@ -554,7 +560,7 @@ bool DdsCoordinator::wait_ready(double timeout, std::string& error) {
       std::string missing;
       for (int i = 0; i < m.n; ++i)
         if (!ready[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-      error = "agents not ready after " + std::to_string(timeout) + " s: " + missing;
+      error = "agents not ready after " + seconds_text(timeout) + " s: " + missing;
       return false;
     }
   }
@@ -668,7 +674,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
       for (int i = 0; i < m.n; ++i)
         if (!m.pending[k].got[static_cast<std::size_t>(i)])
           missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-      error = "no state from agents " + missing + " within " + std::to_string(step_timeout) + " s";
+      error = "no state from agents " + missing + " within " + seconds_text(step_timeout) + " s";
       return false;
     }
     m.P.wait(m.free ? DDS_MSECS(2) : kPoll);

@@ -393,6 +393,12 @@ TEST(Cli, SwarmRefusesBadUsageWithAMessage) {
   p = run_derg({"agent", data("tubes4.yaml"), "--id", "4"}, 20.0, dir.file("e3.txt"));
   EXPECT_EQ(WEXITSTATUS(p.status), 2);
   EXPECT_NE(p.err.find("4 agents"), std::string::npos) << p.err;
+  // The bridge without a Crazyswarm2 server: no poses, an error naming the robot.
+  p = run_derg({"crazyswarm", "--crazyflies", std::string(DERG_TEST_DATA) + "/crazyswarm2/crazyflies.yaml",
+                "--start-timeout", "0.5", "--domain", "72", "--quiet"},
+               20.0, dir.file("e4.txt"));
+  EXPECT_EQ(WEXITSTATUS(p.status), 1);
+  EXPECT_NE(p.err.find("no pose on rt/poses for cf231 within 0.5 s"), std::string::npos) << p.err;
 }
 
 }  // namespace
