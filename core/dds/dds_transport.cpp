@@ -36,10 +36,12 @@ std::string seconds_text(double s) {
 constexpr const char* kExchangeTopic = "derg_exchange";
 constexpr const char* kTickTopic = "derg_tick";
 constexpr const char* kStateTopic = "derg_agent_state";
-// History depth of every reader and writer in lock-step: one sample per sender is all the
-// protocol has outstanding, a few more keep a forged sample with a genuine sender's key from
-// displacing the genuine one (docs/dds.md "QoS").
-constexpr int32_t kLockstepDepth = 4;
+// History of every reader and writer in lock-step: keep all (kKeepAll). One sample per sender is
+// all the protocol has outstanding, but with a bounded history a storm of forged samples under a
+// genuine sender's key displaces the genuine one before it is read, and the step never completes
+// (docs/dds.md "QoS"); kept, they are read and rejected.
+constexpr int32_t kKeepAll = 0;
+constexpr int32_t kLockstepDepth = kKeepAll;
 constexpr dds_duration_t kPoll = DDS_MSECS(20);
 // Free-running: the agents' states to the coordinator are reliable with this much history (it
 // logs every step), the exchange best effort with keep last 1.
@@ -93,14 +95,15 @@ struct Participant {
       }
     return true;
   }
-  // QoS of a reader or writer: reliable or best effort, keep last `depth`, volatile. Lock-step
-  // uses reliable, kLockstepDepth everywhere; free-running best effort, keep last 1 for the
-  // exchange (a radio broadcast: only the newest message of each neighbour matters).
+  // QoS of a reader or writer: reliable or best effort, keep last `depth` (kKeepAll: keep all),
+  // volatile. Lock-step uses reliable, keep all everywhere; free-running best effort, keep last 1
+  // for the exchange (a radio broadcast: only the newest message of each neighbour matters).
   static dds_qos_t* qos(bool reliable, int32_t depth) {
     dds_qos_t* q = dds_create_qos();
     if (reliable) dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     else dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+    if (depth == kKeepAll) dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    else dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
     dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
     return q;
   }

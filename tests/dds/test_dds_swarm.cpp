@@ -150,7 +150,7 @@ INSTANTIATE_TEST_SUITE_P(Processes, LockStep,
                            return s.substr(0, s.find('.'));
                          });
 
-TEST(Faults, ForeignAndMalformedSamplesAreRejectedAndCounted) {
+TEST(Faults, StormOfForeignAndMalformedSamplesIsRejectedAndCounted) {
   test::TempDir dir("dds-foreign");
   const std::string out = dir.file("swarm");
   const int domain = 65;
@@ -162,9 +162,12 @@ TEST(Faults, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   const Proc p = run_derg({"swarm", data("tubes4.yaml"), "--dds", "--quiet", "--out", out, "--domain",
                            std::to_string(domain), "--run", std::to_string(run)},
                           80.0, dir.file("stderr.txt"), [&] {
-                            inj.send(ExchangeInjector::Fault::OtherRun, run + 1, 1, sent);
-                            inj.send(ExchangeInjector::Fault::UnknownSender, run, 99, sent);
-                            inj.send(ExchangeInjector::Fault::NotFinite, run, 2, sent);
+                            // A storm: 3 × 20 samples every 5 ms, about 12000 per second.
+                            for (int b = 0; b < 20; ++b) {
+                              inj.send(ExchangeInjector::Fault::OtherRun, run + 1, 1, sent);
+                              inj.send(ExchangeInjector::Fault::UnknownSender, run, 99 + b, sent);
+                              inj.send(ExchangeInjector::Fault::NotFinite, run, 2, sent);
+                            }
                             ++sent;
                           });
   ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
@@ -176,6 +179,8 @@ TEST(Faults, ForeignAndMalformedSamplesAreRejectedAndCounted) {
   const std::size_t at = js.find("\"rejected_by_agents\": ");
   ASSERT_NE(at, std::string::npos) << js;
   EXPECT_GT(std::stoull(js.substr(at + 22)), 0u) << js;
+  std::printf("  storm: %llu forged samples sent, %llu rejected by the agents\n",
+              static_cast<unsigned long long>(60 * sent), std::stoull(js.substr(at + 22)));
 }
 
 TEST(Faults, KilledAgentEndsTheRunNamingItAndLeavesNoProcess) {
