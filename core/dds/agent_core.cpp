@@ -23,6 +23,13 @@ Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); 
 
 sim::SimConfig checked(const sim::SimConfig& cfg, int id) {
   if (const std::string e = cfg.validate(); !e.empty()) throw std::invalid_argument(e);
+  // The adversarial error points away from the nearest hazard, other agents included, at the
+  // step's start: one agent does not know the others' positions before its update.
+  if (cfg.noise.mode == sim::NoiseMode::Adversarial &&
+      (cfg.noise.position_bound > 0.0 || cfg.noise.velocity_bound > 0.0))
+    throw std::invalid_argument(
+        "noise.mode: adversarial needs every agent's position at the start of each step, which an agent of a "
+        "distributed run does not have (gaussian and bias are supported; docs/dds.md \"Limits\")");
   if (id < 0 || id >= static_cast<int>(cfg.agents.size()))
     throw std::invalid_argument("agent id " + std::to_string(id) + " is not in [0, " +
                                 std::to_string(cfg.agents.size()) + ")");
@@ -142,7 +149,15 @@ bool AgentCore::apply(const scenario::TargetCommand& c, std::string& error) {
 Broadcast AgentCore::governor_phase() {
   // Measured state (sim::Simulation::step()).
   measured_ = x_;
-  if (cfg_.noise.position_std > 0.0 || cfg_.noise.velocity_std > 0.0) {
+  const sim::NoiseConfig& nz = cfg_.noise;
+  if (nz.mode == sim::NoiseMode::Bias && (nz.position_bound > 0.0 || nz.velocity_bound > 0.0)) {
+    // The simulation's bias direction (sim::Simulation::error_direction()): a slowly turning
+    // horizontal direction tilted 30° up, its phase set by the agent index.
+    const double th = 2.0 * M_PI * (time() / nz.bias_period + 0.618034 * id_);
+    const Vec3 u(std::cos(th) * 0.8660254, std::sin(th) * 0.8660254, 0.5);
+    measured_.p += nz.position_bound * u;
+    measured_.v += nz.velocity_bound * u;
+  } else if (nz.mode == sim::NoiseMode::Gaussian && (nz.position_std > 0.0 || nz.velocity_std > 0.0)) {
     for (int a = 0; a < 3; ++a) {
       const std::uint64_t base = hash_u64(cfg_.seed, kNoiseStream, static_cast<std::uint64_t>(id_), step_);
       const double np = standard_normal(hash_u64(base, 2 * a), hash_u64(base, 2 * a + 1));

@@ -15,20 +15,35 @@
 #include "core/sim/channel.h"
 #include "core/sim/flight_modes.h"
 #include "core/sim/neighbour_list.h"
+#include "core/sim/snapshot.h"
 #include "core/sim/step_record.h"
 #include "core/world/neighbour_grid.h"
 #include "core/world/room.h"
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace derg::sim {
 
+// How the measurement error is drawn (docs/robustness.md §4).
+//   Gaussian:    independent per axis, step and agent, 1σ = position_std / velocity_std;
+//   Adversarial: at the bound, every step, in the direction that hurts most: the measured
+//                position and velocity pushed away from the nearest hazard (room plane or other
+//                drone), so the controller, tracking the measurement, carries the body towards it;
+//   Bias:        at the bound, a slowly turning direction (period bias_period, phase per agent).
+enum class NoiseMode : std::uint8_t { Gaussian, Adversarial, Bias };
+inline constexpr std::array<const char*, 3> kNoiseModeNames{"gaussian", "adversarial", "bias"};
 struct NoiseConfig {
-  double position_std = 0.0;  // measurement noise on position, m (1σ, per axis); valid [0, 0.1]
-  double velocity_std = 0.0;  // measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
+  NoiseMode mode = NoiseMode::Gaussian;
+  double position_std = 0.0;    // Gaussian: measurement noise on position, m (1σ, per axis); valid [0, 0.1]
+  double velocity_std = 0.0;    // Gaussian: measurement noise on velocity, m/s (1σ, per axis); valid [0, 1]
+  double position_bound = 0.0;  // Adversarial, Bias: ‖p̃ − p‖, m; valid [0, 0.1]
+  double velocity_bound = 0.0;  // Adversarial, Bias: ‖ṽ − ṗ‖, m/s; valid [0, 1]
+  double bias_period = 10.0;    // Bias: one turn of the direction, s; valid (0, 3600]
 };
 
 // When an agent counts as stalled (AgentRecord::stalled): governed and flying, its reference is
@@ -98,6 +113,13 @@ class Simulation {
   void run_until(double t_end);
   // Restores the initial state (time 0, initial positions, targets at the initial positions).
   void reset();
+  // Copies the state between two steps into `out` (reusing its buffers), and puts one back:
+  // stepping on from a restored snapshot gives the same step records bit for bit as stepping on
+  // from where it was taken (docs/history.md). restore() accepts only snapshots of a simulation
+  // of the same configuration (agent count, channel delay); false + `error` otherwise, the
+  // simulation unchanged.
+  void save(SimSnapshot& out) const;
+  bool restore(const SimSnapshot& s, std::string& error);
 
   // Emergency stop of one agent: motor commands are zero from the next step on; the drone falls,
   // rests on the floor (landed) and stays Disarmed, whatever its target, until arm() or reset().
@@ -123,6 +145,8 @@ class Simulation {
   std::uint64_t step_count() const { return step_count_; }
   int num_agents() const { return static_cast<int>(states_.size()); }
   const SimConfig& config() const { return cfg_; }
+  // The agents' shared governor model (e.g. for governor::phase_plane()).
+  const governor::Model& governor_model() const { return *gov_model_; }
   const std::vector<model::QuadState>& states() const { return states_; }
   const std::vector<Vec3>& targets() const { return targets_; }
   const std::vector<governor::State>& governor_states() const { return gov_; }
@@ -140,6 +164,8 @@ class Simulation {
   std::uint64_t neighbour_list_builds() const { return pos_list_.builds + channel_.neighbour_list_builds(); }
 
  private:
+  // Direction of the measurement error of agent i in the Adversarial and Bias modes (unit).
+  Vec3 error_direction(int i) const;
   void phase_governor();
   void exchange();
   void phase_physics();
@@ -152,7 +178,7 @@ class Simulation {
   double dt_control_ = 0.002, dt_physics_ = 0.001;
   int substeps_ = 2;
   std::uint64_t step_count_ = 0;
-  governor::ModelPtr gov_model_;
+  std::shared_ptr<const governor::Model> gov_model_;  // shared with snapshots
   std::vector<model::QuadState> states_;
   std::vector<model::QuadState> measured_;
   std::vector<Vec3> targets_;

@@ -74,6 +74,36 @@ TEST(LocalEquivalence, LandAndEmergencyStopCommandsMatch) {
   EXPECT_EQ(a.commands_applied, b.commands_applied);
 }
 
+TEST(LocalEquivalence, BiasedMeasurementErrorMatches) {
+  test::TempDir dir("dds-bias");
+  scenario::Scenario sc = load("spheres4.yaml");
+  sc.sim.noise = sim::NoiseConfig{};
+  sc.sim.noise.mode = sim::NoiseMode::Bias;
+  sc.sim.noise.position_bound = 0.003;
+  sc.sim.noise.velocity_bound = 0.01;
+  sc.sim.noise.bias_period = 1.0;
+  scenario::RunOptions ro;
+  ro.out_dir = dir.file("run");
+  scenario::RunSummary a, b;
+  std::string err;
+  ASSERT_TRUE(scenario::run_scenario(sc, ro, a, err)) << err;
+  LocalAgents agents(sc.sim);
+  SwarmRunOptions so;
+  so.out_dir = dir.file("local");
+  ASSERT_TRUE(run_swarm(sc, agents, so, b, err)) << err;
+  const std::string log_a = test::read_file(dir.file("run/log.csv"));
+  const std::string log_b = test::read_file(dir.file("local/log.csv"));
+  EXPECT_TRUE(log_a == log_b) << "log.csv differs at byte " << first_difference(log_a, log_b);
+  // The adversarial direction needs every agent's position: refused by name.
+  sc.sim.noise.mode = sim::NoiseMode::Adversarial;
+  try {
+    AgentCore agent(sc.sim, 0);
+    ADD_FAILURE() << "adversarial noise accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("adversarial"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SwarmRecord, FindsACollisionBetweenTwoAgents) {
   scenario::Scenario sc = load("tubes4.yaml");
   sc.sim.agents.resize(2);
