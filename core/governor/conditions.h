@@ -3,8 +3,10 @@
 // make_model() calls check_conditions(); the bounds are exposed for tests and the GUI.
 #pragma once
 
+#include "core/common/error.h"
 #include "core/control/lee_controller.h"
 
+#include <functional>
 #include <string>
 
 namespace derg::governor {
@@ -22,8 +24,23 @@ double step_response_peak(const control::LeeGains& g);
 // Least neighbour_growth the delay argument supports (docs/robustness.md §3): 1.5 × the step
 // response peak (about 1.54 for the default gains).
 double least_neighbour_growth(const control::LeeGains& g);
-// Both conditions for the governor period Ts (capped at 0.02 s as in the update, s). Returns an
-// empty string when they hold, else messages naming the fields, the bound and the value.
-std::string check_conditions(const Model& m, double Ts);
+// Both conditions for the governor period Ts (capped at 0.02 s as in the update, s). No error
+// when they hold, else messages naming the fields, the bound and the value.
+Error check_conditions(const Model& m, double Ts);
+
+struct GovernorConfig;
+struct Setting;
+
+// The interval [lo', hi'] ⊆ [lo, hi] around the current value of the number setting `s` in `g`
+// on which `accepts` holds, every other setting as in g: found by bisection to `tol` from the
+// current value towards each end (the accepted values along one setting form an interval: the
+// conditions above, the cross-field bounds and the error margins are each monotone in every
+// setting). The GUI limits each slider to it, so no slider reaches a refused configuration
+// (docs/robustness.md §2). When the current value itself is refused: {lo, hi} unchanged.
+struct SettingSpan {
+  double lo = 0.0, hi = 0.0;
+};
+SettingSpan accepted_span(const GovernorConfig& g, const Setting& s, double lo, double hi, double tol,
+                          const std::function<bool(const GovernorConfig&)>& accepts);
 
 }  // namespace derg::governor

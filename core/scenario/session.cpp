@@ -5,8 +5,17 @@
 
 namespace derg::scenario {
 
+std::unique_ptr<Session> Session::create(const Scenario& sc, SessionOptions opt, Error& err) {
+  std::unique_ptr<sim::Simulation> sim = sim::Simulation::create(sc.sim, err);
+  if (!sim) return nullptr;
+  return std::unique_ptr<Session>(new Session(sc, std::move(opt), std::move(sim)));
+}
+
 Session::Session(const Scenario& sc, SessionOptions opt)
-    : sim_(std::make_unique<sim::Simulation>(sc.sim)),
+    : Session(sc, std::move(opt), std::make_unique<sim::Simulation>(sc.sim)) {}
+
+Session::Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Simulation> sim)
+    : sim_(std::move(sim)),
       base_(sc.sim),
       script_cmds_(opt.use_script ? sc.script : std::vector<TargetCommand>{}),
       script_(script_cmds_),
@@ -48,10 +57,7 @@ void Session::reset() {
   const sim::SimConfig& now = sim_->config();
   for (const TargetCommand& c : governor_changes(0.0, base_, base_.use_governor, now.governor, now.use_governor)) {
     recorded_.push_back(c);
-    if (rec_) {
-      std::string e;
-      rec_->record(c, e);
-    }
+    if (rec_) (void)rec_->record(c);  // a failed write does not stop the session
   }
   // The gate stays closed across a reset, as a recorded `0,script,off` after the script's
   // commands of time 0 (which a replay applies before it reads that line).
@@ -77,21 +83,18 @@ int Session::apply_due() {
   return k + m;
 }
 
-bool Session::command(TargetCommand c, std::string& error) {
+Error Session::command(TargetCommand c) {
   apply_due();
   c.t = sim_->time();
-  if (!apply_command(*sim_, c, error)) return false;
+  if (Error e = apply_command(*sim_, c)) return e;
   if (c.kind == CommandKind::Script) {
     set_script(c.value != 0.0);
-    return true;
+    return {};
   }
   recorded_.push_back(c);
-  if (rec_) {
-    std::string e;
-    rec_->record(c, e);
-  }
+  if (rec_) (void)rec_->record(c);  // a failed write does not refuse the command
   ++acc_.commands_applied;
-  return true;
+  return {};
 }
 
 void Session::set_script(bool on) {
@@ -100,10 +103,7 @@ void Session::set_script(bool on) {
   script_on_ = on;
   const TargetCommand c = script_command(sim_->time(), on);
   recorded_.push_back(c);
-  if (rec_) {
-    std::string e;
-    rec_->record(c, e);
-  }
+  if (rec_) (void)rec_->record(c);  // a failed write does not stop the session
   if (on) apply_script_due();
 }
 
@@ -227,12 +227,12 @@ void Session::save(SessionSnapshot& o) const {
   o.gov_all_sum = gov_all_sum_;
 }
 
-bool Session::restore(const SessionSnapshot& s, std::string& error) {
+Error Session::restore(const SessionSnapshot& s, std::string& warning) {
+  warning.clear();
   const std::size_t n = acc_.per_agent.size();
   if (s.acc.per_agent.size() != n || s.settle.size() != n || s.prev_r.size() != n) {
-    error = "snapshot of " + std::to_string(s.acc.per_agent.size()) + " agents does not fit a session of " +
-            std::to_string(n);
-    return false;
+    return Error{"snapshot of " + std::to_string(s.acc.per_agent.size()) + " agents does not fit a session of " +
+                 std::to_string(n)};
   }
   // The commands recorded up to the snapshot must still be this session's: a snapshot taken in a
   // future that a restore to an earlier instant left has commands the session no longer holds.
@@ -241,19 +241,16 @@ bool Session::restore(const SessionSnapshot& s, std::string& error) {
            a.value == b.value;
   };
   if (s.recorded > recorded_.size() || (s.recorded > 0 && !same(recorded_[s.recorded - 1], s.last_recorded))) {
-    error = "snapshot at t = " + std::to_string(s.time()) +
-            " s is not on this session's timeline (its recorded commands were discarded)";
-    return false;
+    return Error{"snapshot at t = " + std::to_string(s.time()) +
+                 " s is not on this session's timeline (its recorded commands were discarded)"};
   }
   if (rec_ && s.recorder == rec_ && s.recorder_lines > rec_->count()) {
-    error = "snapshot at t = " + std::to_string(s.time()) + " s has more recorder lines than the recorder";
-    return false;
+    return Error{"snapshot at t = " + std::to_string(s.time()) + " s has more recorder lines than the recorder"};
   }
-  if (!sim_->restore(s.sim, error)) return false;
+  if (Error e = sim_->restore(s.sim)) return e;
   // Later commands belong to a flight that will not be flown: dropped from the recording.
   if (rec_ && s.recorder == rec_) {
-    std::string e;
-    if (!rec_->truncate(s.recorder_lines, e)) error = e;  // the session is restored all the same
+    if (const Error e = rec_->truncate(s.recorder_lines)) warning = e.message;  // restored all the same
   }
   recorded_.resize(s.recorded);
   script_.seek(s.script_next);
@@ -266,7 +263,7 @@ bool Session::restore(const SessionSnapshot& s, std::string& error) {
   prev_r_ = s.prev_r;
   step_sum_ = s.step_sum;
   gov_all_sum_ = s.gov_all_sum;
-  return true;
+  return {};
 }
 
 }  // namespace derg::scenario

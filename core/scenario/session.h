@@ -103,8 +103,11 @@ struct SessionOptions {
 
 class Session {
  public:
-  // Builds the simulation of sc.sim; throws std::invalid_argument (from the simulation) when
-  // it cannot be built. The script gate starts open.
+  // A session over the simulation of sc.sim, or null with `err` when the simulation cannot be
+  // built (sim::Simulation::create). The script gate starts open.
+  static std::unique_ptr<Session> create(const Scenario& sc, SessionOptions opt, Error& err);
+  // For a scenario whose sc.sim is known to be valid (a loaded scenario is): an invalid one is a
+  // programming error (sim::Simulation's constructor aborts, docs/errors.md).
   explicit Session(const Scenario& sc, SessionOptions opt = {});
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -118,8 +121,8 @@ class Session {
   // the number applied. step() and command() call it first.
   int apply_due();
   // An operator command given now: the due commands first, then c with its t replaced by the
-  // simulation time. Recorded (recorded()) when the simulation accepts it; false + `error` if not.
-  bool command(TargetCommand c, std::string& error);
+  // simulation time. Recorded (recorded()) when the simulation accepts it; an error if not.
+  Error command(TargetCommand c);
   // Opens or closes the script gate now, as a recorded `script,on|off` command: the script's due
   // commands first (while open), and on opening its backlog at once. No-op when unchanged.
   void set_script(bool on);
@@ -138,11 +141,12 @@ class Session {
   // restored snapshot gives bit for bit what stepping on from where it was taken gave, for the
   // same commands. restore() discards the operator commands recorded after the snapshot (in
   // recorded() and in the recorder's file, when it is the same recorder), so a saved recording
-  // replays the flight finally flown. false + `error` when the snapshot is not of this session
-  // (agent count) or of a future it has left (recorded after a later restore to an earlier
-  // instant), the session unchanged.
+  // replays the flight finally flown. An error when the snapshot is not of this session (agent
+  // count) or of a future it has left (recorded after a later restore to an earlier instant),
+  // the session unchanged; `warning` is set when the recorder's file could not be cut (the
+  // session is restored all the same).
   void save(SessionSnapshot& out) const;
-  bool restore(const SessionSnapshot& s, std::string& error);
+  Error restore(const SessionSnapshot& s, std::string& warning);
 
   // Operator commands (command(), set_script()) with the simulation time they were applied at.
   const std::vector<TargetCommand>& recorded() const { return recorded_; }
@@ -156,6 +160,7 @@ class Session {
   std::uint64_t steps() const { return acc_.steps; }
 
  private:
+  Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Simulation> sim);
   static void close_settle(const SettleTrack& st, AgentSummary& a);
   void clear_metrics();
   int apply_script_due();

@@ -38,13 +38,17 @@ struct Offscreen {
   gui::GuiApp app;
   std::string err;
   bool start(const std::string& scenario) {
-    ctx = ui::EglContext::create(err);
-    if (!ctx) return false;
-    if (!fb.create(kW, kH, 0, err)) return false;
+    Error e;
+    ctx = ui::EglContext::create(e);
+    if (!e) e = fb.create(kW, kH, 0);
+    err = e.message;
+    if (e) return false;
     gui::GuiOptions o;
     o.persist = false;
     o.scenario = scenario;
-    return app.init(o, err);
+    e = app.init(o);
+    err = e.message;
+    return !e;
   }
   gui::FrameResult frame(teleop::InputEvents ev) {
     ev.dt = 1.0 / 60.0;
@@ -130,8 +134,7 @@ TEST(GuiHeadless, DragIntoAWallKeepsTheDroneOutAndDrawsThePanels) {
   EXPECT_GT(room, 5000) << "the room was not drawn";
 
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_headless.png").string();
-  std::string err;
-  EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;
+  EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
 }
 
@@ -175,9 +178,8 @@ TEST(GuiHeadless, KeysPauseStepAndToggleTheGovernor) {
   EXPECT_NEAR(d.z(), 0.0, 1e-12);
   // Inputs recorded with the sim time replay through the scenario's input format.
   const auto p = (std::filesystem::temp_directory_path() / "derg_gui_inputs.csv").string();
-  std::string err;
-  ASSERT_TRUE(o.app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
+  ASSERT_EQ(o.app.save_inputs(p).message, "");
+  Error le;
   const auto back = scenario::read_inputs(p, 2, le);
   ASSERT_TRUE(le.ok()) << le.str();
   ASSERT_EQ(back.size(), o.app.recorded_inputs().size());
@@ -235,11 +237,11 @@ TEST(GuiHeadless, SavedScenarioKeepsEveryGovernorSetting) {
   g.delta_a = 0.021;
   g.sphere_radius = 0.2345678901234567;
   g.protocol = governor::Protocol::Tubes;
-  ASSERT_EQ(o.app.simulation().set_governor_config(g), "");
+  ASSERT_EQ(o.app.simulation().set_governor_config(g).message, "");
   const std::string out = (std::filesystem::temp_directory_path() / "derg_gui_saved.yaml").string();
   std::string err;
-  ASSERT_TRUE(o.app.save_scenario(out, err)) << err;
-  scenario::LoadError le;
+  ASSERT_EQ(o.app.save_scenario(out).message, "");
+  Error le;
   const scenario::Scenario sc = scenario::load_scenario(out, le);
   ASSERT_TRUE(le.ok()) << le.str();
   const governor::GovernorConfig& h = sc.sim.governor;
@@ -268,9 +270,8 @@ void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, co
                              const std::function<void(const sim::Simulation&)>& check, bool& compared,
                              std::size_t& n_read) {
   const auto p = (std::filesystem::temp_directory_path() / file).string();
-  std::string err;
-  ASSERT_TRUE(app.save_inputs(p, err)) << err;
-  scenario::LoadError le;
+  ASSERT_EQ(app.save_inputs(p).message, "");
+  Error le;
   scenario::Scenario sc = scenario::load_scenario(scen, le);
   ASSERT_TRUE(le.ok()) << le.str();
   const sim::Simulation& gs = app.simulation();
@@ -285,7 +286,7 @@ void replay_through_run_path(const gui::GuiApp& app, const std::string& scen, co
     check(rep);
   };
   scenario::RunSummary sum;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  ASSERT_EQ(scenario::run_scenario(sc, ro, sum).message, "");
 }
 
 // A session with target drags AND live governor changes (G key, DSM type, protocol, sliders),
@@ -347,8 +348,7 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
     std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
     o.fb.read_rgb(rgb.data());
     const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_estop.png").string();
-    std::string e;
-    EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), e)) << e;
+    EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
     std::printf("screenshot: %s\n", shot.c_str());
   }
   // Release the stop (X X), take off (hold T 1 s), then land (hold L 1 s).
@@ -453,14 +453,14 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   std::unique_ptr<ui::EglContext> ctx;
   ui::OffscreenTarget fb;
   gui::GuiApp app;
-  std::string err;
-  ctx = ui::EglContext::create(err);
-  ASSERT_TRUE(ctx) << err;
-  ASSERT_TRUE(fb.create(kW, kH, 0, err)) << err;
+  Error e;
+  ctx = ui::EglContext::create(e);
+  ASSERT_TRUE(ctx) << e.message;
+  ASSERT_EQ(fb.create(kW, kH, 0).message, "");
   gui::GuiOptions opt;
   opt.persist = false;
   opt.lesson = 3;
-  ASSERT_TRUE(app.init(opt, err)) << err;
+  ASSERT_EQ(app.init(opt).message, "");
   ASSERT_NE(app.dsm_compare(), nullptr);
   const gui::DsmCompare& c = *app.dsm_compare();
   for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<int>(c.dsm(k)), k);
@@ -486,7 +486,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
       EXPECT_LT(x0, c.sim(2).states()[0].p.x());
       fb.read_rgb(rgb.data());
       const std::string mid = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson_mid.png").string();
-      EXPECT_TRUE(ui::write_png(mid, kW, kH, rgb.data(), err)) << err;
+      EXPECT_EQ(ui::write_png(mid, kW, kH, rgb.data()).message, "");
       std::printf("screenshot: %s (t = %.2f s)\n", mid.c_str(), app.simulation().time());
     }
   }
@@ -523,7 +523,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   // The picture: three views, each with its label (PNG for a look).
   fb.read_rgb(rgb.data());
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson.png").string();
-  EXPECT_TRUE(ui::write_png(shot, kW, kH, rgb.data(), err)) << err;
+  EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
   // Each third has drawn content (not the clear colour) and a light separator at its left edge.
   for (int k = 0; k < 3; ++k) {
@@ -536,7 +536,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
     EXPECT_GT(n, 3000) << "view " << k << " looks empty";
   }
   // Another lesson ends the comparison and gives the side panels back.
-  ASSERT_TRUE(app.open_lesson(0, err)) << err;
+  ASSERT_EQ(app.open_lesson(0).message, "");
   EXPECT_EQ(app.dsm_compare(), nullptr);
   EXPECT_TRUE(app.settings().show_controls);
   frame({});

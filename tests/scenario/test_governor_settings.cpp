@@ -95,7 +95,7 @@ TEST(GovernorSettings, LoaderRangesAndInputLinesFollowTheDescriptors) {
     if (s.kind == SettingKind::Number) {
       const governor::SettingInterval& r = s.interval;
       const double out = r.hi + 1.0;
-      LoadError le;
+      Error le;
       load_scenario_from_string(head + "governor:\n  " + s.name + ": " + governor::setting_number_text(out) + "\n",
                                 "r.yaml", le);
       ASSERT_FALSE(le.ok()) << s.name;
@@ -112,7 +112,7 @@ TEST(GovernorSettings, LoaderRangesAndInputLinesFollowTheDescriptors) {
     const double v = governor_setting_value(cfg, static_cast<int>(i));
     const TargetCommand c = governor_command(1.5, static_cast<int>(i), v);
     const std::string line = format_command(c);
-    LoadError le;
+    Error le;
     const auto back = read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n" + line + "\n", "in.csv", 1, le);
     ASSERT_TRUE(le.ok()) << line << ": " << le.str();
     ASSERT_EQ(back.size(), 1u);
@@ -126,24 +126,24 @@ TEST(GovernorSettings, MakeModelReportsTheDescriptorsRange) {
   world::World w;
   const model::CrazyflieParams prm{};
   const control::LeeGains gains{};
-  std::string err;
+  Error err;
   governor::GovernorConfig g;
-  ASSERT_TRUE(governor::make_model(g, w, prm, gains, 0.1, err)) << err;
+  ASSERT_TRUE(governor::make_model(g, w, prm, gains, 0.1, err)) << err.message;
   g.kappa = 11.0;
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.kappa = 11 is outside (0, 10]");
+  EXPECT_EQ(err.message, "governor.kappa = 11 is outside (0, 10]");
   g = {};
   g.delta_a = g.zeta_a;
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.delta_a = 0.3 is outside (0, zeta_a)");
+  EXPECT_EQ(err.message, "governor.delta_a = 0.3 is outside (0, zeta_a)");
   g = {};
   g.lyap_decay = 2.0 * std::min(gains.kd_xy, gains.kd_z);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.lyap_decay = 8 is outside [0, 2·min(kd_xy, kd_z))");
+  EXPECT_EQ(err.message, "governor.lyap_decay = 8 is outside [0, 2·min(kd_xy, kd_z))");
   g = {};
   g.dsm = static_cast<governor::DsmType>(3);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err, "governor.dsm = 3 is outside {lyapunov, optimal_lyapunov, trajectory}");
+  EXPECT_EQ(err.message, "governor.dsm = 3 is outside {lyapunov, optimal_lyapunov, trajectory}");
 }
 
 }  // namespace
