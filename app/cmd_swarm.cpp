@@ -48,7 +48,7 @@ bool parse_num(const char* s, double& out) {
 }
 
 bool load(const std::string& path, scenario::Scenario& sc) {
-  scenario::LoadError err;
+  Error err;
   sc = path.empty() ? scenario::load_default_scenario(err) : scenario::load_scenario(path, err);
   if (!err.ok()) {
     std::fprintf(stderr, "%s\n", err.str().c_str());
@@ -515,7 +515,7 @@ int cmd_crazyswarm(int argc, char** argv) {
   scenario::Scenario sc;
   if (!crazyflies.empty()) {
     // The robots of crazyflies.yaml in the default room, flying (their poses say where they are).
-    scenario::LoadError err;
+    Error err;
     const std::string abs = std::filesystem::absolute(crazyflies).string();
     std::string text = "version: 1\nname: crazyswarm\nduration: 60\ncrazyflies: {file: \"";
     for (char c : abs) text += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
@@ -531,7 +531,7 @@ int cmd_crazyswarm(int argc, char** argv) {
   if (duration > 0.0) sc.duration = duration;
   opt.domain = static_cast<int>(domain);
   if (!inputs.empty()) {
-    scenario::LoadError err;
+    Error err;
     sc.script = scenario::read_inputs(inputs, static_cast<int>(sc.sim.agents.size()), err);
     if (!err.ok()) {
       std::fprintf(stderr, "%s\n", err.str().c_str());

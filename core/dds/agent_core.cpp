@@ -22,7 +22,7 @@ constexpr std::uint64_t kNoiseStream = 0x6E6F697365ull;  // "noise"
 Quat yaw_quat(double yaw) { return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())); }
 
 sim::SimConfig checked(const sim::SimConfig& cfg, int id) {
-  if (const std::string e = cfg.validate(); !e.empty()) throw std::invalid_argument(e);
+  if (const Error e = cfg.validate()) throw std::invalid_argument(e.str());
   // The adversarial error points away from the nearest hazard, other agents included, at the
   // step's start: one agent does not know the others' positions before its update.
   if (cfg.noise.mode == sim::NoiseMode::Adversarial &&
@@ -89,10 +89,10 @@ AgentCore::AgentCore(const sim::SimConfig& cfg, int id)
   dt_ = 1.0 / cfg_.control_rate;
   substeps_ = static_cast<int>(std::lround(cfg_.physics_rate / cfg_.control_rate));
   dt_physics_ = dt_ / substeps_;
-  std::string err;
+  Error err;
   model_ = governor::make_model(cfg_.governor, cfg_.world, cfg_.agents.front().params, cfg_.gains, cfg_.agent_radius,
                                 err, dt_);
-  if (!model_) throw std::invalid_argument("governor: " + err);
+  if (!model_) throw std::invalid_argument("governor: " + err.str());
   const auto i = static_cast<std::size_t>(id_);
   x_ = initial_state(cfg_, i);
   floor_cleared_ = cfg_.agents[i].landed ? 0 : 2;

@@ -238,10 +238,11 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
   const double Ts = 1.0 / cfg.control_rate;
   std::vector<std::string> names;
   for (const sim::AgentSetup& a : cfg.agents) names.push_back(a.name);
+  Error merr;
   governor::ModelPtr model =
-      governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains, cfg.agent_radius, error, Ts);
+      governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains, cfg.agent_radius, merr, Ts);
   if (!model) {
-    error = "governor: " + error;
+    error = "governor: " + merr.str();
     return false;
   }
   CrazyswarmClient link;

@@ -18,7 +18,7 @@ namespace derg::dds {
 namespace {
 
 scenario::Scenario load(const std::string& name) {
-  scenario::LoadError err;
+  Error err;
   scenario::Scenario sc = scenario::load_scenario(std::string(DERG_TEST_DATA) + "/dds/" + name, err);
   EXPECT_TRUE(err.ok()) << err.str();
   return sc;
@@ -33,7 +33,8 @@ TEST_P(LocalEquivalence, SameLogAndSummaryAsDergRun) {
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
   std::string err;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, a, err)) << err;
+  const Error run_err = scenario::run_scenario(sc, ro, a);
+  ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");
@@ -63,7 +64,8 @@ TEST(LocalEquivalence, LandAndEmergencyStopCommandsMatch) {
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
   std::string err;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, a, err)) << err;
+  const Error run_err = scenario::run_scenario(sc, ro, a);
+  ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");
@@ -86,7 +88,8 @@ TEST(LocalEquivalence, BiasedMeasurementErrorMatches) {
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
   std::string err;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, a, err)) << err;
+  const Error run_err = scenario::run_scenario(sc, ro, a);
+  ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");

@@ -102,14 +102,15 @@ int processes_with(const std::string& needle) {
 }
 
 void expect_same_as_derg_run(const std::string& scenario, const test::TempDir& dir, const std::string& swarm_out) {
-  scenario::LoadError le;
+  Error le;
   const scenario::Scenario sc = scenario::load_scenario(scenario, le);
   ASSERT_TRUE(le.ok()) << le.str();
   scenario::RunOptions ro;
   ro.out_dir = dir.file("run");
   scenario::RunSummary sum;
   std::string err;
-  ASSERT_TRUE(scenario::run_scenario(sc, ro, sum, err)) << err;
+  const Error run_err = scenario::run_scenario(sc, ro, sum);
+  ASSERT_TRUE(run_err.ok()) << run_err.str();
   ASSERT_LT(sum.min_separation, 0.5);  // pairs come close: the exchange matters
   const std::string a = test::read_file(dir.file("run/log.csv"));
   const std::string b = test::read_file(swarm_out + "/log.csv");
@@ -335,7 +336,7 @@ TEST(Crazyswarm, IdlMatchesTheMsgFiles) {
 TEST(Crazyswarm, BridgeFliesTheStandInsDronesToTheirTargets) {
   test::TempDir dir("dds-cs2");
   const std::string scen = data("crazyswarm4.yaml");
-  scenario::LoadError le;
+  Error le;
   const scenario::Scenario sc = scenario::load_scenario(scen, le);
   ASSERT_TRUE(le.ok()) << le.str();
   // The stand-in: derg's simulated Crazyflies flown in direct mode to the setpoints received
