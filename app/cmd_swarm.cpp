@@ -186,9 +186,8 @@ int cmd_agent(int argc, char** argv) {
     std::fprintf(stderr, "derg agent: --id %lld: the scenario has %zu agents\n", id, sc.sim.agents.size());
     return 2;
   }
-  std::string error;
-  if (!dds::run_agent(sc, static_cast<int>(id), opt, error)) {
-    std::fprintf(stderr, "derg agent %lld: %s\n", id, error.c_str());
+  if (const Error e = dds::run_agent(sc, static_cast<int>(id), opt)) {
+    std::fprintf(stderr, "derg agent %lld: %s\n", id, e.message.c_str());
     return 1;
   }
   return 0;
@@ -201,15 +200,14 @@ namespace {
 class Children {
  public:
   ~Children() { kill_all(); }
-  bool spawn(const std::vector<std::string>& args, std::string& error) {
+  Error spawn(const std::vector<std::string>& args) {
     std::vector<char*> argv;
     for (const std::string& s : args) argv.push_back(const_cast<char*>(s.c_str()));
     argv.push_back(nullptr);
     const pid_t parent = getpid();
     const pid_t pid = fork();
     if (pid < 0) {
-      error = "fork failed";
-      return false;
+      return Error{"fork failed"};
     }
     if (pid == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
@@ -219,7 +217,7 @@ class Children {
     }
     pids_.push_back(pid);
     status_.push_back(-1);
-    return true;
+    return {};
   }
   // The first agent that ended before the run did, as a message; empty when all run.
   std::string lost() {
@@ -374,9 +372,8 @@ int cmd_swarm(int argc, char** argv) {
   }
 
   dds::DdsCoordinator coord;
-  std::string error;
-  if (!coord.open(static_cast<int>(domain), run, n, error, free_running, sc.sim.control_rate)) {
-    std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
+  if (const Error e = coord.open(static_cast<int>(domain), run, n, free_running, sc.sim.control_rate)) {
+    std::fprintf(stderr, "derg swarm: %s\n", e.message.c_str());
     return 1;
   }
   coord.step_timeout = step_timeout;
@@ -397,8 +394,8 @@ int cmd_swarm(int argc, char** argv) {
     if (seed >= 0) args.insert(args.end(), {"--seed", std::to_string(seed)});
     if (free_running) args.push_back("--free-running");
     if (crash_step >= 0 && i == crash_agent) args.insert(args.end(), {"--crash-at-step", std::to_string(crash_step)});
-    if (!kids.spawn(args, error)) {
-      std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
+    if (const Error e = kids.spawn(args)) {
+      std::fprintf(stderr, "derg swarm: %s\n", e.message.c_str());
       return 1;
     }
   }
@@ -409,19 +406,20 @@ int cmd_swarm(int argc, char** argv) {
       p0.push_back(a.landed ? Vec3(a.p0.x(), a.p0.y(), sc.sim.world.room.min.z()) : a.p0);
     coord.initial_positions(p0);
   }
-  if (!coord.wait_ready(start_timeout, error)) {
-    std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
+  if (const Error e = coord.wait_ready(start_timeout)) {
+    std::fprintf(stderr, "derg swarm: %s\n", e.message.c_str());
     return 1;
   }
   dds::SwarmRunOptions ro;
   ro.out_dir = out_dir;
   ro.extra_json = [&coord]() { return coord.summary_json(); };
   scenario::RunSummary sum;
-  const bool ok = dds::run_swarm(sc, coord, ro, sum, error);
+  const Error run_error = dds::run_swarm(sc, coord, ro, sum);
+  const bool ok = run_error.ok();
   coord.finish();
   const bool clean = kids.join(5.0);
   if (!ok) {
-    std::fprintf(stderr, "derg swarm: %s\n", error.c_str());
+    std::fprintf(stderr, "derg swarm: %s\n", run_error.message.c_str());
     return 1;
   }
   if (!clean) std::fprintf(stderr, "derg swarm: some agent processes did not exit cleanly\n");
@@ -539,8 +537,8 @@ int cmd_crazyswarm(int argc, char** argv) {
     }
   }
   dds::BridgeReport rep;
-  std::string error;
-  const bool ok = dds::run_crazyswarm_bridge(sc, opt, rep, error);
+  const Error bridge_error = dds::run_crazyswarm_bridge(sc, opt, rep);
+  const bool ok = bridge_error.ok();
   if (!quiet || !ok)
     std::printf(
         "derg crazyswarm: %zu robots, %llu steps, %llu setpoints, %llu pose arrays, %llu targets, %llu late "
@@ -550,7 +548,7 @@ int cmd_crazyswarm(int argc, char** argv) {
         static_cast<unsigned long long>(rep.commands), static_cast<unsigned long long>(rep.late_steps),
         rep.min_separation);
   if (!ok) {
-    std::fprintf(stderr, "derg crazyswarm: %s\n", error.c_str());
+    std::fprintf(stderr, "derg crazyswarm: %s\n", bridge_error.message.c_str());
     return 1;
   }
   return 0;

@@ -118,31 +118,28 @@ AgentCore::AgentCore(const sim::SimConfig& cfg, int id)
 
 AgentCore::~AgentCore() = default;
 
-bool AgentCore::apply(const scenario::TargetCommand& c, std::string& error) {
+Error AgentCore::apply(const scenario::TargetCommand& c) {
   if (c.agent != id_) {
-    error = "command for agent " + std::to_string(c.agent) + " given to agent " + std::to_string(id_);
-    return false;
+    return Error{"command for agent " + std::to_string(c.agent) + " given to agent " + std::to_string(id_)};
   }
   switch (c.kind) {
     case scenario::CommandKind::Target:
       if (!c.r.allFinite()) {
-        error = "target of agent " + std::to_string(c.agent) + " refused (not finite)";
-        return false;
+        return Error{"target of agent " + std::to_string(c.agent) + " refused (not finite)"};
       }
       target_ = c.r;
-      return true;
+      return {};
     case scenario::CommandKind::Land: {
       // sim::Simulation::land()
       const Vec3 v = gov_.started ? gov_.v : x_.p;
       if (modes_.start_landing(0, v, cfg_.world.room.min.z())) target_ = modes_.land_point(0);
-      return true;
+      return {};
     }
     case scenario::CommandKind::EmergencyStop:
       modes_.stop(0);
-      return true;
+      return {};
     default:
-      error = "this command kind is not carried over DDS (targets, land and emergency stop are)";
-      return false;
+      return Error{"this command kind is not carried over DDS (targets, land and emergency stop are)"};
   }
 }
 

@@ -60,7 +60,7 @@ class AgentCore {
 
   // Applies a command addressed to this agent before the next step (as scenario::apply_command
   // on a Simulation). False + error for another agent, a non-finite target or an unsupported kind.
-  bool apply(const scenario::TargetCommand& c, std::string& error);
+  Error apply(const scenario::TargetCommand& c);
 
   // Phase 1 of a step: this agent's governor update; returns its broadcast of the step.
   Broadcast governor_phase();

@@ -35,24 +35,21 @@ struct Node {
     if (pp > 0) dds_delete(pp);
     if (own_domain && domain > 0) dds_delete(domain);
   }
-  bool open(int domain_id, int participants, std::string& error) {
+  Error open(int domain_id, int participants) {
     if (domain_id < 0 || domain_id > kMaxDomain) {
-      error = "domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]";
-      return false;
+      return Error{"domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]"};
     }
     const std::string xml = loopback_config(participants);
     domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
     own_domain = domain > 0;
     if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
-      error = std::string("dds_create_domain failed: ") + dds_strretcode(domain);
-      return false;
+      return Error{std::string("dds_create_domain failed: ") + dds_strretcode(domain)};
     }
     pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
     if (pp < 0) {
-      error = std::string("dds_create_participant failed: ") + dds_strretcode(pp);
-      return false;
+      return Error{std::string("dds_create_participant failed: ") + dds_strretcode(pp)};
     }
-    return true;
+    return {};
   }
   // ROS 2's sensor-data QoS (poses: best effort, keep last 1) or its default (reliable, keep last 1
   // here: only the newest setpoint matters).
@@ -99,25 +96,23 @@ struct CrazyswarmClient::Impl {
 CrazyswarmClient::CrazyswarmClient() : impl_(std::make_unique<Impl>()) {}
 CrazyswarmClient::~CrazyswarmClient() = default;
 
-bool CrazyswarmClient::open(int domain, const std::vector<std::string>& names, std::string& error) {
+Error CrazyswarmClient::open(int domain, const std::vector<std::string>& names) {
   Impl& m = *impl_;
-  if (!m.node.open(domain, 4, error)) return false;
+  if (Error e_ = m.node.open(domain, 4)) return e_;
   m.poses = m.node.endpoint(false, &motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc,
                             ros2_topic("poses"), false);
   if (m.poses < 0) {
-    error = std::string("cannot read rt/poses: ") + dds_strretcode(m.poses);
-    return false;
+    return Error{std::string("cannot read rt/poses: ") + dds_strretcode(m.poses)};
   }
   for (const std::string& n : names) {
     const dds_entity_t w =
         m.node.endpoint(true, &crazyflie_interfaces_msg_dds__Position__desc, ros2_topic(n + "/cmd_position"), true);
     if (w < 0) {
-      error = "cannot write " + ros2_topic(n + "/cmd_position") + ": " + dds_strretcode(w);
-      return false;
+      return Error{"cannot write " + ros2_topic(n + "/cmd_position") + ": " + dds_strretcode(w)};
     }
     m.cmd.push_back(w);
   }
-  return true;
+  return {};
 }
 
 bool CrazyswarmClient::take_poses(std::vector<NamedPose>& out, double& stamp) {
@@ -170,26 +165,24 @@ struct CrazyswarmServer::Impl {
 CrazyswarmServer::CrazyswarmServer() : impl_(std::make_unique<Impl>()) {}
 CrazyswarmServer::~CrazyswarmServer() = default;
 
-bool CrazyswarmServer::open(int domain, const std::vector<std::string>& names, std::string& error) {
+Error CrazyswarmServer::open(int domain, const std::vector<std::string>& names) {
   Impl& m = *impl_;
   m.names = names;
-  if (!m.node.open(domain, 4, error)) return false;
+  if (Error e_ = m.node.open(domain, 4)) return e_;
   m.poses = m.node.endpoint(true, &motion_capture_tracking_interfaces_msg_dds__NamedPoseArray__desc,
                             ros2_topic("poses"), false);
   if (m.poses < 0) {
-    error = std::string("cannot write rt/poses: ") + dds_strretcode(m.poses);
-    return false;
+    return Error{std::string("cannot write rt/poses: ") + dds_strretcode(m.poses)};
   }
   for (const std::string& n : names) {
     const dds_entity_t r =
         m.node.endpoint(false, &crazyflie_interfaces_msg_dds__Position__desc, ros2_topic(n + "/cmd_position"), true);
     if (r < 0) {
-      error = "cannot read " + ros2_topic(n + "/cmd_position") + ": " + dds_strretcode(r);
-      return false;
+      return Error{"cannot read " + ros2_topic(n + "/cmd_position") + ": " + dds_strretcode(r)};
     }
     m.cmd.push_back(r);
   }
-  return true;
+  return {};
 }
 
 bool CrazyswarmServer::publish_poses(const std::vector<NamedPose>& poses, double t) {
@@ -230,8 +223,7 @@ bool CrazyswarmServer::take_position(int i, Vec3& p, double& yaw) {
 
 // ---------------------------------------------------------------------------------------------
 
-bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& opt, BridgeReport& report,
-                           std::string& error) {
+Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& opt, BridgeReport& report) {
   report = BridgeReport{};
   const sim::SimConfig& cfg = sc.sim;
   const int n = static_cast<int>(cfg.agents.size());
@@ -242,11 +234,10 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
   governor::ModelPtr model =
       governor::make_model(cfg.governor, cfg.world, cfg.agents.front().params, cfg.gains, cfg.agent_radius, merr, Ts);
   if (!model) {
-    error = "governor: " + merr.str();
-    return false;
+    return Error{"governor: " + merr.str()};
   }
   CrazyswarmClient link;
-  if (!link.open(opt.domain, names, error)) return false;
+  if (Error e_ = link.open(opt.domain, names)) return e_;
 
   // Poses of every robot before the start.
   std::vector<model::QuadState> x(static_cast<std::size_t>(n));
@@ -283,8 +274,7 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
       for (int i = 0; i < n; ++i)
         if (!seen[static_cast<std::size_t>(i)])
           missing += (missing.empty() ? "" : ", ") + names[static_cast<std::size_t>(i)];
-      error = "no pose on rt/poses for " + missing + " within " + seconds_text(opt.start_timeout) + " s";
-      return false;
+      return Error{"no pose on rt/poses for " + missing + " within " + seconds_text(opt.start_timeout) + " s"};
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -313,8 +303,7 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
     else if (seconds_since(t0) - t > Ts) ++report.late_steps;
     read_poses();
     if (seconds_since(t_pose) > opt.pose_timeout) {
-      error = "no poses for " + seconds_text(opt.pose_timeout) + " s at t = " + seconds_text(t) + " s";
-      return false;
+      return Error{"no poses for " + seconds_text(opt.pose_timeout) + " s at t = " + seconds_text(t) + " s"};
     }
     while (next < queue.commands().size() && queue.commands()[next].t <= t) {
       const scenario::TargetCommand& c = queue.commands()[next++];
@@ -342,7 +331,7 @@ bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& op
     }
     ++report.steps;
   }
-  return true;
+  return {};
 }
 
 }  // namespace derg::dds

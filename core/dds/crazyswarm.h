@@ -33,7 +33,7 @@ class CrazyswarmClient {
  public:
   CrazyswarmClient();
   ~CrazyswarmClient();
-  bool open(int domain, const std::vector<std::string>& names, std::string& error);
+  Error open(int domain, const std::vector<std::string>& names);
   // The newest poses received since the last call (false: none); stamp: the header's, s.
   bool take_poses(std::vector<NamedPose>& out, double& stamp);
   // Publishes robot i's position setpoint (m, yaw rad) with header time t (s).
@@ -49,7 +49,7 @@ class CrazyswarmServer {
  public:
   CrazyswarmServer();
   ~CrazyswarmServer();
-  bool open(int domain, const std::vector<std::string>& names, std::string& error);
+  Error open(int domain, const std::vector<std::string>& names);
   bool publish_poses(const std::vector<NamedPose>& poses, double t);
   // The newest setpoint received for robot i since the last call (false: none).
   bool take_position(int i, Vec3& p, double& yaw);
@@ -78,8 +78,7 @@ struct BridgeReport {
 // sc's control rate for sc.duration: each step reads the newest poses (velocity from their
 // differences), updates every governor with the others' broadcasts of the previous step, and
 // publishes each applied reference as NAME/cmd_position (yaw 0). Targets come from sc's script
-// (targets only). False + error when poses do not come or stop coming.
-bool run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& opt, BridgeReport& report,
-                           std::string& error);
+// (targets only). An error when poses do not come or stop coming.
+Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& opt, BridgeReport& report);
 
 }  // namespace derg::dds

@@ -66,23 +66,20 @@ struct Participant {
     if (pp > 0) dds_delete(pp);
     if (own_domain && domain > 0) dds_delete(domain);
   }
-  bool open(int domain_id, int participants, std::string& error) {
+  Error open(int domain_id, int participants) {
     if (domain_id < 0 || domain_id > kMaxDomain) {
-      error = "domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]";
-      return false;
+      return Error{"domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]"};
     }
     const std::string xml = loopback_config(participants);
     domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
     // An existing domain of this process (e.g. a test's second participant) is used as it is.
     own_domain = domain > 0;
     if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
-      error = dds_error("dds_create_domain", domain);
-      return false;
+      return Error{dds_error("dds_create_domain", domain)};
     }
     pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
     if (pp < 0) {
-      error = dds_error("dds_create_participant", pp);
-      return false;
+      return Error{dds_error("dds_create_participant", pp)};
     }
     exchange = dds_create_topic(pp, &derg_wire_Exchange_desc, kExchangeTopic, nullptr, nullptr);
     tick = dds_create_topic(pp, &derg_wire_Tick_desc, kTickTopic, nullptr, nullptr);
@@ -90,10 +87,9 @@ struct Participant {
     ws = dds_create_waitset(pp);
     for (dds_entity_t e : {exchange, tick, state, ws})
       if (e < 0) {
-        error = dds_error("creating the topics", e);
-        return false;
+        return Error{dds_error("creating the topics", e)};
       }
-    return true;
+    return {};
   }
   // QoS of a reader or writer: reliable or best effort, keep last `depth` (kKeepAll: keep all),
   // volatile. Lock-step uses reliable, keep all everywhere; free-running best effort, keep last 1
@@ -222,17 +218,16 @@ std::string loopback_config(int participants) {
 // ---------------------------------------------------------------------------------------------
 // The agent process.
 
-bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, std::string& error) {
+Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt) {
   std::unique_ptr<AgentCore> core;
   try {
     core = std::make_unique<AgentCore>(sc.sim, id);
   } catch (const std::exception& ex) {
-    error = std::string("cannot start the agent: ") + ex.what();
-    return false;
+    return Error{std::string("cannot start the agent: ") + ex.what()};
   }
   const int n = core->num_agents();
   Participant P;
-  if (!P.open(opt.domain, n + 1, error)) return false;
+  if (Error e_ = P.open(opt.domain, n + 1)) return e_;
   const bool fr = opt.free_running;
   const dds_entity_t ex_wr = fr ? P.writer(P.exchange, false, 1) : P.writer(P.exchange);
   const dds_entity_t st_wr = fr ? P.writer(P.state, true, kStateDepth) : P.writer(P.state);
@@ -240,8 +235,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
   const dds_entity_t tk_rd = P.reader(P.tick);
   for (dds_entity_t e : {ex_wr, st_wr, ex_rd, tk_rd})
     if (e < 0) {
-      error = dds_error("creating readers and writers", e);
-      return false;
+      return Error{dds_error("creating readers and writers", e)};
     }
   Rejected rj;
   auto refuse = [&](std::uint64_t* reason, const char* what) {
@@ -329,9 +323,8 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
     drain_exchange();
     drain_ticks();
     if (seconds_since(t_tick) > opt.idle_timeout) {
-      error = "no coordinator heard for " + seconds_text(opt.idle_timeout) + " s (domain " +
-              std::to_string(opt.domain) + ", run " + std::to_string(opt.run) + ")";
-      return false;
+      return Error{"no coordinator heard for " + seconds_text(opt.idle_timeout) + " s (domain " +
+                   std::to_string(opt.domain) + ", run " + std::to_string(opt.run) + ")"};
     }
   }
 
@@ -400,13 +393,12 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       if (done) break;
       if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
       if (seconds_since(t_tick) > opt.idle_timeout) {
-        error = "the coordinator went silent at step " + std::to_string(k) + " for " + seconds_text(opt.idle_timeout) +
-                " s";
-        return false;
+        return Error{"the coordinator went silent at step " + std::to_string(k) + " for " +
+                     seconds_text(opt.idle_timeout) + " s"};
       }
       for (const scenario::TargetCommand& c : cmds) {
-        std::string e;
-        if (!core->apply(c, e) && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.c_str());
+        const Error e = core->apply(c);
+        if (e && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.message.c_str());
       }
       cmds.clear();
       inbox.clear();
@@ -419,7 +411,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       core->physics_phase();
       publish_state(k);
     }
-    return true;
+    return {};
   }
 
   while (!done) {
@@ -428,9 +420,8 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
       drain_exchange();
       drain_ticks();
       if (seconds_since(t_tick) > opt.idle_timeout) {
-        error = "the coordinator went silent at step " + std::to_string(core->step_count()) + " for " +
-                seconds_text(opt.idle_timeout) + " s";
-        return false;
+        return Error{"the coordinator went silent at step " + std::to_string(core->step_count()) + " for " +
+                     seconds_text(opt.idle_timeout) + " s"};
       }
     }
     if (done) break;
@@ -438,8 +429,8 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
     const std::uint64_t k = core->step_count();
     if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
     for (const scenario::TargetCommand& c : cmds) {
-      std::string e;
-      if (!core->apply(c, e) && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.c_str());
+      const Error e = core->apply(c);
+      if (e && opt.verbose) std::fprintf(stderr, "derg agent %d: %s\n", id, e.message.c_str());
     }
     const Broadcast mine = core->governor_phase();
     if (core->governed()) {
@@ -454,9 +445,8 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
         drain_ticks();
         if (done) break;
         if (seconds_since(t_tick) > opt.idle_timeout) {
-          error = "step " + std::to_string(k) + ": not every agent's broadcast arrived within " +
-                  seconds_text(opt.idle_timeout) + " s";
-          return false;
+          return Error{"step " + std::to_string(k) + ": not every agent's broadcast arrived within " +
+                       seconds_text(opt.idle_timeout) + " s"};
         }
       }
       if (done) break;
@@ -468,7 +458,7 @@ bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, st
   }
   if (opt.verbose && rj.total() > 0)
     std::fprintf(stderr, "derg agent %d: rejected %s\n", id, rejected_json(rj).c_str());
-  return true;
+  return {};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -516,8 +506,7 @@ struct DdsCoordinator::Impl {
 DdsCoordinator::DdsCoordinator() : impl_(std::make_unique<Impl>()) {}
 DdsCoordinator::~DdsCoordinator() = default;
 
-bool DdsCoordinator::open(int domain, std::uint64_t run, int agents, std::string& error, bool free_running,
-                          double control_rate) {
+Error DdsCoordinator::open(int domain, std::uint64_t run, int agents, bool free_running, double control_rate) {
   Impl& m = *impl_;
   m.n = agents;
   m.run = run;
@@ -527,17 +516,16 @@ bool DdsCoordinator::open(int domain, std::uint64_t run, int agents, std::string
   m.agent_rejected.assign(static_cast<std::size_t>(agents), 0);
   m.last.assign(static_cast<std::size_t>(agents), AgentPart{});
   m.missing.assign(static_cast<std::size_t>(agents), 0);
-  if (!m.P.open(domain, agents + 1, error)) return false;
+  if (Error e_ = m.P.open(domain, agents + 1)) return e_;
   m.tk_wr = m.P.writer(m.P.tick);
   m.st_rd = free_running ? m.P.reader(m.P.state, true, kStateDepth) : m.P.reader(m.P.state);
   if (m.tk_wr < 0 || m.st_rd < 0) {
-    error = dds_error("creating the coordinator's reader and writer", m.tk_wr < 0 ? m.tk_wr : m.st_rd);
-    return false;
+    return Error{dds_error("creating the coordinator's reader and writer", m.tk_wr < 0 ? m.tk_wr : m.st_rd)};
   }
-  return true;
+  return {};
 }
 
-bool DdsCoordinator::wait_ready(double timeout, std::string& error) {
+Error DdsCoordinator::wait_ready(double timeout) {
   Impl& m = *impl_;
   std::vector<char> ready(static_cast<std::size_t>(m.n), 0);
   const auto t0 = Clock::now();
@@ -556,18 +544,16 @@ bool DdsCoordinator::wait_ready(double timeout, std::string& error) {
     });
     if (watchdog)
       if (std::string e = watchdog(); !e.empty()) {
-        error = e;
-        return false;
+        return Error{e};
       }
     if (seconds_since(t0) > timeout) {
       std::string missing;
       for (int i = 0; i < m.n; ++i)
         if (!ready[static_cast<std::size_t>(i)]) missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-      error = "agents not ready after " + seconds_text(timeout) + " s: " + missing;
-      return false;
+      return Error{"agents not ready after " + seconds_text(timeout) + " s: " + missing};
     }
   }
-  return true;
+  return {};
 }
 
 namespace {
@@ -609,8 +595,8 @@ bool to_part(const derg_wire_AgentState& s, AgentPart& pt) {
 
 }  // namespace
 
-bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
-                          std::string& error) {
+Error DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds,
+                           std::vector<AgentPart>& parts) {
   Impl& m = *impl_;
   m.cmd_buf.clear();
   for (const scenario::TargetCommand& c : cmds)
@@ -624,8 +610,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
     m.last_beat = Clock::now();
   } else if (!m.free || !m.cmd_buf.empty()) {
     if (!m.write_tick(k, false, false)) {
-      error = "cannot publish the tick";
-      return false;
+      return Error{"cannot publish the tick"};
     }
   }
   parts.resize(static_cast<std::size_t>(m.n));
@@ -666,8 +651,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
     if (watchdog)
       if (std::string e = watchdog(); !e.empty()) {
         if (!m.free) {
-          error = e;
-          return false;
+          return Error{e};
         }
         m.lost.push_back(e);  // free-running: the others go on and treat it as stale
       }
@@ -677,8 +661,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
       for (int i = 0; i < m.n; ++i)
         if (!m.pending[k].got[static_cast<std::size_t>(i)])
           missing += (missing.empty() ? "" : ", ") + std::to_string(i);
-      error = "no state from agents " + missing + " within " + seconds_text(step_timeout) + " s";
-      return false;
+      return Error{"no state from agents " + missing + " within " + seconds_text(step_timeout) + " s"};
     }
     m.P.wait(m.free ? DDS_MSECS(2) : kPoll);
   }
@@ -696,7 +679,7 @@ bool DdsCoordinator::step(std::uint64_t k, std::span<const scenario::TargetComma
   }
   m.pending.erase(m.pending.begin(), m.pending.upper_bound(k));
   m.round_trip.push_back(seconds_since(t0));
-  return true;
+  return {};
 }
 
 void DdsCoordinator::initial_positions(const std::vector<Vec3>& p) {
@@ -784,14 +767,13 @@ struct ExchangeInjector::Impl {
 ExchangeInjector::ExchangeInjector() : impl_(std::make_unique<Impl>()) {}
 ExchangeInjector::~ExchangeInjector() = default;
 
-bool ExchangeInjector::open(int domain, int participants, std::string& error) {
-  if (!impl_->P.open(domain, participants, error)) return false;
+Error ExchangeInjector::open(int domain, int participants) {
+  if (Error e_ = impl_->P.open(domain, participants)) return e_;
   impl_->wr = impl_->P.writer(impl_->P.exchange);
   if (impl_->wr < 0) {
-    error = dds_error("dds_create_writer", impl_->wr);
-    return false;
+    return Error{dds_error("dds_create_writer", impl_->wr)};
   }
-  return true;
+  return {};
 }
 
 bool ExchangeInjector::send(Fault fault, std::uint64_t run, int sender, std::uint64_t step) {

@@ -45,9 +45,9 @@ struct AgentOptions {
   bool free_running = false;
 };
 
-// Runs agent `id` of sc until the coordinator ends the run. Returns true when it did; false +
-// error when the agent cannot start, or the coordinator went silent for idle_timeout.
-bool run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt, std::string& error);
+// Runs agent `id` of sc until the coordinator ends the run. An error when the agent cannot start,
+// or the coordinator went silent for idle_timeout.
+Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt);
 
 // The coordinator. Lock-step: publishes each step's tick with its commands and waits for every
 // agent's state of that step. Free-running: publishes the start time, the commands when due and
@@ -59,13 +59,11 @@ class DdsCoordinator final : public SwarmTransport {
   ~DdsCoordinator() override;
   // Joins `domain` for a run of `agents` agents with id `run`, lock-step or free-running
   // (control_rate: the agents' step rate, Hz, for the free-running deadlines).
-  bool open(int domain, std::uint64_t run, int agents, std::string& error, bool free_running = false,
-            double control_rate = 500.0);
+  Error open(int domain, std::uint64_t run, int agents, bool free_running = false, double control_rate = 500.0);
   // Waits until every agent is ready: it has heard every other agent and the coordinator
-  // (docs/dds.md "Start"). False + error after `timeout` s or when the watchdog objects.
-  bool wait_ready(double timeout, std::string& error);
-  bool step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
-            std::string& error) override;
+  // (docs/dds.md "Start"). An error after `timeout` s or when the watchdog objects.
+  Error wait_ready(double timeout);
+  Error step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts) override;
   // Ends the run: the agents return from run_agent.
   void finish();
   // Free-running: where each agent is before its first state arrives (the scenario's start), m.
@@ -91,7 +89,7 @@ class ExchangeInjector {
  public:
   ExchangeInjector();
   ~ExchangeInjector();
-  bool open(int domain, int participants, std::string& error);
+  Error open(int domain, int participants);
   enum class Fault { OtherRun, UnknownSender, NotFinite };
   // One sample of `fault` claiming run `run`, sender `sender` and step `step`.
   bool send(Fault fault, std::uint64_t run, int sender, std::uint64_t step);

@@ -18,19 +18,16 @@ LocalAgents::LocalAgents(const sim::SimConfig& cfg) {
   all_.resize(agents_.size());
 }
 
-bool LocalAgents::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
-                       std::string& error) {
+Error LocalAgents::step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts) {
   const std::size_t n = agents_.size();
   for (const scenario::TargetCommand& c : cmds) {
     if (c.agent < 0 || c.agent >= static_cast<int>(n)) continue;
-    std::string e;
-    agents_[static_cast<std::size_t>(c.agent)]->apply(c, e);
+    (void)agents_[static_cast<std::size_t>(c.agent)]->apply(c);  // refused kinds are checked before the run
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (agents_[i]->step_count() != k) {
-      error = "agent " + std::to_string(i) + " is at step " + std::to_string(agents_[i]->step_count()) + ", not " +
-              std::to_string(k);
-      return false;
+      return Error{"agent " + std::to_string(i) + " is at step " + std::to_string(agents_[i]->step_count()) + ", not " +
+                   std::to_string(k)};
     }
     all_[i] = agents_[i]->governor_phase();
   }
@@ -43,7 +40,7 @@ bool LocalAgents::step(std::uint64_t k, std::span<const scenario::TargetCommand>
     parts[i].sub = agents_[i]->substeps();
     parts[i].wall_violations = agents_[i]->wall_violations();
   }
-  return true;
+  return {};
 }
 
 std::string check_script(const scenario::Scenario& sc, bool use_script) {
@@ -66,7 +63,7 @@ std::string check_script(const scenario::Scenario& sc, bool use_script) {
 namespace {
 
 // Writes text to path through a temporary file renamed into place.
-bool write_file(const fs::path& path, const std::string& text, std::string& error) {
+Error write_file(const fs::path& path, const std::string& text) {
   fs::path tmp = path;
   tmp += ".part";
   {
@@ -74,27 +71,24 @@ bool write_file(const fs::path& path, const std::string& text, std::string& erro
     f << text;
     f.flush();
     if (!f) {
-      error = "cannot write '" + tmp.string() + "'";
-      return false;
+      return Error{"cannot write '" + tmp.string() + "'"};
     }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
-    error = "cannot write '" + path.string() + "': " + ec.message();
-    return false;
+    return Error{"cannot write '" + path.string() + "': " + ec.message()};
   }
-  return true;
+  return {};
 }
 
 }  // namespace
 
-bool run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const SwarmRunOptions& opt,
-               scenario::RunSummary& out, std::string& error) {
+Error run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const SwarmRunOptions& opt,
+                scenario::RunSummary& out) {
   out = scenario::RunSummary{};
   if (std::string e = check_script(sc, opt.use_script); !e.empty()) {
-    error = e;
-    return false;
+    return Error{e};
   }
   const int n = static_cast<int>(sc.sim.agents.size());
   const double rate = sc.sim.control_rate;
@@ -126,10 +120,7 @@ bool run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const Sw
       record.count_command();
     }
     const auto s0 = std::chrono::steady_clock::now();
-    if (!transport.step(k, due, parts, error)) {
-      error = "step " + std::to_string(k) + ": " + error;
-      return false;
-    }
+    if (const Error e = transport.step(k, due, parts)) return Error{"step " + std::to_string(k) + ": " + e.message};
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     const sim::StepRecord& r = record.step(k, parts, secs);
     if (write_log && (k + 1) % decim == 0) {
@@ -144,21 +135,21 @@ bool run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const Sw
   out.wall_time = wall;
   out.real_time_factor = wall > 0.0 ? out.sim_time / wall : 0.0;
   out.log_rows = log_rows;
-  if (opt.out_dir.empty()) return true;
+  if (opt.out_dir.empty()) return {};
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
   if (ec) {
-    error = "cannot create output folder '" + opt.out_dir + "': " + ec.message();
-    return false;
+    return Error{"cannot create output folder '" + opt.out_dir + "': " + ec.message()};
   }
-  if (write_log && !write_file(fs::path(opt.out_dir) / "log.csv", log, error)) return false;
+  if (write_log)
+    if (Error e = write_file(fs::path(opt.out_dir) / "log.csv", log)) return e;
   std::string js = scenario::summary_json(out);
   if (opt.extra_json) {
     const std::string extra = opt.extra_json();
     const std::size_t close = js.rfind("\n}");
     if (!extra.empty() && close != std::string::npos) js.insert(close, ",\n  " + extra);
   }
-  return write_file(fs::path(opt.out_dir) / "summary.json", js, error);
+  return write_file(fs::path(opt.out_dir) / "summary.json", js);
 }
 
 }  // namespace derg::dds

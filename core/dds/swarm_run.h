@@ -23,10 +23,9 @@ class SwarmTransport {
  public:
   virtual ~SwarmTransport() = default;
   // Gives every agent the commands due before step k (each agent applies its own), runs step k
-  // on all of them and fills parts (indexed by agent). False + error when an agent cannot be
-  // reached or its part is missing.
-  virtual bool step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
-                    std::string& error) = 0;
+  // on all of them and fills parts (indexed by agent). An error when an agent cannot be reached
+  // or its part is missing.
+  virtual Error step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts) = 0;
 };
 
 // The agents in this process, exchanging by copy: the reference the DDS runs are compared with
@@ -34,8 +33,7 @@ class SwarmTransport {
 class LocalAgents final : public SwarmTransport {
  public:
   explicit LocalAgents(const sim::SimConfig& cfg);
-  bool step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts,
-            std::string& error) override;
+  Error step(std::uint64_t k, std::span<const scenario::TargetCommand> cmds, std::vector<AgentPart>& parts) override;
 
  private:
   std::vector<std::unique_ptr<AgentCore>> agents_;
@@ -54,9 +52,9 @@ struct SwarmRunOptions {
   std::function<std::string()> extra_json;
 };
 
-// Runs sc's duration through the transport. False + error when the script cannot be carried,
-// a step fails or an output cannot be written (outputs are then not written).
-bool run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const SwarmRunOptions& opt,
-               scenario::RunSummary& out, std::string& error);
+// Runs sc's duration through the transport. An error when the script cannot be carried, a step
+// fails or an output cannot be written (outputs are then not written).
+Error run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const SwarmRunOptions& opt,
+                scenario::RunSummary& out);
 
 }  // namespace derg::dds

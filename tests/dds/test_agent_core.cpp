@@ -32,13 +32,12 @@ TEST_P(LocalEquivalence, SameLogAndSummaryAsDergRun) {
   scenario::RunOptions ro;
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
-  std::string err;
   const Error run_err = scenario::run_scenario(sc, ro, a);
   ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");
-  ASSERT_TRUE(run_swarm(sc, agents, so, b, err)) << err;
+  ASSERT_EQ(run_swarm(sc, agents, so, b).message, "");
   const std::string log_a = test::read_file(dir.file("run/log.csv"));
   const std::string log_b = test::read_file(dir.file("local/log.csv"));
   // Not vacuous: rows for the whole run, and pairs close enough for the nearest-neighbour column.
@@ -63,13 +62,12 @@ TEST(LocalEquivalence, LandAndEmergencyStopCommandsMatch) {
   scenario::RunOptions ro;
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
-  std::string err;
   const Error run_err = scenario::run_scenario(sc, ro, a);
   ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");
-  ASSERT_TRUE(run_swarm(sc, agents, so, b, err)) << err;
+  ASSERT_EQ(run_swarm(sc, agents, so, b).message, "");
   const std::string log_a = test::read_file(dir.file("run/log.csv"));
   const std::string log_b = test::read_file(dir.file("local/log.csv"));
   EXPECT_TRUE(log_a == log_b) << "log.csv differs at byte " << first_difference(log_a, log_b);
@@ -87,13 +85,12 @@ TEST(LocalEquivalence, BiasedMeasurementErrorMatches) {
   scenario::RunOptions ro;
   ro.out_dir = dir.file("run");
   scenario::RunSummary a, b;
-  std::string err;
   const Error run_err = scenario::run_scenario(sc, ro, a);
   ASSERT_TRUE(run_err.ok()) << run_err.str();
   LocalAgents agents(sc.sim);
   SwarmRunOptions so;
   so.out_dir = dir.file("local");
-  ASSERT_TRUE(run_swarm(sc, agents, so, b, err)) << err;
+  ASSERT_EQ(run_swarm(sc, agents, so, b).message, "");
   const std::string log_a = test::read_file(dir.file("run/log.csv"));
   const std::string log_b = test::read_file(dir.file("local/log.csv"));
   EXPECT_TRUE(log_a == log_b) << "log.csv differs at byte " << first_difference(log_a, log_b);
@@ -135,14 +132,12 @@ TEST(SwarmRecord, FindsACollisionBetweenTwoAgents) {
 TEST(AgentCore, RefusesCommandsItCannotCarry) {
   const scenario::Scenario sc = load("tubes4.yaml");
   AgentCore agent(sc.sim, 2);
-  std::string err;
-  EXPECT_FALSE(agent.apply(scenario::TargetCommand{0.0, 1, Vec3(0, 0, 1)}, err));
-  EXPECT_NE(err.find("agent 1"), std::string::npos) << err;
-  EXPECT_FALSE(agent.apply(scenario::TargetCommand{0.0, 2, Vec3(0, std::nan(""), 1)}, err));
-  EXPECT_NE(err.find("not finite"), std::string::npos) << err;
-  EXPECT_FALSE(agent.apply(scenario::agent_command(0.0, scenario::CommandKind::Arm, 2), err));
-  EXPECT_NE(err.find("not carried"), std::string::npos) << err;
-  EXPECT_TRUE(agent.apply(scenario::TargetCommand{0.0, 2, Vec3(0, 0, 1)}, err)) << err;
+  EXPECT_NE(agent.apply(scenario::TargetCommand{0.0, 1, Vec3(0, 0, 1)}).message.find("agent 1"), std::string::npos);
+  EXPECT_NE(agent.apply(scenario::TargetCommand{0.0, 2, Vec3(0, std::nan(""), 1)}).message.find("not finite"),
+            std::string::npos);
+  EXPECT_NE(agent.apply(scenario::agent_command(0.0, scenario::CommandKind::Arm, 2)).message.find("not carried"),
+            std::string::npos);
+  EXPECT_EQ(agent.apply(scenario::TargetCommand{0.0, 2, Vec3(0, 0, 1)}).message, "");
   EXPECT_THROW(AgentCore(sc.sim, 4), std::invalid_argument);
 }
 
@@ -154,9 +149,7 @@ TEST(SwarmRun, ScriptWithAGovernorChangeIsRefusedByName) {
   EXPECT_NE(e.find("0.5"), std::string::npos) << e;
   LocalAgents agents(sc.sim);
   scenario::RunSummary out;
-  std::string err;
-  EXPECT_FALSE(run_swarm(sc, agents, SwarmRunOptions{}, out, err));
-  EXPECT_EQ(err, e);
+  EXPECT_EQ(run_swarm(sc, agents, SwarmRunOptions{}, out).message, e);
 }
 
 }  // namespace

@@ -108,7 +108,6 @@ void expect_same_as_derg_run(const std::string& scenario, const test::TempDir& d
   scenario::RunOptions ro;
   ro.out_dir = dir.file("run");
   scenario::RunSummary sum;
-  std::string err;
   const Error run_err = scenario::run_scenario(sc, ro, sum);
   ASSERT_TRUE(run_err.ok()) << run_err.str();
   ASSERT_LT(sum.min_separation, 0.5);  // pairs come close: the exchange matters
@@ -158,7 +157,7 @@ TEST(Faults, StormOfForeignAndMalformedSamplesIsRejectedAndCounted) {
   const std::uint64_t run = 424242;
   ExchangeInjector inj;
   std::string err;
-  ASSERT_TRUE(inj.open(domain, 8, err)) << err;
+  ASSERT_EQ(inj.open(domain, 8).message, "");
   std::uint64_t sent = 0;
   const Proc p = run_derg({"swarm", data("tubes4.yaml"), "--dds", "--quiet", "--out", out, "--domain",
                            std::to_string(domain), "--run", std::to_string(run)},
@@ -349,7 +348,7 @@ TEST(Crazyswarm, BridgeFliesTheStandInsDronesToTheirTargets) {
   CrazyswarmServer server;
   std::string err;
   const int domain = 69;
-  ASSERT_TRUE(server.open(domain, names, err)) << err;
+  ASSERT_EQ(server.open(domain, names).message, "");
   std::vector<std::uint64_t> setpoints(names.size(), 0);
   std::vector<NamedPose> poses(names.size());
   const double Ts = 1.0 / cfg.control_rate;
