@@ -33,15 +33,9 @@ SwarmRecord::SwarmRecord(const scenario::Scenario& sc) {
   }
   record_.agents.resize(static_cast<std::size_t>(n_));
   refresh_pairs(0.0, false);
-  acc_.agents = n_;
-  acc_.settle_tolerance = sc.outputs.settle_tolerance;
-  acc_.per_agent.resize(static_cast<std::size_t>(n_));
-  for (int i = 0; i < n_; ++i)
-    acc_.per_agent[static_cast<std::size_t>(i)].name = c.agents[static_cast<std::size_t>(i)].name;
-  settle_.assign(static_cast<std::size_t>(n_), SettleTrack{});
-  gov_sum_.assign(static_cast<std::size_t>(n_), 0.0);
-  was_stalled_.assign(static_cast<std::size_t>(n_), 0);
-  prev_r_ = pos_;  // the targets start at the initial positions
+  std::vector<std::string> names;
+  for (const sim::AgentSetup& a : c.agents) names.push_back(a.name);
+  metrics_.start(names, sc.outputs.settle_tolerance, rate_, pos_);  // the targets start at the initial positions
 }
 
 void SwarmRecord::refresh_pairs(double t, bool record_violations) {
@@ -126,82 +120,10 @@ const sim::StepRecord& SwarmRecord::step(std::uint64_t k, std::vector<AgentPart>
   record_.min_clearance = min_clear;
   steps_done_ = k + 1;
 
-  // Metrics (scenario::Session::metrics_of_step()).
-  ++acc_.steps;
-  step_sum_ += step_seconds;
-  acc_.step_time_max = std::max(acc_.step_time_max, step_seconds);
-  const sim::StepRecord& r = record_;
-  acc_.violations += r.violations.size();
-  acc_.min_separation = std::min(acc_.min_separation, r.min_separation);
-  acc_.min_clearance = std::min(acc_.min_clearance, r.min_clearance);
-  for (const sim::Violation& v : r.violations) {
-    if (v.a >= 0 && v.a < n_) ++acc_.per_agent[static_cast<std::size_t>(v.a)].violations;
-    if (v.b >= 0 && v.b < n_) ++acc_.per_agent[static_cast<std::size_t>(v.b)].violations;
-  }
-  const double tol = acc_.settle_tolerance;
-  double gov_step = 0.0;
-  int stalled = 0;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
-    const sim::AgentRecord& a = r.agents[i];
-    scenario::AgentSummary& as = acc_.per_agent[i];
-    if (a.stalled) {
-      ++stalled;
-      as.stall_time += 1.0 / rate_;
-      if (!was_stalled_[i]) ++as.stalls;
-    }
-    was_stalled_[i] = a.stalled;
-    as.min_separation = std::min(as.min_separation, a.nearest);
-    as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
-    gov_sum_[i] += a.gov_seconds;
-    as.gov_time_max = std::max(as.gov_time_max, a.gov_seconds);
-    gov_step += a.gov_seconds;
-    SettleTrack& tr = settle_[i];
-    if (a.r != prev_r_[i]) {
-      prev_r_[i] = a.r;
-      close_settle(tr, as);
-      tr.active = true;
-      tr.r = a.r;
-      tr.t_change = t0;
-      tr.last_outside = -1.0;
-    }
-    if (tr.active) {
-      tr.inside = (a.p - tr.r).norm() <= tol;
-      if (!tr.inside) tr.last_outside = r.t;
-    }
-  }
-  gov_all_sum_ += gov_step;
-  acc_.gov_step_max = std::max(acc_.gov_step_max, gov_step);
-  acc_.stalled_max = std::max(acc_.stalled_max, stalled);
+  metrics_.observe(record_, t0, step_seconds);
   return record_;
 }
 
-void SwarmRecord::close_settle(const SettleTrack& st, scenario::AgentSummary& a) {
-  if (!st.active) return;
-  scenario::Settle s;
-  s.t_change = st.t_change;
-  s.target = st.r;
-  if (st.inside) s.time = st.last_outside < 0.0 ? 0.0 : st.last_outside - st.t_change;
-  a.settles.push_back(s);
-}
-
-scenario::RunSummary SwarmRecord::summary() const {
-  scenario::RunSummary out = acc_;
-  const std::uint64_t steps = acc_.steps;
-  out.sim_time = static_cast<double>(steps_done_) * dt_;
-  if (steps > 0) {
-    out.step_time_mean = step_sum_ / static_cast<double>(steps);
-    out.gov_step_mean = gov_all_sum_ / static_cast<double>(steps);
-    if (n_ > 0) out.gov_time_mean = gov_all_sum_ / (static_cast<double>(steps) * n_);
-  }
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
-    scenario::AgentSummary& as = out.per_agent[i];
-    if (steps > 0) as.gov_time_mean = gov_sum_[i] / static_cast<double>(steps);
-    out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
-    out.stalls += as.stalls;
-    out.stall_time += as.stall_time;
-    close_settle(settle_[i], as);
-  }
-  return out;
-}
+scenario::RunSummary SwarmRecord::summary() const { return metrics_.summary(static_cast<double>(steps_done_) * dt_); }
 
 }  // namespace derg::dds

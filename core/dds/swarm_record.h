@@ -28,21 +28,13 @@ class SwarmRecord {
   // wall time the step took (summary timing). Returns the record (valid until the next call).
   const sim::StepRecord& step(std::uint64_t k, std::vector<AgentPart>& parts, double step_seconds);
   const sim::StepRecord& record() const { return record_; }
-  void count_command() { ++acc_.commands_applied; }
+  void count_command() { metrics_.count_commands(1); }
   // The run's summary so far (as scenario::Session::summary(); scenario, source, wall_time,
   // real_time_factor and log_rows are the caller's).
   scenario::RunSummary summary() const;
 
  private:
   void refresh_pairs(double t, bool record_violations);
-  struct SettleTrack {
-    bool active = false;
-    Vec3 r = Vec3::Zero();
-    double t_change = 0.0;
-    double last_outside = -1.0;
-    bool inside = false;
-  };
-  static void close_settle(const SettleTrack& st, scenario::AgentSummary& a);
 
   int n_ = 0, substeps_ = 2;
   double dt_ = 0.002, dt_physics_ = 0.001, R_ = 0.1, a_max_ = 0.0, rate_ = 500.0;
@@ -50,13 +42,7 @@ class SwarmRecord {
   std::vector<Vec3> pos_, vel_;
   std::vector<std::pair<int, int>> candidates_;
   sim::StepRecord record_;
-  // metrics (scenario::Session::metrics_of_step())
-  scenario::RunSummary acc_;
-  std::vector<SettleTrack> settle_;
-  std::vector<double> gov_sum_;
-  std::vector<char> was_stalled_;
-  std::vector<Vec3> prev_r_;
-  double step_sum_ = 0.0, gov_all_sum_ = 0.0;
+  scenario::RunMetrics metrics_;  // as scenario::Session keeps them
 };
 
 }  // namespace derg::dds

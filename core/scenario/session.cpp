@@ -20,28 +20,9 @@ Session::Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Si
       script_cmds_(opt.use_script ? sc.script : std::vector<TargetCommand>{}),
       script_(script_cmds_),
       inputs_(std::move(opt.inputs)) {
-  const int n = sim_->num_agents();
-  acc_.agents = n;
-  acc_.settle_tolerance = sc.outputs.settle_tolerance;
-  acc_.per_agent.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
-    acc_.per_agent[static_cast<std::size_t>(i)].name = sc.sim.agents[static_cast<std::size_t>(i)].name;
-  clear_metrics();
-}
-
-void Session::clear_metrics() {
-  const std::size_t n = acc_.per_agent.size();
-  RunSummary fresh;
-  fresh.agents = acc_.agents;
-  fresh.settle_tolerance = acc_.settle_tolerance;
-  fresh.per_agent.resize(n);
-  for (std::size_t i = 0; i < n; ++i) fresh.per_agent[i].name = acc_.per_agent[i].name;
-  acc_ = std::move(fresh);
-  settle_.assign(n, SettleTrack{});
-  gov_sum_.assign(n, 0.0);
-  was_stalled_.assign(n, 0);
-  prev_r_ = sim_->targets();  // targets before any command
-  step_sum_ = gov_all_sum_ = 0.0;
+  std::vector<std::string> names;
+  for (const sim::AgentSetup& ag : sc.sim.agents) names.push_back(ag.name);
+  metrics_.start(names, sc.outputs.settle_tolerance, sim_->config().control_rate, sim_->targets());
 }
 
 void Session::reset() {
@@ -50,7 +31,7 @@ void Session::reset() {
   script_.rewind();
   inputs_.rewind();
   recorded_.clear();
-  clear_metrics();
+  metrics_.clear(sim_->targets());  // targets before any command
   script_on_ = true;
   // Governor settings changed during the session stay in force; they start the new recording
   // (at 0), so that it replays from the scenario's own settings to the same states.
@@ -67,7 +48,7 @@ void Session::reset() {
 int Session::apply_script_due() {
   if (!script_on_) return 0;
   const int k = script_.apply_due(*sim_, rec_);
-  acc_.commands_applied += static_cast<std::uint64_t>(k);
+  metrics_.count_commands(static_cast<std::uint64_t>(k));
   return k;
 }
 
@@ -79,7 +60,7 @@ int Session::apply_due() {
     script_on_ = c.value != 0.0;
     k += apply_script_due();
   });
-  acc_.commands_applied += static_cast<std::uint64_t>(m);
+  metrics_.count_commands(static_cast<std::uint64_t>(m));
   return k + m;
 }
 
@@ -93,7 +74,7 @@ Error Session::command(TargetCommand c) {
   }
   recorded_.push_back(c);
   if (rec_) (void)rec_->record(c);  // a failed write does not refuse the command
-  ++acc_.commands_applied;
+  metrics_.count_commands(1);
   return {};
 }
 
@@ -113,15 +94,14 @@ void Session::step() {
   const auto s0 = std::chrono::steady_clock::now();
   sim_->step();
   const double st = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-  metrics_of_step(t_start, st);
+  metrics_.observe(sim_->record(), t_start, st);
 }
 
-void Session::metrics_of_step(double t_start, double step_seconds) {
+void RunMetrics::observe(const sim::StepRecord& r, double t_start, double step_seconds) {
   ++acc_.steps;
   step_sum_ += step_seconds;
   acc_.step_time_max = std::max(acc_.step_time_max, step_seconds);
-  const sim::StepRecord& r = sim_->record();
-  const int n = acc_.agents;
+  const int n = static_cast<int>(acc_.per_agent.size());
   acc_.violations += r.violations.size();
   acc_.min_separation = std::min(acc_.min_separation, r.min_separation);
   acc_.min_clearance = std::min(acc_.min_clearance, r.min_clearance);
@@ -138,7 +118,7 @@ void Session::metrics_of_step(double t_start, double step_seconds) {
     // Stalls (docs/theory.md §14): an episode starts when the flag turns on.
     if (a.stalled) {
       ++stalled;
-      as.stall_time += 1.0 / sim_->config().control_rate;
+      as.stall_time += 1.0 / rate_;
       if (!was_stalled_[i]) ++as.stalls;
     }
     was_stalled_[i] = a.stalled;
@@ -167,7 +147,7 @@ void Session::metrics_of_step(double t_start, double step_seconds) {
   acc_.stalled_max = std::max(acc_.stalled_max, stalled);
 }
 
-void Session::close_settle(const SettleTrack& st, AgentSummary& a) {
+void RunMetrics::close_settle(const SettleTrack& st, AgentSummary& a) {
   if (!st.active) return;
   Settle s;
   s.t_change = st.t_change;
@@ -176,11 +156,11 @@ void Session::close_settle(const SettleTrack& st, AgentSummary& a) {
   a.settles.push_back(s);
 }
 
-RunSummary Session::summary() const {
+RunSummary RunMetrics::summary(double sim_time) const {
   RunSummary out = acc_;
   const std::uint64_t steps = acc_.steps;
-  const int n = acc_.agents;
-  out.sim_time = sim_->time();
+  const int n = static_cast<int>(acc_.per_agent.size());
+  out.sim_time = sim_time;
   if (steps > 0) {
     out.step_time_mean = step_sum_ / static_cast<double>(steps);
     out.gov_step_mean = gov_all_sum_ / static_cast<double>(steps);
@@ -197,17 +177,46 @@ RunSummary Session::summary() const {
   return out;
 }
 
+void RunMetrics::start(const std::vector<std::string>& names, double settle_tolerance, double control_rate,
+                       const std::vector<Vec3>& targets) {
+  rate_ = control_rate;
+  acc_ = RunSummary{};
+  acc_.agents = static_cast<int>(names.size());
+  acc_.settle_tolerance = settle_tolerance;
+  acc_.per_agent.resize(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) acc_.per_agent[i].name = names[i];
+  clear(targets);
+}
+
+void RunMetrics::clear(const std::vector<Vec3>& targets) {
+  const std::size_t n = acc_.per_agent.size();
+  RunSummary fresh;
+  fresh.agents = acc_.agents;
+  fresh.settle_tolerance = acc_.settle_tolerance;
+  fresh.per_agent.resize(n);
+  for (std::size_t i = 0; i < n; ++i) fresh.per_agent[i].name = acc_.per_agent[i].name;
+  acc_ = std::move(fresh);
+  settle_.assign(n, SettleTrack{});
+  gov_sum_.assign(n, 0.0);
+  was_stalled_.assign(n, 0);
+  prev_r_ = targets;
+  step_sum_ = gov_all_sum_ = 0.0;
+}
+
+std::size_t RunMetrics::heap_bytes() const {
+  std::size_t b = acc_.per_agent.capacity() * sizeof(AgentSummary) + settle_.capacity() * sizeof(SettleTrack) +
+                  gov_sum_.capacity() * sizeof(double) + was_stalled_.capacity() + prev_r_.capacity() * sizeof(Vec3);
+  for (const AgentSummary& a : acc_.per_agent) b += a.settles.capacity() * sizeof(Settle);
+  return b;
+}
+
+RunSummary Session::summary() const { return metrics_.summary(sim_->time()); }
+
 }  // namespace derg::scenario
 
 namespace derg::scenario {
 
-std::size_t SessionSnapshot::bytes() const {
-  std::size_t b = sizeof(*this) - sizeof(sim) + sim.bytes();
-  b += acc.per_agent.capacity() * sizeof(AgentSummary) + settle.capacity() * sizeof(SettleTrack) +
-       gov_sum.capacity() * sizeof(double) + was_stalled.capacity() + prev_r.capacity() * sizeof(Vec3);
-  for (const AgentSummary& a : acc.per_agent) b += a.settles.capacity() * sizeof(Settle);
-  return b;
-}
+std::size_t SessionSnapshot::bytes() const { return sizeof(*this) - sizeof(sim) + sim.bytes() + metrics.heap_bytes(); }
 
 void Session::save(SessionSnapshot& o) const {
   sim_->save(o.sim);
@@ -218,22 +227,15 @@ void Session::save(SessionSnapshot& o) const {
   o.last_recorded = recorded_.empty() ? TargetCommand{} : recorded_.back();
   o.recorder = rec_;
   o.recorder_lines = rec_ ? rec_->count() : 0;
-  o.acc = acc_;
-  o.settle = settle_;
-  o.gov_sum = gov_sum_;
-  o.was_stalled = was_stalled_;
-  o.prev_r = prev_r_;
-  o.step_sum = step_sum_;
-  o.gov_all_sum = gov_all_sum_;
+  o.metrics = metrics_;
 }
 
 Error Session::restore(const SessionSnapshot& s, std::string& warning) {
   warning.clear();
-  const std::size_t n = acc_.per_agent.size();
-  if (s.acc.per_agent.size() != n || s.settle.size() != n || s.prev_r.size() != n) {
-    return Error{"snapshot of " + std::to_string(s.acc.per_agent.size()) + " agents does not fit a session of " +
+  const std::size_t n = metrics_.agents();
+  if (s.metrics.agents() != n)
+    return Error{"snapshot of " + std::to_string(s.metrics.agents()) + " agents does not fit a session of " +
                  std::to_string(n)};
-  }
   // The commands recorded up to the snapshot must still be this session's: a snapshot taken in a
   // future that a restore to an earlier instant left has commands the session no longer holds.
   auto same = [](const TargetCommand& a, const TargetCommand& b) {
@@ -256,13 +258,7 @@ Error Session::restore(const SessionSnapshot& s, std::string& warning) {
   script_.seek(s.script_next);
   inputs_.seek(s.inputs_next);
   script_on_ = s.script_on;
-  acc_ = s.acc;
-  settle_ = s.settle;
-  gov_sum_ = s.gov_sum;
-  was_stalled_ = s.was_stalled;
-  prev_r_ = s.prev_r;
-  step_sum_ = s.step_sum;
-  gov_all_sum_ = s.gov_all_sum;
+  metrics_ = s.metrics;
   return {};
 }
 

@@ -65,14 +65,45 @@ struct RunSummary {
   std::vector<AgentSummary> per_agent;
 };
 
-// Per-agent settling tracker of a Session: from a target change, the last step end at which
-// ‖p − r‖ > tol.
-struct SettleTrack {
-  bool active = false;
-  Vec3 r = Vec3::Zero();
-  double t_change = 0.0;
-  double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
-  bool inside = false;         // inside at the latest step
+// The metrics of a run, fed one step record per control step: extrema and counts, violations,
+// stalls, settling after each target change, governor and step times. Session keeps one; so does
+// the DDS coordinator (core/dds/swarm_record.h), so summary.json means the same for both. Plain
+// data: a copy is a snapshot (SessionSnapshot).
+class RunMetrics {
+ public:
+  // Sized for agents named `names`; `targets`: their targets before any command.
+  void start(const std::vector<std::string>& names, double settle_tolerance, double control_rate,
+             const std::vector<Vec3>& targets);
+  // Cleared, same agents; `targets` as in start().
+  void clear(const std::vector<Vec3>& targets);
+  void count_commands(std::uint64_t k) { acc_.commands_applied += k; }
+  // The record of a step that started at t_start (s) and took step_seconds of wall time.
+  void observe(const sim::StepRecord& r, double t_start, double step_seconds);
+  // Means filled and open settling intervals closed, for sim_time s simulated (scenario,
+  // source, wall_time, real_time_factor and log_rows are the caller's).
+  RunSummary summary(double sim_time) const;
+  const RunSummary& running() const { return acc_; }  // extrema and counts so far
+  std::size_t agents() const { return acc_.per_agent.size(); }
+  std::size_t heap_bytes() const;  // memory held beyond sizeof(RunMetrics), bytes
+
+ private:
+  // From a target change, the last step end at which ‖p − r‖ > tol.
+  struct SettleTrack {
+    bool active = false;
+    Vec3 r = Vec3::Zero();
+    double t_change = 0.0;
+    double last_outside = -1.0;  // end time of the last step outside the tolerance (< 0: none)
+    bool inside = false;         // inside at the latest step
+  };
+  static void close_settle(const SettleTrack& st, AgentSummary& a);
+
+  double rate_ = 500.0;  // control rate, Hz
+  RunSummary acc_;       // extrema and counts; means are filled by summary()
+  std::vector<SettleTrack> settle_;
+  std::vector<double> gov_sum_;    // per agent, s
+  std::vector<char> was_stalled_;  // per agent: stalled at the latest step
+  std::vector<Vec3> prev_r_;       // targets after the latest step
+  double step_sum_ = 0.0, gov_all_sum_ = 0.0;
 };
 
 // The state of a Session between two steps (docs/history.md): the simulation's snapshot, where
@@ -86,12 +117,7 @@ struct SessionSnapshot {
   TargetCommand last_recorded;              // recorded()[recorded − 1] (checks the timeline)
   const InputRecorder* recorder = nullptr;  // the recorder at the time, and its line count
   std::size_t recorder_lines = 0;
-  RunSummary acc;
-  std::vector<SettleTrack> settle;
-  std::vector<double> gov_sum;
-  std::vector<char> was_stalled;
-  std::vector<Vec3> prev_r;
-  double step_sum = 0.0, gov_all_sum = 0.0;
+  RunMetrics metrics;
   double time() const { return sim.record.t; }  // (0 before the first step)
   std::size_t bytes() const;                    // memory held, bytes
 };
@@ -154,17 +180,14 @@ class Session {
   // wall_time, real_time_factor and log_rows are the caller's).
   RunSummary summary() const;
   // Running extrema of the whole session (cheap, for per-frame display).
-  std::uint64_t violations() const { return acc_.violations; }
-  double min_separation() const { return acc_.min_separation; }
-  double min_clearance() const { return acc_.min_clearance; }
-  std::uint64_t steps() const { return acc_.steps; }
+  std::uint64_t violations() const { return metrics_.running().violations; }
+  double min_separation() const { return metrics_.running().min_separation; }
+  double min_clearance() const { return metrics_.running().min_clearance; }
+  std::uint64_t steps() const { return metrics_.running().steps; }
 
  private:
   Session(const Scenario& sc, SessionOptions opt, std::unique_ptr<sim::Simulation> sim);
-  static void close_settle(const SettleTrack& st, AgentSummary& a);
-  void clear_metrics();
   int apply_script_due();
-  void metrics_of_step(double t_start, double step_seconds);
 
   std::unique_ptr<sim::Simulation> sim_;
   sim::SimConfig base_;  // the scenario's configuration (governor settings at the start)
@@ -174,13 +197,7 @@ class Session {
   InputRecorder* rec_ = nullptr;
   std::vector<TargetCommand> recorded_;
 
-  // metrics
-  RunSummary acc_;  // extrema and counts; means are filled by summary()
-  std::vector<SettleTrack> settle_;
-  std::vector<double> gov_sum_;    // per agent, s
-  std::vector<char> was_stalled_;  // per agent: stalled at the latest step
-  std::vector<Vec3> prev_r_;       // targets after the latest step
-  double step_sum_ = 0.0, gov_all_sum_ = 0.0;
+  RunMetrics metrics_;
 };
 
 }  // namespace derg::scenario
