@@ -28,29 +28,7 @@ std::string seconds_text(double s) {
 }
 
 // One participant in a loopback-only domain (dds_transport.h, loopback_config).
-struct Node {
-  dds_entity_t domain = 0, pp = 0;
-  bool own_domain = false;
-  ~Node() {
-    if (pp > 0) dds_delete(pp);
-    if (own_domain && domain > 0) dds_delete(domain);
-  }
-  Error open(int domain_id, int participants) {
-    if (domain_id < 0 || domain_id > kMaxDomain) {
-      return Error{"domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]"};
-    }
-    const std::string xml = loopback_config(participants);
-    domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
-    own_domain = domain > 0;
-    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
-      return Error{std::string("dds_create_domain failed: ") + dds_strretcode(domain)};
-    }
-    pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
-    if (pp < 0) {
-      return Error{std::string("dds_create_participant failed: ") + dds_strretcode(pp)};
-    }
-    return {};
-  }
+struct Node : LoopbackParticipant {
   // ROS 2's sensor-data QoS (poses: best effort, keep last 1) or its default (reliable, keep last 1
   // here: only the newest setpoint matters).
   dds_entity_t endpoint(bool writer, const dds_topic_descriptor_t* desc, const std::string& topic, bool reliable) {

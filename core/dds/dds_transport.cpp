@@ -57,30 +57,33 @@ std::string dds_error(const char* what, dds_return_t rc) {
 
 bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
+}  // namespace
+
+LoopbackParticipant::~LoopbackParticipant() {
+  if (pp > 0) dds_delete(pp);
+  if (own_domain && domain > 0) dds_delete(domain);
+}
+
+Error LoopbackParticipant::open(int domain_id, int participants) {
+  if (domain_id < 0 || domain_id > kMaxDomain)
+    return Error{"domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]"};
+  const std::string xml = loopback_config(participants);
+  domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
+  own_domain = domain > 0;
+  if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) return Error{dds_error("dds_create_domain", domain)};
+  pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  if (pp < 0) return Error{dds_error("dds_create_participant", pp)};
+  return {};
+}
+
+namespace {
+
 // The entities every derg process has: the domain (loopback configuration), a participant, the
 // three topics, a waitset.
-struct Participant {
-  dds_entity_t domain = 0, pp = 0, exchange = 0, tick = 0, state = 0, ws = 0;
-  bool own_domain = false;
-  ~Participant() {
-    if (pp > 0) dds_delete(pp);
-    if (own_domain && domain > 0) dds_delete(domain);
-  }
+struct Participant : LoopbackParticipant {
+  dds_entity_t exchange = 0, tick = 0, state = 0, ws = 0;
   Error open(int domain_id, int participants) {
-    if (domain_id < 0 || domain_id > kMaxDomain) {
-      return Error{"domain " + std::to_string(domain_id) + " is not in [0, " + std::to_string(kMaxDomain) + "]"};
-    }
-    const std::string xml = loopback_config(participants);
-    domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), xml.c_str());
-    // An existing domain of this process (e.g. a test's second participant) is used as it is.
-    own_domain = domain > 0;
-    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
-      return Error{dds_error("dds_create_domain", domain)};
-    }
-    pp = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
-    if (pp < 0) {
-      return Error{dds_error("dds_create_participant", pp)};
-    }
+    if (Error e = LoopbackParticipant::open(domain_id, participants)) return e;
     exchange = dds_create_topic(pp, &derg_wire_Exchange_desc, kExchangeTopic, nullptr, nullptr);
     tick = dds_create_topic(pp, &derg_wire_Tick_desc, kTickTopic, nullptr, nullptr);
     state = dds_create_topic(pp, &derg_wire_AgentState_desc, kStateTopic, nullptr, nullptr);

@@ -24,6 +24,20 @@ inline constexpr std::uint64_t kHello = ~std::uint64_t{0};
 // only, multicast off, discovery by unicast to 127.0.0.1 for up to `participants` participants.
 std::string loopback_config(int participants);
 
+// A participant in a loopback-only domain (loopback_config): the domain and the participant
+// entities (Cyclone's dds_entity_t), deleted with it. A domain this process already created
+// (e.g. a test's second participant) is used as it is.
+struct LoopbackParticipant {
+  std::int32_t domain = 0, pp = 0;
+  bool own_domain = false;
+  LoopbackParticipant() = default;
+  LoopbackParticipant(const LoopbackParticipant&) = delete;
+  LoopbackParticipant& operator=(const LoopbackParticipant&) = delete;
+  ~LoopbackParticipant();
+  // Joins domain `domain_id` ([0, kMaxDomain]) configured for up to `participants` participants.
+  Error open(int domain_id, int participants);
+};
+
 // Samples a process refused, by reason (docs/dds.md "Faults").
 struct Rejected {
   std::uint64_t other_run = 0;       // another run (scenario) id
