@@ -2,9 +2,7 @@
 // loop and the coordinator's lock-step.
 #include "core/dds/dds_transport.h"
 
-#include "derg_wire.h"
-
-#include <dds/dds.h>
+#include "core/dds/dds_detail.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,14 +15,10 @@
 
 namespace derg::dds {
 
+using namespace detail;
+
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-std::uint64_t now_ns() {
-  return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count());
-}
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 // A duration for a message, s, in the shortest form ("0.5", "20").
 std::string seconds_text(double s) {
@@ -33,16 +27,6 @@ std::string seconds_text(double s) {
   return b;
 }
 
-constexpr const char* kExchangeTopic = "derg_exchange";
-constexpr const char* kTickTopic = "derg_tick";
-constexpr const char* kStateTopic = "derg_agent_state";
-// History of every reader and writer in lock-step: keep all (kKeepAll). One sample per sender is
-// all the protocol has outstanding, but with a bounded history a storm of forged samples under a
-// genuine sender's key displaces the genuine one before it is read, and the step never completes
-// (docs/dds.md "QoS"); kept, they are read and rejected.
-constexpr int32_t kKeepAll = 0;
-constexpr int32_t kLockstepDepth = kKeepAll;
-constexpr dds_duration_t kPoll = DDS_MSECS(20);
 // Free-running: the agents' states to the coordinator are reliable with this much history (it
 // logs every step), the exchange best effort with keep last 1.
 constexpr int32_t kStateDepth = 1024;  // 2 s at 500 Hz: a coordinator starved that long loses none
@@ -50,12 +34,6 @@ constexpr int32_t kStateDepth = 1024;  // 2 s at 500 Hz: a coordinator starved t
 constexpr double kHeartbeat = 0.1;
 // Free-running: how long after its wall-clock end the coordinator waits for a step's states, s.
 constexpr double kGrace = 1.0;
-
-std::string dds_error(const char* what, dds_return_t rc) {
-  return std::string(what) + " failed: " + dds_strretcode(rc);
-}
-
-bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 }  // namespace
 
@@ -77,89 +55,6 @@ Error LoopbackParticipant::open(int domain_id, int participants) {
 }
 
 namespace {
-
-// The entities every derg process has: the domain (loopback configuration), a participant, the
-// three topics, a waitset.
-struct Participant : LoopbackParticipant {
-  dds_entity_t exchange = 0, tick = 0, state = 0, ws = 0;
-  Error open(int domain_id, int participants) {
-    if (Error e = LoopbackParticipant::open(domain_id, participants)) return e;
-    exchange = dds_create_topic(pp, &derg_wire_Exchange_desc, kExchangeTopic, nullptr, nullptr);
-    tick = dds_create_topic(pp, &derg_wire_Tick_desc, kTickTopic, nullptr, nullptr);
-    state = dds_create_topic(pp, &derg_wire_AgentState_desc, kStateTopic, nullptr, nullptr);
-    ws = dds_create_waitset(pp);
-    for (dds_entity_t e : {exchange, tick, state, ws})
-      if (e < 0) {
-        return Error{dds_error("creating the topics", e)};
-      }
-    return {};
-  }
-  // QoS of a reader or writer: reliable or best effort, keep last `depth` (kKeepAll: keep all),
-  // volatile. Lock-step uses reliable, keep all everywhere; free-running best effort, keep last 1
-  // for the exchange (a radio broadcast: only the newest message of each neighbour matters).
-  static dds_qos_t* qos(bool reliable, int32_t depth) {
-    dds_qos_t* q = dds_create_qos();
-    if (reliable) dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    else dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-    if (depth == kKeepAll) dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    else dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
-    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-    return q;
-  }
-  dds_entity_t writer(dds_entity_t topic, bool reliable = true, int32_t depth = kLockstepDepth) {
-    dds_qos_t* q = qos(reliable, depth);
-    const dds_entity_t w = dds_create_writer(pp, topic, q, nullptr);
-    dds_delete_qos(q);
-    return w;
-  }
-  // A reader whose unread samples wake the waitset.
-  dds_entity_t reader(dds_entity_t topic, bool reliable = true, int32_t depth = kLockstepDepth) {
-    dds_qos_t* q = qos(reliable, depth);
-    const dds_entity_t r = dds_create_reader(pp, topic, q, nullptr);
-    dds_delete_qos(q);
-    if (r < 0) return r;
-    const dds_entity_t c = dds_create_readcondition(r, DDS_ANY_STATE);
-    if (c < 0) return c;
-    const dds_return_t rc = dds_waitset_attach(ws, c, c);
-    return rc < 0 ? rc : r;
-  }
-  void wait(dds_duration_t timeout) const { dds_waitset_wait(ws, nullptr, 0, timeout); }
-};
-
-// Takes every available sample of a reader and calls fn(const T&) for each valid one.
-template <class T, class Fn>
-void take_all(dds_entity_t rd, Fn&& fn) {
-  constexpr int kMax = 64;
-  for (;;) {
-    void* buf[kMax] = {};
-    dds_sample_info_t info[kMax];
-    const dds_return_t n = dds_take(rd, buf, info, kMax, kMax);
-    if (n <= 0) return;
-    for (int i = 0; i < n; ++i)
-      if (info[i].valid_data) fn(*static_cast<const T*>(buf[i]));
-    dds_return_loan(rd, buf, n);
-    if (n < kMax) return;
-  }
-}
-
-void put3(double* d, const Vec3& v) {
-  d[0] = v.x();
-  d[1] = v.y();
-  d[2] = v.z();
-}
-Vec3 get3(const double* d) { return Vec3(d[0], d[1], d[2]); }
-
-// Checks an exchange sample's header and fields; the reason it is refused or nullptr.
-std::uint64_t* refuse_exchange(const derg_wire_Exchange& s, std::uint64_t run, int n, Rejected& rj) {
-  if (s.run != run) return &rj.other_run;
-  if (s.sender < 0 || s.sender >= n) return &rj.unknown_sender;
-  if (s.step == kHello) return nullptr;
-  const double* vs[] = {s.v, s.p, s.p0, s.p1, s.gov_v, s.true_p, s.true_v};
-  for (const double* v : vs)
-    if (!finite3(v)) return &rj.malformed;
-  if (!std::isfinite(s.stamp) || s.stamp < 0.0 || !std::isfinite(s.radius) || s.radius < 0.0) return &rj.malformed;
-  return nullptr;
-}
 
 Broadcast to_broadcast(const derg_wire_Exchange& s) {
   Broadcast b;
@@ -236,7 +131,10 @@ Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt) {
   const dds_entity_t st_wr = fr ? P.writer(P.state, true, kStateDepth) : P.writer(P.state);
   const dds_entity_t ex_rd = fr ? P.reader(P.exchange, false, 1) : P.reader(P.exchange);
   const dds_entity_t tk_rd = P.reader(P.tick);
-  for (dds_entity_t e : {ex_wr, st_wr, ex_rd, tk_rd})
+  // Free-running: targets from outside the script (a viewer, docs/dds.md "The GUI as a viewer"),
+  // reliable, the newest per agent. Lock-step runs play only the coordinator's commands.
+  const dds_entity_t tg_rd = fr ? P.reader(P.target, true, 1) : 0;
+  for (dds_entity_t e : {ex_wr, st_wr, ex_rd, tk_rd, tg_rd})
     if (e < 0) {
       return Error{dds_error("creating readers and writers", e)};
     }
@@ -303,6 +201,21 @@ Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt) {
         cmds.push_back(tc);
       }
       have_tick = true;
+    });
+  };
+  // Targets on derg_target (free-running): this agent's are applied at its next step, as the
+  // coordinator's commands are.
+  auto drain_targets = [&]() {
+    if (tg_rd == 0) return;
+    take_all<derg_wire_Target>(tg_rd, [&](const derg_wire_Target& s) {
+      if (std::uint64_t* why = refuse_target(s, opt.run, n, rj)) return refuse(why, "target");
+      if (s.agent != id) return;
+      scenario::TargetCommand tc;
+      tc.kind = scenario::CommandKind::Target;
+      tc.agent = id;
+      tc.r = Vec3(s.x, s.y, s.z);
+      tc.t = core->time();
+      cmds.push_back(tc);
     });
   };
 
@@ -388,10 +301,12 @@ Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt) {
       for (std::uint64_t t = now_ns(); t + 50000 < wake; t = now_ns()) {
         P.wait(static_cast<dds_duration_t>(wake - t - 50000));
         drain_ticks();
+        drain_targets();
         drain_exchange();
       }
       while (now_ns() < wake) {}
       drain_ticks();
+      drain_targets();
       drain_exchange();
       if (done) break;
       if (opt.crash_at_step >= 0 && k == static_cast<std::uint64_t>(opt.crash_at_step)) std::_Exit(70);
@@ -764,7 +679,7 @@ std::string DdsCoordinator::summary_json() const {
 
 struct ExchangeInjector::Impl {
   Participant P;
-  dds_entity_t wr = 0;
+  dds_entity_t wr = 0, tg_wr = 0;
 };
 
 ExchangeInjector::ExchangeInjector() : impl_(std::make_unique<Impl>()) {}
@@ -777,6 +692,20 @@ Error ExchangeInjector::open(int domain, int participants) {
     return Error{dds_error("dds_create_writer", impl_->wr)};
   }
   return {};
+}
+
+bool ExchangeInjector::send_target(Fault fault, std::uint64_t run, int agent, const Vec3& r) {
+  if (impl_->tg_wr == 0) impl_->tg_wr = impl_->P.writer(impl_->P.target, true, 1);
+  if (impl_->tg_wr < 0) return false;
+  derg_wire_Target t{};
+  t.agent = agent;
+  t.run = run;
+  t.seq = 1;
+  t.x = r.x();
+  t.y = fault == Fault::NotFinite ? std::nan("") : r.y();
+  t.z = r.z();
+  t.sent_ns = now_ns();
+  return dds_write(impl_->tg_wr, &t) >= 0;
 }
 
 bool ExchangeInjector::send(Fault fault, std::uint64_t run, int sender, std::uint64_t step) {

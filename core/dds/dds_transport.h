@@ -107,6 +107,9 @@ class ExchangeInjector {
   enum class Fault { OtherRun, UnknownSender, NotFinite };
   // One sample of `fault` claiming run `run`, sender `sender` and step `step`.
   bool send(Fault fault, std::uint64_t run, int sender, std::uint64_t step);
+  // One target sample (derg_target) for `agent` claiming run `run`: r as given, or with a NaN
+  // coordinate for Fault::NotFinite (OtherRun and UnknownSender are made by the arguments).
+  bool send_target(Fault fault, std::uint64_t run, int agent, const Vec3& r);
 
  private:
   struct Impl;
