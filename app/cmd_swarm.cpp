@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -91,7 +92,10 @@ void swarm_usage(std::FILE* out) {
                "  --step-timeout S     fail when a step's states take longer (default 10)\n"
                "  --start-timeout S    fail when the agents are not ready in time (default 30)\n"
                "  --free-running       agents step on the wall clock and hear what DDS delivers (best\n"
-               "                       effort, keep last 1); a lost agent is reported, the run goes on\n"
+               "                       effort, keep last 1); a lost agent is reported, the run goes on;\n"
+               "                       they also take targets from a viewer (derg gui --dds)\n"
+               "  --until-stopped      with --free-running: fly past the scenario's duration until SIGINT\n"
+               "                       (Ctrl-C) or SIGTERM, then end the run and write the outputs\n"
                "  --run R              run id (default: a random one); samples of other runs are rejected\n"
                "  --crash-agent I      fault tests: agent I ends abruptly at --crash-step (default 0)\n"
                "  --crash-step K\n"
@@ -200,7 +204,9 @@ namespace {
 class Children {
  public:
   ~Children() { kill_all(); }
-  Error spawn(const std::vector<std::string>& args) {
+  // ignore_sigint: the agent ignores SIGINT, so that a Ctrl-C at the terminal (sent to the whole
+  // foreground process group) reaches only the coordinator, which then ends the run for all.
+  Error spawn(const std::vector<std::string>& args, bool ignore_sigint = false) {
     std::vector<char*> argv;
     for (const std::string& s : args) argv.push_back(const_cast<char*>(s.c_str()));
     argv.push_back(nullptr);
@@ -212,6 +218,7 @@ class Children {
     if (pid == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (getppid() != parent) _exit(71);
+      if (ignore_sigint) signal(SIGINT, SIG_IGN);  // kept across execv
       execv("/proc/self/exe", argv.data());
       _exit(72);
     }
@@ -268,11 +275,15 @@ class Children {
   std::vector<int> status_;
 };
 
+// --until-stopped: SIGINT or SIGTERM ends the run at the next step.
+volatile std::sig_atomic_t g_stop_swarm = 0;
+void on_stop_signal(int) { g_stop_swarm = 1; }
+
 }  // namespace
 
 int cmd_swarm(int argc, char** argv) {
   std::string path, out_dir = "derg-out";
-  bool dds_on = false, quiet = false, fail_on_violation = false, free_running = false;
+  bool dds_on = false, quiet = false, fail_on_violation = false, free_running = false, until_stopped = false;
   long long domain = dds::kDefaultDomain, seed = -1, crash_agent = 0, crash_step = -1;
   double duration = 0.0, step_timeout = 10.0, start_timeout = 30.0;
   std::uint64_t run = 0;  // 0: a random one
@@ -334,6 +345,8 @@ int cmd_swarm(int argc, char** argv) {
       fail_on_violation = true;
     } else if (a == "--free-running") {
       free_running = true;
+    } else if (a == "--until-stopped") {
+      until_stopped = true;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
     } else if (!a.empty() && a[0] == '-') {
@@ -349,6 +362,12 @@ int cmd_swarm(int argc, char** argv) {
   }
   if (!dds_on) {
     std::fprintf(stderr, "derg swarm: give --dds (the transport between the processes)\n");
+    return 2;
+  }
+  if (until_stopped && !free_running) {
+    std::fprintf(stderr,
+                 "derg swarm: --until-stopped needs --free-running (a lock-step run plays the scenario's "
+                 "duration)\n");
     return 2;
   }
   scenario::Scenario sc;
@@ -394,7 +413,7 @@ int cmd_swarm(int argc, char** argv) {
     if (seed >= 0) args.insert(args.end(), {"--seed", std::to_string(seed)});
     if (free_running) args.push_back("--free-running");
     if (crash_step >= 0 && i == crash_agent) args.insert(args.end(), {"--crash-at-step", std::to_string(crash_step)});
-    if (const Error e = kids.spawn(args)) {
+    if (const Error e = kids.spawn(args, until_stopped)) {
       std::fprintf(stderr, "derg swarm: %s\n", e.message.c_str());
       return 1;
     }
@@ -413,8 +432,22 @@ int cmd_swarm(int argc, char** argv) {
   dds::SwarmRunOptions ro;
   ro.out_dir = out_dir;
   ro.extra_json = [&coord]() { return coord.summary_json(); };
+  void (*old_int)(int) = SIG_DFL;
+  void (*old_term)(int) = SIG_DFL;
+  if (until_stopped) {
+    g_stop_swarm = 0;
+    old_int = std::signal(SIGINT, on_stop_signal);
+    old_term = std::signal(SIGTERM, on_stop_signal);
+    ro.stop = []() { return g_stop_swarm != 0; };
+    if (!quiet) std::printf("derg swarm: flying until stopped (Ctrl-C or SIGTERM)\n");
+    std::fflush(stdout);
+  }
   scenario::RunSummary sum;
   const Error run_error = dds::run_swarm(sc, coord, ro, sum);
+  if (until_stopped) {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
   const bool ok = run_error.ok();
   coord.finish();
   const bool clean = kids.join(5.0);

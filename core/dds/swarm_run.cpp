@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace derg::dds {
 
@@ -93,7 +94,8 @@ Error run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const S
   const int n = static_cast<int>(sc.sim.agents.size());
   const double rate = sc.sim.control_rate;
   const double dt = 1.0 / rate;
-  const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
+  const auto steps = opt.stop ? std::numeric_limits<std::uint64_t>::max()
+                              : static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
   const auto decim = static_cast<std::uint64_t>(std::max(1L, std::lround(rate / std::max(sc.outputs.log_rate, 1e-9))));
   // The script in the order scenario::CommandQueue applies it.
   const scenario::CommandQueue queue(opt.use_script ? sc.script : std::vector<scenario::TargetCommand>{});
@@ -108,6 +110,7 @@ Error run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const S
   std::uint64_t log_rows = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < steps; ++k) {
+    if (opt.stop && opt.stop()) break;
     // Due commands: time ≤ the step's start time (scenario::CommandQueue::apply_due); the ones
     // scenario::apply_command would refuse are not sent and not counted.
     const double now = static_cast<double>(k) * dt;

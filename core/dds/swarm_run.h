@@ -50,9 +50,13 @@ struct SwarmRunOptions {
   // Extra members of summary.json's top-level object (e.g. "\"dds\": {...}"), read after the
   // last step; empty: none.
   std::function<std::string()> extra_json;
+  // Until stopped (free-running, docs/dds.md "The GUI as a viewer"): the run goes on past the
+  // scenario's duration until `stop` returns true (asked before every step); the outputs are
+  // then written as at the end of a run. Empty: the scenario's duration.
+  std::function<bool()> stop;
 };
 
-// Runs sc's duration through the transport. An error when the script cannot be carried, a step
+// Runs sc's duration (or until opt.stop) through the transport. An error when the script cannot be carried, a step
 // fails or an output cannot be written (outputs are then not written).
 Error run_swarm(const scenario::Scenario& sc, SwarmTransport& transport, const SwarmRunOptions& opt,
                 scenario::RunSummary& out);
