@@ -162,6 +162,7 @@ std::string fmt(const char* f, double x) {
 
 constexpr Color kText{0.92f, 0.93f, 0.95f, 1.0f};
 constexpr Color kDim{0.62f, 0.65f, 0.70f, 1.0f};
+constexpr Color kLostGrey{0.45f, 0.46f, 0.49f, 1.0f};  // an agent that is not current (SceneOptions::lost)
 
 // [SECTION] world
 
@@ -202,7 +203,10 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
   std::vector<Vec3> pts;
   for (int i = 0; i < n; ++i) {
     const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(i)];
-    const Color col = agent_color(i);
+    const std::string* lost = i < static_cast<int>(o.lost.size()) && !o.lost[static_cast<std::size_t>(i)].empty()
+                                  ? &o.lost[static_cast<std::size_t>(i)]
+                                  : nullptr;
+    const Color col = lost ? kLostGrey : agent_color(i);
     const bool sel = (i == o.selected);
     const model::CrazyflieParams prm = i < static_cast<int>(cfg.agents.size())
                                            ? cfg.agents[static_cast<std::size_t>(i)].params
@@ -251,9 +255,9 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     if (L.safety) {
       const double m = agent_margin(cfg, a);
       // Motors off: no governor margin to show (it reads 0); a neutral grey, not an alarm red.
-      const Color sc = a.violation    ? Color{1.0f, 0.08f, 0.06f, 1.0f}
-                       : a.motors_off ? Color{0.55f, 0.57f, 0.62f, 1.0f}
-                                      : margin_color(m);
+      const Color sc = a.violation            ? Color{1.0f, 0.08f, 0.06f, 1.0f}
+                       : a.motors_off || lost ? Color{0.55f, 0.57f, 0.62f, 1.0f}
+                                              : margin_color(m);
       const float alpha = a.violation ? 0.42f : 0.28f;
       if (!cfg.use_governor) {
         out.spheres.push_back({a.p, cfg.agent_radius, with_alpha(sc, alpha), false});
@@ -272,8 +276,11 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
     }
     if (L.labels || sel)
       out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + 0.04), agent_name(cfg, i), sel ? kText : kDim, 1.5f});
-    // A stalled drone says so, whatever the label layer (docs/theory.md §14).
-    if (a.stalled)
+    // A lost drone says so, whatever the label layer; so does a stalled one (docs/theory.md §14).
+    if (lost)
+      out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + (L.labels || sel ? 0.12 : 0.04)), *lost,
+                            Color{1.0f, 0.45f, 0.35f, 1.0f}, 1.5f});
+    else if (a.stalled)
       out.labels.push_back({a.p + Vec3(0, 0, arm + rotor + (L.labels || sel ? 0.12 : 0.04)), "stalled",
                             Color{1.0f, 0.65f, 0.2f, 1.0f}, 1.5f});
   }
@@ -464,18 +471,21 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
   for (int i : rows) {
     const sim::AgentRecord& a = rec.agents[static_cast<std::size_t>(i)];
     const double m = margin[static_cast<std::size_t>(i)];
-    out.rects.push_back({x, y + 1.0f * u, 5.0f * u, 7.0f * u, agent_color(i)});
+    const bool lost = i < static_cast<int>(o.lost.size()) && !o.lost[static_cast<std::size_t>(i)].empty();
+    out.rects.push_back({x, y + 1.0f * u, 5.0f * u, 7.0f * u, lost ? kLostGrey : agent_color(i)});
     std::string nm = agent_name(cfg, i);
     if (nm.size() > 12) nm = nm.substr(0, 12);
     out.texts.push_back({x + 7.0f * u, y + 1.0f * u, nm, kText, u});
     const float bx = x + 7.0f * u + name_w;
     out.rects.push_back({bx, y + 1.0f * u, bar_w, 7.0f * u, {0.18f, 0.19f, 0.22f, 1.0f}});
-    const Color bc = a.violation    ? Color{1.0f, 0.1f, 0.08f, 1.0f}
-                     : a.motors_off ? Color{0.55f, 0.57f, 0.62f, 1.0f}
-                                    : margin_color(m);
+    const Color bc = a.violation            ? Color{1.0f, 0.1f, 0.08f, 1.0f}
+                     : a.motors_off || lost ? Color{0.55f, 0.57f, 0.62f, 1.0f}
+                                            : margin_color(m);
     out.rects.push_back({bx, y + 1.0f * u, bar_w * static_cast<float>(a.violation ? 1.0 : m), 7.0f * u, bc});
     std::string info = cfg.use_governor ? fmt("%.2f", m) : fmt("%.2f", m);
-    if (a.violation) {
+    if (lost) {
+      info = o.lost[static_cast<std::size_t>(i)];
+    } else if (a.violation) {
       info += " VIOLATION";
     } else if (a.motors_off) {
       info += " motors off";

@@ -64,6 +64,10 @@ struct SceneOptions {
   int field_max_points = 400;             // navigation-field arrows at most: the spacing grows for large
                                           // rooms to keep the slice at this many grid points, [4, 10000]
   std::string title;                      // first HUD line (e.g. scenario name); empty: "derg"
+  // Agents whose state is not current (a DDS viewer's lost agents, docs/dds.md "The GUI as a
+  // viewer"): a non-empty entry i draws agent i grey, shown where it was last heard, with this
+  // label over it and in its HUD row. Empty: every agent is current.
+  std::vector<std::string> lost;
 };
 
 // Recent positions of each agent, oldest first, for the trails layer.
