@@ -10,3 +10,12 @@ target_compile_definitions(test_dds_swarm PRIVATE DERG_EXE="$<TARGET_FILE:derg>"
 add_dependencies(test_dds_swarm derg)
 gtest_discover_tests(test_dds_swarm DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS dds ENVIRONMENT OMP_WAIT_POLICY=passive)
+# derg gui --dds, its data side: dds::SwarmViewer against a free-running swarm of three agent
+# processes flying until stopped (domains 73 and 75), killed with its process group at the end.
+add_executable(test_dds_viewer test_dds_viewer.cpp)
+target_link_libraries(test_dds_viewer PRIVATE derg::dds derg::scenario GTest::gtest_main derg_warnings)
+target_compile_definitions(test_dds_viewer PRIVATE DERG_EXE="$<TARGET_FILE:derg>"
+  DERG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DERG_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+add_dependencies(test_dds_viewer derg)
+gtest_discover_tests(test_dds_viewer DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE LABELS dds ENVIRONMENT OMP_WAIT_POLICY=passive)
