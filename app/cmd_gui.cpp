@@ -1,11 +1,14 @@
 // derg gui [SCENARIO] [options]: the interactive teleoperation window (ui/gui). `derg` with no
-// argument opens it on the embedded default scenario when a display is present.
+// argument opens it on the embedded default scenario when a display is present. derg gui --dds:
+// the window as a viewer and teleop client of a DDS swarm (docs/dds.md "The GUI as a viewer").
 #include "app/commands.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+
+#include "core/dds/swarm_viewer.h"
 
 #ifdef DERG_HAVE_GUI
 #include "ui/gui/glfw_window.h"
@@ -29,7 +32,19 @@ void gui_usage(std::FILE* out) {
                "  --msaa N              multisample the window N times (default 4; 0 is fastest in software GL)\n"
                "  --config-dir DIR      settings and imgui.ini (default $XDG_CONFIG_HOME/derg)\n"
                "  --no-persist          do not read or write settings\n"
-               "Press F1 in the window for every control.\n");
+               "Press F1 in the window for every control.\n\n"
+               "usage: derg gui --dds [SCENARIO] [--domain N] [--run R] [--stale S] [window options]\n"
+               "  The window as a viewer and teleop client of a running DDS swarm (derg swarm SCENARIO --dds\n"
+               "  --free-running [--until-stopped], started anywhere on this machine; docs/dds.md \"The GUI as\n"
+               "  a viewer\"): the agents' states, references, targets, spheres or tubes and DSM margins from\n"
+               "  their topics; dragging a drone or its target publishes the target (free-running agents\n"
+               "  take it). No timeline, governor edits, lessons or take-off/land/stop: those act on an\n"
+               "  in-process simulation. Closing the window leaves the swarm flying.\n"
+               "  SCENARIO              the swarm's scenario (agents, room); default: the embedded one\n"
+               "  --domain N            DDS domain id, [0, 230] (default 37, as derg swarm)\n"
+               "  --run R               follow run R only (default: the run of the first agent heard)\n"
+               "  --stale S             an agent without a state for S s is shown lost (default 0.5)\n"
+               "  --size, --frames, --no-vsync, --msaa as above; --frame-times prints the last status line\n");
 }
 
 }  // namespace
@@ -39,6 +54,9 @@ int cmd_gui(int argc, char** argv) {
   gui::GuiOptions opt;
   gui::WindowOptions win;
   int lesson = 0;
+  bool dds = false;
+  gui::ViewerAppOptions vopt;
+  std::string gui_only;  // an option of the in-process GUI given (refused with --dds)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> const char* {
@@ -51,18 +69,49 @@ int cmd_gui(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       gui_usage(stdout);
       return 0;
+    } else if (a == "--dds") {
+      dds = true;
+    } else if (a == "--domain" || a == "--run" || a == "--stale") {
+      const char* v = value(a == "--stale" ? "seconds" : "a number");
+      if (!v) return 2;
+      char* end = nullptr;
+      if (a == "--domain") {
+        const long d = std::strtol(v, &end, 10);
+        if (end == v || *end != '\0' || d < 0 || d > dds::kMaxDomain) {
+          std::fprintf(stderr, "derg gui: --domain expects an integer in [0, %d]\n", dds::kMaxDomain);
+          return 2;
+        }
+        vopt.dds.domain = static_cast<int>(d);
+      } else if (a == "--run") {
+        const unsigned long long r = std::strtoull(v, &end, 10);
+        if (end == v || *end != '\0' || *v == '-' || r == 0 || r == ~0ull) {
+          std::fprintf(stderr, "derg gui: --run expects an integer in [1, 2^64 - 2]\n");
+          return 2;
+        }
+        vopt.dds.run = r;
+      } else {
+        const double t = std::strtod(v, &end);
+        if (end == v || *end != '\0' || !(t > 0.0 && t <= 3600.0)) {
+          std::fprintf(stderr, "derg gui: --stale expects seconds in (0, 3600]\n");
+          return 2;
+        }
+        vopt.dds.stale_after = t;
+      }
     } else if (a == "--script") {
       const char* v = value("a file");
       if (!v) return 2;
       opt.script = v;
+      gui_only = a;
     } else if (a == "--gamepad") {
       const char* v = value("a file");
       if (!v) return 2;
       opt.gamepad_mapping = v;
+      gui_only = a;
     } else if (a == "--config-dir") {
       const char* v = value("a directory");
       if (!v) return 2;
       opt.config_dir = v;
+      gui_only = a;
     } else if (a == "--no-persist") {
       opt.persist = false;
     } else if (a == "--no-vsync") {
@@ -101,6 +150,7 @@ int cmd_gui(int argc, char** argv) {
         std::fprintf(stderr, "derg gui: --lesson expects 1 to 6\n");
         return 2;
       }
+      gui_only = a;
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "derg gui: unknown option '%s'\n\n", a.c_str());
       gui_usage(stderr);
@@ -111,6 +161,22 @@ int cmd_gui(int argc, char** argv) {
       std::fprintf(stderr, "derg gui: more than one scenario given ('%s')\n", a.c_str());
       return 2;
     }
+  }
+  if (dds) {
+    if (!gui_only.empty()) {
+      std::fprintf(stderr, "derg gui: %s is not available with --dds (the viewer runs no simulation)\n",
+                   gui_only.c_str());
+      return 2;
+    }
+    vopt.scenario = opt.scenario;
+    Error err;
+    const int rc = gui::run_viewer_window(vopt, win, err);
+    if (err) std::fprintf(stderr, "derg gui --dds: %s\n", err.message.c_str());
+    return rc;
+  }
+  if (vopt.dds.domain != dds::kDefaultDomain || vopt.dds.run != 0 || vopt.dds.stale_after != dds::kDefaultStaleAfter) {
+    std::fprintf(stderr, "derg gui: --domain, --run and --stale need --dds\n");
+    return 2;
   }
   opt.lesson = lesson - 1;
   Error err;

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <thread>
 #include <vector>
 
 namespace derg::gui {
@@ -103,12 +104,16 @@ bool display_available() {
   return true;
 }
 
-int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& err) {
-  err.clear();
+namespace {
+
+// Initialises GLFW and opens the window with a current OpenGL 3.3 core context (without
+// multisampling under software GL unless the samples were asked for); null + err on failure
+// (GLFW is then terminated).
+GLFWwindow* open_window(const WindowOptions& win, const char* title, Error& err) {
   glfwSetErrorCallback(on_error);
   if (!glfwInit()) {
     err = Error{"cannot initialise GLFW (no display?): " + g_glfw_error};
-    return 1;
+    return nullptr;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -116,11 +121,11 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& er
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_SAMPLES, std::max(0, win.samples));
   glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
-  GLFWwindow* w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
+  GLFWwindow* w = glfwCreateWindow(win.width, win.height, title, nullptr, nullptr);
   if (!w) {
     err = Error{"cannot open a window with OpenGL 3.3: " + g_glfw_error};
     glfwTerminate();
-    return 1;
+    return nullptr;
   }
   glfwMakeContextCurrent(w);
   // Software GL (llvmpipe, e.g. under Xvfb) pays about 3x per frame for multisampling: unless
@@ -132,16 +137,25 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& er
         rs.find("swrast") != std::string::npos) {
       glfwDestroyWindow(w);
       glfwWindowHint(GLFW_SAMPLES, 0);
-      w = glfwCreateWindow(win.width, win.height, "derg — D-ERG swarm teleoperation", nullptr, nullptr);
+      w = glfwCreateWindow(win.width, win.height, title, nullptr, nullptr);
       if (!w) {
         err = Error{"cannot open a window with OpenGL 3.3: " + g_glfw_error};
         glfwTerminate();
-        return 1;
+        return nullptr;
       }
       glfwMakeContextCurrent(w);
     }
   }
   glfwSwapInterval(win.vsync ? 1 : 0);
+  return w;
+}
+
+}  // namespace
+
+int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& err) {
+  err.clear();
+  GLFWwindow* w = open_window(win, "derg — D-ERG swarm teleoperation", err);
+  if (!w) return 1;
 
   GuiOptions app_opt = app_opt_in;
   float sx = 1.0f, sy = 1.0f;
@@ -280,6 +294,76 @@ int run_window(const GuiOptions& app_opt_in, const WindowOptions& win, Error& er
   glfwDestroyWindow(w);
   glfwTerminate();
   return code;
+}
+
+int run_viewer_window(const ViewerAppOptions& app_opt_in, const WindowOptions& win, Error& err) {
+  err.clear();
+  GLFWwindow* w = open_window(win, "derg — DDS swarm viewer", err);
+  if (!w) return 1;
+  ViewerAppOptions app_opt = app_opt_in;
+  float sx = 1.0f, sy = 1.0f;
+  glfwGetWindowContentScale(w, &sx, &sy);
+  if (app_opt.ui_scale == 1.0 && sx > 1.0f) app_opt.ui_scale = sx;  // HiDPI
+  {
+    ViewerApp app;
+    if ((err = app.init(app_opt))) {
+      glfwDestroyWindow(w);
+      glfwTerminate();
+      return 1;
+    }
+    Collector col;
+    glfwSetWindowUserPointer(w, &col);
+    glfwSetKeyCallback(w, on_key);
+    glfwSetMouseButtonCallback(w, on_button);
+    glfwSetScrollCallback(w, on_scroll);
+    glfwSetCursorPosCallback(w, on_cursor);
+    glfwSetCursorEnterCallback(w, on_leave);
+    auto last = std::chrono::steady_clock::now();
+    long frames = 0;
+    g_stop = 0;
+    auto old_int = std::signal(SIGINT, on_signal);
+    auto old_term = std::signal(SIGTERM, on_signal);
+    // The swarm moves whether or not there is input: a frame at the display rate, always.
+    while (!glfwWindowShouldClose(w) && !g_stop) {
+      if (glfwGetWindowAttrib(w, GLFW_ICONIFIED)) {
+        glfwWaitEventsTimeout(0.5);
+        last = std::chrono::steady_clock::now();
+        continue;
+      }
+      glfwPollEvents();
+      teleop::InputEvents& ev = col.ev;
+      const auto now = std::chrono::steady_clock::now();
+      ev.dt = std::chrono::duration<double>(now - last).count();
+      last = now;
+      int fw = 0, fh = 0, ww = 0, wh = 0;
+      glfwGetFramebufferSize(w, &fw, &fh);
+      glfwGetWindowSize(w, &ww, &wh);
+      if (fw <= 0 || fh <= 0) continue;
+      const double kx = ww > 0 ? static_cast<double>(fw) / ww : 1.0;
+      const double ky = wh > 0 ? static_cast<double>(fh) / wh : 1.0;
+      ev.mouse_x = col.cursor_x >= 0 ? col.cursor_x * kx : -1.0;
+      ev.mouse_y = col.cursor_y >= 0 ? col.cursor_y * ky : -1.0;
+      ev.shift = ev.down(teleop::kKeyLeftShift) || ev.down(teleop::kKeyRightShift);
+      ev.ctrl = ev.down(teleop::kKeyLeftControl) || ev.down(teleop::kKeyRightControl);
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, fw, fh);
+      app.frame(ev, fw, fh);
+      glfwSwapBuffers(w);
+      ++frames;
+      ev.presses.clear();
+      ev.chars.clear();
+      ev.wheel = 0.0;
+      if (win.max_frames >= 0 && frames >= win.max_frames) break;
+      if (!win.vsync) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    if (win.print_frame_times) std::printf("%s\n", app.status_line().c_str());
+    app.shutdown();
+  }
+  glfwDestroyWindow(w);
+  glfwTerminate();
+  return 0;
 }
 
 }  // namespace derg::gui

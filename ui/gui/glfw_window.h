@@ -1,9 +1,10 @@
 // The GLFW platform adapter: opens a window with an OpenGL 3.3 core context, turns GLFW's
 // callbacks and gamepad state into teleop::InputEvents, and runs GuiApp::frame() once per
-// displayed frame. The only file of the GUI that includes GLFW.
+// displayed frame (or ViewerApp's, `derg gui --dds`). The only file of the GUI that includes GLFW.
 #pragma once
 
 #include "ui/gui/gui_app.h"
+#include "ui/gui/viewer_app.h"
 
 #include <string>
 
@@ -24,5 +25,9 @@ bool display_available();
 // Opens the window, runs the app until it quits or the window closes. Returns the exit code;
 // `err` is set when the window or the app could not start (exit code 1).
 int run_window(const GuiOptions& app_opt, const WindowOptions& win, Error& err);
+// The same window as a viewer of a DDS swarm (ViewerApp, `derg gui --dds`) until it is closed
+// (or max_frames); closing it leaves the swarm flying. print_frame_times prints the last status
+// line (agents live and lost) on exit.
+int run_viewer_window(const ViewerAppOptions& app_opt, const WindowOptions& win, Error& err);
 
 }  // namespace derg::gui
