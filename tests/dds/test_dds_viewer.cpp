@@ -132,8 +132,9 @@ TEST(Viewer, SteersAnAgentOutlivesItsViewerAndReportsAKilledAgentLost) {
   ASSERT_TRUE(poll_until(*v1, 40.0, [&] { return v1->fresh() == 3; }))
       << "heard " << v1->fresh() << " agents: " << test::read_file(dir.file("stderr.txt"));
   EXPECT_EQ(v1->run(), run);
-  EXPECT_TRUE(v1->agent(0).have_exchange);
-  EXPECT_GT(v1->agent(0).rec.gov.tube_radius, 0.0);  // the sphere from derg_exchange
+  // The sphere from derg_exchange (the earliest broadcasts may carry radius 0).
+  EXPECT_TRUE(
+      poll_until(*v1, 2.0, [&] { return v1->agent(0).have_exchange && v1->agent(0).rec.gov.tube_radius > 0.0; }));
   // Bad targets are refused here, before they reach the wire.
   EXPECT_NE(v1->set_target(3, Vec3(0, 0, 1)).message.find("the swarm has 3 agents"), std::string::npos);
   EXPECT_NE(v1->set_target(0, Vec3(0, std::nan(""), 1)).message.find("not finite"), std::string::npos);
