@@ -5,6 +5,7 @@
 // real-time factor).
 #include "app/bench_options.h"
 #include "app/commands.h"
+#include "core/governor/governor_settings.h"
 #include "core/scenario/swap_workload.h"
 #include "core/sim/simulation.h"
 
@@ -40,24 +41,29 @@ struct SwapOptions {
   std::vector<std::pair<std::string, std::string>> sets;  // --set NAME=VALUE governor overrides
 };
 
-// Applies one --set override; false when the name or value is not known.
+// Applies one --set override from the governor settings table (core/governor/governor_settings.h);
+// false when the name or value is not known. Ranges are checked when the run builds its model.
 bool apply_set(governor::GovernorConfig& g, const std::string& name, const std::string& value) {
-  if (name == "sphere_adaptive" && (value == "true" || value == "false")) {
-    g.sphere_adaptive = value == "true";
-    return true;
+  const int k = governor::setting_index(name);
+  if (k < 0) return false;
+  const governor::Setting& st = governor::kSettings[static_cast<std::size_t>(k)];
+  if (!st.set) return false;
+  double x = 0.0;
+  if (st.kind == governor::SettingKind::Enum) {
+    int found = -1;
+    for (int j = 0; j < st.n_names; ++j)
+      if (value == st.names[j]) found = j;
+    if (found < 0) return false;
+    x = found;
+  } else if (st.kind == governor::SettingKind::Bool) {
+    if (value != "true" && value != "false") return false;
+    x = value == "true" ? 1.0 : 0.0;
+  } else {
+    char* end = nullptr;
+    x = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0') return false;
   }
-  char* end = nullptr;
-  const double x = std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0') return false;
-  if (name == "alpha_a") g.alpha_a = x;
-  else if (name == "zeta_a") g.zeta_a = x;
-  else if (name == "delta_a") g.delta_a = x;
-  else if (name == "sphere_radius") g.sphere_radius = x;
-  else if (name == "dsm_length") g.dsm_length = x;
-  else if (name == "neighbour_growth") g.neighbour_growth = x;
-  else if (name == "rho_max") g.rho_max = x;
-  else if (name == "tube_radius_max") g.tube_radius_max = x;
-  else return false;
+  st.set(g, x);
   return true;
 }
 

@@ -532,7 +532,7 @@ struct NeighbourSummary {
 
 // Neighbours (§2.4, §6, §7): repulsion and circulation into the field, the pair DSM (tubes,
 // adaptive spheres, §7 step 5) and the stale freeze (§6.3) into dsm.
-NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObject& own, Field& f,
+NeighbourSummary neighbour_terms(const Model& m, const Input& in, const Vec3& r, const OwnObject& own, Field& f,
                                  std::array<double, kDsmCount>& dsm) {
   const GovernorConfig& c = m.cfg;
   const bool tubes = c.protocol == Protocol::Tubes;
@@ -541,6 +541,13 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObjec
   const double inv_width_a = 1.0 / (c.zeta_a - c.delta_a);
   const Vec3 a0 = W.cwiseProduct(own.p0), a1 = W.cwiseProduct(own.p1);
   NeighbourSummary s;
+  // Sliding field (§2.6): the attraction loses its part into each neighbour in reach, weighted by
+  // min(1, ramp), and is rescaled afterwards; a head-on neighbour gets full circulation.
+  const bool sliding = c.agent_field == AgentField::Sliding;
+  const Vec3 a_in = f.nf[kNfAttraction];
+  const Vec3 wr = W.cwiseProduct(r);  // the target in the metric space
+  const double a_norm = a_in.norm();
+  Vec3 a_s = a_in;
   const std::size_t n_direct = in.inbox.size(), n_in = n_direct + in.inbox_refs.size();
   for (std::size_t k = 0; k < n_in; ++k) {
     const Message& msg = k < n_direct ? in.inbox[k] : *in.inbox_refs[k - n_direct];
@@ -553,6 +560,7 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObjec
     // during this step); a tube may also grow, bounded by neighbour_growth × that.
     double s_ij, infl, dist;
     Vec3 wd;  // towards the neighbour, in the metric space
+    Vec3 q;   // the neighbour's nearest point, in the metric space
     if (!tubes) {
       // Spheres: both objects are points (the references), no segment search.
       infl = sphere_inflation(m, age, in.Ts);
@@ -561,12 +569,14 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObjec
       s_ij = !c.sphere_adaptive
                  ? 2.0 * c.sphere_radius
                  : own.radius + grown_sphere_radius(msg.radius, c.sphere_radius, c.neighbour_growth - 1.0, infl);
-      wd = W.cwiseProduct(msg.v) - a0;
+      q = W.cwiseProduct(msg.v);
+      wd = q - a0;
       dist = wd.norm();
     } else {
       s_ij = own.radius + std::max(0.0, msg.radius);
       infl = c.neighbour_growth * m.u_max * (age + in.Ts);
       const SegmentPair sp = closest_segments(a0, a1, W.cwiseProduct(msg.p0), W.cwiseProduct(msg.p1));
+      q = sp.qb;
       wd = sp.qb - sp.qa;
       dist = sp.dist;
     }
@@ -594,12 +604,29 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const OwnObjec
     // Circulation α·min(1, ramp) [I]: full α from the δ layer inwards as in §2.4, faded to 0 at
     // the edge ζ_a of the influence region so that ρ stays continuous (a constant α switching on
     // at g = ζ_a makes v chatter on that boundary).
-    f.nf[kNfAgentCirc] += c.alpha_a * std::min(1.0, ramp) * f.circ_scale * circ_dir;
+    double alpha = c.alpha_a * std::min(1.0, ramp);
+    if (sliding) {
+      // Sliding helps only round a neighbour that is in the way: a target inside the
+      // neighbour's separation (‖r − q‖ < 2R + s_ij + infl) is waited for, as with the classic
+      // field; the weight fades in over ζ_a beyond it (§2.6).
+      const double clear = (wr - q).norm() - (dist - g);
+      const double w = std::min(1.0, ramp) * std::clamp(clear / c.zeta_a, 0.0, 1.0);
+      const double into = a_s.dot(n);
+      if (into < 0.0) a_s -= w * into * n;
+      if (a_norm > 1e-12) alpha = std::max(alpha, w * std::max(0.0, -a_in.dot(n) / a_norm));
+    }
+    f.nf[kNfAgentCirc] += alpha * f.circ_scale * circ_dir;
     if (g <= c.delta_a) f.add_normal(n);
     // §7 step 5: pairwise tube DSM (the tubes must not overlap).
     if (tubes || c.sphere_adaptive) dsm[kDsmAgents] = std::min(dsm[kDsmAgents], kappa * g / ell);
     // §6.3: a stale neighbour this close freezes v (its motion is no longer bounded by data).
     if (stale) dsm[kDsmStale] = 0.0;
+  }
+  if (sliding) {
+    // Back to the attraction's magnitude, with a gain of at most kSlideGain (§2.6).
+    const double ns = a_s.norm();
+    if (ns > 1e-9) a_s *= a_norm / std::max(ns, a_norm / kSlideGain);
+    f.nf[kNfAgents] += a_s - a_in;
   }
   return s;
 }
@@ -653,7 +680,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   // ---- navigation field (§2) and neighbours (§2.4, §6, §7) ----
   Field f;
   room_field(m, r, v, f);
-  const NeighbourSummary nb = neighbour_terms(m, in, t.own, f, t.dsm);
+  const NeighbourSummary nb = neighbour_terms(m, in, r, t.own, f, t.dsm);
 
   // Total field, δ-boundary projection (§2.5), cap.
   Vec3 rho = Vec3::Zero();

@@ -18,6 +18,10 @@ inline constexpr std::array<const char*, 3> kDsmTypeNames{"lyapunov", "optimal_l
 // Exchange protocol (§6, §7): fixed reference spheres or adaptive trajectory tubes.
 enum class Protocol : std::uint8_t { Spheres, Tubes };
 inline constexpr std::array<const char*, 2> kProtocolNames{"spheres", "tubes"};
+// Agent part of the navigation field (§2.4, §2.6): the attraction slides along the neighbours in
+// reach, or the classic sum of attraction, repulsion and circulation.
+enum class AgentField : std::uint8_t { Sliding, Repulsive };
+inline constexpr std::array<const char*, 2> kAgentFieldNames{"sliding", "repulsive"};
 
 struct GovernorConfig {
   DsmType dsm = DsmType::OptimalLyapunov;  // DSM family, default optimally aligned (§3.3)
@@ -45,9 +49,10 @@ struct GovernorConfig {
   double zeta_o = 0.4;    // cylinder influence margin ζ_o (§2.3), m; default 0.4, valid (delta_o, 5]
   double delta_o = 0.04;  // cylinder static margin δ_o (§2.3), m; default 0.04, valid (0, zeta_o)
   double alpha_o = 0.15;  // cylinder circulation gain α_o (§2.3), 1; default 0.15, valid [0, 1]
-  double zeta_a = 0.3;    // agent influence margin ζ_a (§2.4), m; default 0.3, valid (delta_a, 5]
+  double zeta_a = 0.15;   // agent influence margin ζ_a (§2.4), m; default 0.15, valid (delta_a, 5]
   double delta_a = 0.03;  // agent static margin δ_a (§2.4), m; default 0.03, valid (0, zeta_a)
   double alpha_a = 0.15;  // agent circulation gain α_a (§2.4), 1; default 0.15, valid [0, 1]
+  AgentField agent_field = AgentField::Sliding;  // agent field (§2.6), default sliding
 
   // --- agent separation geometry (§2.4, §6, §7) ---
   double sphere_radius =

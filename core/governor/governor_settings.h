@@ -207,6 +207,7 @@ inline constexpr std::array kTable{
   flag(DERG_GOVERNOR_FIELD(sphere_adaptive), "spheres: broadcast the own level ball, at most S, with a pair DSM (§6.4)"),
   number(DERG_GOVERNOR_FIELD(error_position), "m", closed(0, 0.1), "bound on the position measurement error the margins cover (robustness §4)").ui(0.0, 0.1, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(error_velocity), "m/s", closed(0, 1), "bound on the velocity measurement error the margins cover (robustness §4)").ui(0.0, 0.5, "%.3f m/s"),
+  choice(DERG_GOVERNOR_FIELD(agent_field), kAgentFieldNames, "agent field: slide along neighbours, or the classic repulsion (§2.6)"),
 };
 // clang-format on
 }  // namespace setting_detail

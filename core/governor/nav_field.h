@@ -56,6 +56,10 @@ inline Vec3 nf_agent_circulation_dir_scaled(const Vec3& u, double inv_norm) {
   return (1.0 - lam) * t_xy + lam * t_pole;
 }
 
+// §2.6 sliding agent field: the largest factor by which the attraction, once its parts into the
+// neighbours are removed, is scaled back to its own magnitude.
+inline constexpr double kSlideGain = 10.0;
+
 // Up to this many half-spaces take part in the δ-boundary projection.
 inline constexpr int kMaxProjection = 64;
 

@@ -583,11 +583,65 @@ TEST(Update, DelayInflatesTheSeparation) {
 // Adaptive spheres (§6.4): an agent at rest broadcasts a sphere of (almost) zero radius; the
 // neighbour's radius is taken as grown by (neighbour_growth − 1)·u_max·(age + Ts), capped at S, on
 // top of the reference's own u_max·(age + Ts); the pair DSM κ·g/ℓ acts.
+// The sliding agent field (docs/theory.md §2.6) against the classic one (§2.4) for one update
+// with a hovering neighbour on the x axis, inside its δ layer, and the target at `target`.
+struct FieldPair {
+  Diagnostics repulsive, sliding;
+};
+FieldPair field_pair(const Vec3& target) {
+  Fixture f;
+  FieldPair out;
+  for (AgentField field : {AgentField::Repulsive, AgentField::Sliding}) {
+    GovernorConfig c = cfg_of(1, 0);
+    c.agent_field = field;
+    ModelPtr m = f.make(c);
+    const model::QuadState x = hover(Vec3(0, 0, 1));
+    State st;
+    reset(*m, st, x.p);
+    Message nb;
+    nb.sender = 1;
+    nb.v = nb.p0 = nb.p1 = nb.p = Vec3(0.62, 0, 1);  // slack ≈ 0.015 m < δ_a: ramp > 1
+    nb.stamp = 0.0;
+    Input in;
+    in.x = &x;
+    in.r = target;
+    in.t = 0.0;
+    in.inbox = std::span<const Message>(&nb, 1);
+    update(*m, st, in, field == AgentField::Sliding ? &out.sliding : &out.repulsive);
+  }
+  return out;
+}
+
+// A neighbour straight in the way of a target beyond it: the classic field leaves only the
+// circulation α_a (the agent waits); the sliding one turns the whole attraction round it, and
+// pushes no more into the neighbour than the classic one.
+TEST(NavField, SlidingTurnsAHeadOnBlockIntoMotionRoundTheNeighbour) {
+  const FieldPair p = field_pair(Vec3(2.5, 0, 1));
+  ASSERT_LT(p.repulsive.min_agent_slack, 0.03);
+  const double side_r = Vec3(0, p.repulsive.rho.y(), p.repulsive.rho.z()).norm();
+  const double side_s = Vec3(0, p.sliding.rho.y(), p.sliding.rho.z()).norm();
+  EXPECT_LT(side_r, 0.2) << p.repulsive.rho.transpose();
+  EXPECT_GT(side_s, 0.9) << p.sliding.rho.transpose();
+  EXPECT_LE(p.sliding.rho.x(), p.repulsive.rho.x() + 1e-12);
+  EXPECT_LE(p.sliding.rho.x(), 0.0);  // never towards the neighbour inside its δ layer
+  EXPECT_LT(p.sliding.v.y(), 0.0);    // c(n): counter-clockwise round the neighbour, seen from above
+  EXPECT_EQ(p.sliding.nf[kNfAttraction], p.repulsive.nf[kNfAttraction]);
+}
+
+// A neighbour sitting on the target: nothing to go round, so the sliding field is the classic
+// one exactly (the agent stops in front instead of circling the neighbour).
+TEST(NavField, SlidingWaitsForANeighbourOnTheTarget) {
+  const FieldPair p = field_pair(Vec3(0.62, 0, 1));
+  EXPECT_EQ(p.sliding.rho, p.repulsive.rho);
+  EXPECT_EQ(p.sliding.v, p.repulsive.v);
+}
+
 TEST(Update, AdaptiveSpheresInflateTheNeighboursRadiusWithAge) {
   Fixture f;
   GovernorConfig c = cfg_of(1, 0);
   c.sphere_adaptive = true;
   c.sphere_radius = 0.4;
+  c.zeta_a = 0.3;  // the neighbour, 0.28 m of slack away, within reach
   ModelPtr m = f.make(c);
   const model::QuadState x = hover(Vec3(0, 0, 1));
   State st;
@@ -779,7 +833,7 @@ TEST(Update, ANeighbourThatCannotActLeavesTheUpdateUnchanged) {
   EXPECT_TRUE(neighbour_can_act(*mt, Vec3(0, 0, 1), Vec3(5, 0, 1), 0.0, 0.0, 0.002, false));
   // A lossy channel widens what is delivered by the closing distance of the time to hear it.
   ModelPtr ms = f.make(cfg_of(1, 0));
-  const double d = 2 * 0.1 + 2 * 0.2 + ms->u_max * 0.002 + 0.3;  // slack exactly ζ_a
+  const double d = 2 * 0.1 + 2 * 0.2 + ms->u_max * 0.002 + ms->cfg.zeta_a;  // slack exactly ζ_a
   EXPECT_TRUE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d - 1e-6, 0, 1), 0.0, 0.0, 0.002, false));
   EXPECT_FALSE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d + 1e-6, 0, 1), 0.0, 0.0, 0.002, false));
   EXPECT_TRUE(neighbour_can_act(*ms, Vec3(0, 0, 1), Vec3(d + 0.05, 0, 1), 0.0, 0.0, 0.002, true));

@@ -248,5 +248,29 @@ TEST(SwapArrival, SixtyFourAgentsOnASphereArriveWithTubes) {
   EXPECT_GT(r.makespan, 0.0) << "not every agent arrived within 40 s";
 }
 
+// Sixty-four agents, both layouts, both protocols (the sliding field, docs/theory.md §2.6): with
+// tubes everyone arrives within 25 s; with spheres within twice the tube makespan.
+TEST(SwapArrival, SixtyFourAgentsArriveWithBothProtocolsOnBothLayouts) {
+  for (SwapLayout layout : {SwapLayout::Sphere, SwapLayout::Room}) {
+    SwapSpec spec;
+    spec.layout = layout;
+    spec.agents = 64;
+    spec.protocol = Protocol::Tubes;
+    const SwapResult tubes = fly_swap(spec, 25.0);
+    spec.protocol = Protocol::Spheres;
+    const SwapResult spheres = fly_swap(spec, 60.0);
+    const char* name = kSwapLayoutNames[static_cast<int>(layout)];
+    std::printf("64 %s: tubes %.2f s (min separation %.3f m), spheres %.2f s (%.3f m)\n", name, tubes.makespan,
+                tubes.min_separation, spheres.makespan, spheres.min_separation);
+    EXPECT_EQ(tubes.violations, 0u) << name;
+    EXPECT_EQ(spheres.violations, 0u) << name;
+    EXPECT_GE(tubes.min_separation, 0.3) << name;
+    EXPECT_GE(spheres.min_separation, 0.3) << name;
+    EXPECT_GT(tubes.makespan, 0.0) << name << ": not every agent arrived with tubes within 25 s";
+    EXPECT_GT(spheres.makespan, 0.0) << name << ": not every agent arrived with spheres within 60 s";
+    EXPECT_LE(spheres.makespan, 2.0 * tubes.makespan) << name;
+  }
+}
+
 }  // namespace
 }  // namespace derg::scenario

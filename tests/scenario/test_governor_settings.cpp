@@ -135,7 +135,7 @@ TEST(GovernorSettings, MakeModelReportsTheDescriptorsRange) {
   g = {};
   g.delta_a = g.zeta_a;
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err.message, "governor.delta_a = 0.3 is outside (0, zeta_a)");
+  EXPECT_EQ(err.message, "governor.delta_a = 0.15 is outside (0, zeta_a)");
   g = {};
   g.lyap_decay = 2.0 * std::min(gains.kd_xy, gains.kd_z);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));

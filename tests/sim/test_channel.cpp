@@ -24,6 +24,7 @@ struct Swarm {
   Swarm(const std::vector<Vec3>& p, governor::Protocol protocol = governor::Protocol::Tubes) {
     governor::GovernorConfig g;
     g.protocol = protocol;
+    g.zeta_a = 0.3;  // the tests' neighbours, 0.5 m apart, within reach of each other
     world::World w;
     w.room.min = Vec3(-50, -50, 0);
     w.room.max = Vec3(50, 50, 3);
