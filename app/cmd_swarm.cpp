@@ -486,6 +486,10 @@ void crazyswarm_usage(std::FILE* out) {
                "                      --crazyflies)\n"
                "  --domain N          DDS domain id, [0, %d] (default %d)\n"
                "  --start-timeout S   wait this long for every robot's pose (default 10)\n"
+               "  --run R             run id of derg's viewer topics (default: from the clock, printed)\n"
+               "  --no-viewer         do not publish derg_agent_state / derg_exchange or read\n"
+               "                      derg_target (by default `derg gui --dds` views and steers the\n"
+               "                      bridge's robots, docs/dds.md \"The GUI on the bridge\")\n"
                "  --quiet             no report on stdout\n",
                dds::kMaxDomain, dds::kDefaultDomain);
 }
@@ -528,6 +532,13 @@ int cmd_crazyswarm(int argc, char** argv) {
       (a == "--duration" ? duration : opt.start_timeout) = d;
     } else if (a == "--quiet" || a == "-q") {
       quiet = true;
+    } else if (a == "--no-viewer") {
+      opt.viewer_topics = false;
+    } else if (a == "--run") {
+      if (!(v = value("--run")) || !parse_u64(v, opt.run) || opt.run == 0 || opt.run == dds::kHello) {
+        std::fprintf(stderr, "derg crazyswarm: --run expects an integer in [1, 2^64 - 2]\n");
+        return 2;
+      }
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "derg crazyswarm: unknown option '%s'\n\n", a.c_str());
       crazyswarm_usage(stderr);
@@ -570,16 +581,21 @@ int cmd_crazyswarm(int argc, char** argv) {
     }
   }
   dds::BridgeReport rep;
+  if (opt.viewer_topics && !quiet) {
+    std::printf("derg crazyswarm: viewer topics on domain %d (derg gui --dds --domain %d)\n", opt.domain, opt.domain);
+    std::fflush(stdout);
+  }
   const Error bridge_error = dds::run_crazyswarm_bridge(sc, opt, rep);
   const bool ok = bridge_error.ok();
   if (!quiet || !ok)
     std::printf(
         "derg crazyswarm: %zu robots, %llu steps, %llu setpoints, %llu pose arrays, %llu targets, %llu late "
-        "steps, min separation %.3f m\n",
+        "steps, min separation %.3f m; run %llu, %llu viewer targets (%llu refused)\n",
         sc.sim.agents.size(), static_cast<unsigned long long>(rep.steps),
         static_cast<unsigned long long>(rep.setpoints), static_cast<unsigned long long>(rep.pose_updates),
         static_cast<unsigned long long>(rep.commands), static_cast<unsigned long long>(rep.late_steps),
-        rep.min_separation);
+        rep.min_separation, static_cast<unsigned long long>(rep.run),
+        static_cast<unsigned long long>(rep.viewer_targets), static_cast<unsigned long long>(rep.viewer_rejected));
   if (!ok) {
     std::fprintf(stderr, "derg crazyswarm: %s\n", bridge_error.message.c_str());
     return 1;

@@ -1,6 +1,7 @@
 // Crazyswarm2's ROS 2 interface over Cyclone DDS (docs/dds.md "Crazyswarm2"), and the bridge.
 #include "core/dds/crazyswarm.h"
 
+#include "core/dds/dds_detail.h"
 #include "core/dds/dds_transport.h"
 #include "core/governor/governor.h"
 #include "core/scenario/inputs.h"
@@ -269,6 +270,72 @@ Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& o
     m.v = m.p = m.p0 = m.p1 = gov[u].v;
     target[u] = x[u].p;
   }
+  // derg's topics for a viewer (docs/dds.md "The GUI on the bridge"): the same QoS as a
+  // free-running agent's, so `derg gui --dds` reads the bridge as it reads a swarm.
+  detail::Participant view;
+  dds_entity_t st_wr = 0, ex_wr = 0, tg_rd = 0;
+  Rejected view_rj;
+  if (opt.viewer_topics) {
+    report.run = opt.run != 0 ? opt.run : (detail::now_ns() | 1u);
+    if (report.run == kHello) report.run = 1;
+    if (Error e_ = view.open(opt.domain, n + 2)) return e_;
+    st_wr = view.writer(view.state, false, 1);
+    ex_wr = view.writer(view.exchange, false, 1);
+    tg_rd = view.reader(view.target, true, 1);
+    for (dds_entity_t e : {st_wr, ex_wr, tg_rd})
+      if (e < 0) return Error{detail::dds_error("creating the viewer topics", e)};
+  }
+  const int view_every = std::max(1, opt.view_every);
+  const world::Room& rm = cfg.world.room;
+  auto publish_view = [&](int i, std::uint64_t k, double t, const governor::Diagnostics& d) {
+    const auto u = static_cast<std::size_t>(i);
+    derg_wire_AgentState st{};
+    st.sender = i;
+    st.run = report.run;
+    st.step = k;
+    detail::put3(st.p, x[u].p);
+    detail::put3(st.vel, x[u].v);
+    st.q[0] = x[u].q.w();
+    st.q[1] = x[u].q.x();
+    st.q[2] = x[u].q.y();
+    st.q[3] = x[u].q.z();
+    detail::put3(st.w, Vec3::Zero());
+    detail::put3(st.v, gov[u].v);
+    detail::put3(st.r, target[u]);
+    for (int m = 0; m < governor::kDsmCount && m < 7; ++m) st.dsm[m] = d.dsm[static_cast<std::size_t>(m)];
+    st.active = d.active;
+    st.delta = d.delta;
+    const Vec3 lo = x[u].p - rm.min, hi = rm.max - x[u].p;
+    st.wall_clearance = std::min(lo.minCoeff(), hi.minCoeff()) - cfg.agent_radius;
+    dds_write(st_wr, &st);
+    const governor::Message& g = gov[u].last_msg;
+    derg_wire_Exchange ex{};
+    ex.sender = i;
+    ex.run = report.run;
+    ex.step = k;
+    ex.stamp = t;
+    detail::put3(ex.v, g.v);
+    detail::put3(ex.p, g.p);
+    detail::put3(ex.p0, g.p0);
+    detail::put3(ex.p1, g.p1);
+    ex.radius = g.radius;
+    detail::put3(ex.gov_v, gov[u].v);
+    detail::put3(ex.true_p, x[u].p);
+    detail::put3(ex.true_v, x[u].v);
+    ex.sent_ns = detail::now_ns();
+    dds_write(ex_wr, &ex);
+  };
+  auto take_viewer_targets = [&]() {
+    if (tg_rd == 0) return;
+    detail::take_all<derg_wire_Target>(tg_rd, [&](const derg_wire_Target& s) {
+      if (detail::refuse_target(s, report.run, n, view_rj)) return;
+      target[static_cast<std::size_t>(s.agent)] = Vec3(s.x, s.y, s.z);
+      ++report.viewer_targets;
+    });
+    report.viewer_rejected = view_rj.total();
+  };
+  governor::Diagnostics diag;
+
   const scenario::CommandQueue queue(sc.script);
   std::size_t next = 0;
   std::vector<governor::Message> msgs(static_cast<std::size_t>(n)), inbox;
@@ -289,6 +356,7 @@ Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& o
       target[static_cast<std::size_t>(c.agent)] = c.r;
       ++report.commands;
     }
+    take_viewer_targets();
     // Every governor with the others' broadcasts of the previous step (a lossless exchange in
     // this process; their stamps say their age).
     for (int i = 0; i < n; ++i) msgs[static_cast<std::size_t>(i)] = gov[static_cast<std::size_t>(i)].last_msg;
@@ -304,8 +372,10 @@ Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& o
       in.x = &x[u];
       in.r = target[u];
       in.inbox = inbox;
-      governor::update(*model, gov[u], in, nullptr);
+      const bool view_now = st_wr != 0 && k % static_cast<std::uint64_t>(view_every) == 0;
+      governor::update(*model, gov[u], in, view_now ? &diag : nullptr);
       if (link.send_position(i, gov[u].v, 0.0, t)) ++report.setpoints;
+      if (view_now) publish_view(i, k, t, diag);
     }
     ++report.steps;
   }

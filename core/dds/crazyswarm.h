@@ -63,22 +63,32 @@ struct BridgeOptions {
   int domain = 37;
   double start_timeout = 10.0;  // s to wait for poses of every robot
   double pose_timeout = 0.2;    // s without new poses: the bridge stops (fail-safe)
+  // derg's own topics for a viewer (docs/dds.md "The GUI on the bridge"): each robot's state and
+  // broadcast on derg_agent_state / derg_exchange every `view_every` steps, and targets from
+  // derg_target. run = 0: an id from the clock.
+  bool viewer_topics = true;
+  int view_every = 10;
+  std::uint64_t run = 0;
 };
 
 struct BridgeReport {
-  std::uint64_t steps = 0;         // governor steps run
-  std::uint64_t setpoints = 0;     // cmd_position samples published
-  std::uint64_t pose_updates = 0;  // pose arrays received
-  double min_separation = 1e9;     // smallest distance between two robots' poses seen, m
-  std::uint64_t commands = 0;      // script targets applied
-  std::uint64_t late_steps = 0;    // steps begun more than one period late
+  std::uint64_t steps = 0;            // governor steps run
+  std::uint64_t setpoints = 0;        // cmd_position samples published
+  std::uint64_t pose_updates = 0;     // pose arrays received
+  double min_separation = 1e9;        // smallest distance between two robots' poses seen, m
+  std::uint64_t commands = 0;         // script targets applied
+  std::uint64_t late_steps = 0;       // steps begun more than one period late
+  std::uint64_t run = 0;              // the run id of the viewer topics (0: not published)
+  std::uint64_t viewer_targets = 0;   // targets taken from derg_target
+  std::uint64_t viewer_rejected = 0;  // derg_target samples refused (other run, agent, malformed)
 };
 
 // Runs the governors of sc's agents (names = the Crazyswarm2 robot names) on the wall clock at
 // sc's control rate for sc.duration: each step reads the newest poses (velocity from their
 // differences), updates every governor with the others' broadcasts of the previous step, and
 // publishes each applied reference as NAME/cmd_position (yaw 0). Targets come from sc's script
-// (targets only). An error when poses do not come or stop coming.
+// (targets only) and, with opt.viewer_topics, from derg_target (a `derg gui --dds` viewer). An
+// error when poses do not come or stop coming.
 Error run_crazyswarm_bridge(const scenario::Scenario& sc, const BridgeOptions& opt, BridgeReport& report);
 
 }  // namespace derg::dds

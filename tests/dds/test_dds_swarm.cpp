@@ -12,6 +12,7 @@
 
 #include "core/dds/crazyswarm.h"
 #include "core/dds/dds_transport.h"
+#include "core/dds/swarm_viewer.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
 #include "core/sim/simulation.h"
@@ -384,6 +385,70 @@ TEST(Crazyswarm, BridgeFliesTheStandInsDronesToTheirTargets) {
       if (c.agent == static_cast<int>(i)) goal = c.r;
     EXPECT_LT((sim.states()[i].p - goal).norm(), 0.1) << names[i] << " at " << sim.states()[i].p.transpose();
   }
+}
+
+// The GUI on the bridge (docs/dds.md "The GUI on the bridge"): a viewer in this process hears
+// both robots' states from `derg crazyswarm`, publishes a target for cf1 on derg_target, and the
+// stand-in's drone flies there; a target for an agent the bridge does not have is refused.
+TEST(Crazyswarm, AViewerSeesTheBridgesRobotsAndSteersOne) {
+  test::TempDir dir("dds-cs2-view");
+  const std::string scen = data("crazyswarm2_view.yaml");
+  Error le;
+  const scenario::Scenario sc = scenario::load_scenario(scen, le);
+  ASSERT_TRUE(le.ok()) << le.str();
+  sim::SimConfig cfg = sc.sim;
+  cfg.use_governor = false;
+  sim::Simulation sim(cfg);
+  std::vector<std::string> names;
+  for (const sim::AgentSetup& a : cfg.agents) names.push_back(a.name);
+  const int domain = 73;
+  CrazyswarmServer server;
+  ASSERT_EQ(server.open(domain, names).message, "");
+  SwarmViewer viewer;
+  ViewerOptions vo;
+  vo.domain = domain;
+  ASSERT_EQ(viewer.open(sc, vo).message, "");
+  const Vec3 goal(0.4, 0.6, 1.2);
+  bool sent = false, refused_ok = false;
+  int most_fresh = 0;
+  double sent_at = -1.0;
+  const double Ts = 1.0 / cfg.control_rate;
+  auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t k = 0;
+  std::vector<NamedPose> poses(names.size());
+  const Proc p =
+      run_derg({"crazyswarm", scen, "--domain", std::to_string(domain), "--quiet"}, 40.0, dir.file("stderr.txt"), [&] {
+        const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        for (; static_cast<double>(k) * Ts <= now; ++k) {
+          for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+            Vec3 r;
+            double yaw = 0.0;
+            if (server.take_position(i, r, yaw)) sim.set_target(i, r);
+          }
+          sim.step();
+          for (std::size_t i = 0; i < names.size(); ++i)
+            poses[i] = NamedPose{names[i], sim.states()[i].p, sim.states()[i].q};
+          server.publish_poses(poses, sim.time());
+        }
+        viewer.poll();
+        most_fresh = std::max(most_fresh, viewer.fresh());
+        if (!sent && viewer.fresh() == 2 && sim.time() > 0.5) {
+          sent = viewer.set_target(0, goal).ok();
+          refused_ok = !viewer.set_target(2, goal).ok();  // the swarm has 2 agents
+          sent_at = sim.time();
+        }
+      });
+  ASSERT_TRUE(p.status >= 0 && WIFEXITED(p.status) && WEXITSTATUS(p.status) == 0)
+      << "status " << p.status << ": " << p.err;
+  EXPECT_EQ(most_fresh, 2);
+  ASSERT_TRUE(sent) << "the viewer never heard both robots";
+  EXPECT_TRUE(refused_ok);
+  EXPECT_NE(viewer.run(), 0u);
+  std::printf("target sent at %.2f s; cf1 ends %.3f m from it\n", sent_at, (sim.states()[0].p - goal).norm());
+  EXPECT_LT((sim.states()[0].p - goal).norm(), 0.1) << sim.states()[0].p.transpose();
+  EXPECT_LT((sim.states()[1].p - cfg.agents[1].p0).norm(), 0.1);  // the other one held its place
+  EXPECT_EQ((viewer.agent(0).rec.r - goal).norm(), 0.0);          // the bridge reports the target
+  EXPECT_EQ(sim.violation_count(), 0u);
 }
 
 TEST(Cli, SwarmRefusesBadUsageWithAMessage) {
