@@ -277,10 +277,13 @@ int cmd_bench_swap(int argc, char** argv) {
           if (!o.json) {
             char mk[32] = "-";
             if (r.makespan >= 0) std::snprintf(mk, sizeof mk, "%.2f s", r.makespan);
-            std::printf("%6d %-6s %-16s %-8s %9s %6.3f %6.3f %5llu %8.3f %8.0f %8.1f %9.2f %7.2f\n", r.agents,
+            // The simulation looks for each agent's nearest neighbour within 0.5 m only.
+            char sep[32] = "> 0.50";
+            if (r.min_separation < 0.5) std::snprintf(sep, sizeof sep, "%.3f", r.min_separation);
+            std::printf("%6d %-6s %-16s %-8s %9s %6.3f %6.3f %5llu %8s %8.0f %8.1f %9.2f %7.2f\n", r.agents,
                         r.layout.c_str(), r.dsm.c_str(), r.protocol.c_str(), mk, r.arrived30, r.arrived60,
-                        static_cast<unsigned long long>(r.violations), r.min_separation, r.stalled_max, r.stall_time,
-                        r.gov_us, r.rtf);
+                        static_cast<unsigned long long>(r.violations), sep, r.stalled_max, r.stall_time, r.gov_us,
+                        r.rtf);
             std::fflush(stdout);
           }
         }
