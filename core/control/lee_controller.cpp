@@ -1,6 +1,7 @@
 // Lee SE(3) geometric controller without integral term (docs/theory.md §4.2).
 #include "core/control/lee_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -60,6 +61,14 @@ ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, 
   ControlOutput out;
   out.thrust = thrust;
   out.saturated = !model::unmix(prm, wr, out.f_cmd);
+  // Motor i gets T/4 ± the torque parts (model::unmix): the largest of the four deviations is
+  // the share of the torque reserve this command uses (docs/theory.md §4.4).
+  const double a = prm.arm_length / std::sqrt(2.0);
+  const double tx = wr.torque.x() / (4.0 * a), ty = wr.torque.y() / (4.0 * a);
+  const double tz = wr.torque.z() / (4.0 * prm.thrust_to_torque);
+  out.torque_share =
+      std::max({std::abs(tx + ty + tz), std::abs(tx - ty - tz), std::abs(tx + ty - tz), std::abs(tx - ty + tz)});
+  out.axis_angle = std::acos(std::clamp(zd.dot(R.col(2)), -1.0, 1.0));
   return out;
 }
 

@@ -43,6 +43,9 @@ struct ControlOutput {
   Vec4 f_cmd = Vec4::Zero();  // motor thrust commands after saturation, N
   double thrust = 0.0;        // total thrust before saturation, N
   bool saturated = false;     // some motor was clamped
+  // What the inner loop asked of the motors beyond the thrust model (docs/robustness.md §5):
+  double torque_share = 0.0;  // largest per-motor thrust the demanded torques need, |f_i − T/4| before clamping, N
+  double axis_angle = 0.0;    // angle between the body z axis and the demanded force F_d, rad
 };
 
 // One controller evaluation for a set-point v_ref (position, world, m) with zero feed-forward.

@@ -6,6 +6,7 @@
 
 #include "core/common/rng.h"
 #include "core/common/tick_clock.h"
+#include "core/sim/model_gap.h"
 
 #include <algorithm>
 #include <cmath>
@@ -266,6 +267,7 @@ void AgentCore::physics_phase() {
   rec_.saturated = ctrl_.saturated;
   rec_.landed = x_.landed;
   rec_.motors_off = modes_.disarmed(0);
+  sim::flag_inner_loop(ctrl_, setup.params, cfg_.governor.motor_torque_reserve, t_end, rec_);
   // Stall (sim::Simulation::update_stall()).
   const sim::StallConfig& sc = cfg_.stall;
   const bool flying = cfg_.use_governor && modes_.mode(0) == sim::FlightMode::Flying;

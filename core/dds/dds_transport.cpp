@@ -362,6 +362,10 @@ Error run_agent(const scenario::Scenario& sc, int id, const AgentOptions& opt) {
     st.motors_off = a.motors_off;
     st.stalled = a.stalled;
     st.stalled_for = a.stalled_for;
+    st.torque_share = a.torque_share;
+    st.axis_angle = a.axis_angle;
+    st.torque_reserve_exceeded = a.torque_reserve_exceeded;
+    st.thrust_axis_exceeded = a.thrust_axis_exceeded;
     st.gov_seconds = a.gov_seconds;
     subs.clear();
     for (const Vec3& p : core->substeps()) subs.insert(subs.end(), {p.x(), p.y(), p.z()});
@@ -584,6 +588,10 @@ bool to_part(const derg_wire_AgentState& s, AgentPart& pt) {
   a.motors_off = s.motors_off;
   a.stalled = s.stalled;
   a.stalled_for = s.stalled_for;
+  a.torque_share = s.torque_share;
+  a.axis_angle = s.axis_angle;
+  a.torque_reserve_exceeded = s.torque_reserve_exceeded;
+  a.thrust_axis_exceeded = s.thrust_axis_exceeded;
   a.gov_seconds = s.gov_seconds;
   pt.wall_violations = static_cast<int>(s.wall_violations);
   a.violation = pt.wall_violations > 0;

@@ -111,7 +111,14 @@ void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
   s += a.landed ? ",1" : ",0";
   s += a.saturated ? ",1" : ",0";
   s += a.violation ? ",1" : ",0";
-  s += a.stalled ? ",1\n" : ",0\n";
+  s += a.stalled ? ",1" : ",0";
+  // Inner-loop diagnostics (docs/robustness.md §5), appended at the row's end.
+  s += ',';
+  num(s, a.torque_share);
+  s += ',';
+  num(s, a.axis_angle);
+  s += a.torque_reserve_exceeded ? ",1" : ",0";
+  s += a.thrust_axis_exceeded ? ",1\n" : ",0\n";
 }
 
 std::string json_str(const std::string& s) {
@@ -151,7 +158,7 @@ std::string log_csv_header() {
       "r_x_m,r_y_m,r_z_m";
   for (int k = 0; k < governor::kDsmCount; ++k) h += ",dsm_" + dsm_name(k);
   h += ",dsm_active,delta_mps,f1_N,f2_N,f3_N,f4_N,nearest_m,nearest_agent,wall_clearance_m,landed,"
-       "saturated,violation,stalled\n";
+       "saturated,violation,stalled,torque_share_N,axis_angle_rad,torque_reserve_exceeded,thrust_axis_exceeded\n";
   return h;
 }
 
@@ -266,6 +273,10 @@ std::string summary_json(const RunSummary& s) {
   kv("stalls", std::to_string(s.stalls));
   kv("stall_time_s", json_num(s.stall_time));
   kv("stalled_max", std::to_string(s.stalled_max));
+  kv("torque_reserve_exceeded_steps", std::to_string(s.torque_reserve_steps));
+  kv("torque_reserve_exceeded_s", json_num(static_cast<double>(s.torque_reserve_steps) * s.control_period));
+  kv("thrust_axis_exceeded_steps", std::to_string(s.thrust_axis_steps));
+  kv("thrust_axis_exceeded_s", json_num(static_cast<double>(s.thrust_axis_steps) * s.control_period));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
   kv("log_rows", std::to_string(s.log_rows));
@@ -283,7 +294,10 @@ std::string summary_json(const RunSummary& s) {
     o += "    {\"agent\": " + std::to_string(i) + ", \"name\": " + json_str(a.name) +
          ", \"violations\": " + std::to_string(a.violations) + ", \"min_separation_m\": " + sep_json(a.min_separation) +
          ", \"min_wall_clearance_m\": " + json_num(a.min_clearance) + ", \"stalls\": " + std::to_string(a.stalls) +
-         ", \"stall_time_s\": " + json_num(a.stall_time) + ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
+         ", \"stall_time_s\": " + json_num(a.stall_time) +
+         ", \"torque_reserve_exceeded_steps\": " + std::to_string(a.torque_reserve_steps) +
+         ", \"thrust_axis_exceeded_steps\": " + std::to_string(a.thrust_axis_steps) +
+         ", \"governor_time_mean_s\": " + json_num(a.gov_time_mean) +
          ", \"governor_time_max_s\": " + json_num(a.gov_time_max) + ", \"settling\": [";
     for (std::size_t k = 0; k < a.settles.size(); ++k) {
       const Settle& st = a.settles[k];
@@ -317,11 +331,14 @@ std::string summary_text(const RunSummary& s) {
                 "  violations: %llu   min separation: %s   min wall clearance: %.3f m\n"
                 "  target changes settled within %.3f m: %d of %d (slowest %.2f s)\n"
                 "  stalls: %llu (%.1f agent-s, at most %d agents at once)\n"
+                "  inner loop: torque reserve exceeded %.3f agent-s, thrust axis exceeded %.3f agent-s\n"
                 "  governor update: mean %.2f us, max %.2f us per agent; step mean %.3f ms\n",
                 s.scenario.c_str(), s.agents, s.sim_time, s.wall_time, s.real_time_factor,
                 static_cast<unsigned long long>(s.violations), sep, s.min_clearance, s.settle_tolerance, settled,
                 changes, worst, static_cast<unsigned long long>(s.stalls), s.stall_time, s.stalled_max,
-                s.gov_time_mean * 1e6, s.gov_time_max * 1e6, s.step_time_mean * 1e3);
+                static_cast<double>(s.torque_reserve_steps) * s.control_period,
+                static_cast<double>(s.thrust_axis_steps) * s.control_period, s.gov_time_mean * 1e6,
+                s.gov_time_max * 1e6, s.step_time_mean * 1e3);
   return buf;
 }
 

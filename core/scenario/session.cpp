@@ -122,6 +122,8 @@ void RunMetrics::observe(const sim::StepRecord& r, double t_start, double step_s
       if (!was_stalled_[i]) ++as.stalls;
     }
     was_stalled_[i] = a.stalled;
+    as.torque_reserve_steps += a.torque_reserve_exceeded;
+    as.thrust_axis_steps += a.thrust_axis_exceeded;
     as.min_separation = std::min(as.min_separation, a.nearest);
     as.min_clearance = std::min(as.min_clearance, a.wall_clearance);
     gov_sum_[i] += a.gov_seconds;
@@ -161,6 +163,7 @@ RunSummary RunMetrics::summary(double sim_time) const {
   const std::uint64_t steps = acc_.steps;
   const int n = static_cast<int>(acc_.per_agent.size());
   out.sim_time = sim_time;
+  out.control_period = 1.0 / rate_;
   if (steps > 0) {
     out.step_time_mean = step_sum_ / static_cast<double>(steps);
     out.gov_step_mean = gov_all_sum_ / static_cast<double>(steps);
@@ -172,6 +175,8 @@ RunSummary RunMetrics::summary(double sim_time) const {
     out.gov_time_max = std::max(out.gov_time_max, as.gov_time_max);
     out.stalls += as.stalls;
     out.stall_time += as.stall_time;
+    out.torque_reserve_steps += as.torque_reserve_steps;
+    out.thrust_axis_steps += as.thrust_axis_steps;
     close_settle(settle_[i], as);
   }
   return out;

@@ -39,7 +39,10 @@ struct AgentSummary {
   double gov_time_max = 0.0;     // s
   std::uint64_t stalls = 0;      // stall episodes (sim::AgentRecord::stalled turning on)
   double stall_time = 0.0;       // time spent stalled, s
-  std::vector<Settle> settles;   // one per target change
+  // Inner-loop diagnostics (sim::AgentRecord, docs/robustness.md §5): steps flagged.
+  std::uint64_t torque_reserve_steps = 0;  // steps with torque_reserve_exceeded
+  std::uint64_t thrust_axis_steps = 0;     // steps with thrust_axis_exceeded
+  std::vector<Settle> settles;             // one per target change
 };
 
 struct RunSummary {
@@ -59,6 +62,9 @@ struct RunSummary {
   std::uint64_t stalls = 0;                          // stall episodes of all agents (docs/theory.md §14)
   double stall_time = 0.0;                           // agent-seconds spent stalled, s
   int stalled_max = 0;                               // most agents stalled at once
+  std::uint64_t torque_reserve_steps = 0;            // agent-steps with torque_reserve_exceeded (robustness §5)
+  std::uint64_t thrust_axis_steps = 0;               // agent-steps with thrust_axis_exceeded (robustness §5)
+  double control_period = 0.002;                     // s, to turn the step counts into agent-seconds
   double settle_tolerance = 0.05;                    // m
   std::uint64_t commands_applied = 0;
   std::uint64_t log_rows = 0;

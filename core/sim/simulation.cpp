@@ -3,6 +3,7 @@
 
 #include "core/common/rng.h"
 #include "core/common/tick_clock.h"
+#include "core/sim/model_gap.h"
 #include "core/sim/neighbour_list.h"
 
 #include <algorithm>
@@ -383,6 +384,7 @@ void Simulation::phase_physics() {
     rec.saturated = ctrl_[i].saturated;
     rec.landed = x.landed;
     rec.motors_off = modes_.disarmed(i);
+    flag_inner_loop(ctrl_[i], cfg_.agents[i].params, cfg_.governor.motor_torque_reserve, record_.t, rec);
     update_stall(i, rec);
     min_sep = std::min(min_sep, rec.nearest);
     min_clear = std::min(min_clear, rec.wall_clearance);

@@ -22,10 +22,17 @@ struct AgentRecord {
   Vec4 f_cmd = Vec4::Zero();  // motor thrust commands, N (after saturation)
   double thrust_cmd = 0.0;    // total thrust asked by the controller before saturation, N
   bool saturated = false;     // some motor command was clamped this step
-  bool landed = false;        // resting on the floor
-  bool motors_off = false;    // flight mode Disarmed (landed or emergency-stopped): no governor, no motor command
-  double nearest = 1e9;       // smallest centre distance to another agent this step, m (1e9: none within 0.5 m)
-  int nearest_id = -1;        // that agent (-1: none within range of the search)
+  // Inner-loop diagnostics (docs/robustness.md §5), flying agents only (false when landed or motors off):
+  double torque_share = 0.0;             // largest per-motor thrust the demanded torques needed, N
+  double axis_angle = 0.0;               // angle between body z and the demanded force, rad
+  bool torque_reserve_exceeded = false;  // torque_share > governor.motor_torque_reserve (the thrust bound's reserve)
+  bool thrust_axis_exceeded =
+      false;  // axis_angle beyond sim::kThrustAxisAllowance, or the thrust along the demanded force below T_min
+  double inner_flag_t = -1e9;  // end time of the latest step with either flag, s (-1e9: none yet); kept between steps
+  bool landed = false;         // resting on the floor
+  bool motors_off = false;     // flight mode Disarmed (landed or emergency-stopped): no governor, no motor command
+  double nearest = 1e9;        // smallest centre distance to another agent this step, m (1e9: none within 0.5 m)
+  int nearest_id = -1;         // that agent (-1: none within range of the search)
   double wall_clearance =
       0;  // smallest clearance of the body sphere to walls/obstacles over the step, m; the floor is left out while landed, taking off (until the climb after clearing it ends), landing's last part or motors off
   bool violation = false;  // collided or left the room during this step

@@ -515,3 +515,66 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   frame({});
   app.shutdown();
 }
+
+// docs/robustness.md §5: outside the model-gap envelope (κ = 3, 50 ms motor lag) a zigzag of reversals every 0.4 s needs
+// more than the torque reserve and tilts beyond the allowance; the status bar and the Safety panel show
+// the flag (PNG for a look).
+TEST(GuiHeadless, ModelGapFlagIsShownInTheStatusBarAndTheSafetyPanel) {
+  const auto path = std::filesystem::temp_directory_path() / "derg_gui_model_gap.yaml";
+  std::ofstream(path) << "version: 1\nname: gui-model-gap\nduration: 60\n"
+                         "room: {min: [-2.0, -2.0, 0.0], max: [2.0, 2.0, 2.5]}\n"
+                         "agent_radius: 0.1\nvehicle: {motor_tau: 0.05}\n"
+                         "governor: {enabled: true, dsm: optimal_lyapunov, protocol: tubes, kappa: 3}\n"
+                         "agents:\n  - {name: cf1, position: [0.0, 0.0, 1.25]}\n"
+                         "  - {name: cf2, position: [1.5, -1.5, 0.5]}\n"
+                         "targets:\n  - agent: cf1\n    waypoints:\n"
+                         "      - {t: 0.1, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 0.5, p: [-1.0, 1.0, 1.25]}\n"
+                         "      - {t: 0.9, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 1.3, p: [-1.0, 1.0, 1.25]}\n"
+                         "      - {t: 1.7, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 2.1, p: [-1.0, 1.0, 1.25]}\n"
+                         "      - {t: 2.5, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 2.9, p: [-1.0, 1.0, 1.25]}\n"
+                         "      - {t: 3.3, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 3.7, p: [-1.0, 1.0, 1.25]}\n"
+                         "      - {t: 4.1, p: [1.0, -1.0, 1.25]}\n"
+                         "      - {t: 4.5, p: [-1.0, 1.0, 1.25]}\n";
+  Offscreen o;
+  ASSERT_TRUE(o.start(path.string())) << o.err;
+  o.frame({});
+  // Fly until cf1's flag is raised (within the first reversals), then a few frames more.
+  bool raised = false;
+  for (int i = 0; i < 400 && !raised; ++i) {
+    o.frame({});
+    const sim::StepRecord& r = o.app.simulation().record();
+    raised = !r.agents.empty() && r.t - r.agents[0].inner_flag_t < 0.5;
+  }
+  ASSERT_TRUE(raised) << "κ = 3 with 50 ms motor lag should leave the envelope in the zigzag";
+  for (int i = 0; i < 3; ++i) o.frame({});
+  const sim::StepRecord& r = o.app.simulation().record();
+  EXPECT_LT(r.t - r.agents[0].inner_flag_t, 1.0) << "the flag should still be on screen";
+  EXPECT_GT(r.t - r.agents[1].inner_flag_t, 1.0) << "the hovering drone never left the envelope";
+
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
+  o.fb.read_rgb(rgb.data());
+  // The flag's colour (1.0, 0.4, 0.3) inside a panel's rectangle (read_rgb's rows run top-down).
+  auto flag_pixels = [&](const char* panel) {
+    float px, py, pw, ph;
+    if (!o.app.panel_rect(panel, px, py, pw, ph)) return -1L;
+    long n = 0;
+    for (int y = std::max(0, static_cast<int>(py)); y < std::min(kH, static_cast<int>(py + ph)); ++y)
+      for (int x = std::max(0, static_cast<int>(px)); x < std::min(kW, static_cast<int>(px + pw)); ++x) {
+        const unsigned char* c = &rgb[(static_cast<std::size_t>(y) * kW + x) * 3];
+        if (c[0] > 190 && c[1] > 60 && c[1] < 140 && c[2] > 40 && c[2] < 120) ++n;
+      }
+    return n;
+  };
+  const long status = flag_pixels("##status"), safety = flag_pixels("Safety margins");
+  std::printf("model-gap flag pixels: status bar %ld, Safety panel %ld\n", status, safety);
+  EXPECT_GT(status, 20) << "no \"model gap\" text in the status bar";
+  EXPECT_GT(safety, 20) << "no model-gap warning in the Safety panel";
+  const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_model_gap.png").string();
+  EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
+  std::printf("screenshot: %s\n", shot.c_str());
+}

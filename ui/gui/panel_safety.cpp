@@ -15,6 +15,12 @@
 
 namespace derg::gui::panels {
 
+namespace {
+// How long an inner-loop flag (sim::AgentRecord::inner_flag_t) stays on screen, s: a flag of a
+// single 2 ms step would otherwise not be seen.
+constexpr double kInnerFlagHold = 1.0;
+}  // namespace
+
 void safety(GuiApp& a, UiState& ui, FrameState& f) {
   if (!ui.settings.show_safety) return;
   place(8, 506, 300, std::max(200.0f, static_cast<float>(f.fb_h) - 540.0f));
@@ -63,6 +69,16 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
       ImGui::TextWrapped("stalled %.1f s: %s", sr.stalled_for, scene::stall_reason(sr).c_str());
       ImGui::PopStyleColor();
     }
+    // The inner loop left what the margins assume (docs/robustness.md §5), within the last second.
+    if (rec.t - sr.inner_flag_t < kInnerFlagHold) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.4f, 0.3f, 1.0f));
+      ImGui::TextWrapped(
+          "outside the model-gap envelope %.1f s ago: torque share %.4f N (reserve %.4f N), "
+          "thrust axis %.1f deg off the demanded force",
+          rec.t - sr.inner_flag_t, sr.torque_share, s.config().governor.motor_torque_reserve,
+          sr.axis_angle * 180.0 / M_PI);
+      ImGui::PopStyleColor();
+    }
     ImGui::Separator();
   }
   // Every drone (clipped list for large swarms).
@@ -80,8 +96,10 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
                       ar.violation ? "  VIOLATION" : "");
       } else {
         const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : ar.stalled ? "  [stalled]" : "";
-        std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s", agent_name(s.config(), i).c_str(), on ? ar.gov.delta : 0.0,
-                      active_name(s.config(), ar, on).c_str(), mode_txt, ar.violation ? "  VIOLATION" : "");
+        const char* gap_txt = rec.t - ar.inner_flag_t < kInnerFlagHold ? "  [MODEL GAP]" : "";
+        std::snprintf(txt, sizeof txt, "%-5s %5.2f  %s%s%s%s", agent_name(s.config(), i).c_str(),
+                      on ? ar.gov.delta : 0.0, active_name(s.config(), ar, on).c_str(), mode_txt, gap_txt,
+                      ar.violation ? "  VIOLATION" : "");
       }
       const bool sel = std::binary_search(ui.selection.begin(), ui.selection.end(), i);
       char id[24];

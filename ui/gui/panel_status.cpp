@@ -65,6 +65,13 @@ void status(GuiApp& a, UiState& ui, FrameState& f, int w, int h) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(1.0f, 0.65f, 0.2f, 1), "| stalled: %d", stalled);
   }
+  // Drones whose inner loop left the model-gap envelope within the last second (robustness §5).
+  int gap = 0;
+  for (const sim::AgentRecord& r : s.record().agents) gap += s.record().t - r.inner_flag_t < 1.0;
+  if (gap) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1), "| model gap: %d", gap);
+  }
   if (a.recording()) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "| REC");
