@@ -23,4 +23,11 @@ struct ErrorMargins {
 // Zero bounds give zero margins exactly.
 ErrorMargins error_margins(double kp, double kd, double eps_p, double eps_v);
 
+// Bound on the trajectory DSM's prediction error (docs/robustness.md §6): the prediction holds the
+// controller's command for pred_dt (s) where the real loop updates it every control period; over
+// the envelope of docs/robustness.md §5 its positions stayed within 0.17 m/s · pred_dt of the real
+// loop's (pred_dt 5, 10, 20 ms). The bound is twice that rate: kPredErrorRate · pred_dt, m.
+inline constexpr double kPredErrorRate = 0.4;  // m/s
+inline double prediction_error_bound(double pred_dt) { return kPredErrorRate * pred_dt; }
+
 }  // namespace derg::governor

@@ -214,6 +214,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   m.pred.T_max = m.T_max - prm.mass * m.err_a;
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
+  // The prediction's own error against the real loop (zero-order hold of pred_dt against the
+  // control period, docs/robustness.md §6), added to its predicted minima.
+  m.err_pred = m.err_p + prediction_error_bound(c.pred_dt);
   // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
   if (Error e = check_conditions(m, Ts)) {
     err = std::move(e);
@@ -459,8 +462,8 @@ void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, 
   t.floor_ignored = pr.floor_ignored;
   t.dsm[kDsmThrust] = kappa * pr.thrust_margin;
   for (int w = 0; w < 6; ++w)
-    if (pr.plane_slack[w] < 1e8) t.planes[w] = kappa * (pr.plane_slack[w] - m.err_p) / ell;
-  if (!m.world.cylinders.empty()) t.dsm[kDsmObstacles] = kappa * (pr.obstacle_slack - m.err_p) / ell;
+    if (pr.plane_slack[w] < 1e8) t.planes[w] = kappa * (pr.plane_slack[w] - m.err_pred) / ell;
+  if (!m.world.cylinders.empty()) t.dsm[kDsmObstacles] = kappa * (pr.obstacle_slack - m.err_pred) / ell;
   // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
   const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
   const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
@@ -468,16 +471,18 @@ void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, 
   if (c.protocol != Protocol::Tubes) {
     // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
     // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
-    const double q = (pr.ball_max + m.err_p) / c.sphere_radius;
+    const double q = (pr.ball_max + m.err_pred) / c.sphere_radius;
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, std::max(pr.ball_max, reachT) + m.err_p);
+    if (c.sphere_adaptive)
+      t.own.radius = std::min(c.sphere_radius, std::max(pr.ball_max + m.err_pred, reachT + m.err_p));
   } else {
     // §7 step 3: the tube holds the whole prediction; beyond T the positions stay in the
     // level ball of radius reach_T around v (an end of the axis), so the radius covers it.
     pr.tube.inflate_to(reachT);
     t.own.p0 = pr.tube.p0();
     t.own.p1 = pr.tube.p1();
-    t.own.radius = pr.tube.radius() + m.err_p;
+    // The tube's radius covers the predicted part with μ_pred too (err_pred ≥ err_p).
+    t.own.radius = pr.tube.radius() + m.err_pred;
     const double q = t.own.radius / c.tube_radius_max;  // §7 step 2, squared form as above
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
   }

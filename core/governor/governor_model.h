@@ -34,8 +34,11 @@ class Model {
   Vec3 metric = Vec3::Ones();                     // agent metric weights W = diag(metric) (xy-only: z = 0)
   bool metric_euclidean = true;                   // W = I (the gradient direction is the separation itself)
   double interaction_base = 3.0;                  // interaction_radius() without the objects' extents, m
-  double err_p = 0.0;    // μ_p: position margin of the measurement-error bound, m (robustness §4)
-  double err_a = 0.0;    // μ_a: acceleration margin of that bound, m/s² (robustness §4)
+  double err_p = 0.0;  // μ_p: position margin of the measurement-error bound, m (robustness §4)
+  double err_a = 0.0;  // μ_a: acceleration margin of that bound, m/s² (robustness §4)
+  // Position margin of the trajectory DSM's predicted minima: the error margin μ_p (above) plus
+  // μ_pred, the bound on the prediction's own error (robustness §6), m.
+  double err_pred = 0.0;
   PredictionSetup pred;  // trajectory DSM prediction setup
 };
 

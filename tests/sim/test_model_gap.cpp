@@ -1,5 +1,7 @@
-// The model gap (docs/robustness.md §5): the full closed loop against the linear model over the
-// envelope, and the inner-loop flags of the step record.
+// The model gap (docs/robustness.md §5, §6): the full closed loop against the linear model over
+// the envelope, the trajectory DSM's prediction error against its bound, and the inner-loop flags
+// of the step record.
+#include "core/governor/error_margin.h"
 #include "core/sim/model_gap.h"
 
 #include <gtest/gtest.h>
@@ -109,4 +111,22 @@ TEST(ModelGap, OutsideTheEnvelopeTheFlagsAreRaised) {
   EXPECT_GT(w.r.axis_flags, 0);
   EXPECT_GT(w.r.torque_share_max, 0.02);
   EXPECT_GT(w.r.gap(), 0.055 / 1.5) << "outside the envelope the gap exceeds what the recommended margin covers";
+}
+
+// docs/robustness.md §6: the trajectory DSM's coarse-hold prediction stays within
+// governor::prediction_error_bound(pred_dt) of the real 2 ms loop, both with v frozen, from every
+// state of closed-loop flights through the envelope.
+TEST(ModelGap, PredictionStaysWithinItsBound) {
+  for (double pdt : {0.005, 0.01, 0.02}) {
+    for (double tau : {0.0, 0.03}) {
+      sim::ModelGapOptions o;
+      o.pred_dt = pdt;
+      const Worst w = worst_over_envelope(one_agent(1.5, tau, governor::DsmType::Trajectory), o);
+      std::printf(
+          "[model-gap] trajectory DSM, pred_dt %.3f s, motor_tau %.3f s: prediction error %.5f m, bound %.5f m\n", pdt,
+          tau, w.r.prediction, governor::prediction_error_bound(pdt));
+      EXPECT_LE(w.r.prediction, governor::prediction_error_bound(pdt));
+      EXPECT_GT(w.r.prediction, 0.0);
+    }
+  }
 }
