@@ -171,6 +171,8 @@ Broadcast AgentCore::governor_phase() {
     governor::reset(*model_, gov_, measured_.p);
     gov_.last_msg.sender = id_;
     gov_.last_msg.stamp = t;
+    sim::fall_message(measured_, cfg_.agents[static_cast<std::size_t>(id_)].params, cfg_.world.room.min.z(),
+                      cfg_.governor, gov_.last_msg);
     rec_.gov = governor::Diagnostics{};
     rec_.gov.v = rec_.gov.r = measured_.p;
     rec_.gov_seconds = 0.0;
@@ -192,6 +194,8 @@ Broadcast AgentCore::governor_phase() {
       in.inbox_refs = current_inbox();
       const std::uint64_t t0 = ticks_now();
       governor::update(*model_, gov_, in, &rec_.gov);
+      if (mode == sim::FlightMode::Landing && modes_.touching_down(0))
+        sim::touchdown_message(cfg_.world.room.min.z(), cfg_.governor, gov_.last_msg);
       rec_.gov_seconds = ticks_to_seconds(t0, ticks_now());
     }
   }

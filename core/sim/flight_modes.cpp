@@ -28,6 +28,72 @@ bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int 
   return true;
 }
 
+namespace {
+// Sets a sphere message around the middle of [a, b] holding the capsule of radius r, its radius
+// capped at S (a sphere neighbour's object is its reference m.v).
+void as_sphere(const Vec3& a, const Vec3& b, double r, double S, governor::Message& m) {
+  m.v = m.p0 = m.p1 = 0.5 * (a + b);
+  m.radius = std::min(S, 0.5 * (b - a).norm() + r);
+}
+}  // namespace
+
+void fall_message(const model::QuadState& x, const model::CrazyflieParams& prm, double floor_z,
+                  const governor::GovernorConfig& g, governor::Message& m) {
+  const bool spheres = g.protocol == governor::Protocol::Spheres;
+  m.p = x.p;
+  if (x.landed) {
+    m.v = m.p0 = m.p1 = x.p;
+    m.radius = spheres ? g.sphere_radius : g.error_position;
+    return;
+  }
+  // Extra speed, any direction, from the thrust still decaying with the motor lag.
+  const double dv = prm.motor_tau > 0.0 ? x.f.sum() / prm.mass * prm.motor_tau : 0.0;
+  const double gz = prm.gravity, h = std::max(0.0, x.p.z() - floor_z);
+  const double vz = x.v.z() + dv + g.error_velocity;
+  const double T = (vz + std::sqrt(vz * vz + 2.0 * gz * (h + g.error_position))) / gz;  // time to the floor, s
+  auto at = [&](double t) {
+    Vec3 p = x.p + x.v * t;
+    p.z() = std::max(floor_z, p.z() - 0.5 * gz * t * t);
+    return p;
+  };
+  const Vec3 a = x.p, b = at(T);
+  // Largest distance of the ballistic path from the chord [a, b], sampled finely (the path is a
+  // parabola; 32 samples of a curve of length ≤ a few metres miss at most millimetres, covered
+  // by the 1 cm added).
+  double dev = 0.0;
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  for (int k = 1; k < 32; ++k) {
+    const Vec3 p = at(T * k / 32.0);
+    const double s = l2 > 1e-18 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    dev = std::max(dev, (p - (a + s * ab)).norm());
+  }
+  const double r = dev + 0.01 + (dv + g.error_velocity) * T + g.error_position;
+  if (spheres) return as_sphere(a, b, r, g.sphere_radius, m);
+  m.v = x.p;
+  m.p0 = a;
+  m.p1 = b;
+  m.radius = r;
+}
+
+void touchdown_message(double floor_z, const governor::GovernorConfig& g, governor::Message& m) {
+  const Eigen::Vector2d c = m.v.head<2>();
+  double top = std::max({m.p0.z(), m.p1.z(), m.p.z(), m.v.z()});
+  double off = 0.0;  // horizontal distance of the object's points from the column
+  for (const Vec3* q : {&m.p0, &m.p1, &m.p, &m.v}) off = std::max(off, (q->head<2>() - c).norm());
+  const double r = std::max(0.0, m.radius) + off;
+  const Vec3 a(c.x(), c.y(), top), b(c.x(), c.y(), floor_z);
+  if (g.protocol == governor::Protocol::Spheres) {
+    // Spheres broadcast S (or the adaptive radius) around v: keep the larger of the two objects.
+    const double need = 0.5 * (top - floor_z) + r;
+    if (need > std::max(0.0, m.radius)) as_sphere(a, b, r, g.sphere_radius, m);
+    return;
+  }
+  m.p0 = a;
+  m.p1 = b;
+  m.radius = r;
+}
+
 void FlightModes::reset(std::size_t n) {
   mode_.assign(n, static_cast<std::uint8_t>(FlightMode::Flying));
   land_point_.assign(n, Vec3::Zero());

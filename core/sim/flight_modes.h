@@ -32,6 +32,21 @@ inline constexpr double kTouchdownSpeed = 0.25;
 bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int self,
                           std::span<const governor::Message* const> msgs);
 
+// What a Disarmed agent broadcasts (docs/robustness.md §7): the set it can reach falling with
+// its motors off from the measured state x (true state within ε_p = error_position, ε_v =
+// error_velocity of it) until it rests on the floor at floor_z. Ballistic flight plus the thrust
+// the motors still give while their lag τ_m decays (at most (Σf/m)·τ_m of extra velocity, any
+// direction): a capsule on the chord from p to the landing point, its radius the parabola's
+// largest distance from the chord plus (Σf/m·τ_m + ε_v)·T_fall + ε_p. A landed agent: its
+// position, radius ε_p. Tubes: the capsule as the tube; spheres: a sphere around the capsule's
+// middle, its radius capped at sphere_radius (which then need not cover a long fall).
+void fall_message(const model::QuadState& x, const model::CrazyflieParams& prm, double floor_z,
+                  const governor::GovernorConfig& g, governor::Message& m);
+// A Landing agent in the last part of its landing (FlightModes::touching_down): its broadcast
+// extended to cover the descent to the floor, a vertical capsule under the reference m.v down to
+// floor_z holding the governor's object (docs/robustness.md §7). Spheres: as in fall_message.
+void touchdown_message(double floor_z, const governor::GovernorConfig& g, governor::Message& m);
+
 // Per-agent flight modes and landing state.
 class FlightModes {
  public:

@@ -284,6 +284,8 @@ void Simulation::phase_governor() {
       governor::reset(*gov_model_, gov_[i], measured_[i].p);
       gov_[i].last_msg.sender = i;
       gov_[i].last_msg.stamp = t;
+      // ... and covers where it can fall to (docs/robustness.md §7).
+      fall_message(measured_[i], cfg_.agents[i].params, cfg_.world.room.min.z(), cfg_.governor, gov_[i].last_msg);
       rec.gov = governor::Diagnostics{};
       rec.gov.v = rec.gov.r = measured_[i].p;
       rec.gov_seconds = 0.0;
@@ -309,6 +311,9 @@ void Simulation::phase_governor() {
     const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
+    // In the last part of a landing the body goes below v: the broadcast covers the descent.
+    if (mode == FlightMode::Landing && modes_.touching_down(i))
+      touchdown_message(cfg_.world.room.min.z(), cfg_.governor, gov_[i].last_msg);
     rec.gov_seconds = ticks_to_seconds(t0, ticks_now());
   }
 }
