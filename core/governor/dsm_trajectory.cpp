@@ -18,7 +18,7 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
   out.tube.start(v, x0.p);
   out.n_pts = 0;
   model::QuadState x = x0;
-  bool cleared = x.p.z() >= floor_z + Ra;
+  bool cleared = x.p.z() >= floor_z + Ra + s.floor_clear;
   const int every =
       std::max(1, (s.steps + 1 + static_cast<int>(out.pts.size()) - 1) / static_cast<int>(out.pts.size()));
   int k = 0;
@@ -26,7 +26,7 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
     // Constraints at the predicted sample k (τ = k·dt).
     const control::ControlOutput u = control::lee_control(prm, *s.gains, x, v);
     out.thrust_margin = std::min(out.thrust_margin, std::min(s.T_max - u.thrust, u.thrust - s.T_min) / half_span);
-    cleared = cleared || x.p.z() >= floor_z + Ra;
+    cleared = cleared || x.p.z() >= floor_z + Ra + s.floor_clear;
     for (int w = 0; w < 6; ++w) {
       if (w == 4 && !cleared) continue;
       out.plane_slack[w] = std::min(out.plane_slack[w], s.planes[w].n.dot(x.p) + s.planes[w].d - Ra);

@@ -24,10 +24,11 @@ struct PredictionSetup {
   const world::World* world = nullptr;
   std::array<world::Plane, 6> planes{};  // room planes (world::Room::planes order)
   double agent_radius = 0.1;             // R_a, m
-  double dt = 0.01;                      // prediction step, s
-  int steps = 200;                       // number of steps (horizon = steps·dt)
-  double T_min = 0.0;                    // total-thrust interval with torque reserve (§4.4), N
-  double T_max = 0.6;                    // N
+  double floor_clear = 0.0;  // the floor counts once the body is this far above floor + R_a (the position margin), m
+  double dt = 0.01;          // prediction step, s
+  int steps = 200;           // number of steps (horizon = steps·dt)
+  double T_min = 0.0;        // total-thrust interval with torque reserve (§4.4), N
+  double T_max = 0.6;        // N
   // Early stop [I]: every check_every steps, if terminal(ctx, x̂, v) ≥ stop_margin the
   // predicted state is deep inside the terminal invariant set, which certifies the rest of the
   // horizon (§3.5 last paragraph), so the prediction ends there. terminal = nullptr: never.

@@ -30,4 +30,21 @@ ErrorMargins error_margins(double kp, double kd, double eps_p, double eps_v);
 inline constexpr double kPredErrorRate = 0.4;  // m/s
 inline double prediction_error_bound(double pred_dt) { return kPredErrorRate * pred_dt; }
 
+// The model gap's cover (docs/robustness.md §5): the envelopes over which the full closed loop
+// (Lee controller, rigid body, motor lag) was measured against the linear model with
+// sim::measure_model_gap, for the Crazyflie parameters and gains of docs/theory.md §4.2, §9, and
+// the margin μ_model each needs (1.5 × the worst frozen-reference gap, at least the worst
+// moving-reference gap, rounded up to 5 mm). Ordered by growing margin.
+struct ModelGapCover {
+  double ref_speed_max;  // κ·ρ_max, the largest reference speed, m/s
+  double motor_tau_max;  // first-order motor lag, s
+  double margin;         // μ_model, m
+};
+extern const ModelGapCover kModelGapCovers[];
+extern const int kModelGapCoverCount;
+
+// The margin of the first cover holding the reference speed u = κ·ρ_max (m/s) and motor lag
+// motor_tau (s); negative when none does (outside every measured envelope).
+double model_gap_margin(double ref_speed, double motor_tau);
+
 }  // namespace derg::governor

@@ -160,19 +160,46 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   {
     const ErrorMargins exy = error_margins(gains.kp_xy, gains.kd_xy, c.error_position, c.error_velocity);
     const ErrorMargins ez = error_margins(gains.kp_z, gains.kd_z, c.error_position, c.error_velocity);
-    m.err_p = std::max(exy.position, ez.position);
-    m.err_a = std::max(exy.acceleration, ez.acceleration);
+    // The model gap (docs/robustness.md §5) is one more deviation of the true positions from the
+    // linear prediction: its margin adds to μ_p. With model_margin_auto it is at least the
+    // measured cover of the envelope holding κ·ρ_max and the motor lag; outside every measured
+    // envelope the configuration is refused.
+    double mu_model = c.model_margin;
     std::ostringstream os;
+    if (c.model_margin_auto) {
+      const double need = model_gap_margin(c.kappa * c.rho_max, prm.motor_tau);
+      if (need < 0.0) {
+        const ModelGapCover& wide = kModelGapCovers[kModelGapCoverCount - 1];
+        os << "governor.kappa · governor.rho_max = " << c.kappa * c.rho_max << " m/s with motor_tau = " << prm.motor_tau
+           << " s is outside the measured model-gap envelope (κ·ρ_max ≤ " << wide.ref_speed_max << " m/s, motor_tau ≤ "
+           << wide.motor_tau_max
+           << " s, docs/robustness.md §5): lower them, or set governor.model_margin_auto: false and a "
+              "governor.model_margin covering a gap you measured";
+        err = Error{os.str()};
+        err.field = "governor.model_margin_auto";
+        return nullptr;
+      }
+      mu_model = std::max(mu_model, need);
+    }
+    m.err_p = std::max(exy.position, ez.position) + mu_model;
+    m.err_a = std::max(exy.acceleration, ez.acceleration);
     const double own = c.protocol == Protocol::Tubes ? c.tube_radius_max : c.sphere_radius;
+    const char* own_name = c.protocol == Protocol::Tubes ? "tube_radius_max" : "sphere_radius";
+    const bool measured = c.error_position > 0.0 || c.error_velocity > 0.0;
     if (m.err_a >= m.a_max)
       os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
          << " m/s needs an acceleration margin of " << m.err_a << " m/s², the whole thrust budget " << m.a_max
          << " m/s² (docs/robustness.md §4)";
-    else if (m.err_p >= own)
+    else if (m.err_p >= own && measured)
       os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
-         << " m/s needs a position margin of " << m.err_p << " m, not below governor."
-         << (c.protocol == Protocol::Tubes ? "tube_radius_max" : "sphere_radius") << " = " << own
-         << " m (docs/robustness.md §4)";
+         << " m/s needs a position margin of " << m.err_p - mu_model << " m, with the model-gap margin " << mu_model
+         << " m (governor.model_margin = " << c.model_margin
+         << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") " << m.err_p
+         << " m, not below governor." << own_name << " = " << own << " m (docs/robustness.md §4, §5)";
+    else if (m.err_p >= own)
+      os << "the model-gap margin " << mu_model << " m (governor.model_margin = " << c.model_margin
+         << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") is not below governor."
+         << own_name << " = " << own << " m (docs/robustness.md §5)";
     if (os.tellp() > 0) {
       err = Error{os.str()};
       return nullptr;
@@ -183,7 +210,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   m.gamma_tube = gamma_ball(m.pos_fam, c.tube_radius_max - m.err_p);
 
   // §11 item 11: targets are clamped into the room shrunk by R_a + δ_w.
-  const Vec3 shrink = Vec3::Constant(agent_radius + c.delta_w);
+  // With a position margin μ_p the wall terms hold the reference μ_p farther out: the box shrinks by
+  // μ_p too, so that a clamped target stays reachable (docs/robustness.md §5).
+  const Vec3 shrink = Vec3::Constant(agent_radius + c.delta_w + m.err_p);
   m.r_lo = world.room.min + shrink;
   m.r_hi = world.room.max - shrink;
   if ((m.r_lo.array() > m.r_hi.array()).any()) {
@@ -217,6 +246,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   // The prediction's own error against the real loop (zero-order hold of pred_dt against the
   // control period, docs/robustness.md §6), added to its predicted minima.
   m.err_pred = m.err_p + prediction_error_bound(c.pred_dt);
+  m.pred.floor_clear = m.err_pred;
   // Conditions beyond the per-field ranges (docs/robustness.md §2, §3).
   if (Error e = check_conditions(m, Ts)) {
     err = std::move(e);
@@ -357,7 +387,7 @@ namespace {
 // Early-stop hook of the prediction: the terminal margin, the floor counted once cleared.
 double terminal_hook(const void* ctx, const model::QuadState& x, const Vec3& v) {
   const Model& m = *static_cast<const Model*>(ctx);
-  double t = terminal_margin(m, x, v, x.p.z() < m.floor_z + m.Ra);
+  double t = terminal_margin(m, x, v, x.p.z() < m.floor_z + m.Ra + m.err_p);
   // Tubes: the terminal level ball is added to the tube radius, so stop only once it is small
   // (≤ 5 % of S⊥_max at the default stop margin 0.5).
   if (m.cfg.protocol == Protocol::Tubes)
@@ -650,7 +680,9 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   // Take-off (§11 item 5): while the body has not cleared the floor (p_z < floor + R_a), or the
   // reference itself is below that height, the floor DSM term is ignored; the floor repulsion of
   // the field (slack < δ_w ⇒ magnitude > 1, projection removes any downward part) lifts v.
-  t.floor_ignored = x.p.z() < m.floor_z + m.Ra || v.z() < m.floor_z + m.Ra;
+  // With a position margin μ_p (measurement error, model gap) the floor counts once the body has
+  // cleared it by μ_p, where its term can be positive (docs/robustness.md §5).
+  t.floor_ignored = x.p.z() < m.floor_z + m.Ra + m.err_p || v.z() < m.floor_z + m.Ra + m.err_p;
   if (c.dsm != DsmType::Trajectory) lyapunov_terms(m, v, e, ed, V_T, V_P, t);
   else trajectory_terms(m, x, v, t);
   t.dsm[kDsmWalls] = t.planes[argmin(t.planes)];

@@ -76,6 +76,11 @@ struct GovernorConfig {
       0.0;  // bound on ‖p̃ − p‖ the margins cover (measured vs true position), m; default 0, valid [0, 0.1]
   double error_velocity =
       0.0;  // bound on ‖ṽ − ṗ‖ the margins cover (measured vs true velocity), m/s; default 0, valid [0, 1]
+  // --- model gap (docs/robustness.md §5) ---
+  bool model_margin_auto =
+      true;  // cover the measured model gap: μ_model ≥ governor::model_gap_margin() inside its envelope, refused outside it; default true
+  double model_margin =
+      0.0;  // μ_model: deviation of the full quadrotor loop from the linear model the margins cover (with model_margin_auto: at least the measured one), m; default 0, valid [0, 0.3]
 };
 
 // Names of the DSM terms, in the order of Diagnostics::dsm.

@@ -36,8 +36,8 @@ class Model {
   double interaction_base = 3.0;                  // interaction_radius() without the objects' extents, m
   double err_p = 0.0;  // μ_p: position margin of the measurement-error bound, m (robustness §4)
   double err_a = 0.0;  // μ_a: acceleration margin of that bound, m/s² (robustness §4)
-  // Position margin of the trajectory DSM's predicted minima: the error margin μ_p (above) plus
-  // μ_pred, the bound on the prediction's own error (robustness §6), m.
+  // Position margin of the trajectory DSM's predicted minima: the error margin μ_p (above, which
+  // includes μ_model) plus μ_pred, the bound on the prediction's own error (robustness §6), m.
   double err_pred = 0.0;
   PredictionSetup pred;  // trajectory DSM prediction setup
 };

@@ -207,6 +207,8 @@ inline constexpr std::array kTable{
   flag(DERG_GOVERNOR_FIELD(sphere_adaptive), "spheres: broadcast the own level ball, at most S, with a pair DSM (§6.4)"),
   number(DERG_GOVERNOR_FIELD(error_position), "m", closed(0, 0.1), "bound on the position measurement error the margins cover (robustness §4)").ui(0.0, 0.1, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(error_velocity), "m/s", closed(0, 1), "bound on the velocity measurement error the margins cover (robustness §4)").ui(0.0, 0.5, "%.3f m/s"),
+  flag(DERG_GOVERNOR_FIELD(model_margin_auto), "cover the measured model gap of the full quadrotor loop; refuse configurations outside its envelope (robustness §5)"),
+  number(DERG_GOVERNOR_FIELD(model_margin), "m", closed(0, 0.3), "μ_model, deviation of the full quadrotor loop from the linear model the margins cover (robustness §5)").ui(0.0, 0.3, "%.3f m"),
 };
 // clang-format on
 }  // namespace setting_detail

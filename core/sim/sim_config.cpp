@@ -1,5 +1,7 @@
 #include "core/sim/simulation.h"
 
+#include "core/governor/error_margin.h"
+
 #include <cmath>
 #include <sstream>
 
@@ -54,6 +56,17 @@ Error SimConfig::validate() const {
     if (const Error e = a.params.validate()) {
       fail(who + ": " + e.message);
       continue;
+    }
+    // The governor model (and make_model's model-gap check) is built for the first agent's
+    // vehicle; every other agent's motor lag must lie in the same measured envelope
+    // (docs/robustness.md §5).
+    const double u = governor.kappa * governor.rho_max;
+    if (i > 0 && governor.model_margin_auto && governor::model_gap_margin(u, a.params.motor_tau) < 0.0 &&
+        governor::model_gap_margin(u, agents.front().params.motor_tau) >= 0.0) {
+      std::ostringstream m;
+      m << who << ": motor_tau = " << a.params.motor_tau
+        << " s is outside the measured model-gap envelope of governor.model_margin_auto (docs/robustness.md §5)";
+      fail(m.str());
     }
     if (!a.p0.allFinite() || !std::isfinite(a.yaw0)) {
       fail(who + ": initial position or yaw is not finite");

@@ -73,7 +73,8 @@ TEST(Conditions, SampledDataStepAtTheBoundIsAcceptedJustBeyondRejected) {
   for (const auto proto : {governor::Protocol::Tubes, governor::Protocol::Spheres}) {
     governor::GovernorConfig c;
     c.protocol = proto;
-    c.kappa = 6.0;  // u = 9 m/s: the bound falls below the update's 0.02 s cap
+    c.kappa = 6.0;                // u = 9 m/s: the bound falls below the update's 0.02 s cap
+    c.model_margin_auto = false;  // beyond the model-gap envelope (robustness §5); this is about §2 only
     Error err;
     governor::ModelPtr m = build(c, 0.001, err);
     ASSERT_TRUE(m) << err.message;

@@ -468,7 +468,9 @@ TEST(Update, TargetClampedIntoRoomMinusMargin) {
   in.r = Vec3(5, -7, 9);
   Diagnostics d;
   update(*m, st, in, &d);
-  const double marg = 0.1 + GovernorConfig{}.delta_w;
+  // R + δ_w, and the position margin μ_p (the default model-gap margin, docs/robustness.md §5).
+  const double marg = 0.1 + GovernorConfig{}.delta_w + m->err_p;
+  EXPECT_GT(m->err_p, 0.05);
   EXPECT_NEAR(d.r_clamped.x(), 2.0 - marg, 1e-12);
   EXPECT_NEAR(d.r_clamped.y(), -2.0 + marg, 1e-12);
   EXPECT_NEAR(d.r_clamped.z(), 2.5 - marg, 1e-12);
@@ -588,6 +590,7 @@ TEST(Update, AdaptiveSpheresInflateTheNeighboursRadiusWithAge) {
   GovernorConfig c = cfg_of(1, 0);
   c.sphere_adaptive = true;
   c.sphere_radius = 0.4;
+  c.model_margin_auto = false;  // the formulas below are those without a position margin (μ_p = 0)
   ModelPtr m = f.make(c);
   const model::QuadState x = hover(Vec3(0, 0, 1));
   State st;
@@ -628,6 +631,7 @@ TEST(Update, AdaptiveSphereRadiusIsTheLevelBallCappedAtS) {
   GovernorConfig c = cfg_of(1, 0);
   c.sphere_adaptive = true;
   c.sphere_radius = 0.4;
+  c.model_margin_auto = false;  // the formulas below are those without a position margin (μ_p = 0)
   ModelPtr m = f.make(c);
   std::uint64_t k = 5;
   int capped = 0, inside = 0;

@@ -516,7 +516,8 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   app.shutdown();
 }
 
-// docs/robustness.md §5: outside the model-gap envelope (κ = 3, 50 ms motor lag) a zigzag of reversals every 0.4 s needs
+// docs/robustness.md §5: outside the model-gap envelope (κ = 3, 50 ms motor lag, the default's
+// refusal switched off with model_margin_auto: false) a zigzag of reversals every 0.4 s needs
 // more than the torque reserve and tilts beyond the allowance; the status bar and the Safety panel show
 // the flag (PNG for a look).
 TEST(GuiHeadless, ModelGapFlagIsShownInTheStatusBarAndTheSafetyPanel) {
@@ -524,7 +525,8 @@ TEST(GuiHeadless, ModelGapFlagIsShownInTheStatusBarAndTheSafetyPanel) {
   std::ofstream(path) << "version: 1\nname: gui-model-gap\nduration: 60\n"
                          "room: {min: [-2.0, -2.0, 0.0], max: [2.0, 2.0, 2.5]}\n"
                          "agent_radius: 0.1\nvehicle: {motor_tau: 0.05}\n"
-                         "governor: {enabled: true, dsm: optimal_lyapunov, protocol: tubes, kappa: 3}\n"
+                         "governor: {enabled: true, dsm: optimal_lyapunov, protocol: tubes, kappa: 3, "
+                         "model_margin_auto: false}\n"
                          "agents:\n  - {name: cf1, position: [0.0, 0.0, 1.25]}\n"
                          "  - {name: cf2, position: [1.5, -1.5, 0.5]}\n"
                          "targets:\n  - agent: cf1\n    waypoints:\n"

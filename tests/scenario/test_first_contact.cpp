@@ -108,7 +108,7 @@ agent_radius: 0.1
 room: {min: [-5, -1.5, 0], max: [5, 1.5, 2.5]}
 channel: {loss: 0.5, timeout: 0.1, delay: 0.004, range: )") +
          b + R"(}
-governor: {dsm: lyapunov, protocol: tubes, kappa: 2.5, rho_max: 1.5}
+governor: {dsm: lyapunov, protocol: tubes, kappa: 2.5, rho_max: 1.5, model_margin_auto: false}
 agents:
   - {name: a, position: [-4, 0, 1.2]}
   - {name: b, position: [4, 0.05, 1.2]}

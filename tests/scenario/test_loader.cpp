@@ -91,6 +91,8 @@ governor:
   pred_dt: 0.005
   neighbour_timeout: 0.3
   neighbour_growth: 3.0
+  model_margin_auto: false
+  model_margin: 0.07
 agents:
   - {name: one, position: [0, 0, 1], yaw: 0.5}
   - {name: two, position: [1, 0, 0], landed: true, vehicle: {mass: 0.033}}
@@ -175,6 +177,8 @@ outputs: {log_rate: 25, settle_tolerance: 0.1, log_csv: false}
   EXPECT_EQ(gv.pred_dt, 0.005);
   EXPECT_EQ(gv.neighbour_timeout, 0.3);
   EXPECT_EQ(gv.neighbour_growth, 3.0);
+  EXPECT_FALSE(gv.model_margin_auto);
+  EXPECT_EQ(gv.model_margin, 0.07);
   EXPECT_EQ(sc.sim.agents[0].yaw0, 0.5);
   EXPECT_TRUE(sc.sim.agents[1].landed);
   EXPECT_EQ(sc.takeoff.height, 0.7);

@@ -24,6 +24,8 @@ scenario::Scenario load(const std::string& text) {
 }
 
 // One drone dragged through the +x wall; the error pushes its measurement away from the wall.
+// Without the error margin means without any position margin: the model-gap margin
+// (docs/robustness.md §5) is off then too.
 std::string wall_scenario(const char* dsm, const char* mode, double eps_p, double eps_v, double margin_p,
                           double margin_v) {
   char buf[1200];
@@ -31,21 +33,23 @@ std::string wall_scenario(const char* dsm, const char* mode, double eps_p, doubl
                 "version: 1\nname: wall\nduration: 8\nagent_radius: 0.1\n"
                 "room: {min: [-2, -2, 0], max: [2, 2, 2.5]}\n"
                 "noise: {mode: %s, position_bound: %g, velocity_bound: %g}\n"
-                "governor: {dsm: %s, error_position: %g, error_velocity: %g}\n"
+                "governor: {dsm: %s, error_position: %g, error_velocity: %g, model_margin_auto: %s}\n"
                 "agents:\n  - {name: a, position: [0, 0, 1.2]}\n"
                 "targets:\n  - {agent: a, waypoints: [{t: 0.1, p: [5, 0.3, 1.2]}]}\n",
-                mode, eps_p, eps_v, dsm, margin_p, margin_v);
+                mode, eps_p, eps_v, dsm, margin_p, margin_v, margin_p > 0.0 ? "true" : "false");
   return buf;
 }
 
-// Four drones swapping across the centre (pairs head-on), both protocols.
+// Four drones swapping across the centre (pairs head-on), both protocols. Spheres without the
+// model-gap margin: with it on top of the error margin they do not arrive within the 14 s (worst
+// 0.68 m, 1.12 m off; docs/robustness.md §5 "Cost").
 std::string swap_scenario(const char* dsm, const char* protocol, const char* mode, double eps_p, double eps_v) {
   char buf[1600];
   std::snprintf(buf, sizeof buf,
                 "version: 1\nname: swap4\nduration: 14\nagent_radius: 0.1\n"
                 "room: {min: [-3, -3, 0], max: [3, 3, 2.5]}\n"
                 "noise: {mode: %s, position_bound: %g, velocity_bound: %g}\n"
-                "governor: {dsm: %s, protocol: %s, error_position: %g, error_velocity: %g}\n"
+                "governor: {dsm: %s, protocol: %s, error_position: %g, error_velocity: %g, model_margin_auto: %s}\n"
                 "agents:\n"
                 "  - {name: a, position: [-1.5, 0, 1.2]}\n  - {name: b, position: [1.5, 0, 1.2]}\n"
                 "  - {name: c, position: [0, -1.5, 1.2]}\n  - {name: d, position: [0, 1.5, 1.2]}\n"
@@ -54,7 +58,7 @@ std::string swap_scenario(const char* dsm, const char* protocol, const char* mod
                 "  - {agent: b, waypoints: [{t: 0.1, p: [-1.5, 0, 1.2]}]}\n"
                 "  - {agent: c, waypoints: [{t: 0.1, p: [0, 1.5, 1.2]}]}\n"
                 "  - {agent: d, waypoints: [{t: 0.1, p: [0, -1.5, 1.2]}]}\n",
-                mode, eps_p, eps_v, dsm, protocol, eps_p, eps_v);
+                mode, eps_p, eps_v, dsm, protocol, eps_p, eps_v, std::string(protocol) == "tubes" ? "true" : "false");
   return buf;
 }
 
@@ -127,18 +131,19 @@ TEST(MeasurementError, AdversarialErrorInASwapNoContactBothProtocols) {
 // Drone a is sent onto drone b, which holds its place: the pair stops with its objects a δ layer
 // apart. The error, pushing each measurement away from the other drone, brings the bodies into
 // contact without the margin (each body sits about ε_p + (k_d/k_p)·ε_v nearer the other than its
-// measurement says); with it, the broadcast radii hold the true positions.
+// measurement says); with it, the broadcast radii hold the true positions. Without the margin
+// means without any position margin: the model-gap margin (docs/robustness.md §5) is off then.
 std::string onto_scenario(const char* protocol, double margin_p, double margin_v) {
   char buf[1200];
   std::snprintf(buf, sizeof buf,
                 "version: 1\nname: onto\nduration: 8\nagent_radius: 0.1\n"
                 "room: {min: [-3, -3, 0], max: [3, 3, 2.5]}\n"
                 "noise: {mode: adversarial, position_bound: 0.05, velocity_bound: 0.1}\n"
-                "governor: {protocol: %s, alpha_a: 0, error_position: %g, error_velocity: %g}\n"
+                "governor: {protocol: %s, alpha_a: 0, error_position: %g, error_velocity: %g, model_margin_auto: %s}\n"
                 "agents:\n  - {name: a, position: [-1.5, 0, 1.2]}\n  - {name: b, position: [0.5, 0, 1.2]}\n"
                 "targets:\n  - {agent: a, waypoints: [{t: 0.1, p: [0.5, 0, 1.2]}]}\n"
                 "  - {agent: b, waypoints: [{t: 0.1, p: [0.5, 0, 1.2]}]}\n",
-                protocol, margin_p, margin_v);
+                protocol, margin_p, margin_v, margin_p > 0.0 ? "true" : "false");
   return buf;
 }
 

@@ -2,6 +2,7 @@
 // the envelope, the trajectory DSM's prediction error against its bound, and the inner-loop flags
 // of the step record.
 #include "core/governor/error_margin.h"
+#include "core/governor/governor_model.h"
 #include "core/sim/model_gap.h"
 
 #include <gtest/gtest.h>
@@ -67,22 +68,31 @@ void print(const char* what, const Worst& w) {
 
 }  // namespace
 
-// The envelope of docs/robustness.md §5: default κ = 1.5, ρ_max = 1.5, motor lag up to 50 ms.
-// The gap stays below what a margin of 0.055 m covers with the stated factor 1.5 (frozen
-// reference, the certificate's case) and the whole moving-reference gap, and no flag is raised.
+// The envelopes of docs/robustness.md §5 (governor::kModelGapCovers, ρ_max = 1.5): at each
+// envelope's largest reference speed and motor lags up to its largest, the gap stays within the
+// cover's margin (1.5 × the frozen-reference gap, the certificate's case, and the whole
+// moving-reference gap), and no flag is raised.
 TEST(ModelGap, WithinTheEnvelopeTheGapIsBoundedAndNothingIsFlagged) {
-  for (double tau : {0.0, 0.015, 0.03, 0.05}) {
-    const Worst w = worst_over_envelope(one_agent(1.5, tau));
-    char what[64];
-    std::snprintf(what, sizeof what, "kappa 1.5, motor_tau %.3f s", tau);
-    print(what, w);
-    EXPECT_LE(1.5 * w.r.frozen, 0.055) << what;
-    EXPECT_LE(w.r.moving, 0.055) << what;
-    EXPECT_GT(w.r.frozen, 0.005) << what << ": the loop is not the linear model; a zero gap means nothing was compared";
-    EXPECT_EQ(w.r.torque_flags, 0) << what;
-    EXPECT_EQ(w.r.axis_flags, 0) << what;
-    EXPECT_LT(w.r.torque_share_max, 0.02) << what;
-    EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
+  for (int row = 0; row < governor::kModelGapCoverCount; ++row) {
+    const governor::ModelGapCover& cv = governor::kModelGapCovers[row];
+    for (double tau : {0.0, 0.015, 0.03, 0.05}) {
+      if (tau > cv.motor_tau_max + 1e-12) continue;
+      sim::SimConfig c = one_agent(cv.ref_speed_max / 1.5, tau);
+      c.governor.model_margin_auto = false;  // the gap itself, measured without any margin
+      const Worst w = worst_over_envelope(c);
+      char what[96];
+      std::snprintf(what, sizeof what, "kappa %.2f (u %.2f m/s), motor_tau %.3f s", cv.ref_speed_max / 1.5,
+                    cv.ref_speed_max, tau);
+      print(what, w);
+      EXPECT_LE(1.5 * w.r.frozen, cv.margin) << what;
+      EXPECT_LE(w.r.moving, cv.margin) << what;
+      EXPECT_GT(w.r.frozen, 0.005) << what
+                                   << ": the loop is not the linear model; a zero gap means nothing was compared";
+      EXPECT_EQ(w.r.torque_flags, 0) << what;
+      EXPECT_EQ(w.r.axis_flags, 0) << what;
+      EXPECT_LT(w.r.torque_share_max, 0.02) << what;
+      EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
+    }
   }
 }
 
@@ -91,6 +101,7 @@ TEST(ModelGap, WithinTheEnvelopeTheGapIsBoundedAndNothingIsFlagged) {
 // both flags are raised. This is why the default refuses such lags (docs/robustness.md §5).
 TEST(ModelGap, MotorLagBeyondTheEnvelopeLosesTheAttitudeLoop) {
   sim::SimConfig c = one_agent(1.5, 0.1);
+  c.governor.model_margin_auto = false;
   sim::ModelGapManoeuvre m = sim::envelope_manoeuvres().front();
   const sim::ModelGapResult r = sim::measure_model_gap(c, m);
   std::printf(
@@ -105,6 +116,7 @@ TEST(ModelGap, MotorLagBeyondTheEnvelopeLosesTheAttitudeLoop) {
 // reserve and tilt further than the allowance: the step record says so.
 TEST(ModelGap, OutsideTheEnvelopeTheFlagsAreRaised) {
   sim::SimConfig c = one_agent(3.0, 0.05);
+  c.governor.model_margin_auto = false;
   const Worst w = worst_over_envelope(c);
   print("kappa 3, motor_tau 0.050 s", w);
   EXPECT_GT(w.r.torque_flags, 0);
@@ -129,4 +141,123 @@ TEST(ModelGap, PredictionStaysWithinItsBound) {
       EXPECT_GT(w.r.prediction, 0.0);
     }
   }
+}
+
+namespace {
+
+// Closed-loop runs under the full dynamics: the smallest wall clearance and pair distance seen.
+struct Flight {
+  double clearance = 1e9;   // smallest body clearance to the room's planes, m
+  double separation = 1e9;  // smallest centre distance of the pair, m
+  std::uint64_t violations = 0;
+  double final_error = 0.0;  // distance of agent 0 from its clamped target at the end, m
+};
+
+// Agent 0 from `a` sent to `target` (outside the room: clamped onto the room shrunk by R + δ_w);
+// with `b` a second agent hovering there, or sent to `b_target`.
+Flight fly(const sim::SimConfig& base, const Vec3& a, const Vec3& target, const Vec3* b = nullptr,
+           const Vec3* b_target = nullptr, double duration = 8.0) {
+  sim::SimConfig c = base;
+  sim::AgentSetup s = c.agents.front();
+  c.agents.clear();
+  s.p0 = a;
+  c.agents.push_back(s);
+  if (b) {
+    s.p0 = *b;
+    c.agents.push_back(s);
+  }
+  sim::Simulation sim(c);
+  sim.set_target(0, target);
+  if (b && b_target) sim.set_target(1, *b_target);
+  Flight f;
+  while (sim.time() < duration) {
+    sim.step();
+    const sim::StepRecord& r = sim.record();
+    f.clearance = std::min(f.clearance, r.min_clearance);
+    f.separation = std::min(f.separation, r.min_separation);
+  }
+  f.violations = sim.violation_count();
+  const governor::Model& m = sim.governor_model();
+  const Vec3 goal = target.cwiseMax(m.r_lo).cwiseMin(m.r_hi);
+  f.final_error = (sim.states()[0].p - goal).norm();
+  return f;
+}
+
+}  // namespace
+
+// docs/robustness.md §5 "Cover": with the default settings (model_margin_auto) at the edge of the
+// default envelope (κ·ρ_max = 2.25 m/s, motor lag 0 and 50 ms), drones driven at full speed into a
+// wall, a corner, the ceiling, onto a hovering neighbour and head-on into another under the full
+// quadrotor dynamics keep their bodies out of the room's planes and 2R apart. Without the margin
+// (model_margin_auto: false) the same flights come closer by about the gap; both are printed.
+TEST(ModelMargin, DefaultMarginKeepsWallsAndNeighboursUnderTheFullDynamics) {
+  const double R = 0.1;
+  struct Case {
+    const char* name;
+    Vec3 a, target;
+    bool pair;
+    Vec3 b, b_target;
+    bool binds = false;  // the wall margin decides where the drone stops (not the field's corner balance)
+  };
+  const Case cases[] = {
+      {"into the +x wall", {-1.5, 0.0, 1.25}, {3.0, 0.0, 1.25}, false, {}, {}, true},
+      {"into a corner", {-1.5, -1.5, 0.5}, {3.0, 3.0, 3.0}, false, {}, {}},
+      {"up into the ceiling", {0.0, 0.0, 0.3}, {0.0, 0.0, 4.0}, false, {}, {}, true},
+      {"down to the floor", {0.5, 0.5, 2.2}, {0.5, 0.5, -1.0}, false, {}, {}, true},
+      {"onto a hovering neighbour", {-1.5, 0.0, 1.25}, {1.0, 0.0, 1.25}, true, {1.0, 0.0, 1.25}, {1.0, 0.0, 1.25}},
+      {"head-on", {-1.5, 0.02, 1.25}, {1.5, 0.02, 1.25}, true, {1.5, -0.02, 1.25}, {-1.5, -0.02, 1.25}},
+  };
+  for (double tau : {0.0, 0.05}) {
+    sim::SimConfig c = one_agent(1.5, tau);
+    ASSERT_TRUE(c.governor.model_margin_auto) << "the default covers the model gap";
+    sim::SimConfig off = c;
+    off.governor.model_margin_auto = false;
+    for (const Case& k : cases) {
+      const Vec3* b = k.pair ? &k.b : nullptr;
+      const Vec3* bt = k.pair ? &k.b_target : nullptr;
+      const Flight f = fly(c, k.a, k.target, b, bt);
+      const Flight g = fly(off, k.a, k.target, b, bt);
+      std::printf(
+          "[model-margin] motor_tau %.2f s, %s: clearance %.4f m, separation %.4f m (without the margin %.4f m, "
+          "%.4f m)\n",
+          tau, k.name, f.clearance, k.pair ? f.separation : 0.0, g.clearance, k.pair ? g.separation : 0.0);
+      EXPECT_EQ(f.violations, 0u) << k.name << ", motor_tau " << tau;
+      EXPECT_GE(f.clearance, 0.0) << k.name << ", motor_tau " << tau;
+      if (k.pair) {
+        EXPECT_GE(f.separation, 2.0 * R) << k.name << ", motor_tau " << tau;
+      } else {
+        // The margin is applied: never nearer than without it; where the wall term decides, the
+        // drone stops about μ_model farther out; and it reaches its clamped target.
+        EXPECT_GE(f.clearance, g.clearance - 1e-3) << k.name << ", motor_tau " << tau;
+        if (k.binds) EXPECT_GT(f.clearance, g.clearance + 0.03) << k.name << ", motor_tau " << tau;
+        EXPECT_LT(f.final_error, 0.1) << k.name << ": stopped short of the clamped target";
+      }
+    }
+  }
+}
+
+// Outside every measured envelope the default refuses the configuration, naming the setting.
+TEST(ModelMargin, OutsideTheMeasuredEnvelopeTheDefaultRefuses) {
+  for (const auto& [kappa, tau] : {std::pair{3.0, 0.0}, std::pair{1.5, 0.2}}) {
+    sim::SimConfig c = one_agent(kappa, tau);
+    Error e;
+    EXPECT_EQ(sim::Simulation::create(c, e), nullptr) << "kappa " << kappa << ", motor_tau " << tau;
+    EXPECT_NE(e.message.find("outside the measured model-gap envelope"), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("governor.model_margin_auto"), std::string::npos) << e.message;
+    // The user's own margin (auto off) is accepted.
+    c.governor.model_margin_auto = false;
+    c.governor.model_margin = 0.08;
+    e.clear();
+    EXPECT_NE(sim::Simulation::create(c, e), nullptr) << e.message;
+  }
+  // Every agent's vehicle is checked, not only the first one's (which the governor model uses).
+  sim::SimConfig c = one_agent(1.5, 0.0);
+  sim::AgentSetup b = c.agents.front();
+  b.p0 = Vec3(1.0, 0.0, 1.25);
+  b.params.motor_tau = 0.1;
+  c.agents.push_back(b);
+  Error e;
+  EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
+  EXPECT_NE(e.message.find("agent 1"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("outside the measured model-gap envelope"), std::string::npos) << e.message;
 }

@@ -221,14 +221,15 @@ TEST(Simulation, TakeOffIsNoFloorNearMissButALaterDescentIs) {
   }
   // Walls 1 m away minus R, floor 0.8 m minus R: nothing near the take-off's 0.
   EXPECT_GT(min_clear, 0.6);
-  // Down to 0.15 m: the floor counts again (0.15 − R = 0.05 m, the governor's floor margin
-  // keeps the reference above R + δ_w = 0.14 m).
+  // Down to 0.15 m: the floor counts again (the target is clamped to R + δ_w + μ_p = 0.195 m
+  // with the default model-gap margin μ_p = 0.055 m, docs/robustness.md §5: a body clearance of
+  // about 0.1 m, against more than 0.6 m during the take-off).
   for (int i = 0; i < 4; ++i) s.set_target(i, Vec3(s.states()[i].p.x(), s.states()[i].p.y(), 0.15));
   while (s.time() < 12.0) {
     s.step();
     min_clear = std::min(min_clear, s.record().min_clearance);
   }
-  EXPECT_LT(min_clear, 0.1);
+  EXPECT_LT(min_clear, 0.15);
   EXPECT_GT(min_clear, 0.0);
   EXPECT_EQ(s.violation_count(), 0u);
 }

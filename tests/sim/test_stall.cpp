@@ -76,7 +76,9 @@ TEST(Stall, TheStallTimeIsASetting) {
   sim::Simulation s(c);
   s.set_target(0, Vec3(0.5, 0.0, 1.2));
   double first = -1;
-  while (s.time() < 8.0 && first < 0) {
+  // 12 s: with the model-gap margin (docs/robustness.md §5) the blocked reference creeps towards
+  // its limit for longer before it stops making progress.
+  while (s.time() < 12.0 && first < 0) {
     s.step();
     if (s.record().agents[0].stalled) first = s.record().agents[0].stalled_for;
   }

@@ -1,5 +1,7 @@
-# Four hovering drones swap diagonally through the centre, adaptive tubes, lossless channel
-# (docs/dds.md, lock-step tests).
+# Four hovering drones 0.44 m apart swap diagonally through the centre, adaptive tubes, lossless
+# channel (docs/dds.md, lock-step tests). 0.44 m, not 0.5 m: with the default model-gap margin
+# (docs/robustness.md §5) the pairs keep more than 0.5 m from a 0.5 m start, and the tests ask for
+# a pair within 0.5 m (the nearest-neighbour column).
 version: 1
 name: dds_tubes4
 duration: 2.0
@@ -7,10 +9,10 @@ seed: 7
 agent_radius: 0.1
 governor: {dsm: optimal_lyapunov, protocol: tubes, kappa: 1.5}
 agents:
-  - {name: cf1, position: [0.25, 0.25, 1.0]}
-  - {name: cf2, position: [-0.25, 0.25, 1.0]}
-  - {name: cf3, position: [-0.25, -0.25, 1.0]}
-  - {name: cf4, position: [0.25, -0.25, 1.0]}
+  - {name: cf1, position: [0.22, 0.22, 1.0]}
+  - {name: cf2, position: [-0.22, 0.22, 1.0]}
+  - {name: cf3, position: [-0.22, -0.22, 1.0]}
+  - {name: cf4, position: [0.22, -0.22, 1.0]}
 formations:
   - t: 0.1
-    points: [[-0.25, -0.25, 1.0], [0.25, -0.25, 1.0], [0.25, 0.25, 1.0], [-0.25, 0.25, 1.0]]
+    points: [[-0.22, -0.22, 1.0], [0.22, -0.22, 1.0], [0.22, 0.22, 1.0], [-0.22, 0.22, 1.0]]
