@@ -12,6 +12,7 @@
 
 #ifdef DERG_HAVE_GUI
 #include "ui/gui/glfw_window.h"
+#include "ui/gui/lessons.h"
 #endif
 
 namespace derg::app {
@@ -22,7 +23,7 @@ void gui_usage(std::FILE* out) {
   std::fprintf(out,
                "usage: derg gui [SCENARIO] [options]\n"
                "  SCENARIO              scenario YAML (default: the embedded four-drone room)\n"
-               "  --lesson N            open lesson N (1-6) of the Lessons menu\n"
+               "  --lesson N            open lesson N of the Lessons menu (1 = the first)\n"
                "  --script FILE         play an event script (tests/demos; see teleop/event_script.h)\n"
                "  --gamepad FILE        gamepad mapping (default: assets/gamepad.yaml)\n"
                "  --size WxH            window size (default 1280x800)\n"
@@ -143,11 +144,12 @@ int cmd_gui(int argc, char** argv) {
         return 2;
       }
     } else if (a == "--lesson") {
-      const char* v = value("a number 1-6");
+      const int n_lessons = static_cast<int>(gui::lessons().size());
+      const char* v = value("a lesson number");
       if (!v) return 2;
       lesson = std::atoi(v);
-      if (lesson < 1 || lesson > 6) {
-        std::fprintf(stderr, "derg gui: --lesson expects 1 to 6\n");
+      if (lesson < 1 || lesson > n_lessons) {
+        std::fprintf(stderr, "derg gui: --lesson expects 1 to %d\n", n_lessons);
         return 2;
       }
       gui_only = a;

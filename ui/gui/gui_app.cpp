@@ -219,6 +219,19 @@ Error GuiApp::open_lesson(int index) {
   return {};
 }
 
+Error GuiApp::apply_lesson_step(int k) {
+  if (lesson_ < 0) return Error{"no lesson open"};
+  const Lesson& l = lessons()[static_cast<std::size_t>(lesson_)];
+  if (k < 0 || k >= static_cast<int>(l.steps.size()))
+    return Error{std::string("lesson '") + l.title + "' has no step " + std::to_string(k)};
+  governor::GovernorConfig g = simulation().config().governor;
+  l.steps[static_cast<std::size_t>(k)].apply(g);
+  set_governor(g, true);  // recorded, as a change in the governor panel
+  reset();                // the whole run with it; reset keeps the governor settings
+  paused_ = false;
+  return {};
+}
+
 void GuiApp::end_compare() {
   if (!dsm_compare_) return;
   dsm_compare_.reset();

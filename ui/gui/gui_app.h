@@ -100,6 +100,9 @@ class GuiApp {
   // [SECTION] operations, also used by the tests and the menu
   Error open_scenario(const std::string& path);  // empty: embedded default
   Error open_lesson(int index);
+  // Step k of the open lesson's suggested settings (Lesson::steps): applied through recorded
+  // governor commands, then the run restarts at time 0. An error when there is no such step.
+  Error apply_lesson_step(int k);
   Error save_scenario(const std::string& path) const;
   Error save_inputs(const std::string& path) const;
   void reset();
@@ -153,6 +156,8 @@ class GuiApp {
   std::uint64_t violations_seen() const { return session_->violations(); }
   double min_separation_seen() const { return std::min(session_->min_separation(), ui_.plots.min_sep_sampled); }
   double min_clearance_seen() const { return session_->min_clearance(); }
+  // The session's metrics so far, as `derg run` writes them to summary.json (settling, stalls).
+  scenario::RunSummary run_summary() const { return session_->summary(); }
   const std::string& notice() const { return ui_.notice; }
   // The DSM comparison of lesson 4 (null otherwise): three simulations side by side.
   const DsmCompare* dsm_compare() const { return dsm_compare_.get(); }

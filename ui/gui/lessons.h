@@ -5,14 +5,27 @@
 #include <string>
 #include <vector>
 
+namespace derg::governor {
+struct GovernorConfig;
+}
+
 namespace derg::gui {
 
+// A setting the lesson suggests comparing, offered as a button in the Lesson panel: pressing it
+// applies the setting (recorded, as a change in the governor panel is) and restarts the run at
+// time 0, so that the arrival times and margins shown are those of the whole run.
+struct LessonStep {
+  const char* label;                           // button text
+  void (*apply)(governor::GovernorConfig& g);  // changes the settings the step is about
+};
+
 struct Lesson {
-  const char* title;         // menu entry
-  const char* file;          // file in assets/scenarios/lessons/
-  const char* text;          // explanation shown in the lesson window
-  bool governor_off;         // the lesson starts in direct mode (governor off)
-  bool compare_dsm = false;  // three copies side by side, one per DSM type (dsm_compare.h)
+  const char* title;                   // menu entry
+  const char* file;                    // file in assets/scenarios/lessons/
+  const char* text;                    // explanation shown in the lesson window
+  bool governor_off;                   // the lesson starts in direct mode (governor off)
+  bool compare_dsm = false;            // three copies side by side, one per DSM type (dsm_compare.h)
+  std::vector<LessonStep> steps = {};  // settings to compare (buttons); empty: none
 };
 
 const std::vector<Lesson>& lessons();
