@@ -1,5 +1,7 @@
 #include "ui/gui/lessons.h"
 
+#include "core/governor/governor_config.h"
+
 #include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
@@ -54,6 +56,57 @@ const std::vector<Lesson>& lessons() {
        "Press G to switch the governor on, Backspace to reset, and watch the same targets "
        "flown safely.",
        true},
+      // Numbers: `derg run` of the lesson's scenario with each protocol, the last arrival as the
+      // last settling time in summary.json (docs/theory.md §14); tests/gui/test_gui_lessons.cpp.
+      {"7. A crowd: spheres wait, tubes get through",
+       "crowd_swap.yaml",
+       "27 drones in a 3 x 3 x 3 cube, 0.6 m apart, turn it inside out at t = 1 s: every straight "
+       "path crosses the centre at once.\n\n"
+       "SPHERES (the start): each drone stays inside a ball around its reference, sized for the "
+       "largest error it may have, and the references keep these balls apart. In the middle the "
+       "balls block each other: a drone whose attraction is cancelled by the agents' repulsion, "
+       "or removed at a delta layer, stops and is marked 'stalled'. Click one: the Safety panel "
+       "names the term that cancels (View > Navigation field draws the arrows).\n\n"
+       "TUBES: each drone sends the capsule its predicted path stays in, thin across its motion, "
+       "so pairs pass closer (0.37 m between centres, 0.40 m with spheres) and fewer wait.\n\n"
+       "The sliding agent field (default) turns a blocked drone's attraction along the neighbour "
+       "in its way instead of letting the repulsion cancel it, so it goes round.\n\n"
+       "Press Spheres or Tubes (each restarts the run) and compare the arrival: measured 26.2 s "
+       "with spheres (up to 20 drones stalled at once) and 14.0 s with tubes (12), no violation. "
+       "With the plain repulsive field (agent_field: repulsive): 28.9 s and 23.5 s.",
+       false,
+       false,
+       {{"Spheres", [](governor::GovernorConfig& g) { g.protocol = governor::Protocol::Spheres; }},
+        {"Tubes", [](governor::GovernorConfig& g) { g.protocol = governor::Protocol::Tubes; }}}},
+      {"8. What a measurement-error margin costs",
+       "error_margin.yaml",
+       "Every drone's measured position and velocity are off by the bound, 0.06 m and 0.1 m/s, "
+       "in the worst direction at every step (noise mode adversarial): pushed away from the "
+       "nearest wall or drone, so the controller carries the body towards it. 'wall' is dragged "
+       "into the +x wall, 'mover' onto 'holder', 'traveller' flies 3 m.\n\n"
+       "MARGIN OFF (the start): the governor trusts the measurement. The wall drone's reference "
+       "stops where it does without error (a body there would keep 7.5 cm clear), but the body "
+       "sits 12 cm beyond it: it "
+       "enters the wall by 4.6 cm, and mover and holder touch (0.09 m between centres, 0.2 m is "
+       "contact). The violation counter climbs, the spheres turn red.\n\n"
+       "MARGIN ON: error_position = 0.06 m, error_velocity = 0.1 m/s (also the governor panel's "
+       "sliders). Walls, own spheres and pair radii are tightened by the margin mu_p (about "
+       "0.19 m here), the thrust budget by mu_a. The wall drone's reference stops 13 cm farther "
+       "back and its body keeps 8.9 cm clear; the pair stays 0.48 m apart; no violation. The "
+       "cost: everyone stands farther off, and the traveller takes 9.3 s instead of 5.4 s to "
+       "come within 0.2 m of its target.",
+       false,
+       false,
+       {{"Margin off",
+         [](governor::GovernorConfig& g) {
+           g.error_position = 0.0;
+           g.error_velocity = 0.0;
+         }},
+        {"Margin on",
+         [](governor::GovernorConfig& g) {
+           g.error_position = 0.06;
+           g.error_velocity = 0.1;
+         }}}},
   };
   return kLessons;
 }
