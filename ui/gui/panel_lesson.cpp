@@ -68,8 +68,11 @@ void steps(GuiApp& a, const Lesson& l) {
     ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "UNSAFE");
   }
   // Centre distances (contact below twice the agent radius) and body clearance (negative: inside).
-  if (sum.min_separation < 1e8 && sum.min_clearance < 1e8)
-    ImGui::Text("min separation %.3f m | min wall clearance %.3f m", sum.min_separation, sum.min_clearance);
+  // (1e9: nothing measured yet, e.g. no pair close enough.)
+  char sep[32] = "-", clear[32] = "-";
+  if (sum.min_separation < 1e8) std::snprintf(sep, sizeof sep, "%.3f m", sum.min_separation);
+  if (sum.min_clearance < 1e8) std::snprintf(clear, sizeof clear, "%.3f m", sum.min_clearance);
+  ImGui::Text("min separation %s | min wall clearance %s", sep, clear);
   ImGui::Separator();
 }
 
