@@ -631,6 +631,33 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const Vec3& r,
   return s;
 }
 
+// Non-cooperative movers (docs/theory.md §15): a person or a hand-flown drone, known by its
+// measured body (a vertical capsule) and a speed bound, treated as an obstacle grown by its
+// reach (bound × reaction time). Field: repulsion and circulation with the cylinders' margins
+// ζ_o, δ_o, α_o (§2.3), so the reference gets out of the way; the δ_o layer joins the
+// projection (§2.5). DSM: the tangent half-space at the grown body's point nearest to v, as for a
+// cylinder (§3.2 [I]), into the obstacle term.
+void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, const Vec3& ed, double V_P, Field& f,
+                 std::array<double, kDsmCount>& dsm) {
+  const GovernorConfig& c = m.cfg;
+  for (const Mover& mv : in.movers) {
+    if (mv.agent == in.id) continue;
+    const Vec3 q(mv.x, mv.y, std::clamp(v.z(), mv.z0, mv.z1));  // nearest axis point
+    Vec3 u = v - q;
+    const double dist = u.norm();
+    u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX() * (in.id % 2 == 0 ? 1.0 : -1.0);
+    const double slack = dist - mv.radius - mv.reach - m.Ra;
+    const double ramp = nf_ramp(slack, c.zeta_o, c.delta_o);
+    if (ramp > 0.0) {
+      f.nf[kNfObstacles] += ramp * u;
+      f.nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp) * f.circ_scale * nf_agent_circulation_dir(u);
+      if (slack <= c.delta_o) f.add_normal(u);
+    }
+    dsm[kDsmObstacles] =
+        std::min(dsm[kDsmObstacles], c.kappa * (slack - m.err_p - reach_along(m, e, ed, V_P, u)) / c.dsm_length);
+  }
+}
+
 // Keeps v, broadcasts it: a non-finite measurement or target cannot be certified (Δ = 0, §11
 // item 4).
 void hold(const Model& m, State& st, const Input& in, Diagnostics* diag) {
@@ -681,6 +708,7 @@ void update(const Model& m, State& st, const Input& in, Diagnostics* diag) {
   Field f;
   room_field(m, r, v, f);
   const NeighbourSummary nb = neighbour_terms(m, in, r, t.own, f, t.dsm);
+  if (!in.movers.empty()) mover_terms(m, in, v, e, ed, V_P, f, t.dsm);  // §15
 
   // Total field, δ-boundary projection (§2.5), cap.
   Vec3 rho = Vec3::Zero();

@@ -43,6 +43,19 @@ using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
                     const control::LeeGains& gains, double agent_radius, Error& err, double Ts = 0.002);
 
+// A non-cooperative mover as one governed agent sees it (docs/theory.md §15): a person or a
+// hand-flown drone that sends no message. Its body is the vertical capsule of radius `radius`
+// around the segment from (x, y, z0) to (x, y, z1) (a drone: z0 = z1, a sphere), measured now;
+// wherever it goes within the governor's reaction time it stays inside that capsule grown by
+// `reach` (its speed bound × the reaction time, m).
+struct Mover {
+  double x = 0.0, y = 0.0;    // axis, m
+  double z0 = 0.0, z1 = 0.0;  // axis ends, m (z0 ≤ z1)
+  double radius = 0.0;        // body radius, m
+  double reach = 0.0;         // growth of the body over the reaction time, m
+  int agent = -1;             // a hand-flown drone's agent index (-1: a person)
+};
+
 struct State {
   Vec3 v = Vec3::Zero();  // applied reference, m
   Message last_msg;       // what this agent broadcast last
@@ -63,6 +76,8 @@ struct Input {
   // More of the same, by pointer (the simulation's shared message store, no per-receiver copies);
   // the update reads inbox, then inbox_refs, as one list. Pointers must stay valid for the call.
   std::span<const Message* const> inbox_refs;
+  // Non-cooperative movers (docs/theory.md §15); empty in the common case (no cost then).
+  std::span<const Mover> movers;
 };
 
 // One governor step: updates st.v and st.last_msg; fills diag if not null.

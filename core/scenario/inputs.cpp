@@ -56,6 +56,8 @@ const char* kind_word(CommandKind k) {
       return "arm";
     case CommandKind::Script:
       return "script";
+    case CommandKind::Mover:
+      return "mover";
     case CommandKind::Target:
       break;
   }
@@ -123,6 +125,11 @@ Error apply_command(sim::Simulation& sim, const TargetCommand& c) {
       else if (c.kind == CommandKind::EmergencyStop) sim.emergency_stop(c.agent);
       else sim.arm(c.agent);
       return {};
+    case CommandKind::Mover:
+      if (!sim.set_mover_goal(c.agent, c.r.x(), c.r.y())) {
+        return Error{"mover " + std::to_string(c.agent) + " refused (no such mover or a goal not finite)"};
+      }
+      return {};
     case CommandKind::Script:
       // Gates the script queue of the Session that runs it (session.h); the simulation is untouched.
       if (c.value != 0.0 && c.value != 1.0) {
@@ -169,6 +176,15 @@ std::string format_command(const TargetCommand& c) {
   }
   if (c.kind == CommandKind::Script) {
     s += c.value != 0.0 ? "script,on" : "script,off";
+    return s;
+  }
+  if (c.kind == CommandKind::Mover) {
+    s += "mover,";
+    s += std::to_string(c.agent);
+    s += ',';
+    append_num(s, c.r.x());
+    s += ',';
+    append_num(s, c.r.y());
     return s;
   }
   if (c.kind != CommandKind::Target) {
@@ -344,6 +360,23 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
         c.kind = CommandKind::Script;
         c.agent = -1;
         c.value = f[2] == "on" ? 1.0 : 0.0;
+      } else if (w == "mover") {
+        // A person walks to (x, y) at its speed bound (a GUI drag, docs/theory.md §15).
+        if (f.size() != 5) return fail(line_no, col[1], "mover", "expected t_s,mover,INDEX,x_m,y_m");
+        c.kind = CommandKind::Mover;
+        long long a = 0;
+        auto r = std::from_chars(f[2].data(), f[2].data() + f[2].size(), a);
+        if (r.ec != std::errc() || r.ptr != f[2].data() + f[2].size() || a < 0 || a > 1000)
+          return fail(line_no, col[2], "mover", "expected a mover index in [0, 1000]");
+        c.agent = static_cast<int>(a);
+        for (int k = 0; k < 2; ++k) {
+          double x = 0.0;
+          const std::string& v = f[3 + k];
+          auto rx = std::from_chars(v.data(), v.data() + v.size(), x);
+          if (rx.ec != std::errc() || rx.ptr != v.data() + v.size() || !std::isfinite(x))
+            return fail(line_no, col[3 + k], k == 0 ? "x_m" : "y_m", "expected a finite number");
+          c.r[k] = x;
+        }
       } else if (w == "land" || w == "emergency_stop" || w == "arm") {
         if (f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
         c.kind = w == "land" ? CommandKind::Land : w == "arm" ? CommandKind::Arm : CommandKind::EmergencyStop;
@@ -357,8 +390,9 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
                           " agents (indices 0.." + std::to_string(num_agents - 1) + ")");
         c.agent = static_cast<int>(a);
       } else {
-        return fail(line_no, col[1], "agent",
-                    "expected an agent index or one of governor, land, emergency_stop, arm, script; got '" + w + "'");
+        return fail(
+            line_no, col[1], "agent",
+            "expected an agent index or one of governor, land, emergency_stop, arm, script, mover; got '" + w + "'");
       }
       out.push_back(c);
       continue;

@@ -172,9 +172,10 @@ struct Loader {
     const Cur root{&file, doc, ""};
     if (!doc.IsDefined() || doc.IsNull())
       root.fail("the scenario is empty; expected a mapping starting with 'version: 1'");
-    root.expect_map({"version",      "name",       "description", "duration", "seed",       "room",       "obstacles",
-                     "agent_radius", "rates",      "noise",       "channel",  "vehicle",    "controller", "governor",
-                     "agents",       "crazyflies", "takeoff",     "targets",  "formations", "outputs",    "stall"});
+    root.expect_map({"version",    "name",         "description", "duration",   "seed",         "room",
+                     "obstacles",  "agent_radius", "rates",       "noise",      "channel",      "vehicle",
+                     "controller", "governor",     "agents",      "crazyflies", "takeoff",      "targets",
+                     "formations", "outputs",      "stall",       "movers",     "mover_horizon"});
     const Cur ver = root.need("version");
     const std::int64_t v = ver.as_int(0, 1000000);
     if (v != 1) ver.fail("unsupported version " + std::to_string(v) + "; this derg reads version 1");
@@ -189,6 +190,8 @@ struct Loader {
     sim::SimConfig& cfg = sc.sim;
     if (auto c = root.get("room")) read_room(*c);
     if (auto c = root.get("obstacles")) read_obstacles(*c);
+    if (auto c = root.get("movers")) read_movers(*c);
+    root.opt("mover_horizon", sc.sim.mover_horizon, closed(0.0, 10.0));
     root.opt("agent_radius", cfg.agent_radius, open_closed(0.0, 1.0));
     if (auto c = root.get("rates")) {
       c->expect_map({"physics", "control"});
@@ -307,6 +310,45 @@ struct Loader {
     }
   }
 
+  // People walking through the room (docs/scenario-format.md "movers", docs/theory.md §15).
+  void read_movers(const Cur& c) {
+    c.expect_seq(kMaxMovers);
+    const world::Room& room = sc.sim.world.room;
+    const double top = room.max.z() - room.min.z();
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const Cur o = c.at(i);
+      o.expect_map({"name", "kind", "radius", "height", "max_speed", "path"});
+      if (auto k = o.get("kind")) k->as_enum({"person"});
+      sim::MoverSetup m;
+      m.name = "person" + std::to_string(i + 1);
+      o.opt("name", m.name);
+      o.opt("radius", m.radius, open_closed(0.0, 2.0));
+      o.opt("height", m.height, open_closed(0.0, top));
+      if (!(m.height > m.radius))
+        o.need("height").fail("height " + fmt(m.height) + " m must exceed the radius " + fmt(m.radius) + " m");
+      m.max_speed = o.need("max_speed").as_double(open_closed(0.0, 10.0));
+      const Cur p = o.need("path");
+      p.expect_seq(kMaxScriptCommands);
+      if (p.size() == 0) p.fail("the path is empty; expected at least one waypoint {t, at: [x, y]}");
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        const Cur w = p.at(k);
+        w.expect_map({"t", "at"});
+        sim::MoverWaypoint wp;
+        const Cur tc = w.need("t");
+        wp.t = tc.as_double(closed(0.0, kMaxDuration));
+        if (k > 0 && !(wp.t > m.path.back().t))
+          tc.fail("waypoint times must increase (previous t = " + fmt(m.path.back().t) + " s)");
+        const Cur at = w.need("at");
+        at.expect_seq(2);
+        if (at.size() != 2) at.fail("expected [x, y], two numbers in m");
+        wp.x = at.at(0).as_double(closed(room.min.x(), room.max.x()));
+        wp.y = at.at(1).as_double(closed(room.min.y(), room.max.y()));
+        m.path.push_back(wp);
+      }
+      sc.sim.movers.push_back(std::move(m));
+    }
+  }
+
   void add_agent(sim::AgentSetup a, Origin o, const Cur& where) {
     if (a.name.empty()) a.name = "cf" + std::to_string(sc.sim.agents.size() + 1);
     if (!by_name.emplace(a.name, static_cast<int>(sc.sim.agents.size())).second)
@@ -363,7 +405,7 @@ struct Loader {
     sc.sim.agents.reserve(sc.sim.agents.size() + c.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
       const Cur a = c.at(i);
-      a.expect_map({"name", "position", "yaw", "landed", "vehicle"});
+      a.expect_map({"name", "position", "yaw", "landed", "vehicle", "hand_flown"});
       sim::AgentSetup s;
       s.params = base;
       a.opt("name", s.name);
@@ -371,6 +413,14 @@ struct Loader {
       a.opt("yaw", s.yaw0, closed(-100.0, 100.0));
       a.opt("landed", s.landed);
       if (auto v = a.get("vehicle")) read_vehicle(*v, s.params);
+      if (auto h = a.get("hand_flown")) {
+        // Flown by hand outside the governor (docs/theory.md §15).
+        h->expect_map({"max_speed", "max_accel", "enforce"});
+        s.hand_flown.on = true;
+        s.hand_flown.max_speed = h->need("max_speed").as_double(open_closed(0.0, 10.0));
+        h->opt("max_accel", s.hand_flown.max_accel, open_closed(0.0, 50.0));
+        h->opt("enforce", s.hand_flown.enforce);
+      }
       add_agent(std::move(s), origin_of(a.need("position")), a);
     }
   }

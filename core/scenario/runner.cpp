@@ -266,6 +266,9 @@ std::string summary_json(const RunSummary& s) {
   kv("stalls", std::to_string(s.stalls));
   kv("stall_time_s", json_num(s.stall_time));
   kv("stalled_max", std::to_string(s.stalled_max));
+  kv("movers", std::to_string(s.movers));
+  kv("mover_bound_exceeded", std::to_string(s.mover_bound_exceeded));
+  kv("min_mover_clearance_m", sep_json(s.min_mover_clearance));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
   kv("log_rows", std::to_string(s.log_rows));
@@ -322,7 +325,15 @@ std::string summary_text(const RunSummary& s) {
                 static_cast<unsigned long long>(s.violations), sep, s.min_clearance, s.settle_tolerance, settled,
                 changes, worst, static_cast<unsigned long long>(s.stalls), s.stall_time, s.stalled_max,
                 s.gov_time_mean * 1e6, s.gov_time_max * 1e6, s.step_time_mean * 1e3);
-  return buf;
+  std::string out = buf;
+  if (s.movers > 0) {
+    // Movers (docs/theory.md §15): a bound exceeded voids the guarantee and is said so.
+    std::snprintf(buf, sizeof buf, "  movers: %d   min clearance to a mover: %.3f m   bound exceeded: %llu steps%s\n",
+                  s.movers, s.min_mover_clearance, static_cast<unsigned long long>(s.mover_bound_exceeded),
+                  s.mover_bound_exceeded > 0 ? " (WARNING: a mover broke its stated bound)" : "");
+    out += buf;
+  }
+  return out;
 }
 
 }  // namespace derg::scenario

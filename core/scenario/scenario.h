@@ -21,6 +21,7 @@ enum class CommandKind : std::uint8_t {
   EmergencyStop,  // agent's motors off (sim::Simulation::emergency_stop)
   Arm,            // agent's motors on again (sim::Simulation::arm), before a take-off target
   Script,         // the scenario's target script is applied (value 1) or not (value 0) from t on
+  Mover,          // person `agent` (a movers: index) walks to (r.x, r.y) (sim::Simulation::set_mover_goal)
 };
 
 // One operator (or scripted) command: from time t on, agent `agent` aims at r (or the other
@@ -66,6 +67,7 @@ struct Scenario {
 inline constexpr int kMaxAgents = 10000;                    // agents per scenario
 inline constexpr double kMaxDuration = 3600.0;              // s
 inline constexpr int kMaxObstacles = 1000;                  // cylinders
+inline constexpr int kMaxMovers = 1000;                     // people (movers:)
 inline constexpr std::size_t kMaxScriptCommands = 2000000;  // target commands after expansion
 
 }  // namespace derg::scenario

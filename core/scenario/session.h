@@ -59,6 +59,9 @@ struct RunSummary {
   std::uint64_t stalls = 0;                          // stall episodes of all agents (docs/theory.md §14)
   double stall_time = 0.0;                           // agent-seconds spent stalled, s
   int stalled_max = 0;                               // most agents stalled at once
+  int movers = 0;                                    // people and hand-flown drones (docs/theory.md §15)
+  std::uint64_t mover_bound_exceeded = 0;            // mover-steps faster than the stated bound
+  double min_mover_clearance = 1e9;                  // governed body to mover body, m
   double settle_tolerance = 0.05;                    // m
   std::uint64_t commands_applied = 0;
   std::uint64_t log_rows = 0;

@@ -503,6 +503,35 @@ void add_hud(const sim::SimConfig& cfg, const sim::StepRecord& rec, const SceneO
 
 }  // namespace
 
+// [SECTION] movers
+
+// People and hand-flown drones (docs/theory.md §15): a person's body as a solid capsule, every
+// mover's reachable set (body grown by its reach) as a translucent ring on the floor and at
+// the height of the body; red while it exceeds its stated bound.
+static void add_movers(const sim::SimConfig& cfg, const sim::StepRecord& rec, DrawList& out) {
+  const double floor_z = cfg.world.room.min.z();
+  for (std::size_t k = 0; k < rec.movers.size(); ++k) {
+    const sim::MoverRecord& m = rec.movers[k];
+    const Color ring = m.exceeded ? Color{0.95f, 0.20f, 0.15f, 0.28f} : Color{1.0f, 0.62f, 0.15f, 0.20f};
+    const double R = m.radius + m.reach;
+    if (m.agent < 0) {
+      const Vec3 a(m.p.x(), m.p.y(), floor_z + m.radius), b(m.p.x(), m.p.y(), floor_z + m.height - m.radius);
+      out.capsules.push_back({a, b, m.radius, {0.86f, 0.68f, 0.52f, 1.0f}, false});
+      out.cylinders.push_back({Vec3(m.p.x(), m.p.y(), floor_z + 0.002), R, 0.01, ring});
+      out.cylinders.push_back({Vec3(m.p.x(), m.p.y(), floor_z + 0.9), R, 0.02, ring});
+      const std::string name = k < cfg.movers.size() ? cfg.movers[k].name : std::string("person");
+      out.labels.push_back({Vec3(m.p.x(), m.p.y(), floor_z + m.height + 0.08),
+                            name + (m.exceeded ? "  FASTER THAN ITS BOUND" : ""),
+                            m.exceeded ? Color{1.0f, 0.35f, 0.3f, 1.0f} : Color{0.95f, 0.85f, 0.7f, 1.0f}, 1.5f});
+    } else {
+      out.spheres.push_back({m.p, R, ring, true});
+      out.cylinders.push_back({Vec3(m.p.x(), m.p.y(), floor_z + 0.002), R, 0.01, ring});
+      out.labels.push_back({m.p + Vec3(0, 0, R + 0.06), m.exceeded ? "hand-flown: FASTER THAN ITS BOUND" : "hand-flown",
+                            m.exceeded ? Color{1.0f, 0.35f, 0.3f, 1.0f} : Color{1.0f, 0.75f, 0.4f, 1.0f}, 1.5f});
+    }
+  }
+}
+
 // [SECTION] builder
 
 void SceneBuilder::build(const sim::SimConfig& cfg, const sim::StepRecord& rec, int width, int height, DrawList& out,
@@ -517,6 +546,7 @@ void SceneBuilder::build_impl(const sim::SimConfig& cfg, const sim::StepRecord& 
   add_world(cfg, L, out);
   if (L.comm_graph && rec.agents.size() > 1) add_graph(cfg, rec, live, options, out);
   add_agents(cfg, rec, trails, options, out);
+  if (L.obstacles && !rec.movers.empty()) add_movers(cfg, rec, out);
   if (L.nav_field && cfg.use_governor && options.field_agent >= 0 &&
       options.field_agent < static_cast<int>(rec.agents.size())) {
     if (!options.field && live) {
@@ -646,6 +676,8 @@ sim::StepRecord current_record(const sim::Simulation& sim) {
     a.gov.tube_p0 = a.gov.tube_p1 = a.v;
     a.gov.delta = sim.config().governor.kappa;  // nothing evaluated yet: draw as unconstrained
   }
+  rec.movers = sim.record().movers;  // set at reset (docs/theory.md §15)
+  rec.min_mover_clearance = sim.record().min_mover_clearance;
   return rec;
 }
 

@@ -1,2 +1,2 @@
 target_sources(derg_core PRIVATE simulation.cpp sim_config.cpp channel.cpp neighbour_list.cpp flight_modes.cpp
-                                 snapshot.cpp)
+                                 snapshot.cpp movers.cpp)

@@ -46,6 +46,13 @@ Error SimConfig::validate() const {
   range("stall.progress", stall.progress, 0.0, 1.0, true);
   range("stall.away", stall.away, 0.0, 10.0, true);
   if (const Error e = gains.validate()) fail("controller: " + e.message);
+  range("mover_horizon", mover_horizon, 0.0, 10.0, false);
+  if (movers.size() > 1000) fail("at most 1000 movers are supported");
+  for (std::size_t k = 0; k < movers.size(); ++k)
+    if (const Error e = validate_mover(movers[k], static_cast<int>(k), world.room.max.z() - world.room.min.z()))
+      fail(e.message);
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    if (const Error e = validate_hand_flown(agents[i].hand_flown, static_cast<int>(i))) fail(e.message);
   if (agents.empty()) fail("there must be at least one agent");
   if (agents.size() > 100000) fail("at most 100000 agents are supported");
   for (std::size_t i = 0; i < agents.size(); ++i) {

@@ -110,6 +110,8 @@ bool Simulation::arm(int agent) {
   governor::reset(*gov_model_, gov_[i], states_[i].p);
   gov_[i].last_msg.sender = agent;
   gov_[i].last_msg.stamp = time();
+  hand_vel_[i].setZero();
+  silence_hand_flown();
   redeliver_ = true;  // its inbox was chosen for its old reference
   return true;
 }
@@ -163,9 +165,166 @@ void Simulation::reset() {
     m.stamp = 0.0;
     m.v = m.p = m.p0 = m.p1 = gov_[i].v;
   }
+  // Movers (docs/theory.md §15): people at the start of their paths, hand-flown drones silent.
+  hand_vel_.assign(n, Vec3::Zero());
+  hand_idx_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (cfg_.agents[i].hand_flown.on) hand_idx_.push_back(static_cast<int>(i));
+  const std::size_t nm = cfg_.movers.size();
+  mover_p0_.resize(nm);
+  mover_p1_.resize(nm);
+  mover_goal_.assign(nm, Vec3::Constant(std::nan("")));
+  for (std::size_t k = 0; k < nm; ++k) mover_p0_[k] = mover_p1_[k] = mover_path_position(cfg_.movers[k], 0.0);
+  mover_obs_.clear();
+  mover_exceeded_total_ = 0;
+  silence_hand_flown();
   redeliver_ = false;
   if (cfg_.use_governor) channel_.seed(channel_input(), 0);
   refresh_pairs(0.0, false);
+  if (nm > 0 || !hand_idx_.empty()) mover_record();
+}
+
+void Simulation::silence_hand_flown() {
+  // A hand-flown drone sends no message: its neighbours see it only as a mover (§15).
+  for (int i : hand_idx_) {
+    gov_[i].last_msg.sender = -1;
+    gov_[i].last_msg.stamp = -1.0;
+  }
+}
+
+bool Simulation::set_mover_goal(int mover, double x, double y) {
+  if (mover < 0 || mover >= num_movers() || !std::isfinite(x) || !std::isfinite(y)) return false;
+  mover_goal_[mover] = Vec3(x, y, 0.0);
+  return true;
+}
+
+void Simulation::advance_movers() {
+  const double t = time(), dt = dt_control_;
+  const double floor_z = cfg_.world.room.min.z();
+  const double T = cfg_.mover_horizon + dt;  // the reaction time, and this step's own motion
+  mover_obs_.clear();
+  for (std::size_t k = 0; k < cfg_.movers.size(); ++k) {
+    const MoverSetup& ms = cfg_.movers[k];
+    mover_p0_[k] = mover_p1_[k];
+    const Vec3& g = mover_goal_[k];
+    if (std::isnan(g.x())) {
+      mover_p1_[k] = mover_path_position(ms, t + dt);
+    } else {
+      const Vec3 d = g - mover_p0_[k];
+      const double dist = d.norm(), step = ms.max_speed * dt;
+      mover_p1_[k] = dist <= step ? g : Vec3(mover_p0_[k] + d * (step / dist));
+    }
+    governor::Mover o;
+    o.x = mover_p0_[k].x();
+    o.y = mover_p0_[k].y();
+    o.z0 = floor_z;
+    o.z1 = floor_z + ms.height - ms.radius;
+    o.radius = ms.radius;
+    o.reach = ms.max_speed * T;
+    mover_obs_.push_back(o);
+  }
+  for (int i : hand_idx_) {
+    const Vec3& p = measured_[i].p;
+    governor::Mover o;
+    o.x = p.x();
+    o.y = p.y();
+    o.z0 = o.z1 = p.z();
+    o.radius = cfg_.agent_radius + cfg_.governor.error_position;
+    o.reach = cfg_.agents[i].hand_flown.max_speed * T;
+    o.agent = i;
+    mover_obs_.push_back(o);
+  }
+}
+
+void Simulation::hand_flown_reference(int i, const Vec3& r) {
+  // The reference goes to the target with speed and acceleration limited to kHandShaping × the
+  // stated bounds, braking so as to stop at it; without `enforce` it jumps there.
+  const HandFlown& h = cfg_.agents[i].hand_flown;
+  Vec3& v = gov_[i].v;
+  Vec3& u = hand_vel_[i];
+  if (!h.enforce) {
+    v = r;
+    u.setZero();
+    return;
+  }
+  const double dt = dt_control_, vmax = kHandShaping * h.max_speed, amax = kHandShaping * h.max_accel;
+  const Vec3 d = r - v;
+  const double dist = d.norm();
+  Vec3 want = Vec3::Zero();
+  if (dist > 1e-9) want = d * (std::min({vmax, std::sqrt(2.0 * amax * dist), dist / dt}) / dist);
+  Vec3 dv = want - u;
+  const double dvn = dv.norm();
+  if (dvn > amax * dt) dv *= amax * dt / dvn;
+  u += dv;
+  v += u * dt;
+}
+
+void Simulation::mover_violations(double t, double frac) {
+  // People's bodies against every drone's at each physics substep (capsule against sphere);
+  // hand-flown drones are checked as agents (pairs).
+  const double R = cfg_.agent_radius, floor_z = cfg_.world.room.min.z();
+  for (std::size_t k = 0; k < cfg_.movers.size(); ++k) {
+    const MoverSetup& ms = cfg_.movers[k];
+    const Vec3 c = mover_p0_[k] + frac * (mover_p1_[k] - mover_p0_[k]);
+    for (int i = 0; i < num_agents(); ++i) {
+      const Vec3& p = states_[i].p;
+      const Vec3 q(c.x(), c.y(), std::clamp(p.z(), floor_z, floor_z + ms.height - ms.radius));
+      const double cl = (p - q).norm() - ms.radius - R;
+      if (cl < 0.0) {
+        record_.agents[i].violation = true;
+        record_.violations.push_back(Violation{t, i, -1, cl});
+      }
+    }
+  }
+}
+
+void Simulation::mover_record() {
+  // What each mover did this step, whether it kept its bound, and how close the governed drones
+  // came to it (body to body, at the step's end).
+  const double R = cfg_.agent_radius, floor_z = cfg_.world.room.min.z(), dt = dt_control_;
+  const double T = cfg_.mover_horizon + dt;
+  record_.movers.resize(cfg_.movers.size() + hand_idx_.size());
+  record_.movers_exceeding = 0;
+  record_.min_mover_clearance = 1e9;
+  std::size_t k = 0;
+  for (; k < cfg_.movers.size(); ++k) {
+    const MoverSetup& ms = cfg_.movers[k];
+    MoverRecord& mr = record_.movers[k];
+    mr.p = Vec3(mover_p1_[k].x(), mover_p1_[k].y(), floor_z);
+    mr.vel = (mover_p1_[k] - mover_p0_[k]) / dt;
+    mr.radius = ms.radius;
+    mr.height = ms.height;
+    mr.max_speed = ms.max_speed;
+    mr.reach = ms.max_speed * T;
+    mr.agent = -1;
+    mr.exceeded = mr.vel.norm() > ms.max_speed * (1.0 + 1e-9);
+  }
+  for (int i : hand_idx_) {
+    MoverRecord& mr = record_.movers[k++];
+    const HandFlown& h = cfg_.agents[i].hand_flown;
+    mr.p = states_[i].p;
+    mr.vel = states_[i].v;
+    mr.radius = R;
+    mr.height = 0.0;
+    mr.max_speed = h.max_speed;
+    mr.reach = h.max_speed * T;
+    mr.agent = i;
+    mr.exceeded = mr.vel.norm() > h.max_speed;
+  }
+  for (const MoverRecord& mr : record_.movers) record_.movers_exceeding += mr.exceeded;
+  mover_exceeded_total_ += static_cast<std::uint64_t>(record_.movers_exceeding);
+  double best = 1e9;
+  for (int i = 0; i < num_agents(); ++i) {
+    if (cfg_.agents[i].hand_flown.on) continue;
+    const Vec3& p = states_[i].p;
+    for (const MoverRecord& mr : record_.movers) {
+      if (mr.agent == i) continue;
+      const double top = mr.agent < 0 ? mr.p.z() + mr.height - mr.radius : mr.p.z();
+      const Vec3 q(mr.p.x(), mr.p.y(), std::clamp(p.z(), mr.p.z(), top));
+      best = std::min(best, (p - q).norm() - mr.radius - R);
+    }
+  }
+  record_.min_mover_clearance = best;
 }
 
 void Simulation::set_use_governor(bool on) {
@@ -181,6 +340,7 @@ void Simulation::set_use_governor(bool on) {
     channel_.clear_inboxes();
     cfg_.use_governor = true;
     redeliver_ = false;
+    silence_hand_flown();
     channel_.seed(channel_input(), step_count_);
   }
   cfg_.use_governor = on;
@@ -262,9 +422,13 @@ void Simulation::step() {
   }
   if (redeliver_ && cfg_.use_governor) channel_.redeliver(channel_input(), step_count_);
   redeliver_ = false;
+  const bool movers = !cfg_.movers.empty() || !hand_idx_.empty();
+  if (movers) advance_movers();
   phase_governor();
+  if (!hand_idx_.empty()) silence_hand_flown();
   if (cfg_.use_governor) exchange();
   phase_physics();
+  if (movers) mover_record();
   ++step_count_;
 }
 
@@ -289,7 +453,16 @@ void Simulation::phase_governor() {
       continue;
     }
     const Vec3 r_i = mode == FlightMode::Landing ? modes_.land_point(i) : targets_[i];
-    if (!on) {
+    if (on && cfg_.agents[i].hand_flown.on && mode == FlightMode::Flying) {
+      // Flown by hand (§15): outside the governor, the target through the bounds' limiter.
+      hand_flown_reference(i, r_i);
+      rec.gov = governor::Diagnostics{};
+      rec.gov.v = gov_[i].v;
+      rec.gov.r = r_i;
+      rec.gov_seconds = 0.0;
+      continue;
+    }
+    if (!on || cfg_.agents[i].hand_flown.on) {
       // Direct mode: the applied reference is the target.
       gov_[i].v = r_i;
       if (mode == FlightMode::Landing) gov_[i].v.z() = measured_[i].p.z();  // straight down
@@ -305,6 +478,7 @@ void Simulation::phase_governor() {
     in.x = &measured_[i];
     in.r = r_i;
     in.inbox_refs = channel_.inbox(i);
+    in.movers = mover_obs_;
     const std::uint64_t t0 = ticks_now();
     // Diagnostics go straight into this step's record (no per-agent copy later).
     governor::update(*gov_model_, gov_[i], in, &rec.gov);
@@ -360,6 +534,7 @@ void Simulation::phase_physics() {
     for (int i = 0; i < n; ++i)
       model::rk4_step(cfg_.agents[i].params, ctrl_[i].f_cmd, dt_physics_, floor_z, states_[i]);
     detect_violations(time() + (s + 1) * dt_physics_, s + 1 == substeps_);
+    if (!cfg_.movers.empty()) mover_violations(time() + (s + 1) * dt_physics_, double(s + 1) / substeps_);
   }
   // Touch-down ends a landing: motors off.
   for (int i = 0; i < n; ++i) modes_.touch_down(i, states_[i].landed);
@@ -395,7 +570,8 @@ void Simulation::phase_physics() {
 void Simulation::update_stall(int i, AgentRecord& rec) {
   const StallConfig& c = cfg_.stall;
   const double t = record_.t;
-  const bool governed = cfg_.use_governor && modes_.mode(static_cast<std::size_t>(i)) == FlightMode::Flying;
+  const bool governed = cfg_.use_governor && modes_.mode(static_cast<std::size_t>(i)) == FlightMode::Flying &&
+                        !cfg_.agents[i].hand_flown.on;
   const Vec3& r = rec.gov.r_clamped;
   const double d = (gov_[i].v - r).norm();
   // Progress (or a new target, or none to reach) restarts the clock.

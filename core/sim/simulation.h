@@ -15,6 +15,7 @@
 #include "core/model/quadrotor.h"
 #include "core/sim/channel.h"
 #include "core/sim/flight_modes.h"
+#include "core/sim/movers.h"
 #include "core/sim/neighbour_list.h"
 #include "core/sim/snapshot.h"
 #include "core/sim/step_record.h"
@@ -62,6 +63,7 @@ struct AgentSetup {
   bool landed = false;            // starts resting on the floor (p0.z is then ignored)
   std::string name;               // e.g. a crazyflies.yaml robot name
   model::CrazyflieParams params;  // per-agent vehicle parameters
+  HandFlown hand_flown;           // flown by hand, outside the governor (docs/theory.md §15)
 };
 
 struct SimConfig {
@@ -77,6 +79,10 @@ struct SimConfig {
   NoiseConfig noise;
   ChannelConfig channel;  // the scenario loader copies its timeout into governor.neighbour_timeout
   StallConfig stall;      // stall diagnostic (AgentRecord::stalled)
+  // Non-cooperative movers (docs/theory.md §15): people, and the reaction time T over which the
+  // governed agents grow every mover (people and hand-flown drones) by its speed bound × T, s.
+  std::vector<MoverSetup> movers;
+  double mover_horizon = 0.5;  // s; valid [0, 10]
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
   // Benchmarks and tests only: with spheres, deliver every message within the interaction radius
@@ -139,6 +145,12 @@ class Simulation {
   // target).
   bool arm(int agent);
   FlightMode mode(int agent) const { return modes_.mode(static_cast<std::size_t>(agent)); }
+  // A person walks from where it is straight to (x, y) at its speed bound, leaving its path (a
+  // GUI drag). False: no such mover or a non-finite goal.
+  bool set_mover_goal(int mover, double x, double y);
+  int num_movers() const { return static_cast<int>(cfg_.movers.size()); }
+  // Steps so far in which some mover went faster than its stated bound (summed over movers).
+  std::uint64_t mover_bound_exceeded() const { return mover_exceeded_total_; }
 
   // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
   void set_use_governor(bool on);
@@ -183,6 +195,13 @@ class Simulation {
   // The stall diagnostic of agent i at the end of the step (rec.gov holds its update).
   void update_stall(int i, AgentRecord& rec);
   void refresh_pairs(double t, bool record_violations);
+  // Movers (docs/theory.md §15): where the people are at the start and end of this step, and
+  // what the governors see of every mover; hand-flown drones' references; the step's checks.
+  void advance_movers();
+  void hand_flown_reference(int i, const Vec3& r);
+  void mover_violations(double t, double frac);
+  void mover_record();
+  void silence_hand_flown();
   ChannelInput channel_input() const;
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
@@ -217,6 +236,13 @@ class Simulation {
   NeighbourList pos_list_;     // over positions: the step-end pair search
   StepRecord record_;
   std::uint64_t violations_total_ = 0;
+  // Movers: people's positions at the start and end of the step (z = 0) and goals (NaN: on the
+  // path); each hand-flown drone's reference velocity; what the governors read this step.
+  std::vector<Vec3> mover_p0_, mover_p1_, mover_goal_;
+  std::vector<Vec3> hand_vel_;
+  std::vector<int> hand_idx_;  // the hand-flown agents
+  std::vector<governor::Mover> mover_obs_;
+  std::uint64_t mover_exceeded_total_ = 0;
 };
 
 }  // namespace derg::sim

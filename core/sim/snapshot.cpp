@@ -30,7 +30,7 @@ std::size_t SimSnapshot::bytes() const {
   return sizeof(*this) - sizeof(channel) + vec_bytes(states) + vec_bytes(targets) + vec_bytes(gov) +
          vec_bytes(floor_cleared) + modes_bytes + vec_bytes(stall_target) + vec_bytes(stall_best) +
          vec_bytes(stall_since) + vec_bytes(candidates) + vec_bytes(record.agents) + vec_bytes(record.violations) +
-         channel.bytes();
+         vec_bytes(record.movers) + vec_bytes(mover_p1) + vec_bytes(mover_goal) + vec_bytes(hand_vel) + channel.bytes();
 }
 
 void RadioChannel::save(ChannelSnapshot& o) const {
@@ -158,7 +158,14 @@ void Simulation::save(SimSnapshot& o) const {
   o.record.violations = record_.violations;
   o.record.min_separation = record_.min_separation;
   o.record.min_clearance = record_.min_clearance;
+  o.record.movers = record_.movers;
+  o.record.movers_exceeding = record_.movers_exceeding;
+  o.record.min_mover_clearance = record_.min_mover_clearance;
   o.violations_total = violations_total_;
+  o.mover_p1 = mover_p1_;
+  o.mover_goal = mover_goal_;
+  o.hand_vel = hand_vel_;
+  o.mover_exceeded_total = mover_exceeded_total_;
   channel_.save(o.channel);
 }
 
@@ -169,6 +176,11 @@ Error Simulation::restore(const SimSnapshot& s) {
       s.floor_cleared.size() != n || s.stall_target.size() != n || !s.model) {
     return Error{"snapshot of " + std::to_string(s.states.size()) + " agents does not fit a simulation of " +
                  std::to_string(n)};
+  }
+  if (s.mover_p1.size() != mover_p1_.size() || s.mover_goal.size() != mover_goal_.size() ||
+      s.hand_vel.size() != hand_vel_.size()) {
+    return Error{"snapshot of " + std::to_string(s.mover_p1.size()) + " movers does not fit a simulation of " +
+                 std::to_string(mover_p1_.size())};
   }
   if (s.channel.agents != static_cast<int>(n) || s.channel.sent.size() != slots * n) {
     return Error{"snapshot of another channel (delay or agent count) than this simulation's"};
@@ -190,6 +202,10 @@ Error Simulation::restore(const SimSnapshot& s) {
   candidates_ = s.candidates;
   record_ = s.record;
   violations_total_ = s.violations_total;
+  mover_p1_ = s.mover_p1;
+  mover_goal_ = s.mover_goal;
+  hand_vel_ = s.hand_vel;
+  mover_exceeded_total_ = s.mover_exceeded_total;
   pos_list_.radius = -1.0;  // cache: rebuilt at its next use
   return {};
 }

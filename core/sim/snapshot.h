@@ -60,6 +60,10 @@ struct SimSnapshot {
   std::vector<std::pair<int, int>> candidates;  // pairs checked between step ends
   StepRecord record;                            // the record of the last step (what is drawn)
   std::uint64_t violations_total = 0;
+  // Movers (docs/theory.md §15): people's positions at the end of the last step and goals,
+  // hand-flown drones' reference velocities, steps a mover exceeded its bound.
+  std::vector<Vec3> mover_p1, mover_goal, hand_vel;
+  std::uint64_t mover_exceeded_total = 0;
   ChannelSnapshot channel;
   std::size_t bytes() const;  // memory held, bytes
 };

@@ -42,6 +42,19 @@ struct Violation {
   double distance = 0.0;  // centre distance (pair) or clearance (room), m
 };
 
+// A non-cooperative mover at the end of a step (docs/theory.md §15): a person or a hand-flown
+// drone.
+struct MoverRecord {
+  Vec3 p = Vec3::Zero();    // person: foot point on the floor; drone: its centre, m
+  Vec3 vel = Vec3::Zero();  // velocity over the step, m/s
+  double radius = 0.0;      // body radius, m
+  double height = 0.0;      // person: top above the floor, m (drone: 0)
+  double reach = 0.0;       // growth the governors add (speed bound × mover_horizon), m
+  double max_speed = 0.0;   // stated speed bound, m/s
+  int agent = -1;           // a hand-flown drone's agent index (-1: a person)
+  bool exceeded = false;    // faster than its stated bound during this step
+};
+
 struct StepRecord {
   double t = 0.0;          // time at the end of the step, s
   std::uint64_t step = 0;  // index of the step
@@ -50,6 +63,9 @@ struct StepRecord {
   double min_separation = 1e9;        // smallest centre distance of any pair this step, m
   double min_clearance =
       1e9;  // smallest body clearance to room/obstacles this step (floor left out while it does not count, see wall_clearance), m
+  std::vector<MoverRecord> movers;  // people first (scenario order), then hand-flown drones (agent order)
+  int movers_exceeding = 0;         // movers faster than their stated bound during this step
+  double min_mover_clearance = 1e9;  // smallest body–body clearance of a governed agent to a mover at the step's end, m
 };
 
 }  // namespace derg::sim

@@ -1,6 +1,7 @@
 # Scenario loader, crazyflies.yaml import, inputs/replay, runner outputs, fuzzing, shipped scenarios.
 derg_add_test(test_scenario test_loader.cpp test_crazyflies.cpp test_run.cpp test_inputs_events.cpp test_session.cpp
               test_first_contact.cpp test_governor_settings.cpp test_measurement_error.cpp test_history.cpp
+              test_movers.cpp
               LIBS derg::scenario TIMEOUT 120)
 derg_add_test(test_scenario_fuzz test_fuzz.cpp LIBS derg::scenario TIMEOUT 300)
 # Falsifier and soak: each well under 30 s of wall time on one core.

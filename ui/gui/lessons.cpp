@@ -54,6 +54,23 @@ const std::vector<Lesson>& lessons() {
        "Press G to switch the governor on, Backspace to reset, and watch the same targets "
        "flown safely.",
        true},
+      {"7. A hand-flown drone among governed ones", "hand_flown.yaml",
+       "Drone 'pilot' is out of the governor: you fly it (drag its target, or the gamepad). Its "
+       "reference is limited to 0.8 x its stated bounds, 0.5 m/s and 1 m/s^2.\n\n"
+       "It sends no message. The governed drones only see where it is and its speed bound, so "
+       "they keep out of everything it can reach within the reaction time (the orange ball) "
+       "and step aside as it comes.\n\n"
+       "Guaranteed while the pilot keeps the bound and the drones have room to retreat; a "
+       "drone cornered against a wall cannot escape. Faster than the bound turns the ball red "
+       "and is counted in the Safety panel.",
+       false},
+      {"8. A person walking through the swarm", "person_walk.yaml",
+       "A person (a capsule 1.8 m tall, speed bound 0.5 m/s) walks through six hovering drones "
+       "and back.\n\n"
+       "Each drone keeps out of the person grown by 0.5 m/s x the reaction time (the orange "
+       "rings), is pushed aside and circulates round it, then returns to its target. Watch the "
+       "'obstacles' DSM bar and the clearance to the person in the Safety panel.",
+       false},
   };
   return kLessons;
 }

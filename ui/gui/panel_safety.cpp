@@ -28,6 +28,14 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
   const bool on = s.config().use_governor;
   ImGui::TextDisabled("bar: Delta / kappa (speed allowed to v); text: active constraint");
   const float w = ImGui::GetContentRegionAvail().x;
+  // Movers (docs/theory.md §15): clearance to them, and whether one broke its stated bound.
+  if (!rec.movers.empty()) {
+    ImGui::Text("movers: %zu   clearance to a mover: %.2f m", rec.movers.size(), rec.min_mover_clearance);
+    if (s.mover_bound_exceeded() > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "mover faster than its bound: %llu steps (no guarantee)",
+                         static_cast<unsigned long long>(s.mover_bound_exceeded()));
+    ImGui::Separator();
+  }
   // Selected drone's terms first.
   if (!on) {
     ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "governor off: direct mode, nothing keeps the drones safe");
