@@ -633,28 +633,36 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const Vec3& r,
 
 // Non-cooperative movers (docs/theory.md §15): a person or a hand-flown drone, known by its
 // measured body (a vertical capsule) and a speed bound, treated as an obstacle grown by its
-// reach (bound × reaction time). Field: repulsion and circulation with the cylinders' margins
-// ζ_o, δ_o, α_o (§2.3), so the reference gets out of the way; the δ_o layer joins the
-// projection (§2.5). DSM: the tangent half-space at the grown body's point nearest to v, as for a
-// cylinder (§3.2 [I]), into the obstacle term.
+// reach (bound × reaction time). A mover comes at the agent, so standing still at the edge of
+// its set is not safe: the field must carry v away at the mover's speed while Δ > 0.
+// - Margin: g = slack − μ_p − reach_u(V_P), the DSM's own distance margin, drives both the field
+//   and the DSM, so the field's δ_o layer lies where Δ = κ·g/ℓ is still positive (with the bare
+//   slack the DSM reached 0 before the push got strong and froze v, §15 "Retreat").
+// - Field: repulsion ramp(g; ζ_o, δ_o)·u and circulation as for a cylinder (§2.3), and the part
+//   of the attraction pointing into the mover removed with weight min(1, ramp), so the pull
+//   back to the target does not cancel the push; the δ_o layer joins the projection (§2.5).
+// - DSM: κ·g/ℓ into the obstacle term, the tangent half-space at the grown body's point nearest
+//   to v (§3.2 [I], as for a cylinder).
 void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, const Vec3& ed, double V_P, Field& f,
                  std::array<double, kDsmCount>& dsm) {
   const GovernorConfig& c = m.cfg;
+  const Vec3 a_in = f.nf[kNfAttraction];
   for (const Mover& mv : in.movers) {
     if (mv.agent == in.id) continue;
     const Vec3 q(mv.x, mv.y, std::clamp(v.z(), mv.z0, mv.z1));  // nearest axis point
     Vec3 u = v - q;
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX() * (in.id % 2 == 0 ? 1.0 : -1.0);
-    const double slack = dist - mv.radius - mv.reach - m.Ra;
-    const double ramp = nf_ramp(slack, c.zeta_o, c.delta_o);
+    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - reach_along(m, e, ed, V_P, u);
+    const double ramp = nf_ramp(g, c.zeta_o, c.delta_o);
     if (ramp > 0.0) {
-      f.nf[kNfObstacles] += ramp * u;
-      f.nf[kNfObstacleCirc] += c.alpha_o * std::min(1.0, ramp) * f.circ_scale * nf_agent_circulation_dir(u);
-      if (slack <= c.delta_o) f.add_normal(u);
+      const double w = std::min(1.0, ramp);
+      const double into = a_in.dot(u);
+      f.nf[kNfObstacles] += ramp * u - (into < 0.0 ? w * into : 0.0) * u;
+      f.nf[kNfObstacleCirc] += c.alpha_o * w * f.circ_scale * nf_agent_circulation_dir(u);
+      if (g <= c.delta_o) f.add_normal(u);
     }
-    dsm[kDsmObstacles] =
-        std::min(dsm[kDsmObstacles], c.kappa * (slack - m.err_p - reach_along(m, e, ed, V_P, u)) / c.dsm_length);
+    dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], c.kappa * g / c.dsm_length);
   }
 }
 

@@ -268,6 +268,7 @@ std::string summary_json(const RunSummary& s) {
   kv("stalled_max", std::to_string(s.stalled_max));
   kv("movers", std::to_string(s.movers));
   kv("mover_bound_exceeded", std::to_string(s.mover_bound_exceeded));
+  kv("mover_cornered", std::to_string(s.mover_cornered));
   kv("min_mover_clearance_m", sep_json(s.min_mover_clearance));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
@@ -332,6 +333,12 @@ std::string summary_text(const RunSummary& s) {
                   s.movers, s.min_mover_clearance, static_cast<unsigned long long>(s.mover_bound_exceeded),
                   s.mover_bound_exceeded > 0 ? " (WARNING: a mover broke its stated bound)" : "");
     out += buf;
+    if (s.mover_cornered > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: cornered by a mover for %llu agent-steps (no room to retreat, contact possible)\n",
+                    static_cast<unsigned long long>(s.mover_cornered));
+      out += buf;
+    }
   }
   return out;
 }

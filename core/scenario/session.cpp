@@ -107,6 +107,7 @@ void RunMetrics::observe(const sim::StepRecord& r, double t_start, double step_s
   acc_.min_clearance = std::min(acc_.min_clearance, r.min_clearance);
   acc_.movers = static_cast<int>(r.movers.size());
   acc_.mover_bound_exceeded += static_cast<std::uint64_t>(r.movers_exceeding);
+  acc_.mover_cornered += static_cast<std::uint64_t>(r.movers_cornered);
   acc_.min_mover_clearance = std::min(acc_.min_mover_clearance, r.min_mover_clearance);
   for (const sim::Violation& v : r.violations) {
     if (v.a >= 0 && v.a < n) ++acc_.per_agent[static_cast<std::size_t>(v.a)].violations;

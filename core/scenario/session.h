@@ -61,6 +61,7 @@ struct RunSummary {
   int stalled_max = 0;                               // most agents stalled at once
   int movers = 0;                                    // people and hand-flown drones (docs/theory.md §15)
   std::uint64_t mover_bound_exceeded = 0;            // mover-steps faster than the stated bound
+  std::uint64_t mover_cornered = 0;                  // agent-steps cornered by a mover (§15 case 2)
   double min_mover_clearance = 1e9;                  // governed body to mover body, m
   double settle_tolerance = 0.05;                    // m
   std::uint64_t commands_applied = 0;

@@ -524,7 +524,7 @@ static void add_movers(const sim::SimConfig& cfg, const sim::StepRecord& rec, Dr
                             name + (m.exceeded ? "  FASTER THAN ITS BOUND" : ""),
                             m.exceeded ? Color{1.0f, 0.35f, 0.3f, 1.0f} : Color{0.95f, 0.85f, 0.7f, 1.0f}, 1.5f});
     } else {
-      out.spheres.push_back({m.p, R, ring, true});
+      out.spheres.push_back({m.p, R, ring, false});  // translucent, as the agents' own sets
       out.cylinders.push_back({Vec3(m.p.x(), m.p.y(), floor_z + 0.002), R, 0.01, ring});
       out.labels.push_back({m.p + Vec3(0, 0, R + 0.06), m.exceeded ? "hand-flown: FASTER THAN ITS BOUND" : "hand-flown",
                             m.exceeded ? Color{1.0f, 0.35f, 0.3f, 1.0f} : Color{1.0f, 0.75f, 0.4f, 1.0f}, 1.5f});

@@ -177,6 +177,7 @@ void Simulation::reset() {
   for (std::size_t k = 0; k < nm; ++k) mover_p0_[k] = mover_p1_[k] = mover_path_position(cfg_.movers[k], 0.0);
   mover_obs_.clear();
   mover_exceeded_total_ = 0;
+  mover_cornered_total_ = 0;
   silence_hand_flown();
   redeliver_ = false;
   if (cfg_.use_governor) channel_.seed(channel_input(), 0);
@@ -325,6 +326,23 @@ void Simulation::mover_record() {
     }
   }
   record_.min_mover_clearance = best;
+  // Cornered (§15 case 2): the reachable set the governors were given this step covers a governed
+  // agent's reference (slack of v ≤ 0, so its mover term froze v): it had nowhere to retreat.
+  record_.movers_cornered = 0;
+  if (!cfg_.use_governor) return;
+  for (int i = 0; i < num_agents(); ++i) {
+    if (cfg_.agents[i].hand_flown.on || modes_.mode(static_cast<std::size_t>(i)) != FlightMode::Flying) continue;
+    const Vec3& v = gov_[i].v;
+    for (const governor::Mover& o : mover_obs_) {
+      if (o.agent == i) continue;
+      const Vec3 q(o.x, o.y, std::clamp(v.z(), o.z0, o.z1));
+      if ((v - q).norm() - o.radius - o.reach - cfg_.agent_radius <= 0.0) {
+        ++record_.movers_cornered;
+        break;
+      }
+    }
+  }
+  mover_cornered_total_ += static_cast<std::uint64_t>(record_.movers_cornered);
 }
 
 void Simulation::set_use_governor(bool on) {

@@ -151,6 +151,8 @@ class Simulation {
   int num_movers() const { return static_cast<int>(cfg_.movers.size()); }
   // Steps so far in which some mover went faster than its stated bound (summed over movers).
   std::uint64_t mover_bound_exceeded() const { return mover_exceeded_total_; }
+  // Agent-steps so far in which a governed agent was cornered by a mover (StepRecord::movers_cornered).
+  std::uint64_t mover_cornered() const { return mover_cornered_total_; }
 
   // Direct mode (off) or governed (on); switching on restarts each reference at its agent.
   void set_use_governor(bool on);
@@ -243,6 +245,7 @@ class Simulation {
   std::vector<int> hand_idx_;  // the hand-flown agents
   std::vector<governor::Mover> mover_obs_;
   std::uint64_t mover_exceeded_total_ = 0;
+  std::uint64_t mover_cornered_total_ = 0;
 };
 
 }  // namespace derg::sim

@@ -160,12 +160,14 @@ void Simulation::save(SimSnapshot& o) const {
   o.record.min_clearance = record_.min_clearance;
   o.record.movers = record_.movers;
   o.record.movers_exceeding = record_.movers_exceeding;
+  o.record.movers_cornered = record_.movers_cornered;
   o.record.min_mover_clearance = record_.min_mover_clearance;
   o.violations_total = violations_total_;
   o.mover_p1 = mover_p1_;
   o.mover_goal = mover_goal_;
   o.hand_vel = hand_vel_;
   o.mover_exceeded_total = mover_exceeded_total_;
+  o.mover_cornered_total = mover_cornered_total_;
   channel_.save(o.channel);
 }
 
@@ -206,6 +208,7 @@ Error Simulation::restore(const SimSnapshot& s) {
   mover_goal_ = s.mover_goal;
   hand_vel_ = s.hand_vel;
   mover_exceeded_total_ = s.mover_exceeded_total;
+  mover_cornered_total_ = s.mover_cornered_total;
   pos_list_.radius = -1.0;  // cache: rebuilt at its next use
   return {};
 }

@@ -64,6 +64,7 @@ struct SimSnapshot {
   // hand-flown drones' reference velocities, steps a mover exceeded its bound.
   std::vector<Vec3> mover_p1, mover_goal, hand_vel;
   std::uint64_t mover_exceeded_total = 0;
+  std::uint64_t mover_cornered_total = 0;  // agent-steps cornered by a mover
   ChannelSnapshot channel;
   std::size_t bytes() const;  // memory held, bytes
 };

@@ -65,6 +65,9 @@ struct StepRecord {
       1e9;  // smallest body clearance to room/obstacles this step (floor left out while it does not count, see wall_clearance), m
   std::vector<MoverRecord> movers;  // people first (scenario order), then hand-flown drones (agent order)
   int movers_exceeding = 0;         // movers faster than their stated bound during this step
+  // Governed agents whose reference a mover's reachable set has reached at the step's end: the
+  // agent could not retreat (cornered, docs/theory.md §15 case 2); contact is possible within T.
+  int movers_cornered = 0;
   double min_mover_clearance = 1e9;  // smallest body–body clearance of a governed agent to a mover at the step's end, m
 };
 

@@ -42,7 +42,7 @@ movers:
 )";
 
 struct Measured {
-  std::uint64_t violations = 0, exceeded = 0;
+  std::uint64_t violations = 0, exceeded = 0, cornered = 0;
   double min_mover_clearance = 1e9, min_separation = 1e9;
   double max_home_error = 0.0;  // largest ‖p − p0‖ of the governed agents at the end, m
 };
@@ -59,6 +59,7 @@ Measured fly(const Scenario& sc, const std::vector<TargetCommand>& inputs = {}) 
     m.min_separation = std::min(m.min_separation, r.min_separation);
   }
   m.exceeded = s.sim().mover_bound_exceeded();
+  m.cornered = s.sim().mover_cornered();
   for (int i = 0; i < s.sim().num_agents(); ++i)
     if (!sc.sim.agents[i].hand_flown.on)
       m.max_home_error = std::max(m.max_home_error, (s.sim().states()[i].p - s.sim().targets()[i]).norm());
@@ -70,6 +71,7 @@ TEST(Movers, PersonWalkingThroughTheSwarmAtItsBoundTouchesNoDrone) {
   const Measured m = fly(sc);
   EXPECT_EQ(m.violations, 0u);
   EXPECT_EQ(m.exceeded, 0u);
+  EXPECT_EQ(m.cornered, 0u);
   // Body to body (capsule to sphere) at every step end: strictly positive.
   EXPECT_GT(m.min_mover_clearance, 0.0);
   EXPECT_LT(m.min_mover_clearance, 0.5);  // the person did pass close: the test means something
@@ -113,19 +115,78 @@ targets:
 )";
 }
 
-// OPEN (docs/theory.md §15 "What is guaranteed"): in this scenario the governed drone in the
-// pilot's way is pushed towards its two neighbours and the pilot reaches it (measured: minimum
-// centre distance 0.005 m, 1495 violation events); kept disabled until the retreat is fixed.
-TEST(Movers, DISABLED_HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
+// The governed drone in the pilot's way has two neighbours just behind it; there is room to
+// retreat sideways (circulation) and the pilot keeps its bound: no contact, no cornering.
+TEST(Movers, HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
   const Scenario sc = load(hand_scenario("{max_speed: 0.5, max_accel: 1.0}"));
   ASSERT_TRUE(sc.sim.agents[0].hand_flown.on);
   const Measured m = fly(sc);
   EXPECT_EQ(m.violations, 0u);
   EXPECT_EQ(m.exceeded, 0u);
+  EXPECT_EQ(m.cornered, 0u);
   EXPECT_GE(m.min_separation, 2.0 * sc.sim.agent_radius);
   EXPECT_GT(m.min_mover_clearance, 0.0);
   EXPECT_LT(m.min_mover_clearance, 0.5);
   EXPECT_LT(m.max_home_error, 0.05);
+}
+
+// OPEN (docs/theory.md §15 "Open"): the same flight with the sphere protocol (as in the
+// hand_flown lesson) touches: the drone in the pilot's way retreats straight at its neighbours
+// and the adaptive spheres' pair term (dsm_agents 0.74-0.87 m/s) holds Δ below what the
+// retreat needs until the mover term freezes v (measured: 800 violation events, 1088 cornered
+// agent-steps, min mover clearance -0.080 m; tubes: 0, 0, +0.311 m).
+TEST(Movers, DISABLED_SphereProtocolPairTermSlowsTheRetreatFromAHandFlownDrone) {
+  std::string text = hand_scenario("{max_speed: 0.5, max_accel: 1.0}");
+  text.replace(text.find("agents:"), 7, "governor: {protocol: spheres}\nagents:");
+  const Scenario sc = load(text);
+  const Measured m = fly(sc);
+  EXPECT_EQ(m.violations, 0u);
+  EXPECT_EQ(m.cornered, 0u);
+  EXPECT_GT(m.min_mover_clearance, 0.0);
+}
+
+TEST(Movers, HandFlownDroneFromTheOpenSideIsAvoidedWithoutContact) {
+  // The pilot comes at the three governed drones from +y, across the line a-b-c, where each has
+  // free space to its side, at its bound and back.
+  std::string text = hand_scenario("{max_speed: 0.5, max_accel: 1.0}");
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"[-1.5, 0.0, 1.0]", "[0.1, 1.5, 1.0]"},
+                                 {"[1.5, 0.0, 1.0]", "[0.1, -1.5, 1.0]"},
+                                 {"[-1.5, 0.3, 1.1]", "[0.3, 1.5, 1.1]"},
+                                 {"[-1.5, 0.0, 1.0]", "[0.1, 1.5, 1.0]"}})
+    text.replace(text.find(from), from.size(), to);
+  const Scenario sc = load(text);
+  ASSERT_NEAR(sc.sim.agents[0].p0.y(), 1.5, 1e-12);
+  const Measured m = fly(sc);
+  EXPECT_EQ(m.violations, 0u);
+  EXPECT_EQ(m.cornered, 0u);
+  EXPECT_GE(m.min_separation, 2.0 * sc.sim.agent_radius);
+  EXPECT_GT(m.min_mover_clearance, 0.0);
+  EXPECT_LT(m.min_mover_clearance, 0.5);
+  EXPECT_LT(m.max_home_error, 0.05);
+}
+
+TEST(Movers, DroneCorneredByAPersonIsReported) {
+  // A drone hovering in a corner of the room, a person walking into that corner: the walls leave
+  // no retreat (docs/theory.md §15 case 2). The run must say so: cornered agent-steps, and the
+  // contact itself as violations with a negative clearance.
+  const std::string text = R"(version: 1
+name: corner
+duration: 10
+agents:
+  - {name: a, position: [-1.75, -1.75, 1.0]}
+movers:
+  - {name: walker, radius: 0.25, height: 1.8, max_speed: 0.5, path: [{t: 1, at: [0, 0]}, {t: 5.5, at: [-1.6, -1.6]}]}
+)";
+  const Scenario sc = load(text);
+  const Measured m = fly(sc);
+  EXPECT_GT(m.cornered, 0u);
+  EXPECT_GT(m.violations, 0u);
+  EXPECT_LT(m.min_mover_clearance, 0.0);
+  RunSummary sum;
+  ASSERT_TRUE(run_scenario(sc, RunOptions{}, sum).ok());
+  EXPECT_EQ(sum.mover_cornered, m.cornered);
+  EXPECT_NE(summary_text(sum).find("cornered by a mover"), std::string::npos);
+  EXPECT_NE(summary_json(sum).find("\"mover_cornered\": " + std::to_string(m.cornered)), std::string::npos);
 }
 
 TEST(Movers, HandFlownDroneBeyondItsBoundIsReported) {

@@ -34,6 +34,9 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
     if (s.mover_bound_exceeded() > 0)
       ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "mover faster than its bound: %llu steps (no guarantee)",
                          static_cast<unsigned long long>(s.mover_bound_exceeded()));
+    if (s.mover_cornered() > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.35f, 0.3f, 1.0f), "cornered by a mover: %llu agent-steps (no room to retreat)",
+                         static_cast<unsigned long long>(s.mover_cornered()));
     ImGui::Separator();
   }
   // Selected drone's terms first.
