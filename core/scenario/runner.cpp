@@ -277,6 +277,10 @@ std::string summary_json(const RunSummary& s) {
   kv("torque_reserve_exceeded_s", json_num(static_cast<double>(s.torque_reserve_steps) * s.control_period));
   kv("thrust_axis_exceeded_steps", std::to_string(s.thrust_axis_steps));
   kv("thrust_axis_exceeded_s", json_num(static_cast<double>(s.thrust_axis_steps) * s.control_period));
+  kv("movers", std::to_string(s.movers));
+  kv("mover_bound_exceeded", std::to_string(s.mover_bound_exceeded));
+  kv("mover_cornered", std::to_string(s.mover_cornered));
+  kv("min_mover_clearance_m", sep_json(s.min_mover_clearance));
   kv("settle_tolerance_m", json_num(s.settle_tolerance));
   kv("commands_applied", std::to_string(s.commands_applied));
   kv("log_rows", std::to_string(s.log_rows));
@@ -339,7 +343,21 @@ std::string summary_text(const RunSummary& s) {
                 static_cast<double>(s.torque_reserve_steps) * s.control_period,
                 static_cast<double>(s.thrust_axis_steps) * s.control_period, s.gov_time_mean * 1e6,
                 s.gov_time_max * 1e6, s.step_time_mean * 1e3);
-  return buf;
+  std::string out = buf;
+  if (s.movers > 0) {
+    // Movers (docs/theory.md §15): a bound exceeded voids the guarantee and is said so.
+    std::snprintf(buf, sizeof buf, "  movers: %d   min clearance to a mover: %.3f m   bound exceeded: %llu steps%s\n",
+                  s.movers, s.min_mover_clearance, static_cast<unsigned long long>(s.mover_bound_exceeded),
+                  s.mover_bound_exceeded > 0 ? " (WARNING: a mover broke its stated bound)" : "");
+    out += buf;
+    if (s.mover_cornered > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "  WARNING: cornered by a mover for %llu agent-steps (no room to retreat, contact possible)\n",
+                    static_cast<unsigned long long>(s.mover_cornered));
+      out += buf;
+    }
+  }
+  return out;
 }
 
 }  // namespace derg::scenario

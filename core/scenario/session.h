@@ -65,6 +65,10 @@ struct RunSummary {
   std::uint64_t torque_reserve_steps = 0;            // agent-steps with torque_reserve_exceeded (robustness §5)
   std::uint64_t thrust_axis_steps = 0;               // agent-steps with thrust_axis_exceeded (robustness §5)
   double control_period = 0.002;                     // s, to turn the step counts into agent-seconds
+  int movers = 0;                                    // people and hand-flown drones (docs/theory.md §15)
+  std::uint64_t mover_bound_exceeded = 0;            // mover-steps faster than the stated bound
+  std::uint64_t mover_cornered = 0;                  // agent-steps cornered by a mover (§15 case 2)
+  double min_mover_clearance = 1e9;                  // governed body to mover body, m
   double settle_tolerance = 0.05;                    // m
   std::uint64_t commands_applied = 0;
   std::uint64_t log_rows = 0;

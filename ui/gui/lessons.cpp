@@ -92,8 +92,8 @@ const std::vector<Lesson>& lessons() {
        "contact). The violation counter climbs, the spheres turn red.\n\n"
        "MARGIN ON: error_position = 0.06 m, error_velocity = 0.1 m/s (also the governor panel's "
        "sliders). Walls, own spheres and pair radii are tightened by the margin mu_p (about "
-       "0.19 m here), the thrust budget by mu_a. The wall drone's reference stops 13 cm farther "
-       "back and its body keeps 8.9 cm clear; the pair stays 0.48 m apart; no violation. The "
+       "0.19 m here), the thrust budget by mu_a. The wall drone's reference stops 17 cm farther "
+       "back and its body keeps 12.1 cm clear; the pair stays 0.48 m apart; no violation. The "
        "cost: everyone stands farther off, and the traveller takes 9.3 s instead of 5.4 s to "
        "come within 0.2 m of its target.",
        false,
@@ -108,6 +108,23 @@ const std::vector<Lesson>& lessons() {
            g.error_position = 0.06;
            g.error_velocity = 0.1;
          }}}},
+      {"9. A hand-flown drone among governed ones", "hand_flown.yaml",
+       "Drone 'pilot' is out of the governor: you fly it (drag its target, or the gamepad). Its "
+       "reference is limited to 0.8 x its stated bounds, 0.5 m/s and 1 m/s^2.\n\n"
+       "It sends no message. The governed drones only see where it is and its speed bound, so "
+       "they keep out of everything it can reach within the reaction time (the orange ball) "
+       "and step aside as it comes.\n\n"
+       "Guaranteed while the pilot keeps the bound and the drones have room to retreat; a "
+       "drone cornered against a wall cannot escape. Faster than the bound turns the ball red "
+       "and is counted in the Safety panel.",
+       false},
+      {"10. A person walking through the swarm", "person_walk.yaml",
+       "A person (a capsule 1.8 m tall, speed bound 0.5 m/s) walks through six hovering drones "
+       "and back.\n\n"
+       "Each drone keeps out of the person grown by 0.5 m/s x the reaction time (the orange "
+       "rings), is pushed aside and circulates round it, then returns to its target. Watch the "
+       "'obstacles' DSM bar and the clearance to the person in the Safety panel.",
+       false},
   };
   return kLessons;
 }
