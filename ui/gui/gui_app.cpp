@@ -520,37 +520,6 @@ void GuiApp::set_camera_preset(int which, int w, int h) {
   }
 }
 
-void GuiApp::camera_control(const InputEvents& ev, bool wheel_used, int w, int h) {
-  const bool free = !ImGui::GetIO().WantCaptureMouse;
-  const double dx = last_mx_ >= 0 ? ev.mouse_x - last_mx_ : 0.0;
-  const double dy = last_my_ >= 0 ? ev.mouse_y - last_my_ : 0.0;
-  const bool right = ev.mouse_down[teleop::kMouseRight];
-  const bool middle = ev.mouse_down[teleop::kMouseMiddle];
-  // A camera drag starts only outside the panels but continues over them.
-  if (!right) orbiting_ = false;
-  if (!middle && !right) panning_ = false;
-  if (free && right && !orbiting_ && !panning_) (ev.shift ? panning_ : orbiting_) = true;
-  if (free && middle && !panning_) panning_ = true;
-  if (orbiting_) {
-    camera_.yaw -= 0.006 * dx;
-    camera_.pitch = std::clamp(camera_.pitch + 0.006 * dy, -1.55, 1.55);
-  } else if (panning_) {
-    // Pan in the view plane, scaled so the point under the cursor follows it.
-    const Vec3 fwd = (camera_.target - camera_.eye()).normalized();
-    Vec3 rgt = fwd.cross(Vec3::UnitZ());
-    if (rgt.norm() < 1e-6) rgt = Vec3(std::sin(camera_.yaw), -std::cos(camera_.yaw), 0.0);
-    rgt.normalize();
-    const Vec3 up = rgt.cross(fwd).normalized();
-    const double k = 2.0 * camera_.distance * std::tan(0.5 * camera_.fov_y) / std::max(1, h);
-    camera_.target += k * (-dx * rgt + dy * up);
-  }
-  if (free && !wheel_used && ev.wheel != 0.0)
-    camera_.distance = std::clamp(camera_.distance * std::pow(0.88, ev.wheel), 0.3, 150.0);
-  (void)w;
-  last_mx_ = ev.mouse_x;
-  last_my_ = ev.mouse_y;
-}
-
 // [SECTION] teleop
 
 void GuiApp::set_target(int agent, const Vec3& r) {
@@ -990,7 +959,8 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   if (!ImGui::GetIO().WantCaptureKeyboard) global_keys(ev);
   fs_.wheel_used = false;
   teleop_frame(ev, fb_w, fb_h);
-  camera_control(ev, fs_.wheel_used, fb_w, fb_h);
+  // A camera drag starts only outside the panels but continues over them.
+  camera_drag_.update(camera_, ev, !ImGui::GetIO().WantCaptureMouse, fs_.wheel_used, fb_h);
 
   // Simulation.
   const auto t1 = clock::now();

@@ -28,6 +28,7 @@
 #include "teleop/gamepad_mapping.h"
 #include "teleop/input_events.h"
 #include "teleop/mouse_teleop.h"
+#include "ui/gui/camera_drag.h"
 #include "ui/gui/dsm_compare.h"
 #include "ui/gui/gui_settings.h"
 #include "ui/gui/ui_state.h"
@@ -189,7 +190,6 @@ class GuiApp {
   void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
   void apply_script(teleop::InputEvents& ev, int w, int h);
   void global_keys(const teleop::InputEvents& ev);
-  void camera_control(const teleop::InputEvents& ev, bool wheel_used, int w, int h);
   // teleop
   void teleop_frame(const teleop::InputEvents& ev, int w, int h);
   // timeline (gui_timeline.cpp)
@@ -226,9 +226,8 @@ class GuiApp {
   scene::Camera camera_;
   bool camera_framed_ = false;
   scene::DrawList list_;
-  scene::SceneBuilder builder_;         // scene options and trails
-  double last_mx_ = -1, last_my_ = -1;  // cursor last frame, px
-  bool orbiting_ = false, panning_ = false;
+  scene::SceneBuilder builder_;  // scene options and trails
+  CameraDrag camera_drag_;       // right/middle drag and wheel (camera_drag.h)
 
   teleop::MouseTeleop mouse_;
   teleop::OperatorInput operator_;

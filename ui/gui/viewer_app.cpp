@@ -163,36 +163,7 @@ void ViewerApp::teleop_frame(const teleop::InputEvents& ev, int w, int h) {
       notice_time_ = 4.0;
     }
   }
-  camera_control(ev, out.wheel_used, h);
-}
-
-void ViewerApp::camera_control(const teleop::InputEvents& ev, bool wheel_used, int h) {
-  // As the GUI's (gui_app.cpp): right drag orbits, Shift-right or middle drag pans, wheel zooms.
-  const bool free = !ImGui::GetIO().WantCaptureMouse;
-  const double dx = last_mx_ >= 0 ? ev.mouse_x - last_mx_ : 0.0;
-  const double dy = last_my_ >= 0 ? ev.mouse_y - last_my_ : 0.0;
-  const bool right = ev.mouse_down[teleop::kMouseRight];
-  const bool middle = ev.mouse_down[teleop::kMouseMiddle];
-  if (!right) orbiting_ = false;
-  if (!middle && !right) panning_ = false;
-  if (free && right && !orbiting_ && !panning_) (ev.shift ? panning_ : orbiting_) = true;
-  if (free && middle && !panning_) panning_ = true;
-  if (orbiting_) {
-    camera_.yaw -= 0.006 * dx;
-    camera_.pitch = std::clamp(camera_.pitch + 0.006 * dy, -1.55, 1.55);
-  } else if (panning_) {
-    const Vec3 fwd = (camera_.target - camera_.eye()).normalized();
-    Vec3 rgt = fwd.cross(Vec3::UnitZ());
-    if (rgt.norm() < 1e-6) rgt = Vec3(std::sin(camera_.yaw), -std::cos(camera_.yaw), 0.0);
-    rgt.normalize();
-    const Vec3 up = rgt.cross(fwd).normalized();
-    const double k = 2.0 * camera_.distance * std::tan(0.5 * camera_.fov_y) / std::max(1, h);
-    camera_.target += k * (-dx * rgt + dy * up);
-  }
-  if (free && !wheel_used && ev.wheel != 0.0)
-    camera_.distance = std::clamp(camera_.distance * std::pow(0.88, ev.wheel), 0.3, 150.0);
-  last_mx_ = ev.mouse_x;
-  last_my_ = ev.mouse_y;
+  camera_drag_.update(camera_, ev, !ImGui::GetIO().WantCaptureMouse, out.wheel_used, h);
 }
 
 void ViewerApp::draw_panels(int w, int h) {

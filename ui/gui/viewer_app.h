@@ -66,7 +66,6 @@ class ViewerApp {
  private:
   void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
   void teleop_frame(const teleop::InputEvents& ev, int w, int h);
-  void camera_control(const teleop::InputEvents& ev, bool wheel_used, int h);
   void draw_panels(int w, int h);
 
   ViewerAppOptions opt_;
@@ -85,8 +84,7 @@ class ViewerApp {
   // Targets this viewer sent, shown until the agent reports them (DDS takes a few ms).
   std::vector<Vec3> sent_;
   std::vector<char> pending_;
-  double last_mx_ = -1, last_my_ = -1;
-  bool orbiting_ = false, panning_ = false;
+  CameraDrag camera_drag_;  // right/middle drag and wheel (camera_drag.h)
   std::string notice_;
   double notice_time_ = 0.0;
   int fb_w_ = 0, fb_h_ = 0;
