@@ -52,10 +52,7 @@ std::string check_script(const scenario::Scenario& sc, bool use_script) {
       std::snprintf(buf, sizeof buf,
                     "the script's command at t = %g s is a %s command, which is not carried to the agents "
                     "(targets, land and emergency stop are; docs/dds.md \"Limits\")",
-                    c.t,
-                    c.kind == scenario::CommandKind::Governor ? "governor"
-                    : c.kind == scenario::CommandKind::Arm    ? "arm"
-                                                              : "script");
+                    c.t, scenario::command_kind_word(c.kind));
       return buf;
     }
   return {};

@@ -44,7 +44,9 @@ std::string format_setting(int k, double value) {
   return governor::setting_value_text(setting(k), value);
 }
 
-const char* kind_word(CommandKind k) {
+}  // namespace
+
+const char* command_kind_word(CommandKind k) {
   switch (k) {
     case CommandKind::Governor:
       return "governor";
@@ -58,13 +60,13 @@ const char* kind_word(CommandKind k) {
       return "script";
     case CommandKind::Mover:
       return "mover";
+    case CommandKind::Hand:
+      return "hand";
     case CommandKind::Target:
       break;
   }
   return "";
 }
-
-}  // namespace
 
 double governor_setting_value(const sim::SimConfig& cfg, int setting) {
   return setting_of(cfg.governor, cfg.use_governor, setting);
@@ -85,6 +87,12 @@ TargetCommand agent_command(double t, CommandKind kind, int agent) {
   c.t = t;
   c.kind = kind;
   c.agent = agent;
+  return c;
+}
+
+TargetCommand hand_command(double t, int agent, bool on) {
+  TargetCommand c = agent_command(t, CommandKind::Hand, agent);
+  c.value = on ? 1.0 : 0.0;
   return c;
 }
 
@@ -119,7 +127,7 @@ Error apply_command(sim::Simulation& sim, const TargetCommand& c) {
     case CommandKind::EmergencyStop:
     case CommandKind::Arm:
       if (!agent_ok) {
-        return Error{std::string(kind_word(c.kind)) + ": no agent " + std::to_string(c.agent)};
+        return Error{std::string(command_kind_word(c.kind)) + ": no agent " + std::to_string(c.agent)};
       }
       if (c.kind == CommandKind::Land) sim.land(c.agent);
       else if (c.kind == CommandKind::EmergencyStop) sim.emergency_stop(c.agent);
@@ -130,6 +138,9 @@ Error apply_command(sim::Simulation& sim, const TargetCommand& c) {
         return Error{"mover " + std::to_string(c.agent) + " refused (no such mover or a goal not finite)"};
       }
       return {};
+    case CommandKind::Hand:
+      if (c.value != 0.0 && c.value != 1.0) return Error{"hand must be on or off"};
+      return sim.set_hand_flown(c.agent, c.value != 0.0);
     case CommandKind::Script:
       // Gates the script queue of the Session that runs it (session.h); the simulation is untouched.
       if (c.value != 0.0 && c.value != 1.0) {
@@ -178,6 +189,12 @@ std::string format_command(const TargetCommand& c) {
     s += c.value != 0.0 ? "script,on" : "script,off";
     return s;
   }
+  if (c.kind == CommandKind::Hand) {
+    s += "hand,";
+    s += std::to_string(c.agent);
+    s += c.value != 0.0 ? ",on" : ",off";
+    return s;
+  }
   if (c.kind == CommandKind::Mover) {
     s += "mover,";
     s += std::to_string(c.agent);
@@ -188,7 +205,7 @@ std::string format_command(const TargetCommand& c) {
     return s;
   }
   if (c.kind != CommandKind::Target) {
-    s += kind_word(c.kind);
+    s += command_kind_word(c.kind);
     s += ',';
     s += std::to_string(c.agent);
     return s;
@@ -377,6 +394,21 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
             return fail(line_no, col[3 + k], k == 0 ? "x_m" : "y_m", "expected a finite number");
           c.r[k] = x;
         }
+      } else if (w == "hand") {
+        // An agent taken out of the governor (on) or given back (off), docs/theory.md §15.
+        if (f.size() != 4 || (f[3] != "on" && f[3] != "off"))
+          return fail(line_no, col[1], "hand", "expected t_s,hand,AGENT,on or t_s,hand,AGENT,off");
+        c.kind = CommandKind::Hand;
+        c.value = f[3] == "on" ? 1.0 : 0.0;
+        long long a = 0;
+        auto r = std::from_chars(f[2].data(), f[2].data() + f[2].size(), a);
+        if (r.ec != std::errc() || r.ptr != f[2].data() + f[2].size() || a < 0 || a > 100000000)
+          return fail(line_no, col[2], "agent", "expected a non-negative agent index");
+        if (num_agents > 0 && a >= num_agents)
+          return fail(line_no, col[2], "agent",
+                      "agent " + std::to_string(a) + " does not exist; the scenario has " + std::to_string(num_agents) +
+                          " agents (indices 0.." + std::to_string(num_agents - 1) + ")");
+        c.agent = static_cast<int>(a);
       } else if (w == "land" || w == "emergency_stop" || w == "arm") {
         if (f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
         c.kind = w == "land" ? CommandKind::Land : w == "arm" ? CommandKind::Arm : CommandKind::EmergencyStop;
@@ -392,7 +424,8 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
       } else {
         return fail(
             line_no, col[1], "agent",
-            "expected an agent index or one of governor, land, emergency_stop, arm, script, mover; got '" + w + "'");
+            "expected an agent index or one of governor, land, emergency_stop, arm, script, mover, hand; got '" + w +
+                "'");
       }
       out.push_back(c);
       continue;

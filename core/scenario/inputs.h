@@ -11,6 +11,8 @@
 //   3.2,emergency_stop,1         motors of agent 1 off
 //   4,arm,1                      motors of agent 1 on again (a take-off target follows)
 //   5,script,off                 the scenario's target script is not applied from here on (on: again)
+//   6,mover,0,1.5,-0.2           person 0 walks to (1.5, -0.2) m
+//   7,hand,2,on                  agent 2 flown by hand from here on (off: governed again)
 // t_s: time the command was given, s (≥ 0, non-decreasing); agent: 0-based index; x_m, y_m,
 // z_m: target in world, m. Numbers are written in the shortest form that reads back to the same
 // double, so a replay reproduces the run bit for bit. A command applies before the first
@@ -81,6 +83,10 @@ TargetCommand governor_command(double t, int setting, double value);
 TargetCommand agent_command(double t, CommandKind kind, int agent);
 // A Script command: the scenario's target script on or off from time t.
 TargetCommand script_command(double t, bool on);
+// A hand-flight switch: agent `agent` flown by hand (on) or governed again (off).
+TargetCommand hand_command(double t, int agent, bool on);
+// The input file's word for a kind ("governor", "land", ... "hand"; "" for Target).
+const char* command_kind_word(CommandKind k);
 // The Governor commands that turn `from` into `to`, one per differing setting, in table order.
 std::vector<TargetCommand> governor_changes(double t, const sim::SimConfig& from, bool from_on,
                                             const governor::GovernorConfig& to, bool to_on);

@@ -415,11 +415,14 @@ struct Loader {
       if (auto v = a.get("vehicle")) read_vehicle(*v, s.params);
       if (auto h = a.get("hand_flown")) {
         // Flown by hand outside the governor (docs/theory.md §15).
-        h->expect_map({"max_speed", "max_accel", "enforce"});
+        // `active: false` gives the bounds of a drone that starts governed and is taken by hand
+        // later (a `hand` input line or the GUI).
+        h->expect_map({"max_speed", "max_accel", "enforce", "active"});
         s.hand_flown.on = true;
         s.hand_flown.max_speed = h->need("max_speed").as_double(open_closed(0.0, 10.0));
         h->opt("max_accel", s.hand_flown.max_accel, open_closed(0.0, 50.0));
         h->opt("enforce", s.hand_flown.enforce);
+        h->opt("active", s.hand_flown.on);
       }
       add_agent(std::move(s), origin_of(a.need("position")), a);
     }

@@ -22,6 +22,7 @@ enum class CommandKind : std::uint8_t {
   Arm,            // agent's motors on again (sim::Simulation::arm), before a take-off target
   Script,         // the scenario's target script is applied (value 1) or not (value 0) from t on
   Mover,          // person `agent` (a movers: index) walks to (r.x, r.y) (sim::Simulation::set_mover_goal)
+  Hand,           // agent flown by hand (value 1) or governed again (value 0) (sim::Simulation::set_hand_flown)
 };
 
 // One operator (or scripted) command: from time t on, agent `agent` aims at r (or the other

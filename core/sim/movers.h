@@ -33,6 +33,8 @@ struct MoverSetup {
 // A drone taken out of the governor and flown by hand: its reference follows the operator's
 // target through a speed and acceleration limit (below the stated bounds when `enforce`), it
 // sends no message, and its neighbours treat it as a mover with speed bound max_speed.
+// `on` is whether it starts flown by hand; the bounds also apply when it is taken by hand at run
+// time (Simulation::set_hand_flown), with these defaults when the scenario gives none.
 struct HandFlown {
   bool on = false;
   double max_speed = 0.5;  // stated speed bound, m/s; valid (0, 10]

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 namespace derg::sim {
 
@@ -168,9 +169,9 @@ void Simulation::reset() {
   }
   // Movers (docs/theory.md §15): people at the start of their paths, hand-flown drones silent.
   hand_vel_.assign(n, Vec3::Zero());
-  hand_idx_.clear();
-  for (std::size_t i = 0; i < n; ++i)
-    if (cfg_.agents[i].hand_flown.on) hand_idx_.push_back(static_cast<int>(i));
+  hand_on_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) hand_on_[i] = cfg_.agents[i].hand_flown.on ? 1 : 0;
+  rebuild_hand_index();
   const std::size_t nm = cfg_.movers.size();
   mover_p0_.resize(nm);
   mover_p1_.resize(nm);
@@ -184,6 +185,56 @@ void Simulation::reset() {
   if (cfg_.use_governor) channel_.seed(channel_input(), 0);
   refresh_pairs(0.0, false);
   if (nm > 0 || !hand_idx_.empty()) mover_record();
+}
+
+void Simulation::rebuild_hand_index() {
+  hand_idx_.clear();
+  for (std::size_t i = 0; i < hand_on_.size(); ++i)
+    if (hand_on_[i]) hand_idx_.push_back(static_cast<int>(i));
+}
+
+Error Simulation::set_hand_flown(int agent, bool on) {
+  if (agent < 0 || agent >= num_agents()) return Error{"hand: no agent " + std::to_string(agent)};
+  const auto i = static_cast<std::size_t>(agent);
+  if ((hand_on_[i] != 0) == on) return {};
+  const std::string who = "hand: agent " + std::to_string(agent) + " (" + cfg_.agents[i].name + ")";
+  if (modes_.mode(i) != FlightMode::Flying) return Error{who + " is not flying; take it off first"};
+  const HandFlown& h = cfg_.agents[i].hand_flown;
+  if (on && states_[i].v.norm() > h.max_speed) {
+    std::ostringstream os;
+    os << who << " flies at " << states_[i].v.norm() << " m/s, faster than its hand_flown.max_speed " << h.max_speed
+       << " m/s: its neighbours could not bound where it goes (wait until it is slower)";
+    return Error{os.str()};
+  }
+  hand_on_[i] = on ? 1 : 0;
+  rebuild_hand_index();
+  hand_vel_[i].setZero();
+  // Taken by hand it holds where its reference is until the pilot moves its target.
+  if (on) targets_[i] = gov_[i].v;
+  if (!on) {
+    // Back under the governor (§15 "At run time"): it restarts at its position, as after arm().
+    governor::reset(*gov_model_, gov_[i], states_[i].p);
+    governor::Message& m = gov_[i].last_msg;
+    m.sender = agent;
+    m.stamp = time();
+    m.v = m.p = m.p0 = m.p1 = gov_[i].v;
+  }
+  silence_hand_flown();
+  if (cfg_.use_governor) {
+    // The change is announced: every inbox is filled again from the current messages (a
+    // hand-flown drone sends none, so its neighbours keep out of it as a mover only).
+    channel_.clear_inboxes();
+    channel_.seed(channel_input(), step_count_);
+    redeliver_ = false;
+  }
+  if (cfg_.movers.empty() && hand_idx_.empty()) {
+    // No mover left: the last step's mover records describe nothing any more.
+    record_.movers.clear();
+    record_.movers_exceeding = 0;
+    record_.movers_cornered = 0;
+    record_.min_mover_clearance = StepRecord{}.min_mover_clearance;
+  }
+  return {};
 }
 
 void Simulation::silence_hand_flown() {
@@ -317,7 +368,7 @@ void Simulation::mover_record() {
   mover_exceeded_total_ += static_cast<std::uint64_t>(record_.movers_exceeding);
   double best = 1e9;
   for (int i = 0; i < num_agents(); ++i) {
-    if (cfg_.agents[i].hand_flown.on) continue;
+    if (hand_on_[i]) continue;
     const Vec3& p = states_[i].p;
     for (const MoverRecord& mr : record_.movers) {
       if (mr.agent == i) continue;
@@ -332,7 +383,7 @@ void Simulation::mover_record() {
   record_.movers_cornered = 0;
   if (!cfg_.use_governor) return;
   for (int i = 0; i < num_agents(); ++i) {
-    if (cfg_.agents[i].hand_flown.on || modes_.mode(static_cast<std::size_t>(i)) != FlightMode::Flying) continue;
+    if (hand_on_[i] || modes_.mode(static_cast<std::size_t>(i)) != FlightMode::Flying) continue;
     const Vec3& v = gov_[i].v;
     for (const governor::Mover& o : mover_obs_) {
       if (o.agent == i) continue;
@@ -443,6 +494,7 @@ void Simulation::step() {
   redeliver_ = false;
   const bool movers = !cfg_.movers.empty() || !hand_idx_.empty();
   if (movers) advance_movers();
+  else mover_obs_.clear();  // the last hand-flown drone may just have been given back
   phase_governor();
   if (!hand_idx_.empty()) silence_hand_flown();
   if (cfg_.use_governor) exchange();
@@ -474,7 +526,7 @@ void Simulation::phase_governor() {
       continue;
     }
     const Vec3 r_i = mode == FlightMode::Landing ? modes_.land_point(i) : targets_[i];
-    if (on && cfg_.agents[i].hand_flown.on && mode == FlightMode::Flying) {
+    if (on && hand_on_[i] && mode == FlightMode::Flying) {
       // Flown by hand (§15): outside the governor, the target through the bounds' limiter.
       hand_flown_reference(i, r_i);
       rec.gov = governor::Diagnostics{};
@@ -483,7 +535,7 @@ void Simulation::phase_governor() {
       rec.gov_seconds = 0.0;
       continue;
     }
-    if (!on || cfg_.agents[i].hand_flown.on) {
+    if (!on || hand_on_[i]) {
       // Direct mode: the applied reference is the target.
       gov_[i].v = r_i;
       if (mode == FlightMode::Landing) gov_[i].v.z() = measured_[i].p.z();  // straight down
@@ -595,8 +647,8 @@ void Simulation::phase_physics() {
 void Simulation::update_stall(int i, AgentRecord& rec) {
   const StallConfig& c = cfg_.stall;
   const double t = record_.t;
-  const bool governed = cfg_.use_governor && modes_.mode(static_cast<std::size_t>(i)) == FlightMode::Flying &&
-                        !cfg_.agents[i].hand_flown.on;
+  const bool governed =
+      cfg_.use_governor && modes_.mode(static_cast<std::size_t>(i)) == FlightMode::Flying && !hand_on_[i];
   const Vec3& r = rec.gov.r_clamped;
   const double d = (gov_[i].v - r).norm();
   // Progress (or a new target, or none to reach) restarts the clock.

@@ -149,6 +149,16 @@ class Simulation {
   // GUI drag). False: no such mover or a non-finite goal.
   bool set_mover_goal(int mover, double x, double y);
   int num_movers() const { return static_cast<int>(cfg_.movers.size()); }
+  // Takes agent `agent` out of the governor (on: flown by hand, docs/theory.md §15 "At run time")
+  // or gives it back (off). On: its reference goes on from where it is, shaped to its
+  // hand_flown bounds (the scenario's, or the defaults of HandFlown), it stops sending messages
+  // and its neighbours see it as a mover from this step on. Off: its governor restarts at its
+  // position (as after arm()). Either way the change is announced: every inbox is filled again
+  // from the current messages, as at the start of a run. An error (nothing changes) for no such
+  // agent, an agent that is not flying, or (on) one flying faster than its max_speed, which its
+  // neighbours could not then bound.
+  Error set_hand_flown(int agent, bool on);
+  bool hand_flown(int agent) const { return hand_on_[static_cast<std::size_t>(agent)] != 0; }
   // Steps so far in which some mover went faster than its stated bound (summed over movers).
   std::uint64_t mover_bound_exceeded() const { return mover_exceeded_total_; }
   // Agent-steps so far in which a governed agent was cornered by a mover (StepRecord::movers_cornered).
@@ -204,6 +214,7 @@ class Simulation {
   void mover_violations(double t, double frac);
   void mover_record();
   void silence_hand_flown();
+  void rebuild_hand_index();  // hand_idx_ from hand_on_
   ChannelInput channel_input() const;
   SimConfig cfg_;
   double dt_control_ = 0.002, dt_physics_ = 0.001;
@@ -242,7 +253,8 @@ class Simulation {
   // path); each hand-flown drone's reference velocity; what the governors read this step.
   std::vector<Vec3> mover_p0_, mover_p1_, mover_goal_;
   std::vector<Vec3> hand_vel_;
-  std::vector<int> hand_idx_;  // the hand-flown agents
+  std::vector<char> hand_on_;  // each agent flown by hand now (the scenario's flags, then set_hand_flown)
+  std::vector<int> hand_idx_;  // the hand-flown agents, increasing
   std::vector<governor::Mover> mover_obs_;
   std::uint64_t mover_exceeded_total_ = 0;
   std::uint64_t mover_cornered_total_ = 0;

@@ -30,7 +30,8 @@ std::size_t SimSnapshot::bytes() const {
   return sizeof(*this) - sizeof(channel) + vec_bytes(states) + vec_bytes(targets) + vec_bytes(gov) +
          vec_bytes(floor_cleared) + modes_bytes + vec_bytes(stall_target) + vec_bytes(stall_best) +
          vec_bytes(stall_since) + vec_bytes(candidates) + vec_bytes(record.agents) + vec_bytes(record.violations) +
-         vec_bytes(record.movers) + vec_bytes(mover_p1) + vec_bytes(mover_goal) + vec_bytes(hand_vel) + channel.bytes();
+         vec_bytes(record.movers) + vec_bytes(mover_p1) + vec_bytes(mover_goal) + vec_bytes(hand_vel) +
+         vec_bytes(hand_on) + channel.bytes();
 }
 
 void RadioChannel::save(ChannelSnapshot& o) const {
@@ -166,6 +167,7 @@ void Simulation::save(SimSnapshot& o) const {
   o.mover_p1 = mover_p1_;
   o.mover_goal = mover_goal_;
   o.hand_vel = hand_vel_;
+  o.hand_on = hand_on_;
   o.mover_exceeded_total = mover_exceeded_total_;
   o.mover_cornered_total = mover_cornered_total_;
   channel_.save(o.channel);
@@ -180,7 +182,7 @@ Error Simulation::restore(const SimSnapshot& s) {
                  std::to_string(n)};
   }
   if (s.mover_p1.size() != mover_p1_.size() || s.mover_goal.size() != mover_goal_.size() ||
-      s.hand_vel.size() != hand_vel_.size()) {
+      s.hand_vel.size() != hand_vel_.size() || s.hand_on.size() != n) {
     return Error{"snapshot of " + std::to_string(s.mover_p1.size()) + " movers does not fit a simulation of " +
                  std::to_string(mover_p1_.size())};
   }
@@ -207,6 +209,8 @@ Error Simulation::restore(const SimSnapshot& s) {
   mover_p1_ = s.mover_p1;
   mover_goal_ = s.mover_goal;
   hand_vel_ = s.hand_vel;
+  hand_on_ = s.hand_on;
+  rebuild_hand_index();
   mover_exceeded_total_ = s.mover_exceeded_total;
   mover_cornered_total_ = s.mover_cornered_total;
   pos_list_.radius = -1.0;  // cache: rebuilt at its next use

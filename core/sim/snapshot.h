@@ -61,8 +61,9 @@ struct SimSnapshot {
   StepRecord record;                            // the record of the last step (what is drawn)
   std::uint64_t violations_total = 0;
   // Movers (docs/theory.md §15): people's positions at the end of the last step and goals,
-  // hand-flown drones' reference velocities, steps a mover exceeded its bound.
+  // which drones are flown by hand and their reference velocities, steps a mover exceeded its bound.
   std::vector<Vec3> mover_p1, mover_goal, hand_vel;
+  std::vector<char> hand_on;  // each agent flown by hand (Simulation::set_hand_flown)
   std::uint64_t mover_exceeded_total = 0;
   std::uint64_t mover_cornered_total = 0;  // agent-steps cornered by a mover
   ChannelSnapshot channel;

@@ -1,6 +1,7 @@
 // The GUI without a window system: GuiApp draws into an EGL offscreen framebuffer, input is
 // injected as teleop::InputEvents (the same path the GLFW adapter feeds). A drag pushes a
 // target into a wall; the drone must stay out of it and the panels must be drawn.
+#include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
 #include "tests/gui/offscreen.h"
@@ -579,4 +580,68 @@ TEST(GuiHeadless, ModelGapFlagIsShownInTheStatusBarAndTheSafetyPanel) {
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_model_gap.png").string();
   EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
+}
+
+// People and hand-flown drones in the GUI (docs/theory.md §15): a press on a person's body and a
+// drag send it walking to where the cursor put it (recorded as `mover` commands; no drone's
+// target moves), and a drone taken by hand is drawn as one and recorded as a `hand` command.
+TEST(GuiHeadless, DraggingAPersonSendsItWalkingAndADroneIsTakenByHand) {
+  Offscreen o;
+  ASSERT_TRUE(o.start(write_scenario("derg_gui_person.yaml",
+                                     "  - {name: cf1, position: [0.8, 0.8, 1.0]}\n"
+                                     "  - {name: cf2, position: [-0.8, 0.8, 1.0]}\n"
+                                     "movers:\n"
+                                     "  - {name: walker, max_speed: 1.0, path: [{t: 0, at: [0.0, -1.0]}]}\n")))
+      << o.err;
+  o.app.settings().speed = 4.0;
+  o.frame({});
+  const std::vector<Vec3> targets0 = o.app.simulation().targets();
+  // Grab the person at chest height and move the grabbed point 1.2 m to +x.
+  const Vec3 grab(0.0, -1.0, 1.0), to(1.2, -1.0, 1.0);
+  o.frame(mouse(o.px(grab), false));
+  EXPECT_EQ(o.app.mover_drag().hover(), 0) << "the person is not under the cursor";
+  o.frame(mouse(o.px(grab), true));
+  EXPECT_TRUE(o.app.mover_drag().holding());
+  for (int k = 1; k <= 10; ++k) o.frame(mouse(o.px(grab + (to - grab) * (k / 10.0)), true));
+  ASSERT_EQ(o.app.screenshot((std::filesystem::temp_directory_path() / "derg_gui_person_drag.png").string()).message,
+            "");
+  o.frame(mouse(o.px(to), false));
+  EXPECT_FALSE(o.app.mover_drag().holding());
+  const auto& rec = o.app.recorded_inputs();
+  ASSERT_FALSE(rec.empty());
+  int movers = 0;
+  for (const scenario::TargetCommand& c : rec) {
+    EXPECT_EQ(c.kind, scenario::CommandKind::Mover) << "a drone command came out of a person drag";
+    movers += c.kind == scenario::CommandKind::Mover;
+  }
+  EXPECT_GE(movers, 3);
+  // The grabbed point of the body (where the press ray enters it) followed the cursor on its
+  // horizontal plane: the goal is where the last ray meets that plane, plus centre − grab point.
+  Vec3 o0, d0, o1, d1;
+  const scene::Vec2 p0 = o.px(grab), p1 = o.px(to);
+  o.app.camera().ray(p0.x(), p0.y(), kW, kH, o0, d0);
+  o.app.camera().ray(p1.x(), p1.y(), kW, kH, o1, d1);
+  const double t0 = teleop::ray_mover(o0, d0, teleop::MoverBody{0.0, -1.0, 0.25, 1.8}, 0.0);
+  ASSERT_GT(t0, 0.0);
+  const Vec3 hit0 = o0 + t0 * d0;
+  const Vec3 hit1 = o1 + ((hit0.z() - o1.z()) / d1.z()) * d1;
+  const Vec3 want = hit1 + Vec3(0.0 - hit0.x(), -1.0 - hit0.y(), 0.0);
+  EXPECT_NEAR(rec.back().r.x(), want.x(), 1e-9);
+  EXPECT_NEAR(rec.back().r.y(), want.y(), 1e-9);
+  EXPECT_NEAR(want.x(), 1.2, 0.1);  // and that is about where the cursor was taken
+  EXPECT_NEAR(want.y(), -1.0, 0.1);
+  EXPECT_EQ(o.app.simulation().targets(), targets0) << "the press reached a drone";
+  // Take cf1 by hand (what the Controls panel's checkbox sends) and let the person walk.
+  ASSERT_TRUE(o.app.command(scenario::hand_command(0.0, 0, true)));
+  EXPECT_TRUE(o.app.simulation().hand_flown(0));
+  EXPECT_EQ(o.app.recorded_inputs().back().kind, scenario::CommandKind::Hand);
+  for (int i = 0; i < 40; ++i) o.frame(mouse(scene::Vec2(640, 790), false));
+  const sim::StepRecord& r = o.app.simulation().record();
+  ASSERT_EQ(r.movers.size(), 2u);                  // the person and the hand-flown drone
+  EXPECT_NEAR(r.movers[0].p.x(), want.x(), 1e-9);  // it walked there
+  EXPECT_NEAR(r.movers[0].p.y(), want.y(), 1e-9);
+  EXPECT_EQ(r.movers[1].agent, 0);
+  EXPECT_EQ(o.app.simulation().violation_count(), 0u);
+  ASSERT_EQ(o.app.screenshot((std::filesystem::temp_directory_path() / "derg_gui_person_hand.png").string()).message,
+            "");
 }

@@ -165,6 +165,127 @@ TEST(Movers, HandFlownDroneFromTheOpenSideIsAvoidedWithoutContact) {
   EXPECT_LT(m.max_home_error, 0.05);
 }
 
+// Taken by hand at run time (docs/theory.md §15 "At run time"): the pilot starts governed, is
+// switched to hand flight at 0.8 s, driven through the governed ones within its bounds, and
+// given back to the governor at 14 s, which then flies it to its last target.
+std::vector<TargetCommand> hand_switches() { return {hand_command(0.8, 0, true), hand_command(14.0, 0, false)}; }
+
+TEST(Movers, DroneTakenByHandAtRunTimeIsAvoidedAndArrivesWhenGivenBack) {
+  Scenario sc = load(hand_scenario("{max_speed: 0.5, max_accel: 1.0, active: false}"));
+  sc.duration = 22.0;
+  ASSERT_FALSE(sc.sim.agents[0].hand_flown.on);
+  Session s(sc, SessionOptions{true, hand_switches()});
+  const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * sc.sim.control_rate - 1e-9));
+  std::uint64_t violations = 0, hand_steps = 0;
+  double min_sep = 1e9, min_clear = 1e9;
+  bool moved_while_hand = false;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    s.step();
+    const sim::StepRecord& r = s.sim().record();
+    violations += r.violations.size();
+    min_sep = std::min(min_sep, r.min_separation);
+    if (s.sim().hand_flown(0)) {
+      ++hand_steps;
+      ASSERT_EQ(r.movers.size(), 1u) << "step " << k;  // the pilot is a mover for the others
+      EXPECT_EQ(r.movers[0].agent, 0);
+      min_clear = std::min(min_clear, r.min_mover_clearance);
+      moved_while_hand = moved_while_hand || r.agents[0].p.x() > 0.5;
+    } else {
+      ASSERT_TRUE(r.movers.empty()) << "step " << k;
+    }
+  }
+  // Hand flight from the step at 0.8 s to the step at 14 s.
+  EXPECT_EQ(hand_steps, static_cast<std::uint64_t>(std::llround((14.0 - 0.8) * sc.sim.control_rate)));
+  EXPECT_TRUE(moved_while_hand);  // it did fly through where the governed ones hovered
+  EXPECT_EQ(violations, 0u);
+  EXPECT_EQ(s.sim().mover_bound_exceeded(), 0u);
+  EXPECT_EQ(s.sim().mover_cornered(), 0u);
+  EXPECT_GE(min_sep, 2.0 * sc.sim.agent_radius);
+  EXPECT_GT(min_clear, 0.0);
+  EXPECT_LT(min_clear, 0.5);
+  // Governed again, it arrived at its last target (set at 15 s), and every other drone is home.
+  for (int i = 0; i < s.sim().num_agents(); ++i)
+    EXPECT_LT((s.sim().states()[i].p - s.sim().targets()[i]).norm(), 0.05) << "agent " << i;
+  EXPECT_NEAR(s.sim().targets()[0].x(), -1.5, 1e-12);
+  EXPECT_GT(s.sim().record().agents[0].gov.delta, 0.0);  // its governor runs again
+}
+
+TEST(Movers, HandSwitchesReplayBitForBitAndTravelInSnapshots) {
+  Scenario sc = load(hand_scenario("{max_speed: 0.5, max_accel: 1.0, active: false}"));
+  sc.duration = 16.0;
+  const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * sc.sim.control_rate));
+  // Live, as the GUI gives them (Session::command), with a snapshot taken during hand flight.
+  Session live(sc, SessionOptions{});
+  std::vector<sim::StepRecord> recs;
+  SessionSnapshot snap;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    if (k == 400) {
+      ASSERT_TRUE(live.command(hand_command(0.0, 0, true)).ok());
+    }
+    if (k == 2000) live.save(snap);
+    if (k == 7000) {
+      ASSERT_TRUE(live.command(hand_command(0.0, 0, false)).ok());
+    }
+    live.step();
+    recs.push_back(live.sim().record());
+  }
+  std::string file = "# derg inputs v2\nt_s,agent,x_m,y_m,z_m\n";
+  for (const TargetCommand& c : live.recorded()) file += format_command(c) + "\n";
+  EXPECT_NE(file.find(",hand,0,on"), std::string::npos) << file;
+  EXPECT_NE(file.find(",hand,0,off"), std::string::npos) << file;
+  Error err;
+  const std::vector<TargetCommand> back = read_inputs_from_string(file, "in.csv", sc.sim.agents.size(), err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  Session replay(sc, SessionOptions{true, back});
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    replay.step();
+    const sim::StepRecord& r = replay.sim().record();
+    for (std::size_t i = 0; i < r.agents.size(); ++i) {
+      ASSERT_EQ(r.agents[i].p, recs[k].agents[i].p) << "step " << k << " agent " << i;
+      ASSERT_EQ(r.agents[i].v, recs[k].agents[i].v) << "step " << k << " agent " << i;
+    }
+  }
+  // Scrubbed back to the snapshot (taken by hand) and resumed, the live session goes on exactly
+  // as it did, up to the switch back, which the restore discarded with the later commands.
+  std::string warning;
+  ASSERT_TRUE(live.restore(snap, warning).ok());
+  EXPECT_TRUE(live.sim().hand_flown(0));
+  EXPECT_EQ(live.recorded().size(), 1u);  // the switch on only
+  for (std::uint64_t k = 2000; k < steps; ++k) {
+    live.step();
+    for (int i = 0; i < live.sim().num_agents(); ++i)
+      ASSERT_EQ(live.sim().states()[i].p, recs[k].agents[i].p) << "step " << k;
+    if (k + 1 == 7000) break;
+  }
+  EXPECT_TRUE(live.sim().hand_flown(0));
+}
+
+TEST(Movers, HandSwitchIsRefusedForAFastOrLandedDroneAndBadLines) {
+  Scenario sc = load(hand_scenario("{max_speed: 0.2, active: false}"));
+  sim::Simulation sim(sc.sim);
+  // Flying at the governor's pace toward (1.5, 0, 1): faster than 0.2 m/s after a moment.
+  ASSERT_TRUE(sim.set_target(0, Vec3(1.5, 0.0, 1.0)));
+  sim.run_until(1.0);
+  ASSERT_GT(sim.states()[0].v.norm(), 0.2);
+  Error e = apply_command(sim, hand_command(0.0, 0, true));
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.message.find("faster than its hand_flown.max_speed 0.2"), std::string::npos) << e.message;
+  EXPECT_FALSE(sim.hand_flown(0));
+  // A drone on the floor cannot be taken by hand.
+  ASSERT_TRUE(sim.emergency_stop(1));
+  sim.run_until(3.0);
+  e = apply_command(sim, hand_command(0.0, 1, true));
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.message.find("not flying"), std::string::npos) << e.message;
+  EXPECT_FALSE(apply_command(sim, hand_command(0.0, 9, true)).ok());
+  // Input lines.
+  (void)read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n1,hand,0,maybe\n", "in.csv", 4, e);
+  EXPECT_EQ(e.field, "hand") << e.str();
+  (void)read_inputs_from_string("t_s,agent,x_m,y_m,z_m\n1,hand,7,on\n", "in.csv", 4, e);
+  EXPECT_EQ(e.field, "agent") << e.str();
+  EXPECT_NE(e.str().find("does not exist"), std::string::npos) << e.str();
+}
+
 TEST(Movers, DroneCorneredByAPersonIsReported) {
   // A drone hovering in a corner of the room, a person walking into that corner: the walls leave
   // no retreat (docs/theory.md §15 case 2). The run must say so: cornered agent-steps, and the

@@ -4,6 +4,7 @@
 #include "teleop/gamepad_mapping.h"
 #include "teleop/guarded_button.h"
 #include "teleop/mouse_teleop.h"
+#include "teleop/mover_drag.h"
 
 #include <gtest/gtest.h>
 
@@ -339,4 +340,21 @@ TEST(EventScript, ParsesAndReportsTheLine) {
   EXPECT_NE(err.find("s.txt:2"), std::string::npos) << err;
   EXPECT_EQ(key_from_name("F1"), kKeyF1);
   EXPECT_EQ(key_from_name("right"), kKeyRight);
+}
+
+TEST(MoverDrag, RayMeetsAPersonsBodyOnItsSideAndTopOnly) {
+  const MoverBody b{1.0, 2.0, 0.25, 1.8};
+  // Horizontal ray at 1 m height along +x toward the body: enters at x = 0.75.
+  EXPECT_NEAR(ray_mover(Vec3(-1.0, 2.0, 1.0), Vec3::UnitX(), b, 0.0), 1.75, 1e-12);
+  // Passing 0.3 m beside it, or above its top, or below the floor: no hit.
+  EXPECT_LT(ray_mover(Vec3(-1.0, 2.3, 1.0), Vec3::UnitX(), b, 0.0), 0.0);
+  EXPECT_LT(ray_mover(Vec3(-1.0, 2.0, 1.9), Vec3::UnitX(), b, 0.0), 0.0);
+  EXPECT_LT(ray_mover(Vec3(-1.0, 2.0, -0.1), Vec3::UnitX(), b, 0.0), 0.0);
+  // Straight down onto its head from 3 m: enters the top at 1.8 m.
+  EXPECT_NEAR(ray_mover(Vec3(1.1, 2.0, 3.0), -Vec3::UnitZ(), b, 0.0), 1.2, 1e-12);
+  // Pointing away: no hit behind the origin.
+  EXPECT_LT(ray_mover(Vec3(-1.0, 2.0, 1.0), -Vec3::UnitX(), b, 0.0), 0.0);
+  // A raised floor lifts the body with it.
+  EXPECT_LT(ray_mover(Vec3(-1.0, 2.0, 0.2), Vec3::UnitX(), b, 0.5), 0.0);
+  EXPECT_NEAR(ray_mover(Vec3(-1.0, 2.0, 2.0), Vec3::UnitX(), b, 0.5), 1.75, 1e-12);
 }

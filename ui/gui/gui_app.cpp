@@ -25,6 +25,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 namespace derg::gui {
@@ -614,7 +615,35 @@ void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   view.bound_min = room.min - Vec3::Constant(1.5);
   view.bound_max = room.max + Vec3::Constant(1.5);
   view.mouse_free = !ImGui::GetIO().WantCaptureMouse;
-  const teleop::MouseTeleop::Output out = mouse_.update(ev, view, ui_.selection);
+
+  // People (docs/theory.md §15): a press on a person's body drags it (it walks to where the
+  // cursor puts it at its speed bound, a recorded `mover` command); MouseTeleop does not see that
+  // press. A drone in front of the person wins the press.
+  std::vector<teleop::MoverBody> people;
+  for (const sim::MoverRecord& m : simulation().record().movers)
+    if (m.agent < 0) people.push_back({m.p.x(), m.p.y(), m.radius, m.height});
+  teleop::MoverDrag::View mv;
+  mv.cam = &camera_;
+  mv.width = w;
+  mv.height = h;
+  mv.bodies = people;
+  mv.floor_z = room.min.z();
+  mv.mouse_free = view.mouse_free;
+  if (!people.empty() && ev.mouse_x >= 0 && ev.mouse_y >= 0 && ev.mouse_x < w && ev.mouse_y < h) {
+    Vec3 o, d;
+    camera_.ray(ev.mouse_x, ev.mouse_y, w, h, o, d);
+    mv.nearest_drone = teleop::pick(o, d, bodies, targets, view.body_radius, view.target_radius).distance;
+  }
+  if (const auto goal = mover_drag_.update(ev, mv)) {
+    scenario::TargetCommand c;
+    c.kind = scenario::CommandKind::Mover;
+    c.agent = goal->mover;
+    c.r = Vec3(goal->x, goal->y, 0.0);
+    command(c);
+  }
+  InputEvents ev_drones = ev;
+  if (mover_drag_.holding()) ev_drones.mouse_down[teleop::kMouseLeft] = false;
+  const teleop::MouseTeleop::Output out = mouse_.update(ev_drones, view, ui_.selection);
   if (!estop_)
     for (const auto& [a, r] : out.targets) set_target(a, r);
 
@@ -775,6 +804,29 @@ void GuiApp::build_scene(int w, int h) {
   if (mouse_.hover() >= 0 && !mouse_.dragging()) {
     const Vec3 p = simulation().states()[static_cast<std::size_t>(mouse_.hover())].p;
     list_.spheres.push_back({p, ring * 1.15, {0.6f, 0.9f, 1.0f, 1.0f}, true});
+  }
+  // A person under the cursor or held: a ring on the floor around it; held, a line to its goal.
+  const int person = mover_drag_.holding() ? mover_drag_.held() : mover_drag_.hover();
+  if (person >= 0 && static_cast<std::size_t>(person) < simulation().record().movers.size()) {
+    const sim::MoverRecord& m = simulation().record().movers[static_cast<std::size_t>(person)];
+    const double floor = simulation().config().world.room.min.z();
+    const float col[4] = {0.6f, 0.9f, 1.0f, 1.0f};
+    constexpr int kSeg = 24;
+    for (int k = 0; k < kSeg; ++k) {
+      const double a0 = 2.0 * std::numbers::pi * k / kSeg, a1 = 2.0 * std::numbers::pi * (k + 1) / kSeg,
+                   r = m.radius + 0.05;
+      list_.lines.push_back({Vec3(m.p.x() + r * std::cos(a0), m.p.y() + r * std::sin(a0), floor + 0.01),
+                             Vec3(m.p.x() + r * std::cos(a1), m.p.y() + r * std::sin(a1), floor + 0.01),
+                             {col[0], col[1], col[2], col[3]},
+                             2.0f});
+    }
+    if (mover_drag_.holding()) {
+      const Vec3 g = mover_drag_.goal() + Vec3(0, 0, 0.01);
+      const double s = 0.15;
+      list_.lines.push_back({Vec3(m.p.x(), m.p.y(), floor + 0.01), g, {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+      list_.lines.push_back({g - Vec3(s, 0, 0), g + Vec3(s, 0, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+      list_.lines.push_back({g - Vec3(0, s, 0), g + Vec3(0, s, 0), {1.0f, 0.95f, 0.3f, 1.0f}, 2.0f});
+    }
   }
   if (mouse_.dragging()) {
     const Vec3 a = mouse_.drag_anchor();

@@ -28,6 +28,7 @@
 #include "teleop/gamepad_mapping.h"
 #include "teleop/input_events.h"
 #include "teleop/mouse_teleop.h"
+#include "teleop/mover_drag.h"
 #include "ui/gui/camera_drag.h"
 #include "ui/gui/dsm_compare.h"
 #include "ui/gui/gui_settings.h"
@@ -174,6 +175,7 @@ class GuiApp {
   void release_stop() { estop_ = false; }
   const teleop::Intent& intent() const { return intent_; }
   const teleop::MouseTeleop& mouse() const { return mouse_; }
+  const teleop::MoverDrag& mover_drag() const { return mover_drag_; }
   int lesson() const { return lesson_; }  // open lesson, −1: none
   bool recording() const { return video_ != nullptr; }
   Error start_video(const std::string& path, int w, int h);
@@ -230,6 +232,7 @@ class GuiApp {
   CameraDrag camera_drag_;       // right/middle drag and wheel (camera_drag.h)
 
   teleop::MouseTeleop mouse_;
+  teleop::MoverDrag mover_drag_;  // a person held by the mouse (docs/theory.md §15)
   teleop::OperatorInput operator_;
   teleop::Intent intent_;
   bool estop_ = false;                           // emergency stop given: motors off, teleop locked until released

@@ -3,6 +3,7 @@
 
 #include "core/governor/conditions.h"
 #include "core/governor/governor_settings.h"
+#include "core/scenario/inputs.h"
 #include "ui/gui/panel_util.h"
 
 #include <imgui.h>
@@ -53,6 +54,17 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
       const Vec3 p = s.states()[static_cast<std::size_t>(i)].p;
       ImGui::Text("%s  target (%.2f, %.2f, %.2f) m", agent_name(s.config(), i).c_str(), r.x(), r.y(), r.z());
       ImGui::Text("      position (%.2f, %.2f, %.2f) m", p.x(), p.y(), p.z());
+      // Taken out of the governor (docs/theory.md §15): the others keep out of where it can go.
+      bool hand = s.hand_flown(i);
+      const sim::HandFlown& hb = s.config().agents[static_cast<std::size_t>(i)].hand_flown;
+      if (ImGui::Checkbox("fly by hand (outside the governor)", &hand)) a.command(scenario::hand_command(0.0, i, hand));
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(
+            "Its reference follows the target directly, limited to %.2f m/s and %.2f m/s^2;\n"
+            "it sends no message and the others keep out of every place it can reach in %.2f s.\n"
+            "Untick to give it back to the governor (it restarts where it is).",
+            hb.max_speed, hb.max_accel, s.config().mover_horizon);
+      if (hand) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1.0f), "flown by hand: %.2f m/s at most", hb.max_speed);
     } else {
       ImGui::Text("%zu drones selected (the group keeps its shape)", ui.selection.size());
     }

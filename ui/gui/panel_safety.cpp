@@ -56,6 +56,18 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
                        agent_name(s.config(), ui.selection.front()).c_str());
     ImGui::PopStyleColor();
     ImGui::Separator();
+  } else if (!ui.selection.empty() && ui.selection.front() < static_cast<int>(rec.agents.size()) &&
+             s.hand_flown(ui.selection.front())) {
+    // Outside the governor (docs/theory.md §15): no DSM terms; the others keep out of its reach.
+    const int i = ui.selection.front();
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.6f, 0.2f, 1.0f));
+    ImGui::TextWrapped(
+        "%s: flown by hand, outside the governor (no DSM terms); the others keep out of where "
+        "it can go at %.2f m/s within %.2f s",
+        agent_name(s.config(), i).c_str(), s.config().agents[static_cast<std::size_t>(i)].hand_flown.max_speed,
+        s.config().mover_horizon);
+    ImGui::PopStyleColor();
+    ImGui::Separator();
   } else if (!ui.selection.empty() && ui.selection.front() < static_cast<int>(rec.agents.size())) {
     const int i = ui.selection.front();
     const auto& g = rec.agents[static_cast<std::size_t>(i)].gov;
@@ -104,6 +116,9 @@ void safety(GuiApp& a, UiState& ui, FrameState& f) {
       const sim::FlightMode fm = s.mode(i);
       if (fm == sim::FlightMode::Disarmed) {  // no governor runs: no Δ and no active term to show
         std::snprintf(txt, sizeof txt, "%-5s    --  [motors off]%s", agent_name(s.config(), i).c_str(),
+                      ar.violation ? "  VIOLATION" : "");
+      } else if (s.hand_flown(i)) {
+        std::snprintf(txt, sizeof txt, "%-5s    --  [by hand]%s", agent_name(s.config(), i).c_str(),
                       ar.violation ? "  VIOLATION" : "");
       } else {
         const char* mode_txt = fm == sim::FlightMode::Landing ? "  [landing]" : ar.stalled ? "  [stalled]" : "";
