@@ -1,5 +1,7 @@
 #include "teleop/mover_drag.h"
 
+#include "teleop/mouse_teleop.h"
+
 #include <cmath>
 
 namespace derg::teleop {
@@ -31,21 +33,6 @@ double ray_mover(const Vec3& o, const Vec3& d, const MoverBody& b, double floor_
   }
   return t0 <= t1 ? t0 : -1.0;
 }
-
-namespace {
-
-// The point of the horizontal plane z = z0 under the cursor, false when the ray does not meet
-// it ahead within max_distance.
-bool plane_hit(const Vec3& o, const Vec3& d, double z0, double max_distance, Vec3& hit) {
-  if (std::abs(d.z()) < 1e-4) return false;
-  const double t = (z0 - o.z()) / d.z();
-  if (t < 0.0 || t > max_distance) return false;
-  hit = o + t * d;
-  hit.z() = z0;
-  return true;
-}
-
-}  // namespace
 
 std::optional<MoverDrag::Goal> MoverDrag::update(const InputEvents& ev, const View& view) {
   const bool down = ev.mouse_down[kMouseLeft];
@@ -86,7 +73,7 @@ std::optional<MoverDrag::Goal> MoverDrag::update(const InputEvents& ev, const Vi
   }
   if (held_ < 0 || !in_view) return std::nullopt;
   Vec3 hit;
-  if (!plane_hit(o, d, grab_z_, far, hit)) return std::nullopt;
+  if (!ray_plane_z(o, d, grab_z_, far, hit)) return std::nullopt;
   const Vec3 g(hit.x() + grab_offset_.x(), hit.y() + grab_offset_.y(), view.floor_z);
   if (have_goal_ && (g - goal_).norm() < min_step) return std::nullopt;
   goal_ = g;

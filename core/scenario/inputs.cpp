@@ -394,24 +394,17 @@ std::vector<TargetCommand> read_inputs_from_string(const std::string& text, cons
             return fail(line_no, col[3 + k], k == 0 ? "x_m" : "y_m", "expected a finite number");
           c.r[k] = x;
         }
-      } else if (w == "hand") {
-        // An agent taken out of the governor (on) or given back (off), docs/theory.md §15.
-        if (f.size() != 4 || (f[3] != "on" && f[3] != "off"))
+      } else if (w == "land" || w == "emergency_stop" || w == "arm" || w == "hand") {
+        // hand: an agent taken out of the governor (on) or given back (off), docs/theory.md §15.
+        const bool hand = w == "hand";
+        if (hand && (f.size() != 4 || (f[3] != "on" && f[3] != "off")))
           return fail(line_no, col[1], "hand", "expected t_s,hand,AGENT,on or t_s,hand,AGENT,off");
-        c.kind = CommandKind::Hand;
-        c.value = f[3] == "on" ? 1.0 : 0.0;
-        long long a = 0;
-        auto r = std::from_chars(f[2].data(), f[2].data() + f[2].size(), a);
-        if (r.ec != std::errc() || r.ptr != f[2].data() + f[2].size() || a < 0 || a > 100000000)
-          return fail(line_no, col[2], "agent", "expected a non-negative agent index");
-        if (num_agents > 0 && a >= num_agents)
-          return fail(line_no, col[2], "agent",
-                      "agent " + std::to_string(a) + " does not exist; the scenario has " + std::to_string(num_agents) +
-                          " agents (indices 0.." + std::to_string(num_agents - 1) + ")");
-        c.agent = static_cast<int>(a);
-      } else if (w == "land" || w == "emergency_stop" || w == "arm") {
-        if (f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
-        c.kind = w == "land" ? CommandKind::Land : w == "arm" ? CommandKind::Arm : CommandKind::EmergencyStop;
+        if (!hand && f.size() != 3) return fail(line_no, col[1], w, "expected t_s," + w + ",AGENT");
+        if (hand) c.value = f[3] == "on" ? 1.0 : 0.0;
+        c.kind = hand          ? CommandKind::Hand
+                 : w == "land" ? CommandKind::Land
+                 : w == "arm"  ? CommandKind::Arm
+                               : CommandKind::EmergencyStop;
         long long a = 0;
         auto r = std::from_chars(f[2].data(), f[2].data() + f[2].size(), a);
         if (r.ec != std::errc() || r.ptr != f[2].data() + f[2].size() || a < 0 || a > 100000000)

@@ -66,6 +66,32 @@ Measured fly(const Scenario& sc, const std::vector<TargetCommand>& inputs = {}) 
   return m;
 }
 
+// The live session's recorded commands through the input file's text and back, replayed: every
+// step's agents and movers equal the live ones bit for bit. Returns the file's text.
+std::string expect_replay_bit_for_bit(const Scenario& sc, const Session& live,
+                                      const std::vector<sim::StepRecord>& recs) {
+  std::string file = "# derg inputs v2\nt_s,agent,x_m,y_m,z_m\n";
+  for (const TargetCommand& c : live.recorded()) file += format_command(c) + "\n";
+  Error err;
+  const std::vector<TargetCommand> back = read_inputs_from_string(file, "in.csv", sc.sim.agents.size(), err);
+  EXPECT_TRUE(err.ok()) << err.str();
+  EXPECT_EQ(back.size(), live.recorded().size());
+  Session replay(sc, SessionOptions{true, back});
+  for (std::size_t k = 0; k < recs.size(); ++k) {
+    replay.step();
+    const sim::StepRecord& r = replay.sim().record();
+    for (std::size_t i = 0; i < r.agents.size(); ++i) {
+      EXPECT_EQ(r.agents[i].p, recs[k].agents[i].p) << "step " << k << " agent " << i;
+      EXPECT_EQ(r.agents[i].v, recs[k].agents[i].v) << "step " << k << " agent " << i;
+    }
+    EXPECT_EQ(r.movers.size(), recs[k].movers.size()) << "step " << k;
+    for (std::size_t m = 0; m < std::min(r.movers.size(), recs[k].movers.size()); ++m)
+      EXPECT_EQ(r.movers[m].p, recs[k].movers[m].p) << "step " << k << " mover " << m;
+    if (::testing::Test::HasFailure()) break;  // one step's differences are enough to read
+  }
+  return file;
+}
+
 TEST(Movers, PersonWalkingThroughTheSwarmAtItsBoundTouchesNoDrone) {
   const Scenario sc = load(kWalk);
   const Measured m = fly(sc);
@@ -229,22 +255,9 @@ TEST(Movers, HandSwitchesReplayBitForBitAndTravelInSnapshots) {
     live.step();
     recs.push_back(live.sim().record());
   }
-  std::string file = "# derg inputs v2\nt_s,agent,x_m,y_m,z_m\n";
-  for (const TargetCommand& c : live.recorded()) file += format_command(c) + "\n";
+  const std::string file = expect_replay_bit_for_bit(sc, live, recs);
   EXPECT_NE(file.find(",hand,0,on"), std::string::npos) << file;
   EXPECT_NE(file.find(",hand,0,off"), std::string::npos) << file;
-  Error err;
-  const std::vector<TargetCommand> back = read_inputs_from_string(file, "in.csv", sc.sim.agents.size(), err);
-  ASSERT_TRUE(err.ok()) << err.str();
-  Session replay(sc, SessionOptions{true, back});
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    replay.step();
-    const sim::StepRecord& r = replay.sim().record();
-    for (std::size_t i = 0; i < r.agents.size(); ++i) {
-      ASSERT_EQ(r.agents[i].p, recs[k].agents[i].p) << "step " << k << " agent " << i;
-      ASSERT_EQ(r.agents[i].v, recs[k].agents[i].v) << "step " << k << " agent " << i;
-    }
-  }
   // Scrubbed back to the snapshot (taken by hand) and resumed, the live session goes on exactly
   // as it did, up to the switch back, which the restore discarded with the later commands.
   std::string warning;
@@ -356,28 +369,12 @@ TEST(Movers, RecordedDragsOfAPersonReplayBitForBit) {
     live.step();
     recs.push_back(live.sim().record());
   }
-  // Through the input file's text and back.
-  std::string file = "# derg inputs v2\nt_s,agent,x_m,y_m,z_m\n";
-  for (const TargetCommand& c : live.recorded()) file += format_command(c) + "\n";
+  const std::string file = expect_replay_bit_for_bit(sc, live, recs);
   EXPECT_NE(file.find(",mover,0,0,-0.2"), std::string::npos) << file;
-  Error err;
-  const std::vector<TargetCommand> back = read_inputs_from_string(file, "in.csv", sc.sim.agents.size(), err);
-  ASSERT_TRUE(err.ok()) << err.str();
-  ASSERT_EQ(back.size(), live.recorded().size());
-  Session replay(sc, SessionOptions{true, back});
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    replay.step();
-    const sim::StepRecord& r = replay.sim().record();
-    for (std::size_t i = 0; i < r.agents.size(); ++i) {
-      ASSERT_EQ(r.agents[i].p, recs[k].agents[i].p) << "step " << k << " agent " << i;
-      ASSERT_EQ(r.agents[i].v, recs[k].agents[i].v) << "step " << k << " agent " << i;
-    }
-    ASSERT_EQ(r.movers.size(), 1u);
-    ASSERT_EQ(r.movers[0].p, recs[k].movers[0].p) << "step " << k;
-  }
   // The drag moved the person where it was sent.
-  EXPECT_NEAR(replay.sim().record().movers[0].p.x(), -1.0, 1e-9);
-  EXPECT_NEAR(replay.sim().record().movers[0].p.y(), 1.3, 1e-9);
+  ASSERT_EQ(recs.back().movers.size(), 1u);
+  EXPECT_NEAR(recs.back().movers[0].p.x(), -1.0, 1e-9);
+  EXPECT_NEAR(recs.back().movers[0].p.y(), 1.3, 1e-9);
 }
 
 TEST(Movers, SnapshotsCarryTheMovers) {
