@@ -1,5 +1,6 @@
 // GuiApp: see gui_app.h. Panels are in panel_*.cpp (panels.h), lessons in lessons.cpp.
 #include "ui/gui/gui_app.h"
+#include "ui/gui/imgui_input.h"
 #include "ui/gui/panels.h"
 
 #include "core/governor/governor_settings.h"
@@ -69,7 +70,7 @@ Error GuiApp::init(const GuiOptions& opt) {
     }
   }
 
-  // ImGui with the OpenGL3 backend only: input comes from InputEvents (feed_imgui), so the
+  // ImGui with the OpenGL3 backend only: input comes from InputEvents (feed_imgui_input), so the
   // same code runs in a GLFW window and offscreen. Gamepad navigation stays off: the gamepad
   // flies the drones.
   IMGUI_CHECKVERSION();
@@ -431,27 +432,6 @@ void GuiApp::apply_script(InputEvents& ev, int w, int h) {
   ev.shift = s.shift;
   ev.ctrl = s.ctrl;
   ev.alt = ev.super = false;
-}
-
-void GuiApp::feed_imgui(const InputEvents& ev, int w, int h, double dt) {
-  ImGuiIO& io = ImGui::GetIO();
-  io.DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
-  io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
-  io.DeltaTime = static_cast<float>(std::max(dt, 1e-4));
-  io.MousePos = ev.mouse_x >= 0 ? ImVec2(static_cast<float>(ev.mouse_x), static_cast<float>(ev.mouse_y))
-                                : ImVec2(-FLT_MAX, -FLT_MAX);
-  for (int b = 0; b < teleop::kMouseButtonCount; ++b) io.MouseDown[b] = ev.mouse_down[static_cast<std::size_t>(b)];
-  io.MouseWheel = static_cast<float>(ev.wheel);
-  io.KeyShift = ev.shift;
-  io.KeyCtrl = ev.ctrl;
-  io.KeyAlt = ev.alt;
-  io.KeySuper = ev.super;
-  for (int k = 0; k < teleop::kKeyCount && k < 512; ++k)
-    io.KeysDown[k] = ev.keys_down.test(static_cast<std::size_t>(k));
-  // A press and release inside one frame still reaches ImGui as a press.
-  for (const auto& p : ev.presses)
-    if (p.key >= 0 && p.key < 512) io.KeysDown[p.key] = true;
-  for (unsigned c : ev.chars) io.AddInputCharacter(c);
 }
 
 void GuiApp::global_keys(const InputEvents& ev) {
@@ -1003,7 +983,7 @@ FrameResult GuiApp::frame(const InputEvents& ev_in, int fb_w, int fb_h) {
   if (have_script_) apply_script(ev, fb_w, fb_h);
   const double dt = have_script_ && script_.fixed_dt > 0.0 ? script_.fixed_dt : std::clamp(ev.dt, 0.0, 0.25);
   ev.dt = dt;
-  feed_imgui(ev, fb_w, fb_h, dt);
+  feed_imgui_input(ev, fb_w, fb_h, dt);
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
 

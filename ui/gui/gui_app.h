@@ -189,7 +189,6 @@ class GuiApp {
 
  private:
   // input
-  void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
   void apply_script(teleop::InputEvents& ev, int w, int h);
   void global_keys(const teleop::InputEvents& ev);
   // teleop

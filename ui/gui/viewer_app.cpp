@@ -2,6 +2,7 @@
 #include "ui/gui/viewer_app.h"
 
 #include "core/scenario/loader.h"
+#include "ui/gui/imgui_input.h"
 #include "ui/render/egl_context.h"
 #include "ui/render/gl_common.h"
 #include "ui/render/gl_renderer.h"
@@ -114,21 +115,6 @@ std::string ViewerApp::status_line() const {
   const std::vector<int> lost = v.lost();
   for (int i : lost) s += ", agent " + std::to_string(i) + " LOST (no state for " + fmt("%.1f", v.agent(i).age) + " s)";
   return s;
-}
-
-void ViewerApp::feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt) {
-  ImGuiIO& io = ImGui::GetIO();
-  io.DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
-  io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
-  io.DeltaTime = static_cast<float>(std::max(dt, 1e-4));
-  io.MousePos = ev.mouse_x >= 0 ? ImVec2(static_cast<float>(ev.mouse_x), static_cast<float>(ev.mouse_y))
-                                : ImVec2(-FLT_MAX, -FLT_MAX);
-  for (int b = 0; b < teleop::kMouseButtonCount; ++b) io.MouseDown[b] = ev.mouse_down[static_cast<std::size_t>(b)];
-  io.MouseWheel = static_cast<float>(ev.wheel);
-  io.KeyShift = ev.shift;
-  io.KeyCtrl = ev.ctrl;
-  io.KeyAlt = ev.alt;
-  io.KeySuper = ev.super;
 }
 
 void ViewerApp::teleop_frame(const teleop::InputEvents& ev, int w, int h) {
@@ -259,7 +245,7 @@ FrameResult ViewerApp::frame(const teleop::InputEvents& ev_in, int fb_w, int fb_
   const double dt = std::clamp(ev_in.dt, 0.0, 0.25);
   viewer_->poll();
 
-  feed_imgui(ev_in, fb_w, fb_h, dt);
+  feed_imgui_input(ev_in, fb_w, fb_h, dt);
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
   if (!ImGui::GetIO().WantCaptureKeyboard && ev_in.pressed(teleop::kKey0)) camera_framed_ = false;

@@ -64,7 +64,6 @@ class ViewerApp {
   bool panel_rect(const char* window_name, float& x, float& y, float& w, float& h) const;
 
  private:
-  void feed_imgui(const teleop::InputEvents& ev, int w, int h, double dt);
   void teleop_frame(const teleop::InputEvents& ev, int w, int h);
   void draw_panels(int w, int h);
 
