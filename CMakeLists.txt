@@ -32,6 +32,11 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
 endif()
 find_package(Threads REQUIRED)
+# NLopt's C++ library (Debian libnlopt-cxx-dev) for the offline NLP of the invariance DSM
+# (docs/theory.md §3.4), through pkg-config: its CMake package shares the name NLopt with the C
+# library's, which CMake may find first.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT_CXX REQUIRED IMPORTED_TARGET nlopt_cxx)
 # Cyclone DDS (C API and idlc_generate) for derg agent and derg swarm (docs/dds.md).
 find_package(CycloneDDS REQUIRED CONFIG)
 

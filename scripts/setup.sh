@@ -26,8 +26,8 @@ die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 DERG_PACKAGES=(
   # toolchain (g++ brings libgomp for OpenMP)
   g++ cmake ninja-build pkg-config git ca-certificates
-  # core libraries
-  libeigen3-dev libyaml-cpp-dev
+  # core libraries (NLopt: the offline NLP of the invariance DSM)
+  libeigen3-dev libyaml-cpp-dev libnlopt-cxx-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # GUI: Dear ImGui (with its GLFW and OpenGL3 backends), stb, GLFW, GL/EGL headers and the

@@ -16,6 +16,23 @@ double max_p11(const LyapFamily& f) { return std::max({f.P[0](0, 0), f.P[1](0, 0
 }  // namespace
 
 double sampled_data_step_bound(const Model& m) {
+  if (m.invariance) {
+    // §3.4, the same arguments with the polygons: a step δ of v changes e by δ, hence every gauge
+    // by at most δ·γ((1, 0)) (a gauge is a norm), i.e. a reach by ≤ c·δ with c the position
+    // polygon's at-rest figure and the thrust bound G by ≤ r_T·δ (r_T the thrust polygon's).
+    // Distance terms need h ≤ ℓ/(1 + c); terms κ(1 − (G/a)²) stay ≥ 0 while h ≤ ½·a/r_T.
+    double c = 0.0, r_T = 0.0, r_P = 0.0;
+    for (int l = 0; l < 2; ++l) {
+      r_T = std::max(r_T, m.inv_thrust[l]->rest);
+      r_P = std::max(r_P, m.inv_pos[l]->rest);
+    }
+    c = r_P;
+    double h = m.cfg.dsm_length / (1.0 + c);
+    h = std::min(h, 0.5 * (m.a_max - m.err_a) / r_T);
+    if (m.cfg.protocol == Protocol::Spheres) h = std::min(h, 0.5 * (m.cfg.sphere_radius - m.err_p) / r_P);
+    else h = std::min(h, 0.5 * std::sqrt(m.gamma_tube / max_p11(m.pos_fam)));
+    return h;
+  }
   // Distance terms κ·(slack − reach)/ℓ: a step δ lowers the slack by ≤ δ and raises the reach
   // by ≤ c·δ; with δ ≤ h·(slack − reach)/ℓ the margin stays ≥ 0 while h ≤ ℓ/(1 + c).
   const double c = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);

@@ -6,6 +6,7 @@
 #include "core/governor/governor.h"
 
 #include "core/governor/conditions.h"
+#include "core/governor/dsm_invariance.h"
 #include "core/governor/error_margin.h"
 #include "core/governor/governor_model.h"
 #include "core/governor/governor_settings.h"
@@ -82,6 +83,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
       case SettingBound::HalfThrustSpan:
         ok = std::isfinite(x) && x >= r.lo && x < 0.5 * span;
         break;
+      case SettingBound::Integer:
+        ok = ok && x == std::floor(x);
+        break;
     }
     ck.need(ok, s.name, x, valid_text(s).c_str());
   }
@@ -154,6 +158,35 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
       return ramp_merit(Popt, kp, kd) <= ramp_merit(Pt, kp, kd) ? Popt : Pt;
     };
     m.pos_fam.set(pick(pxy.P, gains.kp_xy, gains.kd_xy), pick(pz.P, gains.kp_z, gains.kd_z));
+  }
+  // §3.4 invariance DSM: invariant polygons per loop, seeded with (and containing) the level sets
+  // above, found once per gain set (process-wide cache) and verified from their vertices.
+  if (c.dsm == DsmType::Invariance) {
+    m.invariance = true;
+    const std::array<double, 2> kp{gains.kp_xy, gains.kp_z}, kd{gains.kd_xy, gains.kd_z};
+    for (int l = 0; l < 2; ++l) {
+      const int axis = l == 0 ? 0 : 2;
+      PolygonSpec s;
+      s.kp = kp[l];
+      s.kd = kd[l];
+      // The gauge of a level set {V ≤ Γ} decays at μ/2 when V̇ ≤ −μV; the polygons get the same
+      // rate (at least 10⁻³ 1/s, so that invariance is strict and survives rounding).
+      s.lambda = std::max(0.5 * c.lyap_decay, 1e-3);
+      s.n = static_cast<int>(c.invariance_vertices);
+      s.c = Eigen::Vector2d(kp[l], kd[l]);
+      s.P = m.thrust_fam.P[axis];
+      m.inv_thrust[l] = invariant_polygon(s);
+      s.c = Eigen::Vector2d(1.0, 0.0);
+      s.P = m.pos_fam.P[axis];
+      m.inv_pos[l] = invariant_polygon(s);
+      for (const auto* r : {m.inv_thrust[l].get(), m.inv_pos[l].get()})
+        if (!r->ok) {
+          err = Error{"governor.dsm = invariance: " + r->message + " for the " + (l == 0 ? "xy" : "z") +
+                      " gains (decrease governor.lyap_decay or change governor.invariance_vertices)"};
+          err.field = "governor.dsm";
+          return nullptr;
+        }
+    }
   }
   // Bounded measurement error (docs/robustness.md §4): every position constraint tightened by
   // μ_p, the thrust budget by μ_a (the larger of the xy and z loops).
@@ -301,6 +334,19 @@ double message_extent(const Message& msg) {
 
 double message_extent_bound(const Model& m) {
   if (m.cfg.protocol == Protocol::Spheres) return 2.0 * m.cfg.sphere_radius;
+  if (m.invariance) {
+    // §3.4: the state stays in the thrust polygon set, whose coordinate slices lie in the scaled
+    // polygons (a/h)·Π per axis; V_P is convex, so its maximum there is at a vertex.
+    const double a = m.a_max - m.err_a;
+    double V = 0.0;
+    for (int ax = 0; ax < 3; ++ax) {
+      const InvariantPolygon& p = m.inv_thrust[ax < 2 ? 0 : 1]->poly;
+      double vmax = 0.0;
+      for (int j = 0; j < p.n; ++j) vmax = std::max(vmax, p.vertex[j].dot(m.pos_fam.P[ax] * p.vertex[j]));
+      V += vmax * (a / p.support_c) * (a / p.support_c);
+    }
+    return 2.0 * m.pos_fam.reach_ball(V) + m.cfg.tube_radius_max;
+  }
   // V_P ≤ λ·V_T on each axis, λ the largest generalized eigenvalue of (P_pos, P_thrust).
   double lambda = 0.0;
   for (int a = 0; a < 3; ++a) {
@@ -360,7 +406,48 @@ double reach_along(const Model& m, const Vec3& e, const Vec3& ed, double V_full,
   return std::sqrt(std::max(Vn, 0.0) * m.pos_fam.pinv11[0]);
 }
 
+// Distance reach of the DSM in use along a unit n: the invariant polygon of §3.4, or the level
+// set of §3.2.
+double reach_n(const Model& m, const Vec3& e, const Vec3& ed, double V_P, const Vec3& n) {
+  return m.invariance ? inv_reach_along(m, e, ed, n) : reach_along(m, e, ed, V_P, n);
+}
+
 }  // namespace
+
+// §3.4 bounds. With equal gains on all axes (n·e, n·ė) obeys the 2-D loop for every fixed unit n,
+// so the directional gauge max_n γ(n·e, n·ė) is non-increasing and bounds every linear row at
+// once. With other gains the xy loop and the z loop are bounded separately and combined (the
+// xy plane is again direction-free, its gains being equal on x and y).
+double inv_thrust_bound(const Model& m, const Vec3& e, const Vec3& ed) {
+  const InvariantPolygon& pxy = m.inv_thrust[0]->poly;
+  if (m.isotropic) return pxy.gauge_dir(e, ed) * pxy.support_c;
+  const InvariantPolygon& pz = m.inv_thrust[1]->poly;
+  const double gxy = pxy.gauge_dir(Vec3(e.x(), e.y(), 0.0), Vec3(ed.x(), ed.y(), 0.0)) * pxy.support_c;
+  const double gz = pz.gauge(e.z(), ed.z()) * pz.support_c;
+  return std::hypot(gxy, gz);  // ‖w‖² = ‖w_xy‖² + w_z²
+}
+
+double inv_reach_along(const Model& m, const Vec3& e, const Vec3& ed, const Vec3& n) {
+  const InvariantPolygon& pxy = m.inv_pos[0]->poly;
+  if (m.isotropic) return pxy.gauge(n.dot(e), n.dot(ed)) * pxy.support_e;
+  // n·e = ‖n_xy‖·(n̂_xy·e) + n_z·e_z, each part bounded by its own loop.
+  const InvariantPolygon& pz = m.inv_pos[1]->poly;
+  const double nxy = std::hypot(n.x(), n.y());
+  double r = std::abs(n.z()) * pz.gauge(e.z(), ed.z()) * pz.support_e;
+  if (nxy > 0.0) {
+    const double a = (n.x() * e.x() + n.y() * e.y()) / nxy, b = (n.x() * ed.x() + n.y() * ed.y()) / nxy;
+    r += nxy * pxy.gauge(a, b) * pxy.support_e;
+  }
+  return r;
+}
+
+double inv_reach_ball(const Model& m, const Vec3& e, const Vec3& ed) {
+  const InvariantPolygon& pxy = m.inv_pos[0]->poly;
+  if (m.isotropic) return pxy.gauge_dir(e, ed) * pxy.support_e;
+  const InvariantPolygon& pz = m.inv_pos[1]->poly;
+  const double rxy = pxy.gauge_dir(Vec3(e.x(), e.y(), 0.0), Vec3(ed.x(), ed.y(), 0.0)) * pxy.support_e;
+  return std::hypot(rxy, pz.gauge(e.z(), ed.z()) * pz.support_e);
+}
 
 double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v, bool floor_ignored) {
   const Vec3 eT = x.p - v, edT = x.v;
@@ -419,14 +506,20 @@ struct DsmTerms {
 void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed, double V_T, double V_P, DsmTerms& t) {
   const GovernorConfig& c = m.cfg;
   const double kappa = c.kappa, ell = c.dsm_length;
-  // §3.1/§3.2: Δ_T = κ (Γ_T − V_T)/Γ_T.
-  t.dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
+  // §3.1/§3.2: Δ_T = κ (Γ_T − V_T)/Γ_T; §3.4: κ (1 − (G/a)²), G the polygon's bound on the
+  // future ‖K_p e + K_d ė‖ and a the thrust budget (the same form: V/Γ is that ratio squared).
+  if (m.invariance) {
+    const double q = inv_thrust_bound(m, e, ed) / (m.a_max - m.err_a);
+    t.dsm[kDsmThrust] = kappa * (1.0 - q * q);
+  } else {
+    t.dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
+  }
   // Walls (§3.2 wall row) as distance margins: κ (slack − max_{V≤V_P} (−n·e))/ℓ; it has the
   // same sign as Γ_w − V_P (a monotone reparametrisation) and is in m/s like the others.
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && t.floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    t.planes[w] = kappa * (slack - m.err_p - reach_along(m, e, ed, V_P, m.planes[w].n)) / ell;
+    t.planes[w] = kappa * (slack - m.err_p - reach_n(m, e, ed, V_P, m.planes[w].n)) / ell;
   }
   // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
   for (const world::Cylinder& cyl : m.world.cylinders) {
@@ -434,10 +527,16 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
     const double slack = dist - cyl.radius - m.Ra - m.err_p;
-    t.dsm[kDsmObstacles] = std::min(t.dsm[kDsmObstacles], kappa * (slack - reach_along(m, e, ed, V_P, u)) / ell);
+    t.dsm[kDsmObstacles] = std::min(t.dsm[kDsmObstacles], kappa * (slack - reach_n(m, e, ed, V_P, u)) / ell);
   }
   // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
-  if (c.protocol != Protocol::Tubes) {
+  if (c.protocol != Protocol::Tubes && m.invariance) {
+    // §3.4: the polygon's ball, κ (1 − (R/S')²) with S' = S − μ_p (the form of (Γ_S − V)/Γ_S).
+    const double R = inv_reach_ball(m, e, ed);
+    const double q = R / (c.sphere_radius - m.err_p);
+    t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, R + m.err_p);
+  } else if (c.protocol != Protocol::Tubes) {
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
     // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
     if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
@@ -688,7 +787,7 @@ void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, 
     Vec3 u = v - q;
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX() * (in.id % 2 == 0 ? 1.0 : -1.0);
-    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - reach_along(m, e, ed, V_P, u);
+    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - reach_n(m, e, ed, V_P, u);
     const double ramp = nf_ramp(g, c.zeta_o, c.delta_o);
     if (ramp > 0.0) {
       const double w = std::min(1.0, ramp);

@@ -11,10 +11,11 @@
 
 namespace derg::governor {
 
-// Dynamic safety margin (§3): traditional Lyapunov P (§3.2), optimally aligned P (§3.3), or
-// forward prediction of the full nonlinear closed loop (§3.5).
-enum class DsmType : std::uint8_t { Lyapunov, OptimalLyapunov, Trajectory };
-inline constexpr std::array<const char*, 3> kDsmTypeNames{"lyapunov", "optimal_lyapunov", "trajectory"};
+// Dynamic safety margin (§3): traditional Lyapunov P (§3.2), optimally aligned P (§3.3),
+// forward prediction of the full nonlinear closed loop (§3.5), or invariant polygons found offline
+// by a nonlinear program (§3.4).
+enum class DsmType : std::uint8_t { Lyapunov, OptimalLyapunov, Trajectory, Invariance };
+inline constexpr std::array<const char*, 4> kDsmTypeNames{"lyapunov", "optimal_lyapunov", "trajectory", "invariance"};
 // Exchange protocol (§6, §7): fixed reference spheres or adaptive trajectory tubes.
 enum class Protocol : std::uint8_t { Spheres, Tubes };
 inline constexpr std::array<const char*, 2> kProtocolNames{"spheres", "tubes"};
@@ -86,6 +87,9 @@ struct GovernorConfig {
       false;  // cover the measured model gap: μ_model ≥ governor::model_gap_margin() inside its envelope, refused outside it; default false (robustness §5 "Cost")
   double model_margin =
       0.0;  // μ_model: deviation of the full quadrotor loop from the linear model the margins cover (with model_margin_auto: at least the measured one), m; default 0, valid [0, 0.3]
+  // --- invariance DSM (§3.4) ---
+  double invariance_vertices =
+      32;  // vertex pairs N of the invariant polygons (2N vertices each), 1; default 32, valid integers in [8, 128]
 };
 
 // Names of the DSM terms, in the order of Diagnostics::dsm.

@@ -2,11 +2,13 @@
 // (docs/theory.md §3.2–§3.5, §4.4). Internal to core/governor and its tests.
 #pragma once
 
+#include "core/governor/dsm_invariance.h"
 #include "core/governor/dsm_lyapunov.h"
 #include "core/governor/dsm_trajectory.h"
 #include "core/governor/governor.h"
 
 #include <array>
+#include <memory>
 
 namespace derg::governor {
 
@@ -40,7 +42,17 @@ class Model {
   // includes μ_model) plus μ_pred, the bound on the prediction's own error (robustness §6), m.
   double err_pred = 0.0;
   PredictionSetup pred;  // trajectory DSM prediction setup
+  // Invariance DSM (§3.4): the invariant polygons of the thrust row (k_p, k_d) and of the
+  // position row (1, 0), per loop (0: xy gains, 1: z gains), shared through the process-wide cache.
+  bool invariance = false;
+  std::array<std::shared_ptr<const PolygonResult>, 2> inv_thrust, inv_pos;
 };
+
+// Invariance DSM (§3.4), with v frozen: bounds on the future ‖K_p e + K_d ė‖ (thrust), on the
+// future n·e (a wall or tangent half-space along the unit n) and on the future ‖e‖ (own ball).
+double inv_thrust_bound(const Model& m, const Vec3& e, const Vec3& ed);
+double inv_reach_along(const Model& m, const Vec3& e, const Vec3& ed, const Vec3& n);
+double inv_reach_ball(const Model& m, const Vec3& e, const Vec3& ed);
 
 // Normalised terminal margin of a predicted state x̂ for reference v (§3.5 last paragraph):
 // min over the thrust level set, the wall and cylinder half-spaces and (spheres) the own ball.

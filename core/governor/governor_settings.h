@@ -37,6 +37,7 @@ enum class SettingBound : std::uint8_t {
   BelowSetting,    // the interval and strictly below the setting named `below`
   TwiceMinKd,      // lower end of the interval and strictly below 2·min(kd_xy, kd_z)
   HalfThrustSpan,  // lower end of the interval and strictly below (f_max − f_min)/2
+  Integer,         // the interval and a whole number
 };
 
 struct SettingInterval {
@@ -210,6 +211,7 @@ inline constexpr std::array kTable{
   choice(DERG_GOVERNOR_FIELD(agent_field), kAgentFieldNames, "agent field: slide along neighbours, or the classic repulsion (§2.6)"),
   flag(DERG_GOVERNOR_FIELD(model_margin_auto), "cover the measured model gap of the full quadrotor loop; refuse configurations outside its envelope (robustness §5)"),
   number(DERG_GOVERNOR_FIELD(model_margin), "m", closed(0, 0.3), "μ_model, deviation of the full quadrotor loop from the linear model the margins cover (robustness §5)").ui(0.0, 0.3, "%.3f m"),
+  number(DERG_GOVERNOR_FIELD(invariance_vertices), "1", closed(8, 128), "vertex pairs N of the invariant polygons of the invariance DSM (§3.4)").bounded(SettingBound::Integer, "integers in [8, 128]"),
 };
 // clang-format on
 }  // namespace setting_detail

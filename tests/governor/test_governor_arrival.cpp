@@ -47,3 +47,27 @@ TEST(Arrival, OptimalAndTrajectoryDsmArriveSoonerThanTraditional) {
   EXPECT_LE(t[1][0], 1.02 * t[0][0]);
   EXPECT_LE(t[2][0], 1.02 * t[0][0]);
 }
+
+// The invariance DSM (docs/theory.md §3.4) against the optimally aligned level sets on the step
+// scenario (tests/data/scenarios/step2m.yaml: one drone, a 2 m step in the empty room), with both
+// protocols and the model-gap margin: zero violations, and with tubes (thrust-limited) it
+// arrives sooner; with spheres the own sphere caps the speed for both and it must not be slower.
+TEST(Arrival, InvarianceDsmArrivesSoonerThanOptimalOnTheStep) {
+  const Vec3 from(-1.0, 0.0, 1.0), to(1.0, 0.0, 1.0);
+  for (const Protocol proto : {Protocol::Tubes, Protocol::Spheres}) {
+    double t[2];
+    for (int k = 0; k < 2; ++k) {
+      const DsmType dsm = k == 0 ? DsmType::OptimalLyapunov : DsmType::Invariance;
+      Metrics m;
+      t[k] = arrival(dsm, proto, from, to, m);
+      std::printf("2 m step, %-16s %-7s: settles within 5 cm at %.3f s (violations %llu, max thrust %.3f N)\n",
+                  kDsmTypeNames[static_cast<int>(dsm)], kProtocolNames[static_cast<int>(proto)], t[k],
+                  static_cast<unsigned long long>(m.violations), m.max_thrust);
+      EXPECT_GT(t[k], 0.0);
+      EXPECT_EQ(m.violations, 0u);
+    }
+    std::printf("  invariance arrives %.3f s (%.1f %%) sooner\n", t[0] - t[1], 100.0 * (t[0] - t[1]) / t[0]);
+    if (proto == Protocol::Tubes) EXPECT_LT(t[1], t[0]);
+    else EXPECT_LE(t[1], 1.001 * t[0]);
+  }
+}

@@ -79,3 +79,5 @@ TEST(RandomInfeasible, OptimalSpheres) { run_sequences(DsmType::OptimalLyapunov,
 TEST(RandomInfeasible, OptimalTubes) { run_sequences(DsmType::OptimalLyapunov, Protocol::Tubes); }
 TEST(RandomInfeasible, TrajectorySpheres) { run_sequences(DsmType::Trajectory, Protocol::Spheres); }
 TEST(RandomInfeasible, TrajectoryTubes) { run_sequences(DsmType::Trajectory, Protocol::Tubes); }
+TEST(RandomInfeasible, InvarianceSpheres) { run_sequences(DsmType::Invariance, Protocol::Spheres); }
+TEST(RandomInfeasible, InvarianceTubes) { run_sequences(DsmType::Invariance, Protocol::Tubes); }

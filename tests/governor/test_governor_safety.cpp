@@ -12,7 +12,8 @@ using namespace derg::govtest;
 
 namespace {
 
-constexpr std::array<DsmType, 3> kDsms{DsmType::Lyapunov, DsmType::OptimalLyapunov, DsmType::Trajectory};
+constexpr std::array<DsmType, 4> kDsms{DsmType::Lyapunov, DsmType::OptimalLyapunov, DsmType::Trajectory,
+                                       DsmType::Invariance};
 constexpr std::array<Protocol, 2> kProtos{Protocol::Spheres, Protocol::Tubes};
 
 std::string name(DsmType d, Protocol p) {
@@ -285,11 +286,13 @@ TEST(Safety, RunTimeDsmSwitchKeepsStatesValid) {
   for (int i = 0; i < 4; ++i) goal[i] = four[(i + 2) % 4], s.set_target(i, goal[i]);
   Metrics m;
   GovernorConfig g = c.governor;
-  const std::array<std::pair<DsmType, Protocol>, 5> seq{{{DsmType::Trajectory, Protocol::Tubes},
+  const std::array<std::pair<DsmType, Protocol>, 7> seq{{{DsmType::Trajectory, Protocol::Tubes},
                                                          {DsmType::OptimalLyapunov, Protocol::Spheres},
                                                          {DsmType::Trajectory, Protocol::Spheres},
                                                          {DsmType::OptimalLyapunov, Protocol::Tubes},
-                                                         {DsmType::Lyapunov, Protocol::Spheres}}};
+                                                         {DsmType::Lyapunov, Protocol::Spheres},
+                                                         {DsmType::Invariance, Protocol::Tubes},
+                                                         {DsmType::Invariance, Protocol::Spheres}}};
   for (const auto& [d, p] : seq) {
     run(s, s.time() + 0.7, m);
     g.dsm = d;

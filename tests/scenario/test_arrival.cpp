@@ -288,5 +288,70 @@ TEST(SwapArrival, SixtyFourAgentsArriveWithBothProtocolsOnBothLayouts) {
   }
 }
 
+// ---- the invariance DSM against the optimally aligned level sets (docs/theory.md §3.4) --------
+
+namespace {
+
+struct Arrivals {
+  double makespan_sum = 0.0;     // Σ over the target changes of the last agent's settle time, s
+  double settle_mean = 0.0;      // mean settle time over every agent and target change, s
+  std::uint64_t violations = 0;  // safety violations
+  int unsettled = 0;             // target changes never settled
+};
+
+// Flies a scenario file with the given DSM (the file's protocol) and reads its settle times.
+Arrivals fly_with(const std::string& path, DsmType dsm) {
+  Error err;
+  Scenario sc = load_scenario(path, err);
+  EXPECT_TRUE(err.ok()) << err.str();
+  sc.sim.governor.dsm = dsm;
+  RunOptions o;
+  RunSummary s;
+  EXPECT_EQ(run_scenario(sc, o, s).message, "");
+  Arrivals a;
+  a.violations = s.violations;
+  std::vector<double> last;  // per target change, across agents
+  int n = 0;
+  for (const AgentSummary& ag : s.per_agent)
+    for (std::size_t k = 0; k < ag.settles.size(); ++k) {
+      if (last.size() <= k) last.resize(k + 1, 0.0);
+      if (!ag.settles[k].time) {
+        ++a.unsettled;
+        continue;
+      }
+      last[k] = std::max(last[k], *ag.settles[k].time);
+      a.settle_mean += *ag.settles[k].time;
+      ++n;
+    }
+  for (double t : last) a.makespan_sum += t;
+  if (n > 0) a.settle_mean /= n;
+  return a;
+}
+
+}  // namespace
+
+// The step scenario (one drone, a 2 m step, tubes) and letters9 (nine drones, four letters,
+// tubes): with dsm: invariance every target is reached sooner, with zero violations in both runs.
+TEST(InvarianceArrival, StepAndLettersArriveSoonerThanOptimalLyapunov) {
+  const std::string files[2] = {std::string(DERG_SOURCE_DIR) + "/tests/data/scenarios/step2m.yaml",
+                                test::asset("letters9.yaml")};
+  for (const std::string& f : files) {
+    const Arrivals opt = fly_with(f, DsmType::OptimalLyapunov);
+    const Arrivals inv = fly_with(f, DsmType::Invariance);
+    const std::string name = f.substr(f.rfind('/') + 1);
+    std::printf(
+        "%s: optimal_lyapunov Σ makespan %.3f s, mean settle %.3f s, %llu violations; invariance %.3f s, "
+        "%.3f s, %llu violations: %.3f s (%.1f %%) sooner\n",
+        name.c_str(), opt.makespan_sum, opt.settle_mean, static_cast<unsigned long long>(opt.violations),
+        inv.makespan_sum, inv.settle_mean, static_cast<unsigned long long>(inv.violations),
+        opt.makespan_sum - inv.makespan_sum, 100.0 * (opt.makespan_sum - inv.makespan_sum) / opt.makespan_sum);
+    EXPECT_EQ(opt.violations, 0u) << name;
+    EXPECT_EQ(inv.violations, 0u) << name;
+    EXPECT_EQ(opt.unsettled, 0) << name;
+    EXPECT_EQ(inv.unsettled, 0) << name;
+    EXPECT_LT(inv.makespan_sum, opt.makespan_sum) << name;
+    EXPECT_LT(inv.settle_mean, opt.settle_mean) << name;
+  }
+}
 }  // namespace
 }  // namespace derg::scenario

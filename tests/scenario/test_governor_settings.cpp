@@ -141,9 +141,14 @@ TEST(GovernorSettings, MakeModelReportsTheDescriptorsRange) {
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
   EXPECT_EQ(err.message, "governor.lyap_decay = 8 is outside [0, 2·min(kd_xy, kd_z))");
   g = {};
-  g.dsm = static_cast<governor::DsmType>(3);
+  g.dsm = static_cast<governor::DsmType>(4);
   EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
-  EXPECT_EQ(err.message, "governor.dsm = 3 is outside {lyapunov, optimal_lyapunov, trajectory}");
+  EXPECT_EQ(err.message, "governor.dsm = 4 is outside {lyapunov, optimal_lyapunov, trajectory, invariance}");
+  g = {};
+  g.dsm = governor::DsmType::Invariance;
+  g.invariance_vertices = 12.5;
+  EXPECT_FALSE(governor::make_model(g, w, prm, gains, 0.1, err));
+  EXPECT_EQ(err.message, "governor.invariance_vertices = 12.5 is outside integers in [8, 128]");
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ TEST(InputEvents, BadEventLinesNameLineColumnAndField) {
   };
   const std::vector<Case> cases = {
       {"0.1,governor,kapa,1", 14, "setting", "unknown governor setting 'kapa'"},
-      {"0.1,governor,dsm,fast", 18, "value", "lyapunov, optimal_lyapunov, trajectory"},
+      {"0.1,governor,dsm,fast", 18, "value", "lyapunov, optimal_lyapunov, trajectory, invariance"},
       {"0.1,governor,enabled,yes", 22, "value", "true or false"},
       {"0.1,governor,kappa,abc", 20, "value", "finite number"},
       {"0.1,governor,kappa", 5, "governor", "t_s,governor,SETTING,VALUE"},

@@ -1,0 +1,295 @@
+// The invariance DSM (docs/theory.md §3.4): the offline NLP's polygons are certified invariant,
+// contained in their constraints and larger than the level sets they start from; trajectories
+// from their boundary stay inside; the support functions match brute force; the cache, the
+// model's terms and the settings' checks.
+#include "core/governor/dsm_invariance.h"
+#include "core/governor/governor.h"
+#include "core/governor/governor_model.h"
+#include "core/governor/governor_settings.h"
+#include "core/governor/optimal_p.h"
+#include "core/world/room.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace derg;
+using namespace derg::governor;
+
+namespace {
+
+constexpr double kKp = 7.0, kKd = 4.0;  // Crazyflie position gains (control::LeeGains)
+
+PolygonSpec thrust_spec(double kp = kKp, double kd = kKd, double mu = 0.5, int n = 32) {
+  PolygonSpec s;
+  s.kp = kp;
+  s.kd = kd;
+  s.c = Eigen::Vector2d(kp, kd);
+  s.P = optimal_p(kp, kd, s.c, mu).P;
+  s.lambda = 0.5 * mu;
+  s.n = n;
+  return s;
+}
+
+PolygonSpec position_spec(double kp = kKp, double kd = kKd, double mu = 0.5, int n = 32) {
+  PolygonSpec s = thrust_spec(kp, kd, mu, n);
+  s.c = Eigen::Vector2d(1.0, 0.0);
+  s.P = traditional_p(kp, kd, 0.5);
+  return s;
+}
+
+// One RK4 step of the PD loop ẋ = A x with v frozen.
+Eigen::Vector2d rk4(const Eigen::Vector2d& x, double kp, double kd, double h) {
+  auto f = [&](const Eigen::Vector2d& y) { return Eigen::Vector2d(y.y(), -kp * y.x() - kd * y.y()); };
+  const Eigen::Vector2d k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
+  return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+// Largest |cᵀx(t)| from x0 over [0, T]: the maximal-invariant (O_∞) figure of x0.
+double peak_along(const Eigen::Vector2d& x0, const Eigen::Vector2d& c, double kp, double kd) {
+  Eigen::Vector2d x = x0;
+  double m = std::abs(c.dot(x));
+  for (int k = 0; k < 10000; ++k) {
+    x = rk4(x, kp, kd, 1e-3);
+    m = std::max(m, std::abs(c.dot(x)));
+  }
+  return m;
+}
+
+// Reproducible random numbers for the sampled checks.
+struct Rng {
+  std::mt19937_64 gen;
+  explicit Rng(unsigned seed) : gen(seed) {}
+  double normal() { return std::normal_distribution<double>(0.0, 1.0)(gen); }
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(gen); }
+};
+
+model::CrazyflieParams params() { return model::CrazyflieParams{}; }
+
+world::World room() {
+  world::World w;
+  w.room.min = Vec3(-2, -2, 0);
+  w.room.max = Vec3(2, 2, 2.5);
+  return w;
+}
+
+}  // namespace
+
+// The NLP finds, for both rows, a convex polygon with the certified decay, containing the seed
+// ellipse, whose ramp figure (thrust) or at-rest figure (position) is smaller than the ellipse's.
+TEST(Invariance, PolygonsAreCertifiedAndLargerThanTheLevelSets) {
+  for (int row = 0; row < 2; ++row) {
+    const PolygonSpec s = row == 0 ? thrust_spec() : position_spec();
+    const PolygonResult r = solve_invariant_polygon(s);
+    ASSERT_TRUE(r.ok) << r.message;
+    std::printf(
+        "%s row: %d vertices, solved in %.1f ms (%d iterations); certified decay %.4f 1/s (asked %.4f); "
+        "at rest %.4f (ellipse %.4f), ramp %.4f (ellipse %.4f)\n",
+        row == 0 ? "thrust" : "position", 2 * r.poly.n, r.solve_ms, r.evaluations, -r.nagumo, s.lambda, r.rest,
+        r.rest_ellipse, r.ramp, r.ramp_ellipse);
+    EXPECT_LE(r.nagumo, -0.9 * s.lambda);
+    EXPECT_GE(r.poly.convexity_margin(), -1e-9);
+    // Contains the seed ellipse {yᵀPy ≤ 1/(cᵀP⁻¹c)} (scaled like the polygon, h(c) = 1).
+    const Eigen::Matrix2d Pinv = s.P.inverse();
+    const double sc = s.c.dot(Pinv * s.c);
+    for (int j = 0; j < r.poly.n; ++j) {
+      const Eigen::Vector2d f = r.poly.facet[j] * r.poly.support_c;
+      EXPECT_LE(f.dot(Pinv * f), sc * (1.0 + 1e-6)) << "facet " << j;
+    }
+    EXPECT_LE(r.rest, r.rest_ellipse * (1.0 + 1e-6));
+    EXPECT_LE(r.ramp, r.ramp_ellipse * (1.0 + 1e-6));
+    // No invariant set inside the constraint can beat the maximal one (O_∞): the figures stay
+    // above the peaks of |cᵀx(t)| from the design states.
+    const double peak_rest = peak_along({1.0, 0.0}, s.c, s.kp, s.kd);
+    const double peak_ramp = peak_along({-s.kd / s.kp, 1.0}, s.c, s.kp, s.kd);
+    std::printf("  maximal invariant set: at rest %.4f, ramp %.4f\n", peak_rest, peak_ramp);
+    EXPECT_GE(r.rest, peak_rest * (1.0 - 1e-6));
+    EXPECT_GE(r.ramp, peak_ramp * (1.0 - 1e-6));
+    if (row == 0) EXPECT_LT(r.ramp, 0.6 * r.ramp_ellipse);  // thrust: the ramp state uses < 60 %
+    else EXPECT_LT(r.rest, 0.9 * r.rest_ellipse);           // position: jumps from rest > 11 % longer
+  }
+}
+
+// (a) Invariance: from 4000 points on the boundary of each polygon the PD loop never leaves it,
+// and the gauge decays at least at the certified rate (up to the integration error).
+TEST(Invariance, TrajectoriesFromTheBoundaryStayInside) {
+  for (const PolygonSpec& s : {thrust_spec(), position_spec(), thrust_spec(3.0, 2.0), position_spec(15.0, 8.0)}) {
+    const PolygonResult r = solve_invariant_polygon(s);
+    ASSERT_TRUE(r.ok) << r.message;
+    const InvariantPolygon& p = r.poly;
+    double worst = 0.0, worst_decay = 0.0;
+    for (int k = 0; k < 4000; ++k) {
+      const int j = k % p.n;
+      const double u = (k / p.n + 0.5) / (4000.0 / p.n);
+      const Eigen::Vector2d next = j + 1 < p.n ? p.vertex[j + 1] : Eigen::Vector2d(-p.vertex[0]);
+      Eigen::Vector2d x = (1.0 - u) * p.vertex[j] + u * next;
+      if (k % 2) x = -x;
+      ASSERT_NEAR(p.gauge(x.x(), x.y()), 1.0, 1e-9);
+      double t = 0.0;
+      for (int i = 0; i < 3000; ++i) {  // 3 s
+        x = rk4(x, s.kp, s.kd, 1e-3);
+        t += 1e-3;
+        const double g = p.gauge(x.x(), x.y());
+        worst = std::max(worst, g - 1.0);
+        worst_decay = std::max(worst_decay, g - std::exp(-0.9 * s.lambda * t));
+      }
+    }
+    std::printf("k_p %.0f, k_d %.0f, c = (%.0f, %.0f): largest gauge excess %.2e, over the decay %.2e\n", s.kp, s.kd,
+                s.c.x(), s.c.y(), worst, worst_decay);
+    EXPECT_LE(worst, 1e-9);
+    EXPECT_LE(worst_decay, 1e-9);
+  }
+}
+
+// (a) in 3-D: the directional gauge max_n γ(n·e, n·ė) does not increase along the loop with equal
+// gains, from random states scaled onto its boundary.
+TEST(Invariance, DirectionalGaugeIsNonIncreasingIn3D) {
+  const PolygonResult r = solve_invariant_polygon(thrust_spec());
+  ASSERT_TRUE(r.ok);
+  Rng rng(7);
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    Vec3 e(rng.normal(), rng.normal(), rng.normal()), ed(rng.normal(), rng.normal(), rng.normal());
+    ed *= std::sqrt(kKp);
+    const double g0 = r.poly.gauge_dir(e, ed);
+    e /= g0;
+    ed /= g0;
+    for (int i = 0; i < 2000; ++i) {
+      // Three decoupled axes, each the 2-D loop.
+      for (int a = 0; a < 3; ++a) {
+        const Eigen::Vector2d x = rk4({e[a], ed[a]}, kKp, kKd, 1e-3);
+        e[a] = x.x();
+        ed[a] = x.y();
+      }
+      worst = std::max(worst, r.poly.gauge_dir(e, ed) - 1.0);
+    }
+  }
+  EXPECT_LE(worst, 1e-9);
+}
+
+// (b) Containment: the support function from the vertices matches the largest value over
+// points sampled inside the polygon, and in 3-D the thrust row ‖K_p e + K_d ė‖ over states with
+// directional gauge ≤ 1 never exceeds it.
+TEST(Invariance, SupportFunctionMatchesBruteForce) {
+  Rng rng(11);
+  for (const PolygonSpec& s : {thrust_spec(), position_spec()}) {
+    const PolygonResult r = solve_invariant_polygon(s);
+    ASSERT_TRUE(r.ok);
+    const InvariantPolygon& p = r.poly;
+    double xmax = 0.0, ymax = 0.0;
+    for (int j = 0; j < p.n; ++j) {
+      xmax = std::max(xmax, std::abs(p.vertex[j].x()));
+      ymax = std::max(ymax, std::abs(p.vertex[j].y()));
+    }
+    for (const Eigen::Vector2d& c : {s.c, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.3, -1.0)}) {
+      double best = 0.0;
+      for (int k = 0; k < 400000; ++k) {
+        const Eigen::Vector2d y(xmax * rng.uniform(-1.0, 1.0), ymax * rng.uniform(-1.0, 1.0));
+        if (p.gauge(y.x(), y.y()) <= 1.0) best = std::max(best, std::abs(c.dot(y)));
+      }
+      const double h = p.support(c);
+      EXPECT_LE(best, h * (1.0 + 1e-12));
+      EXPECT_GE(best, 0.98 * h);
+    }
+  }
+  // 3-D thrust row.
+  const PolygonResult r = solve_invariant_polygon(thrust_spec());
+  double worst = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    Vec3 e(rng.normal(), rng.normal(), rng.normal()), ed(rng.normal(), rng.normal(), rng.normal());
+    const double g = r.poly.gauge_dir(e, ed);
+    e /= g;
+    ed /= g;
+    worst = std::max(worst, (kKp * e + kKd * ed).norm() / r.poly.support_c);
+  }
+  EXPECT_LE(worst, 1.0 + 1e-12);
+  EXPECT_GE(worst, 0.9);
+}
+
+// The model: the invariance DSM's terms certify their constraints. From states on the boundary
+// of the thrust set (Δ_T = 0) and of a wall set, the linear loop keeps ‖K_p e + K_d ė‖ ≤ a and the
+// wall, and the terms never increase beyond 0 from inside... (sampled, both with equal gains and
+// with z gains differing).
+TEST(Invariance, ModelTermsKeepTheirConstraints) {
+  for (const bool aniso : {false, true}) {
+    control::LeeGains g;
+    if (aniso) {
+      g.kp_z = 12.0;
+      g.kd_z = 6.0;
+    }
+    GovernorConfig c;
+    c.dsm = DsmType::Invariance;
+    Error err;
+    ModelPtr mp = make_model(c, room(), params(), g, 0.1, err, 0.002);
+    ASSERT_TRUE(mp) << err.str();
+    const Model& m = *mp;
+    EXPECT_TRUE(m.invariance);
+    EXPECT_EQ(m.isotropic, !aniso);
+    const double a = m.a_max - m.err_a;
+    Rng rng(3);
+    double worst_thrust = 0.0, worst_wall = 0.0, worst_ball = 0.0;
+    const Vec3 n = Vec3(0.3, -0.5, 0.8).normalized();
+    for (int k = 0; k < 300; ++k) {
+      Vec3 e(rng.normal(), rng.normal(), rng.normal()), ed(rng.normal(), rng.normal(), rng.normal());
+      ed *= 2.0;
+      const double G = inv_thrust_bound(m, e, ed);
+      e *= a / G;  // onto the boundary of the thrust set
+      ed *= a / G;
+      const double reach0 = inv_reach_along(m, e, ed, n), ball0 = inv_reach_ball(m, e, ed);
+      for (int i = 0; i < 3000; ++i) {
+        for (int ax = 0; ax < 3; ++ax) {
+          const Eigen::Vector2d x = rk4({e[ax], ed[ax]}, m.kp[ax], m.kd[ax], 1e-3);
+          e[ax] = x.x();
+          ed[ax] = x.y();
+        }
+        worst_thrust = std::max(worst_thrust, (m.kp.cwiseProduct(e) + m.kd.cwiseProduct(ed)).norm() / a - 1.0);
+        worst_wall = std::max(worst_wall, n.dot(e) - reach0);
+        worst_ball = std::max(worst_ball, e.norm() - ball0);
+        // The bounds themselves never increase.
+        worst_thrust = std::max(worst_thrust, inv_thrust_bound(m, e, ed) / a - 1.0);
+      }
+    }
+    std::printf("%s gains: largest excess thrust %.2e, wall %.2e m, ball %.2e m\n", aniso ? "unequal" : "equal",
+                worst_thrust, worst_wall, worst_ball);
+    EXPECT_LE(worst_thrust, 1e-9);
+    EXPECT_LE(worst_wall, 1e-9);
+    EXPECT_LE(worst_ball, 1e-9);
+  }
+}
+
+// The polygons are solved once per gain set: a second model shares them and builds fast.
+TEST(Invariance, PolygonsAreCachedPerGainSet) {
+  GovernorConfig c;
+  c.dsm = DsmType::Invariance;
+  c.invariance_vertices = 40;  // a spec no other test uses, so the first build solves
+  Error err;
+  const auto t0 = std::chrono::steady_clock::now();
+  ModelPtr a = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+  const auto t1 = std::chrono::steady_clock::now();
+  ModelPtr b = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+  const auto t2 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(a && b) << err.str();
+  EXPECT_EQ(a->inv_thrust[0].get(), b->inv_thrust[0].get());
+  EXPECT_EQ(a->inv_pos[1].get(), b->inv_pos[1].get());
+  const double first = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  const double second = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  std::printf("first model %.1f ms (solves), second %.3f ms (cached)\n", first, second);
+  EXPECT_LT(second, first);
+  EXPECT_LT(first, 1000.0);  // under a second: computed at start-up, no precompute step needed
+}
+
+// (e) Bad input: the vertex count is range- and integer-checked, naming the field.
+TEST(Invariance, VertexCountIsValidatedNamingTheField) {
+  for (const double nv : {7.0, 129.0, 20.5}) {
+    GovernorConfig c;
+    c.dsm = DsmType::Invariance;
+    c.invariance_vertices = nv;
+    Error err;
+    EXPECT_FALSE(make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002));
+    EXPECT_NE(err.message.find("governor.invariance_vertices = "), std::string::npos) << err.message;
+    EXPECT_NE(err.message.find("integers in [8, 128]"), std::string::npos) << err.message;
+  }
+}
