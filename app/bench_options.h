@@ -76,7 +76,8 @@ inline bool parse_whole_option(const char* opt, const char* v, long lo, long hi,
 // --dsm NAME|all into out; otherwise the message naming the DSMs.
 inline bool parse_dsm_option(const char* v, std::vector<governor::DsmType>& out) {
   if (parse_dsm_list(v, out)) return true;
-  std::fprintf(stderr, "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory or all, got '%s'\n", v);
+  std::fprintf(stderr,
+               "derg bench: --dsm expects lyapunov, optimal_lyapunov, trajectory, invariance or all, got '%s'\n", v);
   return false;
 }
 

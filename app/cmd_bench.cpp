@@ -117,7 +117,7 @@ double time_config(int n, governor::DsmType dsm, bool gov, bool naive, int threa
 
 void usage(std::FILE* f) {
   std::fprintf(f,
-               "usage: derg bench [--agents N[,N...]] [--dsm lyapunov|optimal_lyapunov|trajectory|all]\n"
+               "usage: derg bench [--agents N[,N...]] [--dsm lyapunov|optimal_lyapunov|trajectory|invariance|all]\n"
                "                  [--protocol spheres|tubes] [--threads T[,T...]] [--reps R]\n"
                "                  [--rep-seconds S] [--warmup S] [--naive-max N] [--json]\n"
                "Times Simulation::step() (governor 500 Hz, physics 1 kHz) per swarm size, DSM type and\n"

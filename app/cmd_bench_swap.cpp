@@ -146,19 +146,20 @@ SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o, Error& err
 }
 
 void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: derg bench --workload swap [--layout sphere|room|all] [--agents N[,N...]]\n"
-               "                  [--dsm lyapunov|optimal_lyapunov|trajectory|all] [--protocol spheres|tubes|all]\n"
-               "                  [--threads T] [--duration S] [--json] [--write-scenario FILE]\n"
-               "Antipodal swap with full Crazyflie dynamics: agents on a Fibonacci sphere of radius\n"
-               "max(1, sqrt(N*0.36/(4*pi))) m (goal: the antipodal point) or on a cubic lattice of 0.6 m\n"
-               "(goal: the point reflection through its centre), 1.5 m from every wall; R = 0.15 m,\n"
-               "kappa = 1 m/s, every other setting default. Each run flies until every agent is within\n"
-               "0.1 m of its goal (the makespan) or --duration (default 60 s) ends, and reports arrival at\n"
-               "30 s and 60 s, violations, minimum separation, stalls, governor time per agent update and\n"
-               "the real-time factor. --write-scenario writes the first configuration as a scenario file\n"
-               "(derg run / derg gui open it) and runs nothing.\n"
-               "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
+  std::fprintf(
+      f,
+      "usage: derg bench --workload swap [--layout sphere|room|all] [--agents N[,N...]]\n"
+      "                  [--dsm lyapunov|optimal_lyapunov|trajectory|invariance|all] [--protocol spheres|tubes|all]\n"
+      "                  [--threads T] [--duration S] [--json] [--write-scenario FILE]\n"
+      "Antipodal swap with full Crazyflie dynamics: agents on a Fibonacci sphere of radius\n"
+      "max(1, sqrt(N*0.36/(4*pi))) m (goal: the antipodal point) or on a cubic lattice of 0.6 m\n"
+      "(goal: the point reflection through its centre), 1.5 m from every wall; R = 0.15 m,\n"
+      "kappa = 1 m/s, every other setting default. Each run flies until every agent is within\n"
+      "0.1 m of its goal (the makespan) or --duration (default 60 s) ends, and reports arrival at\n"
+      "30 s and 60 s, violations, minimum separation, stalls, governor time per agent update and\n"
+      "the real-time factor. --write-scenario writes the first configuration as a scenario file\n"
+      "(derg run / derg gui open it) and runs nothing.\n"
+      "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
 }
 
 }  // namespace

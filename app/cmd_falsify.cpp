@@ -18,31 +18,32 @@ namespace derg::app {
 namespace {
 
 void falsify_usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: derg falsify SCENARIO.yaml [options]\n"
-               "Searches operator inputs (target jumps, drags through walls, obstacles and neighbours,\n"
-               "swaps, their timing) that minimise the smallest safety margin of the run:\n"
-               "min(pair distance - 2R, body clearance to walls and obstacles). Random restarts plus a\n"
-               "local search; the worst case found is written as an input file that\n"
-               "'derg run SCENARIO --inputs FILE' replays bit for bit.\n\n"
-               "options:\n"
-               "  --budget-evals N      candidate runs (default 200; 0: no limit, needs --budget-seconds)\n"
-               "  --budget-seconds S    wall-time budget, s (default: none)\n"
-               "  --seed K              seed of the search (default 1)\n"
-               "  --duration S          simulated time of each candidate run, s (default: the scenario's);\n"
-               "                        the worst case is then flown once more over the whole scenario\n"
-               "  --out FILE            input file of the worst case (default ./falsify-inputs.csv)\n"
-               "  --dsm NAME            lyapunov | optimal_lyapunov | trajectory (set at t = 0 in the file)\n"
-               "  --protocol NAME       spheres | tubes (set at t = 0 in the file)\n"
-               "  --governor on|off     off: direct mode (set at t = 0 in the file)\n"
-               "  --moves N             operator moves per candidate, [1, 100] (default 6)\n"
-               "  --vary-seed           also search the scenario's seed (its noise and loss\n"
-               "                        realisation); the replay then needs derg run --seed K\n"
-               "  --batch N             candidates per generation (default 8; results depend on it)\n"
-               "  --threads N           OpenMP threads over candidates (default: all; results do not\n"
-               "                        depend on it with an evaluation budget)\n"
-               "  --quiet               no progress bar and no summary\n"
-               "exit: 0 no violation found, 1 run/output error, 2 invalid scenario or usage, 3 violation found\n");
+  std::fprintf(
+      out,
+      "usage: derg falsify SCENARIO.yaml [options]\n"
+      "Searches operator inputs (target jumps, drags through walls, obstacles and neighbours,\n"
+      "swaps, their timing) that minimise the smallest safety margin of the run:\n"
+      "min(pair distance - 2R, body clearance to walls and obstacles). Random restarts plus a\n"
+      "local search; the worst case found is written as an input file that\n"
+      "'derg run SCENARIO --inputs FILE' replays bit for bit.\n\n"
+      "options:\n"
+      "  --budget-evals N      candidate runs (default 200; 0: no limit, needs --budget-seconds)\n"
+      "  --budget-seconds S    wall-time budget, s (default: none)\n"
+      "  --seed K              seed of the search (default 1)\n"
+      "  --duration S          simulated time of each candidate run, s (default: the scenario's);\n"
+      "                        the worst case is then flown once more over the whole scenario\n"
+      "  --out FILE            input file of the worst case (default ./falsify-inputs.csv)\n"
+      "  --dsm NAME            lyapunov | optimal_lyapunov | trajectory | invariance (set at t = 0 in the file)\n"
+      "  --protocol NAME       spheres | tubes (set at t = 0 in the file)\n"
+      "  --governor on|off     off: direct mode (set at t = 0 in the file)\n"
+      "  --moves N             operator moves per candidate, [1, 100] (default 6)\n"
+      "  --vary-seed           also search the scenario's seed (its noise and loss\n"
+      "                        realisation); the replay then needs derg run --seed K\n"
+      "  --batch N             candidates per generation (default 8; results depend on it)\n"
+      "  --threads N           OpenMP threads over candidates (default: all; results do not\n"
+      "                        depend on it with an evaluation budget)\n"
+      "  --quiet               no progress bar and no summary\n"
+      "exit: 0 no violation found, 1 run/output error, 2 invalid scenario or usage, 3 violation found\n");
 }
 
 bool parse_double(const char* s, double& out) {

@@ -318,7 +318,7 @@ Error validate_falsify_options(const Scenario& sc, const FalsifyOptions& o) {
     return std::find_if(names.begin(), names.end(), [&](const char* s) { return v == s; }) != names.end();
   };
   if (!o.dsm.empty() && !known(governor::kDsmTypeNames, o.dsm))
-    return Error{"unknown DSM '" + o.dsm + "' (lyapunov, optimal_lyapunov, trajectory)"};
+    return Error{"unknown DSM '" + o.dsm + "' (lyapunov, optimal_lyapunov, trajectory, invariance)"};
   if (!o.protocol.empty() && !known(governor::kProtocolNames, o.protocol))
     return Error{"unknown protocol '" + o.protocol + "' (spheres, tubes)"};
   if (sc.sim.agents.empty()) return Error{"the scenario has no agents"};

@@ -94,7 +94,7 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
     governor::GovernorConfig& g = ui.gov_edit;
     bool apply = false;
     int dsm = static_cast<int>(g.dsm);
-    if (ImGui::Combo("DSM", &dsm, "Lyapunov\0Optimal Lyapunov\0Trajectory\0")) {
+    if (ImGui::Combo("DSM", &dsm, "Lyapunov\0Optimal Lyapunov\0Trajectory\0Invariance\0")) {
       g.dsm = static_cast<governor::DsmType>(dsm);
       apply = true;
     }
