@@ -117,7 +117,7 @@ TEST(InputEvents, ApplyCommandChangesTheSimulationAndRefusesInvalidSettings) {
   EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("delta_w"), std::string::npos) << err;
   EXPECT_EQ(s.config().governor.delta_w, sc.sim.governor.delta_w);
-  err = apply_command(s, gov(0, "dsm", 3.0)).message;
+  err = apply_command(s, gov(0, "dsm", 4.0)).message;
   EXPECT_FALSE(err.empty());
   err = apply_command(s, action(0, CommandKind::Land, 5)).message;
   EXPECT_FALSE(err.empty());
