@@ -79,7 +79,7 @@ TEST(InputEvents, BadEventLinesNameLineColumnAndField) {
   };
   const std::vector<Case> cases = {
       {"0.1,governor,kapa,1", 14, "setting", "unknown governor setting 'kapa'"},
-      {"0.1,governor,dsm,fast", 18, "value", "lyapunov, optimal_lyapunov, trajectory"},
+      {"0.1,governor,dsm,fast", 18, "value", "lyapunov, optimal_lyapunov, trajectory, invariance"},
       {"0.1,governor,enabled,yes", 22, "value", "true or false"},
       {"0.1,governor,kappa,abc", 20, "value", "finite number"},
       {"0.1,governor,kappa", 5, "governor", "t_s,governor,SETTING,VALUE"},
@@ -117,7 +117,7 @@ TEST(InputEvents, ApplyCommandChangesTheSimulationAndRefusesInvalidSettings) {
   EXPECT_FALSE(err.empty());
   EXPECT_NE(err.find("delta_w"), std::string::npos) << err;
   EXPECT_EQ(s.config().governor.delta_w, sc.sim.governor.delta_w);
-  err = apply_command(s, gov(0, "dsm", 3.0)).message;
+  err = apply_command(s, gov(0, "dsm", 4.0)).message;
   EXPECT_FALSE(err.empty());
   err = apply_command(s, action(0, CommandKind::Land, 5)).message;
   EXPECT_FALSE(err.empty());
