@@ -793,10 +793,10 @@ void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, 
       const double w = std::min(1.0, ramp);
       const double into = a_in.dot(u);
       f.nf[kNfObstacles] += ramp * u - (into < 0.0 ? w * into : 0.0) * u;
-      f.nf[kNfObstacleCirc] += c.alpha_o * w * f.circ_scale * nf_agent_circulation_dir(u);
+      f.nf[kNfObstacleCirc] += c.alpha_m * w * f.circ_scale * nf_agent_circulation_dir(u);
       if (g <= c.delta_o) f.add_normal(u);
     }
-    dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], c.kappa * g / c.dsm_length);
+    dsm[kDsmObstacles] = std::min(dsm[kDsmObstacles], c.kappa * std::max(g, c.delta_o) / c.dsm_length);
   }
 }
 

@@ -87,6 +87,9 @@ struct GovernorConfig {
       false;  // cover the measured model gap: μ_model ≥ governor::model_gap_margin() inside its envelope, refused outside it; default false (robustness §5 "Cost")
   double model_margin =
       0.0;  // μ_model: deviation of the full quadrotor loop from the linear model the margins cover (with model_margin_auto: at least the measured one), m; default 0, valid [0, 0.3]
+  // --- non-cooperative movers (§15) ---
+  double alpha_m =
+      0.5;  // mover circulation gain α_m: how strongly v goes round a mover rather than ahead of it (§15 "Retreat"), 1; default 0.5, valid [0, 1]
   // --- invariance DSM (§3.4) ---
   double invariance_vertices =
       32;  // vertex pairs N of the invariant polygons (2N vertices each), 1; default 32, valid integers in [8, 128]

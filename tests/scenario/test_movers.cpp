@@ -156,19 +156,57 @@ TEST(Movers, HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
   EXPECT_LT(m.max_home_error, 0.05);
 }
 
-// OPEN (docs/theory.md §15 "Open"): the same flight with the sphere protocol (as in the
-// hand_flown lesson) touches: the drone in the pilot's way retreats straight at its neighbours
-// and the adaptive spheres' pair term (dsm_agents 0.74-0.87 m/s) holds Δ below what the
-// retreat needs until the mover term freezes v (measured: 800 violation events, 1088 cornered
-// agent-steps, min mover clearance -0.080 m; tubes: 0, 0, +0.311 m).
-TEST(Movers, DISABLED_SphereProtocolPairTermSlowsTheRetreatFromAHandFlownDrone) {
+// The same flight with the sphere protocol (as in the hand_flown lesson): the drone in the
+// pilot's way cannot retreat straight ahead, where its neighbours hover, at the pilot's speed;
+// it gets round (docs/theory.md §15 "Retreat": the mover term floored at κ·δ_o/ℓ, α_m).
+TEST(Movers, HandFlownDroneWithTheSphereProtocolNeverTouchesTheGovernedOnes) {
   std::string text = hand_scenario("{max_speed: 0.5, max_accel: 1.0}");
   text.replace(text.find("agents:"), 7, "governor: {protocol: spheres}\nagents:");
   const Scenario sc = load(text);
   const Measured m = fly(sc);
   EXPECT_EQ(m.violations, 0u);
+  EXPECT_EQ(m.exceeded, 0u);
   EXPECT_EQ(m.cornered, 0u);
+  EXPECT_GE(m.min_separation, 2.0 * sc.sim.agent_radius);
   EXPECT_GT(m.min_mover_clearance, 0.0);
+  EXPECT_LT(m.min_mover_clearance, 0.5);
+  EXPECT_LT(m.max_home_error, 0.05);
+}
+
+// A person walking straight at a hovering drone (the fifth, on its path) at speed `speed`.
+Scenario walk_at_a_drone(const std::string& protocol, double speed) {
+  std::string text = kWalk;
+  text.replace(text.find("agents:"), 7, "governor: {protocol: " + protocol + "}\nagents:");
+  text.replace(text.find("movers:"), 7, "  - {name: e, position: [0.0, 0.1, 1.0]}\nmovers:");
+  text.replace(text.find("max_speed: 0.5"), 14, "max_speed: " + std::to_string(speed));
+  text.replace(text.find("t: 8.2"), 6, "t: " + std::to_string(1.0 + 3.6 / speed));
+  return load(text);
+}
+
+TEST(Movers, PersonWalkingStraightAtADroneIsAvoidedUpToTheProtocolsRetreatSpeed) {
+  // Tubes retreat at up to 1 m/s, the sphere protocol's own sphere caps the retreat lower
+  // (docs/theory.md §15, the table of "Retreat"): both at those speeds touch no drone.
+  for (const auto& [protocol, speed] :
+       {std::pair<std::string, double>{"tubes", 1.0}, {"tubes", 0.5}, {"spheres", 0.5}}) {
+    const Scenario sc = walk_at_a_drone(protocol, speed);
+    ASSERT_EQ(sc.sim.agents.size(), 5u);
+    const Measured m = fly(sc);
+    EXPECT_EQ(m.violations, 0u) << protocol << " " << speed;
+    EXPECT_EQ(m.exceeded, 0u) << protocol << " " << speed;
+    EXPECT_GT(m.min_mover_clearance, 0.0) << protocol << " " << speed;
+    EXPECT_LT(m.max_home_error, 0.05) << protocol << " " << speed;
+  }
+}
+
+TEST(Movers, PersonFasterThanTheSphereProtocolCanRetreatIsReportedAsCornering) {
+  // At 0.8 m/s the sphere protocol's drone is run down (case 2 of §15): the contact is counted
+  // and the run says the drone was cornered.
+  const Scenario sc = walk_at_a_drone("spheres", 0.8);
+  const Measured m = fly(sc);
+  EXPECT_GT(m.violations, 0u);
+  EXPECT_GT(m.cornered, 0u);
+  EXPECT_LT(m.min_mover_clearance, 0.0);
+  EXPECT_EQ(m.exceeded, 0u);  // the person kept its bound: the limit is the protocol's
 }
 
 TEST(Movers, HandFlownDroneFromTheOpenSideIsAvoidedWithoutContact) {
