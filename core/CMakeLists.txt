@@ -21,3 +21,5 @@ add_subdirectory(scene)
 add_subdirectory(scenario)
 # derg::dds: agents as separate processes over Cyclone DDS (docs/dds.md).
 add_subdirectory(dds)
+# derg::baselines: the D-MPC baseline over derg::core and derg::scenario (adds NLopt).
+add_subdirectory(baselines)

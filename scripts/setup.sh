@@ -28,6 +28,8 @@ DERG_PACKAGES=(
   g++ cmake ninja-build pkg-config git ca-certificates
   # core libraries
   libeigen3-dev libyaml-cpp-dev
+  # QP solver of the D-MPC baseline (SLSQP; docs/theory.md §8.2)
+  libnlopt-cxx-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # GUI: Dear ImGui (with its GLFW and OpenGL3 backends), stb, GLFW, GL/EGL headers and the

@@ -40,6 +40,7 @@ add_subdirectory(world)     # core/world
 add_subdirectory(governor)  # core/governor
 add_subdirectory(sim)       # core/sim
 add_subdirectory(scenario)  # core/scenario
+add_subdirectory(baselines) # core/baselines
 add_subdirectory(dds)       # core/dds
 add_subdirectory(scene)     # core/scene
 add_subdirectory(teleop)    # teleop

@@ -1,7 +1,7 @@
 # derg::scenario — scenario YAML, crazyflies.yaml import, target scripts, input recording and
 # replay, headless runner with CSV/JSON outputs. Links derg::core and yaml-cpp.
 add_library(derg_scenario STATIC
-  yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp session.cpp runner.cpp default_scenario.cpp swap_workload.cpp
+  yaml_read.cpp loader.cpp crazyflies.cpp inputs.cpp session.cpp runner.cpp default_scenario.cpp swap_workload.cpp crossing_workload.cpp
   falsify.cpp soak.cpp history.cpp)
 add_library(derg::scenario ALIAS derg_scenario)
 target_link_libraries(derg_scenario PUBLIC derg::core yaml-cpp::yaml-cpp PRIVATE derg_warnings)
