@@ -9,6 +9,7 @@ add_library(derg_render STATIC
   gl_renderer.cpp
   egl_context.cpp
   png_writer.cpp
+  chart.cpp
   frame_output.cpp
   video_pipe.cpp)
 add_library(derg::render ALIAS derg_render)
