@@ -127,13 +127,17 @@ void usage(std::FILE* f) {
                "--reps 5 --warmup 0. --warmup S first flies S simulated seconds untimed (agents moving,\n"
                "larger neighbour sets: the cost in steady flight). Swarm: a 0.6 m lattice in two layers\n"
                "(0.9 m, 1.7 m), targets 0.4 m away (--workload lattice, the default).\n"
-               "derg bench --workload swap: the crowd benchmark (antipodal swaps; see its --help).\n");
+               "derg bench --workload swap: the crowd benchmark (antipodal swaps; see its --help).\n"
+               "derg bench --compare dmpc: D-ERG vs the priority-based D-MPC baseline (see its --help).\n");
 }
 
 }  // namespace
 
 int cmd_bench(int argc, char** argv) {
-  // The crowd workload has its own options (cmd_bench_swap.cpp).
+  // The D-ERG vs D-MPC comparison (cmd_bench_compare.cpp) and the crowd workload
+  // (cmd_bench_swap.cpp) have their own options.
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--compare") == 0) return cmd_bench_compare(argc, argv);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--workload") == 0) {
       if (i + 1 < argc && std::strcmp(argv[i + 1], "swap") == 0) return cmd_bench_swap(argc, argv);

@@ -32,3 +32,20 @@ add_test(NAME cli_falsify_rejects_bad_dsm
          COMMAND derg falsify ${PROJECT_SOURCE_DIR}/assets/scenarios/default.yaml --dsm nope)
 set_tests_properties(cli_falsify_rejects_bad_dsm PROPERTIES PASS_REGULAR_EXPRESSION "unknown DSM 'nope'")
 add_test(NAME cli_soak_short COMMAND derg soak --duration 5 --quiet)
+# derg bench --compare dmpc: a small run lists every method for the scenario and writes the plot;
+# a bad value is refused with a message naming the option.
+if(DERG_BUILD_GUI)
+  set(DERG_COMPARE_PLOT --plot ${CMAKE_CURRENT_BINARY_DIR}/cli-compare.png)
+  set(DERG_COMPARE_PLOT_RE ".*wrote .*cli-compare.png")
+else()
+  set(DERG_COMPARE_PLOT "")
+  set(DERG_COMPARE_PLOT_RE "")
+endif()
+add_test(NAME cli_bench_compare_dmpc
+         COMMAND derg bench --compare dmpc --agents 4 --scenarios crossing --duration 4 ${DERG_COMPARE_PLOT})
+set_tests_properties(cli_bench_compare_dmpc PROPERTIES TIMEOUT 120 ENVIRONMENT OMP_WAIT_POLICY=passive
+  PASS_REGULAR_EXPRESSION
+  "crossing +4 derg-lyap-tubes .*crossing +4 derg-lyap-spheres .*crossing +4 derg-traj-tubes .*crossing +4 dmpc ${DERG_COMPARE_PLOT_RE}")
+add_test(NAME cli_bench_compare_rejects_bad COMMAND derg bench --compare dmpc --scenarios nowhere)
+set_tests_properties(cli_bench_compare_rejects_bad PROPERTIES
+  PASS_REGULAR_EXPRESSION "--scenarios expects swap-sphere, swap-room, crossing or all")
