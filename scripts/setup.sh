@@ -26,7 +26,7 @@ die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 DERG_PACKAGES=(
   # toolchain (g++ brings libgomp for OpenMP)
   g++ cmake ninja-build pkg-config git ca-certificates
-  # core libraries (NLopt: the offline NLP of the invariance DSM)
+  # core libraries (NLopt: the offline NLP of the invariance DSM and the D-MPC baseline's QPs)
   libeigen3-dev libyaml-cpp-dev libnlopt-cxx-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
