@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <tuple>
 
 using namespace derg;
 
@@ -295,4 +296,31 @@ TEST(Lessons, CrowdAndMarginScreenshotsShowThePoint) {
   EXPECT_EQ(o.app.violations_seen(), 0u);
   EXPECT_GT(o.app.min_clearance_seen(), 0.0);
   EXPECT_EQ(o.app.screenshot(shot_path("derg_lesson_margin_on.png")).message, "");
+}
+
+// The person and hand-flown lessons at the moment that shows the point: the person among the
+// drones (t ≈ 5 s), the pilot through the governed ones (t ≈ 6 s): the drones step aside, nothing
+// touches. Written to the temporary folder for a look.
+TEST(Lessons, PersonAndHandFlownScreenshotsShowTheDronesSteppingAside) {
+  test::Offscreen o;
+  ASSERT_TRUE(o.start("")) << o.err;
+  for (const auto& [file, t, shot] :
+       {std::tuple<const char*, double, const char*>{"person_walk.yaml", 5.0, "derg_lesson_person.png"},
+        {"hand_flown.yaml", 6.0, "derg_lesson_hand_flown.png"}}) {
+    const int li = lesson_index(file);
+    ASSERT_GE(li, 0) << file;
+    ASSERT_EQ(o.app.open_lesson(li).message, "");
+    o.app.set_paused(false);
+    o.app.settings().speed = 4.0;
+    for (int k = 0; k < 600 && o.app.simulation().time() < t; ++k) o.frame({});
+    ASSERT_GE(o.app.simulation().time(), t) << file;
+    o.app.set_paused(true);
+    o.frame({});
+    const sim::StepRecord& r = o.app.simulation().record();
+    EXPECT_FALSE(r.movers.empty()) << file;
+    EXPECT_EQ(o.app.violations_seen(), 0u) << file;
+    EXPECT_GT(r.min_mover_clearance, 0.0) << file;
+    EXPECT_LT(r.min_mover_clearance, 1.0) << file;  // the mover is among the drones at that moment
+    EXPECT_EQ(o.app.screenshot(shot_path(shot)).message, "");
+  }
 }
