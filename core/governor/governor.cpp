@@ -951,6 +951,36 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
   ph.edot = ed.dot(dir);
   const Eigen::Matrix2d Pd = fam->along(dir);
   ph.P = {Pd(0, 0), Pd(0, 1), Pd(1, 0), Pd(1, 1)};
+  // Invariance DSM with equal gains (§3.4): the slice of the term's set along dir is the 2-D
+  // polygon scaled to the budget (the directional gauge reduces to γ on the slice). The tube's
+  // own set keeps the quadratic capsule (§3.4 table), so its inset stays the ellipse.
+  const bool own_poly = ph.term != kDsmOwnSet || m.cfg.protocol == Protocol::Spheres;
+  if (m.invariance && m.isotropic && own_poly) {
+    const InvariantPolygon* poly = &m.inv_pos[0]->poly;
+    double budget = 0.0, bound = 0.0;
+    if (ph.term == kDsmThrust) {
+      poly = &m.inv_thrust[0]->poly;
+      budget = (m.a_max - m.err_a) / poly->support_c;
+      bound = poly->gauge_dir(e, ed);
+    } else if (ph.term == kDsmWalls) {
+      const world::Plane& pl = m.planes[d.active_plane];
+      budget = (pl.n.dot(v) + pl.d - m.Ra - m.err_p) / poly->support_e;
+      bound = poly->gauge(pl.n.dot(e), pl.n.dot(ed));
+    } else {
+      budget = (m.cfg.sphere_radius - m.err_p) / poly->support_e;
+      bound = poly->gauge_dir(e, ed);
+    }
+    if (budget > 0.0) {
+      ph.polygon.reserve(static_cast<std::size_t>(2 * poly->n));
+      for (int side = 0; side < 2; ++side)
+        for (int j = 0; j < poly->n; ++j) {
+          const Eigen::Vector2d x = (side == 0 ? 1.0 : -1.0) * budget * poly->vertex[static_cast<std::size_t>(j)];
+          ph.polygon.push_back({x.x(), x.y()});
+        }
+      ph.V = (bound / budget) * (bound / budget);
+      ph.Gamma = 1.0;
+    }
+  }
   return ph;
 }
 

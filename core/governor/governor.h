@@ -13,9 +13,11 @@
 #include "core/model/quadrotor.h"
 #include "core/world/room.h"
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace derg::governor {
 
@@ -96,6 +98,10 @@ struct PhasePlane {
   std::array<double, 4> P{};  // 2x2 P along dir, row-major
   double V = 0.0;             // Lyapunov value of that term (full 6-D state)
   double Gamma = 0.0;         // its level Γ
+  // Invariance DSM (§3.4) with equal gains: the term's invariant polygon in the slice, scaled to
+  // the term's budget, counter-clockwise (empty: the level set xᵀPx ≤ Γ is the set); V and Γ are
+  // then the squared ratio of the row's bound to its budget, and 1.
+  std::vector<std::array<double, 2>> polygon;
 };
 PhasePlane phase_plane(const Model& m, const Diagnostics& d);
 

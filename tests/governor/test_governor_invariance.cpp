@@ -295,3 +295,59 @@ TEST(Invariance, VertexCountIsValidatedNamingTheField) {
     EXPECT_NE(err.message.find("integers in [8, 128]"), std::string::npos) << err.message;
   }
 }
+
+// The GUI's phase-plane inset with the invariance DSM (§3.4): the polygon of the active term,
+// scaled to its budget, and the state's squared gauge V with Δ_term = κ(1 − V): thrust (tubes)
+// and the own sphere (spheres).
+TEST(Invariance, PhasePlaneShowsTheActiveTermsPolygon) {
+  for (const Protocol proto : {Protocol::Tubes, Protocol::Spheres}) {
+    GovernorConfig c;
+    c.dsm = DsmType::Invariance;
+    c.protocol = proto;
+    Error err;
+    ModelPtr mp = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+    ASSERT_TRUE(mp) << err.str();
+    const Model& m = *mp;
+    State st;
+    reset(m, st, Vec3(0.0, 0.0, 1.0));
+    // A fast drone behind its reference: thrust limits with tubes, the own sphere with spheres.
+    model::QuadState x;
+    x.p = Vec3(-0.2, 0.0, 1.0);
+    x.v = Vec3(1.0, 0.0, 0.0);
+    Input in;
+    in.x = &x;
+    in.r = Vec3(1.0, 0.0, 1.0);
+    Diagnostics d;
+    update(m, st, in, &d);
+    const int want = proto == Protocol::Tubes ? kDsmThrust : kDsmOwnSet;
+    ASSERT_EQ(d.active, want);
+    const PhasePlane ph = phase_plane(m, d);
+    ASSERT_EQ(ph.term, want);
+    const InvariantPolygon& poly = want == kDsmThrust ? m.inv_thrust[0]->poly : m.inv_pos[0]->poly;
+    ASSERT_EQ(ph.polygon.size(), static_cast<std::size_t>(2 * poly.n));
+    EXPECT_DOUBLE_EQ(ph.Gamma, 1.0);
+    EXPECT_NEAR(c.kappa * (1.0 - ph.V), d.dsm[static_cast<std::size_t>(want)], 1e-9);
+    // Every drawn vertex lies on the budget (thrust: a_max − μ_a; own sphere: S − μ_p), and the
+    // state lies inside as far as V says.
+    const double h = want == kDsmThrust ? poly.support_c : poly.support_e;
+    const double budget = want == kDsmThrust ? m.a_max - m.err_a : c.sphere_radius - m.err_p;
+    for (const auto& q : ph.polygon) EXPECT_NEAR(poly.gauge(q[0], q[1]) * h, budget, 1e-9 * budget);
+    EXPECT_NEAR(poly.gauge(ph.e, ph.edot) * h / budget, std::sqrt(ph.V), 1e-9);
+    double area = 0.0;  // counter-clockwise: positive signed area
+    for (std::size_t k = 0; k < ph.polygon.size(); ++k) {
+      const auto& a = ph.polygon[k];
+      const auto& b = ph.polygon[(k + 1) % ph.polygon.size()];
+      area += a[0] * b[1] - b[0] * a[1];
+    }
+    EXPECT_GT(area, 0.0);
+    // The quadratic DSMs draw their ellipse: no polygon.
+    c.dsm = DsmType::OptimalLyapunov;
+    ModelPtr mq = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+    ASSERT_TRUE(mq) << err.str();
+    State sq;
+    reset(*mq, sq, Vec3(0.0, 0.0, 1.0));
+    Diagnostics dq;
+    update(*mq, sq, in, &dq);
+    EXPECT_TRUE(phase_plane(*mq, dq).polygon.empty());
+  }
+}

@@ -645,3 +645,27 @@ TEST(GuiHeadless, DraggingAPersonSendsItWalkingAndADroneIsTakenByHand) {
   ASSERT_EQ(o.app.screenshot((std::filesystem::temp_directory_path() / "derg_gui_person_hand.png").string()).message,
             "");
 }
+
+// With the invariance DSM the phase-plane inset draws the active term's invariant polygon
+// (docs/theory.md §3.4): the data the panel draws is non-empty for the selected, moving drone.
+TEST(GuiHeadless, InvarianceDsmPhasePlaneDrawsThePolygon) {
+  const auto p = std::filesystem::temp_directory_path() / "derg_gui_invariance.yaml";
+  std::ofstream(p) << "version: 1\nname: gui-invariance\nduration: 60\n"
+                      "room: {min: [-2.0, -2.0, 0.0], max: [2.0, 2.0, 2.5]}\n"
+                      "governor: {dsm: invariance, protocol: tubes}\n"
+                      "agents:\n  - {name: cf1, position: [-1.2, 0.0, 1.0]}\n"
+                      "targets:\n  - {agent: cf1, waypoints: [{t: 0.2, p: [1.2, 0.0, 1.0]}]}\n";
+  Offscreen o;
+  ASSERT_TRUE(o.start(p.string())) << o.err;
+  o.app.select({0});
+  o.app.settings().speed = 1.0;
+  for (int i = 0; i < 40 && o.app.simulation().time() < 0.6; ++i) o.frame({});
+  o.app.set_paused(true);
+  o.frame({});
+  const sim::Simulation& s = o.app.shown();
+  const governor::PhasePlane ph = governor::phase_plane(s.governor_model(), s.record().agents[0].gov);
+  EXPECT_GE(ph.term, 0);
+  EXPECT_FALSE(ph.polygon.empty()) << "term " << ph.term;
+  ASSERT_EQ(o.app.screenshot((std::filesystem::temp_directory_path() / "derg_gui_invariance.png").string()).message,
+            "");
+}

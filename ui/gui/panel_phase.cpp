@@ -1,5 +1,6 @@
 // The Phase plane panel: error vs error rate of the selected drone along the most
-// constraining direction, with the level set V ≤ Γ (docs/theory.md §3.2).
+// constraining direction, with the level set V ≤ Γ (docs/theory.md §3.2) or, with the invariance
+// DSM, the invariant polygon (§3.4).
 #include "ui/gui/panels.h"
 
 #include "core/scene/scene_builder.h"
@@ -49,13 +50,18 @@ void phase(GuiApp& a, UiState& ui, FrameState& f) {
               governor::kDsmNames[static_cast<std::size_t>(std::clamp(g.term, 0, governor::kDsmCount - 1))]);
   ImGui::Text("n = (%.2f, %.2f, %.2f)   V = %.4f   Gamma = %.4f   V/Gamma = %.2f", g.dir.x(), g.dir.y(), g.dir.z(), g.V,
               Gam, Gam > 0 ? g.V / Gam : 0.0);
-  if (!(det > 0.0 && p00 > 0.0)) {
+  const bool poly = !g.polygon.empty();  // the invariance DSM's polygon (§3.4) instead of the ellipse
+  if (!poly && !(det > 0.0 && p00 > 0.0)) {
     ImGui::TextDisabled("P not positive definite");
     ImGui::End();
     return;
   }
   // Extents of the ellipse: |e| ≤ √(Γ (P⁻¹)₀₀), |ė| ≤ √(Γ (P⁻¹)₁₁).
-  const double ex = std::sqrt(Gam * p11 / det), ey = std::sqrt(Gam * p00 / det);
+  double ex = poly ? 0.0 : std::sqrt(Gam * p11 / det), ey = poly ? 0.0 : std::sqrt(Gam * p00 / det);
+  for (const auto& q : g.polygon) {
+    ex = std::max(ex, std::abs(q[0]));
+    ey = std::max(ey, std::abs(q[1]));
+  }
   double sx = std::max({ex, std::abs(g.e), 0.02}) * 1.3;
   double sy = std::max({ey, std::abs(g.edot), 0.02}) * 1.3;
   for (const auto& q : ui.plots.phase_trail) {
@@ -75,15 +81,19 @@ void phase(GuiApp& a, UiState& ui, FrameState& f) {
   dl->AddRectFilled(ImVec2(c.x - hx - 4, c.y - hy - 4), ImVec2(c.x + hx + 4, c.y + hy + 4), IM_COL32(25, 27, 32, 255));
   dl->AddLine(ImVec2(c.x - hx, c.y), ImVec2(c.x + hx, c.y), IM_COL32(90, 90, 100, 255));
   dl->AddLine(ImVec2(c.x, c.y - hy), ImVec2(c.x, c.y + hy), IM_COL32(90, 90, 100, 255));
-  // Ellipse boundary xᵀPx = Γ: x = √Γ L⁻ᵀ u with P = L Lᵀ (Cholesky), u on the unit circle.
-  const double l00 = std::sqrt(p00), l10 = p01 / l00, l11 = std::sqrt(std::max(p11 - l10 * l10, 1e-300));
+  // Ellipse boundary xᵀPx = Γ: x = √Γ L⁻ᵀ u with P = L Lᵀ (Cholesky), u on the unit circle; or
+  // the invariant polygon's vertices.
   std::vector<ImVec2> pts;
-  for (int k = 0; k < 96; ++k) {
-    const double th = 2.0 * M_PI * k / 96.0;
-    const double u0 = std::cos(th), u1 = std::sin(th);
-    // Solve Lᵀ x = u: x1 = u1/l11, x0 = (u0 − l10 x1)/l00.
-    const double x1 = u1 / l11, x0 = (u0 - l10 * x1) / l00;
-    pts.push_back(to_px(std::sqrt(Gam) * x0, std::sqrt(Gam) * x1));
+  for (const auto& q : g.polygon) pts.push_back(to_px(q[0], q[1]));
+  if (!poly) {
+    const double l00 = std::sqrt(p00), l10 = p01 / l00, l11 = std::sqrt(std::max(p11 - l10 * l10, 1e-300));
+    for (int k = 0; k < 96; ++k) {
+      const double th = 2.0 * M_PI * k / 96.0;
+      const double u0 = std::cos(th), u1 = std::sin(th);
+      // Solve Lᵀ x = u: x1 = u1/l11, x0 = (u0 − l10 x1)/l00.
+      const double x1 = u1 / l11, x0 = (u0 - l10 * x1) / l00;
+      pts.push_back(to_px(std::sqrt(Gam) * x0, std::sqrt(Gam) * x1));
+    }
   }
   dl->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), IM_COL32(60, 200, 120, 50));
   dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(80, 230, 140, 255), ImDrawFlags_Closed, 2.0f);
@@ -100,8 +110,13 @@ void phase(GuiApp& a, UiState& ui, FrameState& f) {
   dl->AddText(ImVec2(c.x + hx - ImGui::CalcTextSize(buf).x, c.y + 2), IM_COL32(180, 180, 180, 255), buf);
   std::snprintf(buf, sizeof buf, "e_dot [m/s]  +-%.3f", sy);
   dl->AddText(ImVec2(c.x + 4, c.y - hy), IM_COL32(180, 180, 180, 255), buf);
-  dl->AddText(ImVec2(c.x - hx + 2, c.y + hy - 16), IM_COL32(80, 230, 140, 255), "V <= Gamma");
-  ImGui::TextWrapped("Delta_term = kappa (Gamma - V)/Gamma: the nearer the dot to the ellipse, the slower v may move.");
+  dl->AddText(ImVec2(c.x - hx + 2, c.y + hy - 16), IM_COL32(80, 230, 140, 255),
+              poly ? "invariant polygon (offline NLP)" : "V <= Gamma");
+  ImGui::TextWrapped(poly
+                         ? "Delta_term = kappa (1 - V): V the squared gauge of the state in the invariant polygon; the "
+                           "nearer the dot to its edge, the slower v may move."
+                         : "Delta_term = kappa (Gamma - V)/Gamma: the nearer the dot to the ellipse, the slower v may "
+                           "move.");
   ImGui::End();
 }
 
