@@ -956,19 +956,23 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
   // own set keeps the quadratic capsule (§3.4 table), so its inset stays the ellipse.
   const bool own_poly = ph.term != kDsmOwnSet || m.cfg.protocol == Protocol::Spheres;
   if (m.invariance && m.isotropic && own_poly) {
+    // The ratio of the row's bound to its budget is the one the DSM term uses (lyapunov_terms).
     const InvariantPolygon* poly = &m.inv_pos[0]->poly;
-    double budget = 0.0, bound = 0.0;
+    double budget = 0.0, ratio = 0.0;
     if (ph.term == kDsmThrust) {
       poly = &m.inv_thrust[0]->poly;
-      budget = (m.a_max - m.err_a) / poly->support_c;
-      bound = poly->gauge_dir(e, ed);
+      budget = m.a_max - m.err_a;
+      ratio = inv_thrust_bound(m, e, ed) / budget;
+      budget /= poly->support_c;
     } else if (ph.term == kDsmWalls) {
       const world::Plane& pl = m.planes[d.active_plane];
-      budget = (pl.n.dot(v) + pl.d - m.Ra - m.err_p) / poly->support_e;
-      bound = poly->gauge(pl.n.dot(e), pl.n.dot(ed));
+      budget = pl.n.dot(v) + pl.d - m.Ra - m.err_p;
+      ratio = inv_reach_along(m, e, ed, pl.n) / budget;
+      budget /= poly->support_e;
     } else {
-      budget = (m.cfg.sphere_radius - m.err_p) / poly->support_e;
-      bound = poly->gauge_dir(e, ed);
+      budget = m.cfg.sphere_radius - m.err_p;
+      ratio = inv_reach_ball(m, e, ed) / budget;
+      budget /= poly->support_e;
     }
     if (budget > 0.0) {
       ph.polygon.reserve(static_cast<std::size_t>(2 * poly->n));
@@ -977,7 +981,7 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
           const Eigen::Vector2d x = (side == 0 ? 1.0 : -1.0) * budget * poly->vertex[static_cast<std::size_t>(j)];
           ph.polygon.push_back({x.x(), x.y()});
         }
-      ph.V = (bound / budget) * (bound / budget);
+      ph.V = ratio * ratio;
       ph.Gamma = 1.0;
     }
   }

@@ -141,11 +141,9 @@ targets:
 )";
 }
 
-// The governed drone in the pilot's way has two neighbours just behind it; there is room to
-// retreat sideways (circulation) and the pilot keeps its bound: no contact, no cornering.
-TEST(Movers, HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
-  const Scenario sc = load(hand_scenario("{max_speed: 0.5, max_accel: 1.0}"));
-  ASSERT_TRUE(sc.sim.agents[0].hand_flown.on);
+// A mover within its bound passed close to the governed drones (clearance in (0, 0.5) m): no
+// contact, nothing cornered or over its bound, and every governed drone back at its target.
+void expect_no_contact_and_home(const Scenario& sc) {
   const Measured m = fly(sc);
   EXPECT_EQ(m.violations, 0u);
   EXPECT_EQ(m.exceeded, 0u);
@@ -156,6 +154,14 @@ TEST(Movers, HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
   EXPECT_LT(m.max_home_error, 0.05);
 }
 
+// The governed drone in the pilot's way has two neighbours just behind it; there is room to
+// retreat sideways (circulation) and the pilot keeps its bound: no contact, no cornering.
+TEST(Movers, HandFlownDroneWithinItsBoundsNeverTouchesTheGovernedOnes) {
+  const Scenario sc = load(hand_scenario("{max_speed: 0.5, max_accel: 1.0}"));
+  ASSERT_TRUE(sc.sim.agents[0].hand_flown.on);
+  expect_no_contact_and_home(sc);
+}
+
 // The same flight with the sphere protocol (as in the hand_flown lesson): the drone in the
 // pilot's way cannot retreat straight ahead, where its neighbours hover, at the pilot's speed;
 // it gets round (docs/theory.md §15 "Retreat": the mover term floored at κ·δ_o/ℓ, α_m).
@@ -163,14 +169,7 @@ TEST(Movers, HandFlownDroneWithTheSphereProtocolNeverTouchesTheGovernedOnes) {
   std::string text = hand_scenario("{max_speed: 0.5, max_accel: 1.0}");
   text.replace(text.find("agents:"), 7, "governor: {protocol: spheres}\nagents:");
   const Scenario sc = load(text);
-  const Measured m = fly(sc);
-  EXPECT_EQ(m.violations, 0u);
-  EXPECT_EQ(m.exceeded, 0u);
-  EXPECT_EQ(m.cornered, 0u);
-  EXPECT_GE(m.min_separation, 2.0 * sc.sim.agent_radius);
-  EXPECT_GT(m.min_mover_clearance, 0.0);
-  EXPECT_LT(m.min_mover_clearance, 0.5);
-  EXPECT_LT(m.max_home_error, 0.05);
+  expect_no_contact_and_home(sc);
 }
 
 // A person walking straight at a hovering drone (the fifth, on its path) at speed `speed`.
