@@ -22,7 +22,7 @@ static void BM_GovernorUpdate(benchmark::State& state) {
   cfg.dsm = dsm;
   cfg.protocol = proto;
   world::World world;
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains gains;
   Error err;
   ModelPtr m = make_model(cfg, world, prm, gains, 0.1, err);
@@ -45,7 +45,7 @@ static void BM_GovernorUpdate(benchmark::State& state) {
   model::QuadState x;
   x.p = Vec3(0.05, -0.02, 1.0);
   x.v = Vec3(0.3, 0.1, 0.0);
-  x.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  x.f = prm.hover_motors();
   State st;
   reset(*m, st, Vec3(0.0, 0.0, 1.0));
   Input in;

@@ -33,12 +33,12 @@ sim::SimConfig grid_swarm(int n, bool governor) {
 void BM_ControllerAndPhysics(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   omp_set_num_threads(1);
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains g;
   std::vector<model::QuadState> xs(n);
   for (int i = 0; i < n; ++i) {
     xs[i].p = Vec3(0.01 * i, 0.0, 1.0);
-    xs[i].f = Vec4::Constant(prm.hover_thrust_per_motor());
+    xs[i].f = prm.hover_motors();
   }
   for (auto _ : state) {
     for (int i = 0; i < n; ++i) {

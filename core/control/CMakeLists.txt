@@ -1,1 +1,1 @@
-target_sources(derg_core PRIVATE lee_controller.cpp)
+target_sources(derg_core PRIVATE lee_controller.cpp hex_controller.cpp)

@@ -1,6 +1,8 @@
 // Lee SE(3) geometric controller without integral term (docs/theory.md §4.2).
 #include "core/control/lee_controller.h"
 
+#include "core/control/hex_controller.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -20,8 +22,8 @@ Error LeeGains::validate() const {
   check("kd_xy", kd_xy, 50.0);
   check("kd_z", kd_z, 50.0);
   for (int i = 0; i < 3; ++i) {
-    check("kR", kR[i], 1.0);
-    check("kw", kw[i], 1.0);
+    check("kR", kR[i], 100.0);
+    check("kw", kw[i], 100.0);
   }
   if (!std::isfinite(yaw)) {
     if (os.tellp() > 0) os << "; ";
@@ -30,7 +32,7 @@ Error LeeGains::validate() const {
   return Error{os.str()};
 }
 
-ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, const model::QuadState& s,
+ControlOutput lee_control(const model::VehicleParams& prm, const LeeGains& g, const model::QuadState& s,
                           const Vec3& v_ref) {
   // Desired acceleration F_d = g e₃ + K_p (v_ref − p) − K_d ṗ  (per unit mass)
   const Vec3 e = s.p - v_ref;
@@ -70,6 +72,32 @@ ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, 
       std::max({std::abs(tx + ty + tz), std::abs(tx - ty - tz), std::abs(tx + ty - tz), std::abs(tx - ty + tz)});
   out.axis_angle = std::acos(std::clamp(zd.dot(R.col(2)), -1.0, 1.0));
   return out;
+}
+
+ControlOutput primary_control(const model::VehicleParams& prm, const LeeGains& g, const model::QuadState& s,
+                              const Vec3& v_ref) {
+  if (prm.type == model::VehicleType::Hexrotor) return hex_control(prm, g, s, v_ref);
+  return lee_control(prm, g, s, v_ref);
+}
+
+LeeGains default_gains(model::VehicleType t) {
+  LeeGains g;  // the Crazyflie's (§4.2)
+  if (t == model::VehicleType::F450) {
+    // §16.4: translational ω_n = 2 rad/s, ζ = 0.75; attitude ω_n = 15 rad/s (yaw 8), ζ = 0.8 on the
+    // preset inertia (0.023, 0.023, 0.043) kg m².
+    g.kp_xy = g.kp_z = 4.0;
+    g.kd_xy = g.kd_z = 3.0;
+    g.kR = Vec3(5.2, 5.2, 2.75);
+    g.kw = Vec3(0.55, 0.55, 0.55);
+  } else if (t == model::VehicleType::Hexrotor) {
+    // §16.4: translational ω_n = 2.45 rad/s, ζ = 0.82; attitude ω_n = 15 rad/s (yaw 8), ζ = 0.8 on
+    // the preset inertia (0.033, 0.033, 0.0625) kg m².
+    g.kp_xy = g.kp_z = 6.0;
+    g.kd_xy = g.kd_z = 4.0;
+    g.kR = Vec3(7.4, 7.4, 4.0);
+    g.kw = Vec3(0.79, 0.79, 0.8);
+  }
+  return g;
 }
 
 }  // namespace derg::control

@@ -12,8 +12,8 @@
 #pragma once
 
 #include "core/common/types.h"
-#include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
+#include "core/model/vehicle_params.h"
 
 #include "core/common/error.h"
 
@@ -40,16 +40,29 @@ struct LeeGains {
 };
 
 struct ControlOutput {
-  Vec4 f_cmd = Vec4::Zero();  // motor thrust commands after saturation, N
-  double thrust = 0.0;        // total thrust before saturation, N
-  bool saturated = false;     // some motor was clamped
+  Motors f_cmd = Motors::Zero();  // motor thrust commands after saturation, N (quadrotors: entries 1..4)
+  double thrust = 0.0;            // total thrust before saturation, N
+  bool saturated = false;         // some motor was clamped
   // What the inner loop asked of the motors beyond the thrust model (docs/robustness.md §5):
   double torque_share = 0.0;  // largest per-motor thrust the demanded torques need, |f_i − T/4| before clamping, N
   double axis_angle = 0.0;    // angle between the body z axis and the demanded force F_d, rad
+  // Hexrotor only (docs/theory.md §16.2): the least distance of a rotor's command to its limits
+  // before clamping, min_i min(f_max − f_i, f_i − f_min), N (negative: some rotor saturates).
+  double rotor_slack = 0.0;
 };
 
 // One controller evaluation for a set-point v_ref (position, world, m) with zero feed-forward.
-ControlOutput lee_control(const model::CrazyflieParams& prm, const LeeGains& g, const model::QuadState& s,
+// The quadrotor's Lee controller; primary_control picks the vehicle type's own.
+ControlOutput lee_control(const model::VehicleParams& prm, const LeeGains& g, const model::QuadState& s,
                           const Vec3& v_ref);
+
+// The primary controller of prm's vehicle type: lee_control for the quadrotors, hex_control
+// (core/control/hex_controller.h) for the hexrotor.
+ControlOutput primary_control(const model::VehicleParams& prm, const LeeGains& g, const model::QuadState& s,
+                              const Vec3& v_ref);
+
+// The default gains of a vehicle type (docs/theory.md §4.2, §16.4): the position gains and the
+// attitude gains that give the type's attitude loop its bandwidth on its inertia.
+LeeGains default_gains(model::VehicleType t);
 
 }  // namespace derg::control

@@ -47,7 +47,7 @@ model::QuadState initial_state(const sim::SimConfig& cfg, std::size_t j) {
     s.p.z() = cfg.world.room.min.z();
     s.landed = true;
   } else {
-    s.f = Vec4::Constant(a.params.hover_thrust_per_motor());
+    s.f = a.params.hover_motors();
   }
   return s;
 }
@@ -239,7 +239,7 @@ void AgentCore::physics_phase() {
     if (modes_.mode(0) == sim::FlightMode::Landing)
       ref = modes_.landing_reference(0, ref, measured_, floor_z, R, cfg_.governor.zeta_w, cfg_.use_governor, dt_,
                                      current_inbox());
-    ctrl_ = control::lee_control(setup.params, cfg_.gains, measured_, ref);
+    ctrl_ = control::primary_control(setup.params, cfg_.gains, measured_, ref);
   }
   // Physics substeps and this agent's wall checks (sim::Simulation::detect_violations()).
   wall_violations_ = 0;

@@ -491,8 +491,12 @@ bool to_part(const derg_wire_AgentState& s, AgentPart& pt) {
   a.w = get3(s.w);
   a.v = get3(s.v);
   a.r = get3(s.r);
-  a.f = Vec4(s.f[0], s.f[1], s.f[2], s.f[3]);
-  a.f_cmd = Vec4(s.f_cmd[0], s.f_cmd[1], s.f_cmd[2], s.f_cmd[3]);
+  a.f.setZero();
+  a.f_cmd.setZero();
+  for (int m = 0; m < 4; ++m) {
+    a.f[m] = s.f[m];
+    a.f_cmd[m] = s.f_cmd[m];
+  }
   a.thrust_cmd = s.thrust_cmd;
   for (int d = 0; d < governor::kDsmCount && d < 7; ++d) a.gov.dsm[static_cast<std::size_t>(d)] = s.dsm[d];
   a.gov.active = s.active;

@@ -45,6 +45,10 @@ Error LocalAgents::step(std::uint64_t k, std::span<const scenario::TargetCommand
 }
 
 std::string check_script(const scenario::Scenario& sc, bool use_script) {
+  for (const sim::AgentSetup& a : sc.sim.agents)
+    if (a.params.type == model::VehicleType::Hexrotor)
+      return "the hexrotor (vehicle.type: hexrotor) flies in the simulator only: derg's wire carries four motor "
+             "thrusts per agent (docs/dds.md \"Limits\")";
   if (!use_script) return {};
   for (const scenario::TargetCommand& c : sc.script)
     if (!command_supported(c.kind)) {

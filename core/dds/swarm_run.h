@@ -40,8 +40,9 @@ class LocalAgents final : public SwarmTransport {
   std::vector<Broadcast> all_;
 };
 
-// Whether every command of the scenario's script can be carried to the agents (command_supported);
-// an empty string, else a message naming the first one that cannot.
+// Whether the scenario can fly over DDS: its vehicles (not the hexrotor, whose six motors the
+// wire does not carry) and every command of its script (command_supported). An empty string,
+// else a message naming what cannot.
 std::string check_script(const scenario::Scenario& sc, bool use_script);
 
 struct SwarmRunOptions {

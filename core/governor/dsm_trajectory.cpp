@@ -7,7 +7,7 @@
 namespace derg::governor {
 
 void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, const Vec3& v, PredictionResult& out) {
-  const model::CrazyflieParams& prm = *s.prm;
+  const model::VehicleParams& prm = *s.prm;
   const double floor_z = s.world->room.min.z();
   const double Ra = s.agent_radius;
   const double half_span = 0.5 * (s.T_max - s.T_min);
@@ -24,8 +24,10 @@ void predict_closed_loop(const PredictionSetup& s, const model::QuadState& x0, c
   int k = 0;
   for (; k <= s.steps; ++k) {
     // Constraints at the predicted sample k (τ = k·dt).
-    const control::ControlOutput u = control::lee_control(prm, *s.gains, x, v);
-    out.thrust_margin = std::min(out.thrust_margin, std::min(s.T_max - u.thrust, u.thrust - s.T_min) / half_span);
+    const control::ControlOutput u = control::primary_control(prm, *s.gains, x, v);
+    const double tm = s.rotors ? (u.rotor_slack - s.rotor_margin) / s.rotor_half_span
+                               : std::min(s.T_max - u.thrust, u.thrust - s.T_min) / half_span;
+    out.thrust_margin = std::min(out.thrust_margin, tm);
     cleared = cleared || x.p.z() >= floor_z + Ra + s.floor_clear;
     for (int w = 0; w < 6; ++w) {
       if (w == 4 && !cleared) continue;

@@ -10,8 +10,8 @@
 #include "core/common/types.h"
 #include "core/control/lee_controller.h"
 #include "core/governor/tube_geometry.h"
-#include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
+#include "core/model/vehicle_params.h"
 #include "core/world/room.h"
 
 #include <array>
@@ -19,7 +19,7 @@
 namespace derg::governor {
 
 struct PredictionSetup {
-  const model::CrazyflieParams* prm = nullptr;
+  const model::VehicleParams* prm = nullptr;
   const control::LeeGains* gains = nullptr;
   const world::World* world = nullptr;
   std::array<world::Plane, 6> planes{};  // room planes (world::Room::planes order)
@@ -29,6 +29,11 @@ struct PredictionSetup {
   int steps = 200;           // number of steps (horizon = steps·dt)
   double T_min = 0.0;        // total-thrust interval with torque reserve (§4.4), N
   double T_max = 0.6;        // N
+  // Hexrotor (docs/theory.md §16.2): the thrust margin is each rotor's, min(f_max − f̂_i, f̂_i − f_min)
+  // less rotor_margin, over rotor_half_span = ½(f_max − f_min), instead of the total thrust's.
+  bool rotors = false;
+  double rotor_margin = 0.0;     // N
+  double rotor_half_span = 1.0;  // N
   // Early stop [I]: every check_every steps, if terminal(ctx, x̂, v) ≥ stop_margin the
   // predicted state is deep inside the terminal invariant set, which certifies the rest of the
   // horizon (§3.5 last paragraph), so the prediction ends there. terminal = nullptr: never.

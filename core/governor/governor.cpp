@@ -5,6 +5,8 @@
 //             neighbours (spheres §6, tubes §7, staleness §6.3), navigation field (§2), step.
 #include "core/governor/governor.h"
 
+#include "core/model/hexrotor.h"
+
 #include "core/governor/conditions.h"
 #include "core/governor/dsm_invariance.h"
 #include "core/governor/error_margin.h"
@@ -51,7 +53,7 @@ bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && 
 
 }  // namespace
 
-ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::VehicleParams& prm,
                     const control::LeeGains& gains, double agent_radius, Error& err, double Ts) {
   err.clear();
   Checker ck;
@@ -118,15 +120,38 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   const double weight = prm.mass * prm.gravity;
   m.T_min = 4.0 * (prm.f_min + c.motor_torque_reserve);
   m.T_max = 4.0 * (prm.f_max - c.motor_torque_reserve);
-  if (!(m.T_min < weight && weight < m.T_max)) {
-    std::ostringstream os;
-    os << "governor.motor_torque_reserve = " << c.motor_torque_reserve << " leaves the thrust interval [" << m.T_min
-       << ", " << m.T_max << "] N, which does not contain the weight " << weight << " N";
-    err = Error{os.str()};
-    return nullptr;
+  if (prm.type == model::VehicleType::Hexrotor) {
+    // §16.2 rotor rows: rotor i's force part is h_i + m b_iᵀ a (b_i: row i of A⁻¹'s force block,
+    // h the hover thrusts); ‖a‖ ≤ a_max keeps it in [f_min + Δf, f_max − Δf] for every rotor.
+    // T_min/T_max keep the quadrotor meaning of the vertical range (only reported).
+    const model::HexAllocation& al = model::hex_allocation(prm);
+    const Motors h = prm.hover_motors();
+    const double lo = prm.f_min + c.motor_torque_reserve, hi = prm.f_max - c.motor_torque_reserve;
+    m.a_max = 1e300;
+    for (int i = 0; i < 6; ++i) {
+      const double b = prm.mass * al.Ainv.block<1, 3>(i, 0).norm();
+      m.a_max = std::min(m.a_max, std::min(hi - h[i], h[i] - lo) / b);
+    }
+    m.T_min = 6.0 * lo;
+    m.T_max = 6.0 * hi;
+    if (!(m.a_max > 0.0)) {
+      std::ostringstream os;
+      os << "governor.motor_torque_reserve = " << c.motor_torque_reserve << " leaves a hovering rotor of the hexrotor"
+         << " outside [f_min + reserve, f_max − reserve] = [" << lo << ", " << hi << "] N";
+      err = Error{os.str()};
+      return nullptr;
+    }
+  } else {
+    if (!(m.T_min < weight && weight < m.T_max)) {
+      std::ostringstream os;
+      os << "governor.motor_torque_reserve = " << c.motor_torque_reserve << " leaves the thrust interval [" << m.T_min
+         << ", " << m.T_max << "] N, which does not contain the weight " << weight << " N";
+      err = Error{os.str()};
+      return nullptr;
+    }
+    // §3.2 thrust rows: ‖K_p e + K_d ė‖ ≤ min(T_max − mg, mg − T_min)/m keeps T in [T_min, T_max].
+    m.a_max = std::min(m.T_max - weight, weight - m.T_min) / prm.mass;
   }
-  // §3.2 thrust rows: ‖K_p e + K_d ė‖ ≤ min(T_max − mg, mg − T_min)/m keeps T in [T_min, T_max].
-  m.a_max = std::min(m.T_max - weight, weight - m.T_min) / prm.mass;
 
   // §3.2 traditional P, or §3.3 optimally aligned P (also the terminal set of the trajectory DSM).
   if (c.dsm == DsmType::Lyapunov) {
@@ -199,6 +224,16 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     // envelope the configuration is refused.
     double mu_model = c.model_margin;
     std::ostringstream os;
+    if (c.model_margin_auto && prm.type != model::VehicleType::Crazyflie) {
+      os << "governor.model_margin_auto covers the gap measured for the Crazyflie only (docs/robustness.md §5); for "
+            "the "
+         << model::kVehicleTypeNames[static_cast<int>(prm.type)]
+         << " set governor.model_margin_auto: false and a governor.model_margin covering a gap you measured "
+            "(docs/theory.md §16.5)";
+      err = Error{os.str()};
+      err.field = "governor.model_margin_auto";
+      return nullptr;
+    }
     if (c.model_margin_auto) {
       const double need = model_gap_margin(c.kappa * c.rho_max, prm.motor_tau);
       if (need < 0.0) {
@@ -274,6 +309,16 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   // at most mass·μ_a (robustness §4).
   m.pred.T_min = m.T_min + prm.mass * m.err_a;
   m.pred.T_max = m.T_max - prm.mass * m.err_a;
+  if (prm.type == model::VehicleType::Hexrotor) {
+    // §16.2: the prediction checks each rotor's command itself (torques included, so no reserve),
+    // kept the measurement error's share m‖b_i‖μ_a away from the limits.
+    double b_max = 0.0;
+    const model::HexAllocation& al = model::hex_allocation(prm);
+    for (int i = 0; i < 6; ++i) b_max = std::max(b_max, al.Ainv.block<1, 3>(i, 0).norm());
+    m.pred.rotors = true;
+    m.pred.rotor_margin = prm.mass * b_max * m.err_a;
+    m.pred.rotor_half_span = 0.5 * (prm.f_max - prm.f_min);
+  }
   m.pred.terminal = &terminal_hook;
   m.pred.ctx = &m;
   // The prediction's own error against the real loop (zero-order hold of pred_dt against the

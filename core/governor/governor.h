@@ -9,8 +9,8 @@
 #include "core/common/types.h"
 #include "core/control/lee_controller.h"
 #include "core/governor/governor_config.h"
-#include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
+#include "core/model/vehicle_params.h"
 #include "core/world/room.h"
 
 #include <array>
@@ -42,7 +42,7 @@ using ModelPtr = std::unique_ptr<Model, ModelDeleter>;
 // Builds the model. Returns null and fills `err` when the configuration is invalid, including
 // when it breaks the sampled-data or inflation condition for the governor period Ts, s
 // (conditions.h, docs/robustness.md §2, §3).
-ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::CrazyflieParams& prm,
+ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const model::VehicleParams& prm,
                     const control::LeeGains& gains, double agent_radius, Error& err, double Ts = 0.002);
 
 // A non-cooperative mover as one governed agent sees it (docs/theory.md §15): a person or a

@@ -16,7 +16,7 @@ class Model {
  public:
   GovernorConfig cfg;
   world::World world;
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains gains;
   double Ra = 0.1;                                // agent radius R_a, m
   std::array<world::Plane, 6> planes{};           // room planes (−x, +x, −y, +y, floor, ceiling)

@@ -187,7 +187,7 @@ inline constexpr std::array kTable{
   number(DERG_GOVERNOR_FIELD(dsm_length), "m", open_closed(0, 10), "normalising length of distance-type DSM terms"),
   number(DERG_GOVERNOR_FIELD(epsilon), "1", open(0, 1), "ε of the traditional Lyapunov P (§3.2)"),
   number(DERG_GOVERNOR_FIELD(lyap_decay), "1/s", closed(0, 100), "decay μ imposed on the optimal P (§3.3)").bounded(SettingBound::TwiceMinKd, "[0, 2·min(kd_xy, kd_z))"),
-  number(DERG_GOVERNOR_FIELD(motor_torque_reserve), "N", closed_open(0, 1), "per-motor thrust kept for torques (§4.4)").bounded(SettingBound::HalfThrustSpan, "[0, (f_max − f_min)/2)"),
+  number(DERG_GOVERNOR_FIELD(motor_torque_reserve), "N", closed_open(0, 100), "per-motor thrust kept for torques (§4.4)").bounded(SettingBound::HalfThrustSpan, "[0, (f_max − f_min)/2)"),
   number(DERG_GOVERNOR_FIELD(eta), "m", open_closed(0, 1), "η, attraction smoothing radius (§2.1)").ui(0.005, 0.5, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(zeta_w), "m", open_closed(0, 5), "ζ_w, wall influence margin: repulsion starts here (§2.2)").valid("(delta_w, 5]").ui(0.0, 2.0, "%.2f m"),
   number(DERG_GOVERNOR_FIELD(delta_w), "m", open(0, 5), "δ_w, wall static margin: closest approach of v (§2.2)").must_be_below("zeta_w", "(0, zeta_w)").ui(0.005, 5.0, "%.3f m"),

@@ -1,1 +1,1 @@
-target_sources(derg_core PRIVATE crazyflie_params.cpp quadrotor.cpp)
+target_sources(derg_core PRIVATE vehicle_params.cpp quadrotor.cpp hexrotor.cpp)

@@ -1,12 +1,16 @@
 // Rigid-body quadrotor dynamics, X mixer and RK4 integration (docs/theory.md §4.1).
 #include "core/model/quadrotor.h"
 
+#include "core/model/hexrotor.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace derg::model {
 
 namespace {
+
+Wrench mix4(const VehicleParams& prm, const Vec4& f);
 
 // Time derivative of the integrated state (p, v, q, ω, f).
 struct Deriv {
@@ -32,7 +36,7 @@ Y axpy(const Y& y, double h, const Deriv& d) {
 struct Inverses {
   double mass, tau;
   Vec3 inertia;
-  explicit Inverses(const CrazyflieParams& prm)
+  explicit Inverses(const VehicleParams& prm)
       : mass(1.0 / prm.mass),
         tau(prm.motor_tau > 0.0 ? 1.0 / prm.motor_tau : 0.0),
         inertia(prm.inertia.cwiseInverse()) {}
@@ -40,11 +44,11 @@ struct Inverses {
 
 // `fixed`: the wrench of the command when there is no motor lag (constant over the step); with
 // lag (fixed = null) the wrench of the lagged thrusts y.f.
-Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed, const Y& y) {
+Deriv derivative(const VehicleParams& prm, const Inverses& inv, const Vec4& f_cmd, const Wrench* fixed, const Y& y) {
   Deriv d;
   // Motor thrust actually produced: the lagged state, or the command directly.
   const bool lag = prm.motor_tau > 0.0;
-  const Wrench wr = fixed ? *fixed : mix(prm, y.f);
+  const Wrench wr = fixed ? *fixed : mix4(prm, y.f);
   // Body z axis (third column of R) of the (possibly slightly non-unit) quaternion, which is
   // normalised inside the step: R = I + s [..] with s = 2/‖q‖², only the column the thrust needs.
   // A stage's quaternion is q₀ + h·k with q₀ unit and k ⊥ q₀ (q̇ = ½ q ⊗ ω), so e = ‖q‖² − 1 =
@@ -79,9 +83,7 @@ Deriv derivative(const CrazyflieParams& prm, const Inverses& inv, const Vec4& f_
   return d;
 }
 
-}  // namespace
-
-Wrench mix(const CrazyflieParams& prm, const Vec4& f) {
+Wrench mix4(const VehicleParams& prm, const Vec4& f) {
   const double a = prm.arm_length / std::sqrt(2.0);
   Wrench w;
   w.thrust = f.sum();
@@ -90,13 +92,17 @@ Wrench mix(const CrazyflieParams& prm, const Vec4& f) {
   return w;
 }
 
-bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f) {
+}  // namespace
+
+Wrench mix(const VehicleParams& prm, const Motors& f) { return mix4(prm, f.head<4>()); }
+
+bool unmix(const VehicleParams& prm, const Wrench& wr, Motors& f) {
   const double a = prm.arm_length / std::sqrt(2.0);
   const double t = wr.thrust / 4.0;
   const double x = wr.torque.x() / (4.0 * a);
   const double y = wr.torque.y() / (4.0 * a);
   const double z = wr.torque.z() / (4.0 * prm.thrust_to_torque);
-  f = Vec4(t - x - y - z, t - x + y + z, t + x + y - z, t + x - y + z);
+  f << t - x - y - z, t - x + y + z, t + x + y - z, t + x - y + z, 0.0, 0.0;
   bool ok = true;
   for (int i = 0; i < 4; ++i) {
     const double c = std::clamp(f[i], prm.f_min, prm.f_max);
@@ -106,14 +112,16 @@ bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f) {
   return ok;
 }
 
-void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z, QuadState& s) {
-  const Y y0{s.p, s.v, Vec4(s.q.w(), s.q.x(), s.q.y(), s.q.z()), s.w, s.f};
+void rk4_step(const VehicleParams& prm, const Motors& f_cmd6, double dt, double floor_z, QuadState& s) {
+  if (prm.type == VehicleType::Hexrotor) return hex_rk4_step(prm, f_cmd6, dt, floor_z, s);
+  const Vec4 f_cmd = f_cmd6.head<4>();
+  const Y y0{s.p, s.v, Vec4(s.q.w(), s.q.x(), s.q.y(), s.q.z()), s.w, s.f.head<4>()};
   // Landed: stay put until the thrust exceeds the weight (no contact dynamics beyond that).
   if (s.landed) {
-    const double thrust = (prm.motor_tau > 0.0 ? s.f : f_cmd).sum();
+    const double thrust = (prm.motor_tau > 0.0 ? Vec4(s.f.head<4>()) : f_cmd).sum();
     if (thrust <= prm.mass * prm.gravity) {
-      if (prm.motor_tau > 0.0) s.f += (f_cmd - s.f) * (1.0 - std::exp(-dt / prm.motor_tau));
-      else s.f = f_cmd;
+      if (prm.motor_tau > 0.0) s.f.head<4>() += (f_cmd - s.f.head<4>()) * (1.0 - std::exp(-dt / prm.motor_tau));
+      else s.f = f_cmd6;
       s.v.setZero();
       s.w.setZero();
       return;
@@ -122,7 +130,7 @@ void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double f
   }
   const Inverses inv(prm);
   // Without motor lag the thrusts are the command throughout the step: one wrench for all stages.
-  const Wrench cmd = mix(prm, f_cmd);
+  const Wrench cmd = mix4(prm, f_cmd);
   const Wrench* fixed = prm.motor_tau > 0.0 ? nullptr : &cmd;
   const Deriv k1 = derivative(prm, inv, f_cmd, fixed, y0);
   const Deriv k2 = derivative(prm, inv, f_cmd, fixed, axpy(y0, 0.5 * dt, k1));
@@ -134,7 +142,8 @@ void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double f
   const Vec4 q = y0.q + h6 * (k1.dq + 2.0 * k2.dq + 2.0 * k3.dq + k4.dq);
   s.q = Quat(q[0], q[1], q[2], q[3]).normalized();
   s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
-  s.f = prm.motor_tau > 0.0 ? Vec4(y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df)) : f_cmd;
+  if (prm.motor_tau > 0.0) s.f.head<4>() = y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df);
+  else s.f = f_cmd6;
   // Touch-down: the centre of mass cannot go below the floor surface.
   if (s.p.z() < floor_z) {
     s.p.z() = floor_z;

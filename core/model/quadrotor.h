@@ -6,19 +6,22 @@
 //
 // Motor numbering as in the Crazyflie firmware's X layout: 1 front-right, 2 back-right,
 // 3 back-left, 4 front-left (x forward, y left); 1 and 3 spin one way, 2 and 4 the other.
+// The crazyflie and f450 types are quadrotors; the hexrotor type has its own allocation and
+// integration (core/model/hexrotor.h), which rk4_step dispatches to.
 #pragma once
 
 #include "core/common/types.h"
-#include "core/model/crazyflie_params.h"
+#include "core/model/vehicle_params.h"
 
 namespace derg::model {
 
+// The state of any of derg's multirotors (quadrotor or hexrotor).
 struct QuadState {
   Vec3 p = Vec3::Zero();      // position of the centre of mass in world, m
   Vec3 v = Vec3::Zero();      // velocity in world, m/s
   Quat q = Quat::Identity();  // attitude, body to world, order (w, x, y, z); kept unit
   Vec3 w = Vec3::Zero();      // body angular rates, rad/s
-  Vec4 f = Vec4::Zero();      // actual thrust of motors 1..4, N (equals the command when motor_tau = 0)
+  Motors f = Motors::Zero();  // actual thrust of motors 1..n, N (equals the command when motor_tau = 0)
   bool landed = false;        // resting on the floor: held there until thrust exceeds weight
 };
 
@@ -28,15 +31,16 @@ struct Wrench {
   Vec3 torque = Vec3::Zero();  // body frame, N m
 };
 
-Wrench mix(const CrazyflieParams& prm, const Vec4& f);
-// Inverse mixer: motor thrusts realising (T, τ), each clamped to [f_min, f_max].
-// Returns true when no motor had to be clamped.
-bool unmix(const CrazyflieParams& prm, const Wrench& wr, Vec4& f);
+// Quadrotor mixer (motors 1..4 of f).
+Wrench mix(const VehicleParams& prm, const Motors& f);
+// Inverse quadrotor mixer: motor thrusts realising (T, τ), each clamped to [f_min, f_max]
+// (entries 5, 6 zero). Returns true when no motor had to be clamped.
+bool unmix(const VehicleParams& prm, const Wrench& wr, Motors& f);
 
 // Advances the state by dt with one classical RK4 step, motor commands held constant over the
 // step (zero-order hold). The quaternion is renormalised after the step. floor_z is the height
 // of the floor's surface (centre of mass of a landed drone is there): a drone below it with a
-// net downward force is held landed.
-void rk4_step(const CrazyflieParams& prm, const Vec4& f_cmd, double dt, double floor_z, QuadState& s);
+// net downward force is held landed. A hexrotor is integrated by hex_rk4_step.
+void rk4_step(const VehicleParams& prm, const Motors& f_cmd, double dt, double floor_z, QuadState& s);
 
 }  // namespace derg::model

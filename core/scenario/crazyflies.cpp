@@ -7,7 +7,7 @@ namespace derg::scenario {
 
 namespace detail {
 
-CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyflieParams& base, int max_robots) {
+CrazyfliesFile read_crazyflies(const std::string& path, const model::VehicleParams& base, int max_robots) {
   const std::string text = read_text_file(path, "crazyflies.file", 64u << 20);
   CrazyfliesFile out;
   out.path = path;
@@ -66,8 +66,7 @@ CrazyfliesFile read_crazyflies(const std::string& path, const model::CrazyfliePa
 
 }  // namespace detail
 
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, Error& err,
-                               int max_robots) {
+CrazyfliesFile load_crazyflies(const std::string& path, const model::VehicleParams& base, Error& err, int max_robots) {
   err.clear();
   try {
     return detail::read_crazyflies(path, base, max_robots);

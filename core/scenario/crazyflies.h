@@ -9,7 +9,7 @@
 
 #include "core/common/error.h"
 #include "core/common/types.h"
-#include "core/model/crazyflie_params.h"
+#include "core/model/vehicle_params.h"
 
 #include <string>
 #include <vector>
@@ -21,7 +21,7 @@ struct CrazyflieRobot {
   std::string type;                      // robot type name ("" when the robot gives none)
   bool enabled = true;                   // after precedence
   Vec3 initial_position = Vec3::Zero();  // world, m (Crazyswarm2 places robots on the floor)
-  model::CrazyflieParams params;         // base parameters with derg_vehicle overrides applied
+  model::VehicleParams params;           // base parameters with derg_vehicle overrides applied
   int line = 0, column = 0;              // position of the robot's entry in the file (1-based)
 };
 
@@ -33,7 +33,7 @@ struct CrazyfliesFile {
 
 // Reads `path`; `base` are the parameters before derg_vehicle overrides. At most max_robots
 // robots are accepted (checked before anything is built). On failure fills err.
-CrazyfliesFile load_crazyflies(const std::string& path, const model::CrazyflieParams& base, Error& err,
+CrazyfliesFile load_crazyflies(const std::string& path, const model::VehicleParams& base, Error& err,
                                int max_robots = 10000);
 
 }  // namespace derg::scenario

@@ -29,18 +29,26 @@ const Range kPositive = open_closed(0.0, 1e300);
 
 }  // namespace
 
-void read_vehicle(const Cur& c, model::CrazyflieParams& p) {
-  c.expect_map(
-      {"mass", "arm_length", "inertia", "f_min", "f_max", "thrust_to_torque", "motor_tau", "body_radius", "gravity"});
-  c.opt("mass", p.mass, open_closed(0.0, 1.0));
-  c.opt("arm_length", p.arm_length, open_closed(0.0, 0.5));
-  c.opt("inertia", p.inertia, open_closed(0.0, 1.0));
-  c.opt("f_min", p.f_min, closed(0.0, 1.0));
-  c.opt("f_max", p.f_max, open_closed(0.0, 1.0));
-  c.opt("thrust_to_torque", p.thrust_to_torque, open_closed(0.0, 0.1));
+void read_vehicle(const Cur& c, model::VehicleParams& p) {
+  c.expect_map({"type", "mass", "arm_length", "inertia", "f_min", "f_max", "thrust_to_torque", "motor_tau",
+                "body_radius", "gravity", "tilt"});
+  // A type starts from its preset (docs/theory.md §16.3); the other fields override it.
+  if (auto t = c.get("type")) {
+    model::VehicleType type;
+    if (!model::parse_vehicle_type(t->as_string(), type))
+      t->fail("unknown vehicle type '" + t->as_string() + "' (crazyflie, f450 or hexrotor)");
+    if (type != p.type) p = model::vehicle_preset(type);
+  }
+  c.opt("mass", p.mass, open_closed(0.0, 20.0));
+  c.opt("arm_length", p.arm_length, open_closed(0.0, 1.0));
+  c.opt("inertia", p.inertia, open_closed(0.0, 10.0));
+  c.opt("f_min", p.f_min, closed(0.0, 100.0));
+  c.opt("f_max", p.f_max, open_closed(0.0, 100.0));
+  c.opt("thrust_to_torque", p.thrust_to_torque, open_closed(0.0, 0.2));
   c.opt("motor_tau", p.motor_tau, closed(0.0, 0.2));
-  c.opt("body_radius", p.body_radius, open_closed(0.0, 1.0));
+  c.opt("body_radius", p.body_radius, open_closed(0.0, 2.0));
   c.opt("gravity", p.gravity, open_closed(0.0, 100.0));
+  c.opt("tilt", p.tilt, closed(0.0, 0.8));
   if (const Error e = p.validate()) c.fail("invalid vehicle parameters: " + e.message);
 }
 
@@ -50,8 +58,8 @@ void read_controller(const Cur& c, control::LeeGains& g) {
   c.opt("kp_z", g.kp_z, open_closed(0.0, 100.0));
   c.opt("kd_xy", g.kd_xy, open_closed(0.0, 50.0));
   c.opt("kd_z", g.kd_z, open_closed(0.0, 50.0));
-  c.opt("kR", g.kR, open_closed(0.0, 1.0));
-  c.opt("kw", g.kw, open_closed(0.0, 1.0));
+  c.opt("kR", g.kR, open_closed(0.0, 100.0));
+  c.opt("kw", g.kw, open_closed(0.0, 100.0));
   c.opt("yaw", g.yaw, closed(-100.0, 100.0));
   if (const Error e = g.validate()) c.fail("invalid controller gains: " + e.message);
 }
@@ -226,8 +234,10 @@ struct Loader {
       c->opt("progress", cfg.stall.progress, open_closed(0.0, 1.0));
       c->opt("away", cfg.stall.away, open_closed(0.0, 10.0));
     }
-    model::CrazyflieParams base;
+    model::VehicleParams base;
     if (auto c = root.get("vehicle")) read_vehicle(*c, base);
+    // A vehicle type brings its controller gains (docs/theory.md §16.4); `controller` overrides them.
+    cfg.gains = control::default_gains(base.type);
     if (auto c = root.get("controller")) read_controller(*c, cfg.gains);
     if (auto c = root.get("governor")) read_governor(*c, cfg.governor, cfg.use_governor);
     // The governor's staleness timeout follows channel.timeout unless the governor sets its own.
@@ -357,7 +367,7 @@ struct Loader {
     origins.push_back(std::move(o));
   }
 
-  void read_crazyflies_section(const Cur& c, const model::CrazyflieParams& base) {
+  void read_crazyflies_section(const Cur& c, const model::VehicleParams& base) {
     std::string path;
     bool landed = true;
     if (c.node.IsScalar()) {
@@ -398,7 +408,7 @@ struct Loader {
     }
   }
 
-  void read_agents(const Cur& c, const model::CrazyflieParams& base) {
+  void read_agents(const Cur& c, const model::VehicleParams& base) {
     c.expect_seq(kMaxAgents);
     if (sc.sim.agents.size() + c.size() > static_cast<std::size_t>(kMaxAgents))
       c.fail("too many agents in total; at most " + std::to_string(kMaxAgents) + " are allowed");
@@ -412,7 +422,14 @@ struct Loader {
       s.p0 = a.need("position").as_vec3(kCoord);
       a.opt("yaw", s.yaw0, closed(-100.0, 100.0));
       a.opt("landed", s.landed);
-      if (auto v = a.get("vehicle")) read_vehicle(*v, s.params);
+      if (auto v = a.get("vehicle")) {
+        read_vehicle(*v, s.params);
+        // One governor model serves every agent (docs/theory.md §16): one vehicle type per scenario.
+        if (s.params.type != base.type)
+          v->fail(std::string("vehicle.type ") + model::kVehicleTypeNames[static_cast<int>(s.params.type)] +
+                  " differs from the scenario's " + model::kVehicleTypeNames[static_cast<int>(base.type)] +
+                  ": every agent flies the scenario's vehicle type (set it in the top-level vehicle)");
+      }
       if (auto h = a.get("hand_flown")) {
         // Flown by hand outside the governor (docs/theory.md §15).
         // `active: false` gives the bounds of a drone that starts governed and is taken by hand

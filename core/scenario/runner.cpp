@@ -69,7 +69,7 @@ class AtomicFile {
   fs::path final_, tmp_;
 };
 
-void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
+void append_row(std::string& s, const sim::AgentRecord& a, double t, int i, int motors) {
   num(s, t);
   s += ',';
   s += std::to_string(i);
@@ -97,7 +97,7 @@ void append_row(std::string& s, const sim::AgentRecord& a, double t, int i) {
   s += a.gov.active >= 0 ? dsm_name(a.gov.active) : std::string("none");
   s += ',';
   num(s, a.gov.delta);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < motors; ++k) {
     s += ',';
     num(s, a.f[k]);
   }
@@ -150,14 +150,18 @@ std::string sep_json(double d) { return d >= 1e8 ? std::string("null") : json_nu
 
 }  // namespace
 
-void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i) { append_row(s, a, t, i); }
+void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i, int motors) {
+  append_row(s, a, t, i, motors);
+}
 
-std::string log_csv_header() {
+std::string log_csv_header(int motors) {
   std::string h =
       "t_s,agent,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,vref_x_m,vref_y_m,vref_z_m,"
       "r_x_m,r_y_m,r_z_m";
   for (int k = 0; k < governor::kDsmCount; ++k) h += ",dsm_" + dsm_name(k);
-  h += ",dsm_active,delta_mps,f1_N,f2_N,f3_N,f4_N,nearest_m,nearest_agent,wall_clearance_m,landed,"
+  h += ",dsm_active,delta_mps";
+  for (int k = 1; k <= motors; ++k) h += ",f" + std::to_string(k) + "_N";
+  h += ",nearest_m,nearest_agent,wall_clearance_m,landed,"
        "saturated,violation,stalled,torque_share_N,axis_angle_rad,torque_reserve_exceeded,thrust_axis_exceeded\n";
   return h;
 }
@@ -169,6 +173,7 @@ Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out) 
   if (!session) return Error{"cannot start the simulation: " + serr.message};
   const sim::Simulation& sim = session->sim();
   const int n = sim.num_agents();
+  const int motors = sc.sim.agents.front().params.motors();  // one vehicle type per scenario (§16)
   const double rate = sc.sim.control_rate;
   const auto steps = static_cast<std::uint64_t>(std::ceil(sc.duration * rate - 1e-9));
   const auto decim = static_cast<std::uint64_t>(std::max(1L, std::lround(rate / std::max(sc.outputs.log_rate, 1e-9))));
@@ -183,7 +188,7 @@ Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out) 
     if (ec) return Error{"cannot create output folder '" + opts.out_dir + "': " + ec.message()};
     if (write_log) {
       if (Error e = log_file.open(fs::path(opts.out_dir) / "log.csv")) return e;
-      log_file.write(log_csv_header());
+      log_file.write(log_csv_header(motors));
     }
   }
   InputRecorder rec;
@@ -213,7 +218,7 @@ Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out) 
     const sim::StepRecord& r = sim.record();
     // Log rows.
     if (write_log && (k + 1) % decim == 0) {
-      for (int i = 0; i < n; ++i) append_row(buf, r.agents[static_cast<std::size_t>(i)], r.t, i);
+      for (int i = 0; i < n; ++i) append_row(buf, r.agents[static_cast<std::size_t>(i)], r.t, i, motors);
       log_rows += static_cast<std::uint64_t>(n);
       if (buf.size() > (1u << 20)) {
         if (!log_file.write(buf)) return Error{"write to log.csv failed"};

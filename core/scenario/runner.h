@@ -42,9 +42,10 @@ Error run_scenario(const Scenario& sc, const RunOptions& opts, RunSummary& out);
 std::string summary_json(const RunSummary& s);
 // A short human-readable summary (a few lines).
 std::string summary_text(const RunSummary& s);
-// The CSV header of log.csv.
-std::string log_csv_header();
-// Appends the log.csv row of agent i at time t (s) from its step record.
-void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i);
+// The CSV header of log.csv: motor columns f1_N … f<motors>_N (4 for the quadrotors, 6 for the
+// hexrotor, docs/scenario-format.md "log.csv").
+std::string log_csv_header(int motors = 4);
+// Appends the log.csv row of agent i at time t (s) from its step record, with `motors` motor columns.
+void append_log_row(std::string& s, const sim::AgentRecord& a, double t, int i, int motors = 4);
 
 }  // namespace derg::scenario

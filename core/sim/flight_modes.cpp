@@ -37,7 +37,7 @@ void as_sphere(const Vec3& a, const Vec3& b, double r, double S, governor::Messa
 }
 }  // namespace
 
-void fall_message(const model::QuadState& x, const model::CrazyflieParams& prm, double floor_z,
+void fall_message(const model::QuadState& x, const model::VehicleParams& prm, double floor_z,
                   const governor::GovernorConfig& g, governor::Message& m) {
   const bool spheres = g.protocol == governor::Protocol::Spheres;
   m.p = x.p;

@@ -40,7 +40,7 @@ bool landing_column_clear(const Vec3& ref, double top, double agent_radius, int 
 // largest distance from the chord plus (Σf/m·τ_m + ε_v)·T_fall + ε_p. A landed agent: its
 // position, radius ε_p. Tubes: the capsule as the tube; spheres: a sphere around the capsule's
 // middle, its radius capped at sphere_radius (which then need not cover a long fall).
-void fall_message(const model::QuadState& x, const model::CrazyflieParams& prm, double floor_z,
+void fall_message(const model::QuadState& x, const model::VehicleParams& prm, double floor_z,
                   const governor::GovernorConfig& g, governor::Message& m);
 // A Landing agent in the last part of its landing (FlightModes::touching_down): its broadcast
 // extended to cover the descent to the floor, a vertical capsule under the reference m.v down to

@@ -11,15 +11,21 @@ namespace derg::sim {
 
 const double kThrustAxisAllowance = 0.2;
 
-void flag_inner_loop(const control::ControlOutput& u, const model::CrazyflieParams& prm, double torque_reserve,
-                     double t, AgentRecord& rec) {
+void flag_inner_loop(const control::ControlOutput& u, const model::VehicleParams& prm, double torque_reserve, double t,
+                     AgentRecord& rec) {
   const bool flying = !rec.landed && !rec.motors_off;
   rec.torque_share = flying ? u.torque_share : 0.0;
   rec.axis_angle = flying ? u.axis_angle : 0.0;
   rec.torque_reserve_exceeded = flying && u.torque_share > torque_reserve;
-  const double along = u.f_cmd.sum() * std::cos(u.axis_angle);
-  rec.thrust_axis_exceeded =
-      flying && (u.axis_angle > kThrustAxisAllowance || along < 4.0 * (prm.f_min + torque_reserve));
+  if (prm.type == model::VehicleType::Hexrotor) {
+    // The hexrotor's force is not tied to its body axis (docs/theory.md §16.2): the linear model
+    // is exact until a rotor's command leaves [f_min, f_max], which this flag then reports.
+    rec.thrust_axis_exceeded = flying && u.rotor_slack < 0.0;
+  } else {
+    const double along = u.f_cmd.sum() * std::cos(u.axis_angle);
+    rec.thrust_axis_exceeded =
+        flying && (u.axis_angle > kThrustAxisAllowance || along < 4.0 * (prm.f_min + torque_reserve));
+  }
   if (rec.torque_reserve_exceeded || rec.thrust_axis_exceeded) rec.inner_flag_t = t;
 }
 
@@ -105,13 +111,13 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
     q.landed = false;
     Linear fl{x[k0].p, x[k0].v};
     const Vec3 v = ref[k0];
-    const model::CrazyflieParams& prm = cfg.agents.front().params;
+    const model::VehicleParams& prm = cfg.agents.front().params;
     // The coarse prediction: one controller evaluation and one RK4 step per pred_dt.
     model::QuadState pq = q;
     const bool pred_every = o.pred_dt > 0.0;
     double pred_t = 0.0;  // time the prediction has reached, s
     for (std::size_t k = 0; k < window; ++k) {
-      const control::ControlOutput u = control::lee_control(prm, cfg.gains, q, v);
+      const control::ControlOutput u = control::primary_control(prm, cfg.gains, q, v);
       for (int s = 0; s < sub; ++s) {
         model::rk4_step(prm, u.f_cmd, dtp, -1e6, q);
         linear_step(kp, kd, v, dtp, fl);
@@ -120,7 +126,7 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
       if (pred_every > 0) {
         const double t_real = static_cast<double>(k + 1) * dt;
         while (pred_t + o.pred_dt <= t_real + 1e-9) {
-          const control::ControlOutput pu = control::lee_control(prm, cfg.gains, pq, v);
+          const control::ControlOutput pu = control::primary_control(prm, cfg.gains, pq, v);
           model::rk4_step(prm, pu.f_cmd, o.pred_dt, -1e6, pq);
           pred_t += o.pred_dt;
         }

@@ -36,8 +36,8 @@ extern const double kThrustAxisAllowance;
 //                            force, or the motors' thrust along that force is below 4(f_min + Δf).
 // Only while flying: rec.landed and rec.motors_off must be set; both flags are false then.
 // `t`: the step's end time, s (AgentRecord::inner_flag_t).
-void flag_inner_loop(const control::ControlOutput& u, const model::CrazyflieParams& prm, double torque_reserve,
-                     double t, AgentRecord& rec);
+void flag_inner_loop(const control::ControlOutput& u, const model::VehicleParams& prm, double torque_reserve, double t,
+                     AgentRecord& rec);
 
 // A scripted manoeuvre for one agent: targets given at times (seconds from the start).
 struct ModelGapManoeuvre {

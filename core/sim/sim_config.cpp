@@ -64,6 +64,13 @@ Error SimConfig::validate() const {
       fail(who + ": " + e.message);
       continue;
     }
+    // One governor model serves every agent (docs/theory.md §16): one vehicle type.
+    if (a.params.type != agents.front().params.type) {
+      fail(who + ": vehicle type " + model::kVehicleTypeNames[static_cast<int>(a.params.type)] + " differs from " +
+           model::kVehicleTypeNames[static_cast<int>(agents.front().params.type)] +
+           ", the first agent's: every agent flies the same vehicle type");
+      continue;
+    }
     // The governor model (and make_model's model-gap check) is built for the first agent's
     // vehicle; every other agent's motor lag must lie in the same measured envelope
     // (docs/robustness.md §5).

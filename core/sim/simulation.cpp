@@ -145,7 +145,7 @@ void Simulation::reset() {
       s.landed = true;
       floor_cleared_[i] = 0;
     } else {
-      s.f = Vec4::Constant(a.params.hover_thrust_per_motor());
+      s.f = a.params.hover_motors();
     }
     targets_[i] = s.p;
     governor::reset(*gov_model_, gov_[i], s.p);
@@ -599,7 +599,7 @@ void Simulation::phase_physics() {
     if (mode == FlightMode::Landing)
       ref = modes_.landing_reference(i, ref, measured_[i], floor_z, cfg_.agent_radius, cfg_.governor.zeta_w,
                                      cfg_.use_governor, dt_control_, channel_.inbox(i));
-    ctrl_[i] = control::lee_control(cfg_.agents[i].params, cfg_.gains, measured_[i], ref);
+    ctrl_[i] = control::primary_control(cfg_.agents[i].params, cfg_.gains, measured_[i], ref);
     ref_[i] = ref;
   }
   record_.violations.clear();

@@ -11,8 +11,8 @@
 #include "core/common/types.h"
 #include "core/control/lee_controller.h"
 #include "core/governor/governor.h"
-#include "core/model/crazyflie_params.h"
 #include "core/model/quadrotor.h"
+#include "core/model/vehicle_params.h"
 #include "core/sim/channel.h"
 #include "core/sim/flight_modes.h"
 #include "core/sim/movers.h"
@@ -58,12 +58,12 @@ struct StallConfig {
 };
 
 struct AgentSetup {
-  Vec3 p0 = Vec3::Zero();         // initial position, m
-  double yaw0 = 0.0;              // initial yaw, rad
-  bool landed = false;            // starts resting on the floor (p0.z is then ignored)
-  std::string name;               // e.g. a crazyflies.yaml robot name
-  model::CrazyflieParams params;  // per-agent vehicle parameters
-  HandFlown hand_flown;           // flown by hand, outside the governor (docs/theory.md §15)
+  Vec3 p0 = Vec3::Zero();       // initial position, m
+  double yaw0 = 0.0;            // initial yaw, rad
+  bool landed = false;          // starts resting on the floor (p0.z is then ignored)
+  std::string name;             // e.g. a crazyflies.yaml robot name
+  model::VehicleParams params;  // per-agent vehicle parameters
+  HandFlown hand_flown;         // flown by hand, outside the governor (docs/theory.md §15)
 };
 
 struct SimConfig {

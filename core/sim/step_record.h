@@ -17,11 +17,11 @@ struct AgentRecord {
   Vec3 w = Vec3::Zero();      // body rates, rad/s
   Vec3 v = Vec3::
       Zero();  // applied reference (what the controller tracked: the governor's v, or the touch-down reference in the last part of a landing), m
-  Vec3 r = Vec3::Zero();      // operator target, m
-  Vec4 f = Vec4::Zero();      // motor thrusts, N (actual, after saturation and lag)
-  Vec4 f_cmd = Vec4::Zero();  // motor thrust commands, N (after saturation)
-  double thrust_cmd = 0.0;    // total thrust asked by the controller before saturation, N
-  bool saturated = false;     // some motor command was clamped this step
+  Vec3 r = Vec3::Zero();          // operator target, m
+  Motors f = Motors::Zero();      // motor thrusts, N (actual, after saturation and lag)
+  Motors f_cmd = Motors::Zero();  // motor thrust commands, N (after saturation)
+  double thrust_cmd = 0.0;        // total thrust asked by the controller before saturation, N
+  bool saturated = false;         // some motor command was clamped this step
   // Inner-loop diagnostics (docs/robustness.md §5), flying agents only (false when landed or motors off):
   double torque_share = 0.0;             // largest per-motor thrust the demanded torques needed, N
   double axis_angle = 0.0;               // angle between body z and the demanded force, rad

@@ -27,12 +27,12 @@ double linear_error(double kp, double kd, double e0, double t) {
 // Largest deviation of the nonlinear closed loop from the linear model, for a step `step`
 // of the set-point, as a fraction of the step size.
 double max_relative_deviation(const Vec3& step, double motor_tau, double* peak_at = nullptr) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   prm.motor_tau = motor_tau;
   control::LeeGains g;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.0);
-  s.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  s.f = prm.hover_motors();
   const Vec3 ref = s.p + step;
   double worst = 0.0;
   for (int k = 1; k <= 2500; ++k) {  // 5 s at 500 Hz
@@ -86,12 +86,12 @@ TEST(Controller, WithMotorLagTheDeviationGrowsButStaysBounded) {
 }
 
 TEST(Controller, TracksYaw) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains g;
   g.yaw = 1.0;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.0);
-  s.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  s.f = prm.hover_motors();
   for (int k = 0; k < 2500; ++k) {
     const auto u = control::lee_control(prm, g, s, Vec3(0.0, 0.0, 1.0));
     model::rk4_step(prm, u.f_cmd, 1e-3, -10.0, s);

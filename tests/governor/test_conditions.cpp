@@ -25,7 +25,7 @@ world::World room() {
 }
 
 governor::ModelPtr build(const governor::GovernorConfig& g, double Ts, Error& err) {
-  return governor::make_model(g, room(), model::CrazyflieParams{}, control::LeeGains{}, 0.1, err, Ts);
+  return governor::make_model(g, room(), model::VehicleParams{}, control::LeeGains{}, 0.1, err, Ts);
 }
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

@@ -67,7 +67,7 @@ struct Rng {
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(gen); }
 };
 
-model::CrazyflieParams params() { return model::CrazyflieParams{}; }
+model::VehicleParams params() { return model::VehicleParams{}; }
 
 world::World room() {
   world::World w;

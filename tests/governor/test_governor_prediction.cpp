@@ -21,7 +21,7 @@ struct Errors {
 
 Errors compare(double pred_dt, const model::QuadState& x0, const Vec3& v, bool print) {
   world::World world;
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains gains;
   GovernorConfig cfg;
   cfg.dsm = DsmType::Trajectory;
@@ -79,7 +79,7 @@ TEST(Prediction, MatchesRealClosedLoop) {
   model::QuadState x0;
   x0.p = Vec3(0.0, 0.0, 1.0);
   x0.v = Vec3(0.4, -0.2, 0.1);
-  x0.f = Vec4::Constant(model::CrazyflieParams{}.hover_thrust_per_motor());
+  x0.f = model::VehicleParams{}.hover_motors();
   const Vec3 v(0.35, 0.1, 1.2);  // a step of 0.4 m with initial velocity
   for (double dt : {0.02, 0.01, 0.005, 0.002}) compare(dt, x0, v, true);
   const Errors e = compare(0.01, x0, v, false);
@@ -99,7 +99,7 @@ TEST(Prediction, MatchesRealClosedLoop) {
 
 TEST(Prediction, IsDeterministic) {
   world::World world;
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains gains;
   GovernorConfig cfg;
   cfg.dsm = DsmType::Trajectory;

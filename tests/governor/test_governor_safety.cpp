@@ -61,7 +61,7 @@ TEST(Safety, ThreeMetreStepKeepsThrustWithinLimits) {
       s.set_target(0, goal);
       Metrics m;
       const double t = run_until_arrived(s, {goal}, 0.05, 12.0, m);
-      const model::CrazyflieParams& prm = c.agents[0].params;
+      const model::VehicleParams& prm = c.agents[0].params;
       std::printf("(ii) %s: arrived %.2f s, thrust [%.3f, %.3f] N (motors [%.3f, %.3f] N), saturated steps %d\n",
                   name(d, p).c_str(), t, m.min_thrust, m.max_thrust, m.min_fcmd, m.max_fcmd, m.saturated_steps);
       EXPECT_GT(t, 0.0) << name(d, p);

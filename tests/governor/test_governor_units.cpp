@@ -356,7 +356,7 @@ namespace {
 
 struct Fixture {
   world::World world;
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains gains;
   ModelPtr make(GovernorConfig c) {
     Error err;
@@ -369,7 +369,7 @@ struct Fixture {
 model::QuadState hover(const Vec3& p) {
   model::QuadState s;
   s.p = p;
-  s.f = Vec4::Constant(0.029 * 9.81 / 4);
+  s.f = model::VehicleParams{}.hover_motors();
   return s;
 }
 

@@ -317,7 +317,7 @@ TEST(GuiHeadless, SessionWithGovernorChangesReplaysThroughTheRunPath) {
   EXPECT_EQ(o.app.simulation().mode(0), sim::FlightMode::Disarmed);
   idle(40);  // ~1.3 s: both on the floor
   EXPECT_TRUE(o.app.simulation().states()[0].landed);
-  EXPECT_EQ(o.app.simulation().record().agents[0].f_cmd, Vec4::Zero());
+  EXPECT_EQ(o.app.simulation().record().agents[0].f_cmd, Motors::Zero());
   {
     std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
     o.fb.read_rgb(rgb.data());

@@ -8,28 +8,37 @@
 
 using namespace derg;
 
+namespace {
+// Four quadrotor motor thrusts (entries 5, 6 zero).
+Motors m4(double a, double b, double c, double d) {
+  Motors f = Motors::Zero();
+  f.head<4>() << a, b, c, d;
+  return f;
+}
+}  // namespace
+
 TEST(Mixer, UnmixInvertsMixInsideLimits) {
-  model::CrazyflieParams prm;
-  const Vec4 f(0.06, 0.08, 0.07, 0.09);
+  model::VehicleParams prm;
+  const Motors f = m4(0.06, 0.08, 0.07, 0.09);
   const model::Wrench w = model::mix(prm, f);
-  Vec4 g;
+  Motors g;
   EXPECT_TRUE(model::unmix(prm, w, g));
   EXPECT_LT((f - g).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 TEST(Mixer, TorqueSignsFollowTheXLayout) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   // Motors 3 and 4 (left side, +y) stronger: positive roll torque about x.
-  EXPECT_GT(model::mix(prm, Vec4(0.07, 0.07, 0.08, 0.08)).torque.x(), 0.0);
+  EXPECT_GT(model::mix(prm, m4(0.07, 0.07, 0.08, 0.08)).torque.x(), 0.0);
   // Motors 2 and 3 (back, −x) stronger: positive pitch torque about y (nose down is +y rotation).
-  EXPECT_GT(model::mix(prm, Vec4(0.07, 0.08, 0.08, 0.07)).torque.y(), 0.0);
+  EXPECT_GT(model::mix(prm, m4(0.07, 0.08, 0.08, 0.07)).torque.y(), 0.0);
   // Motors 2 and 4 stronger: positive yaw torque.
-  EXPECT_GT(model::mix(prm, Vec4(0.07, 0.08, 0.07, 0.08)).torque.z(), 0.0);
+  EXPECT_GT(model::mix(prm, m4(0.07, 0.08, 0.07, 0.08)).torque.z(), 0.0);
 }
 
 TEST(Mixer, UnmixClampsEveryMotor) {
-  model::CrazyflieParams prm;
-  Vec4 f;
+  model::VehicleParams prm;
+  Motors f;
   EXPECT_FALSE(model::unmix(prm, model::Wrench{5.0, Vec3(0.01, -0.02, 0.003)}, f));
   for (int i = 0; i < 4; ++i) {
     EXPECT_GE(f[i], prm.f_min);
@@ -38,10 +47,10 @@ TEST(Mixer, UnmixClampsEveryMotor) {
 }
 
 TEST(Model, OpenLoopHoverWithQuarterWeightPerMotorHoldsStill) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   model::QuadState s;
   s.p = Vec3(0.3, -0.2, 1.0);
-  const Vec4 f = Vec4::Constant(prm.hover_thrust_per_motor());
+  const Motors f = prm.hover_motors();
   for (int k = 0; k < 10000; ++k) model::rk4_step(prm, f, 1e-3, 0.0, s);  // 10 s
   EXPECT_LT((s.p - Vec3(0.3, -0.2, 1.0)).norm(), 1e-9);
   EXPECT_LT(s.v.norm(), 1e-10);
@@ -52,7 +61,7 @@ TEST(Model, OpenLoopHoverWithQuarterWeightPerMotorHoldsStill) {
 // acceleration is the thrust along the body z axis (third column of R) minus gravity: one RK4
 // step from rest gives v = a·dt exactly. Any attitude, including upside down.
 TEST(Model, ThrustActsAlongTheBodyZAxisAtAnyAttitude) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   for (int k = 0; k < 200; ++k) {
     const double a = 0.37 * k, b = 0.61 * k + 0.2, c = 1.13 * k;
     const Quat q = Quat(Eigen::AngleAxisd(a, Vec3::UnitZ())) * Quat(Eigen::AngleAxisd(b, Vec3::UnitY())) *
@@ -60,7 +69,7 @@ TEST(Model, ThrustActsAlongTheBodyZAxisAtAnyAttitude) {
     model::QuadState s;
     s.p = Vec3(0, 0, 1);
     s.q = q;
-    const Vec4 f = Vec4::Constant(0.1 + 0.001 * k);
+    const Motors f = m4(0.1 + 0.001 * k, 0.1 + 0.001 * k, 0.1 + 0.001 * k, 0.1 + 0.001 * k);
     s.f = f;
     const double dt = 1e-3;
     model::rk4_step(prm, f, dt, -100.0, s);
@@ -74,13 +83,13 @@ TEST(Model, ThrustActsAlongTheBodyZAxisAtAnyAttitude) {
 // A tumbling drone (uneven thrusts, body rates up to 40 rad/s): 1 ms RK4 steps agree with 1 µs
 // steps to far below anything physical, so the stage normalisation costs no accuracy.
 TEST(Model, OneMillisecondStepsMatchFineStepsWhileTumbling) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   for (const double rate : {3.0, 15.0, 40.0}) {
     model::QuadState a;
     a.p = Vec3(0, 0, 1);
     a.w = Vec3(rate, -0.6 * rate, 0.3 * rate);
     a.q = Quat(Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()));
-    const Vec4 f(0.09, 0.07, 0.08, 0.06);
+    const Motors f = m4(0.09, 0.07, 0.08, 0.06);
     a.f = f;
     model::QuadState b = a;
     for (int k = 0; k < 20; ++k) model::rk4_step(prm, f, 1e-3, -100.0, a);     // 20 ms
@@ -93,11 +102,11 @@ TEST(Model, OneMillisecondStepsMatchFineStepsWhileTumbling) {
 }
 
 TEST(Model, ClosedLoopHoverCommandsQuarterWeightOnEachMotor) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   control::LeeGains g;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.0);
-  s.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  s.f = prm.hover_motors();
   control::ControlOutput u;
   for (int k = 0; k < 5000; ++k) {  // 10 s at 500 Hz control, 1 kHz physics
     u = control::lee_control(prm, g, s, Vec3(0.0, 0.0, 1.0));
@@ -109,35 +118,35 @@ TEST(Model, ClosedLoopHoverCommandsQuarterWeightOnEachMotor) {
 }
 
 TEST(Model, FreeFallAcceleratesAtGravityAndLandsOnTheFloor) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.0);
-  for (int k = 0; k < 200; ++k) model::rk4_step(prm, Vec4::Zero(), 1e-3, 0.0, s);  // 0.2 s
+  for (int k = 0; k < 200; ++k) model::rk4_step(prm, Motors::Zero(), 1e-3, 0.0, s);  // 0.2 s
   EXPECT_NEAR(s.p.z(), 1.0 - 0.5 * prm.gravity * 0.04, 1e-9);
-  for (int k = 0; k < 1000; ++k) model::rk4_step(prm, Vec4::Zero(), 1e-3, 0.0, s);
+  for (int k = 0; k < 1000; ++k) model::rk4_step(prm, Motors::Zero(), 1e-3, 0.0, s);
   EXPECT_TRUE(s.landed);
   EXPECT_DOUBLE_EQ(s.p.z(), 0.0);
 }
 
 TEST(Model, MotorLagFollowsFirstOrderResponse) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   prm.motor_tau = 0.02;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.0);
-  s.f = Vec4::Constant(0.05);
-  const Vec4 cmd = Vec4::Constant(0.1);
+  s.f = m4(0.05, 0.05, 0.05, 0.05);
+  const Motors cmd = m4(0.1, 0.1, 0.1, 0.1);
   for (int k = 0; k < 20; ++k) model::rk4_step(prm, cmd, 1e-3, 0.0, s);  // one time constant
   const double expect = 0.1 - 0.05 * std::exp(-1.0);
   EXPECT_NEAR(s.f[0], expect, 1e-9);
 }
 
 TEST(Model, QuaternionStaysUnitAndNothingIsNaNOver60sOfAggressiveFlight) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   prm.motor_tau = 0.015;
   control::LeeGains g;
   model::QuadState s;
   s.p = Vec3(0.0, 0.0, 1.2);
-  s.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  s.f = prm.hover_motors();
   double worst = 0.0;
   Vec3 ref;
   for (int k = 0; k < 30500; ++k) {  // 61 s at 500 Hz
@@ -159,7 +168,7 @@ TEST(Model, QuaternionStaysUnitAndNothingIsNaNOver60sOfAggressiveFlight) {
 }
 
 TEST(Params, ValidateNamesTheBadField) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   EXPECT_EQ(prm.validate().message, "");
   prm.mass = std::nan("");
   EXPECT_NE(prm.validate().message.find("mass"), std::string::npos);

@@ -57,7 +57,7 @@ TEST(Crazyflies, PrecedenceRobotsOverTypesOverAll) {
   EXPECT_EQ(sc.sim.agents[1].params.mass, 0.028);  // type level
   EXPECT_EQ(sc.sim.agents[2].params.mass, 0.034);  // type level
   for (int i = 0; i < 3; ++i) EXPECT_EQ(sc.sim.agents[i].params.f_max, 0.16);  // all level
-  EXPECT_EQ(sc.sim.agents[3].params.f_max, model::CrazyflieParams{}.f_max);
+  EXPECT_EQ(sc.sim.agents[3].params.f_max, model::VehicleParams{}.f_max);
   EXPECT_TRUE(sc.sim.agents[0].landed);
   EXPECT_FALSE(sc.sim.agents[3].landed);
 }

@@ -124,7 +124,7 @@ TEST(GovernorSettings, LoaderRangesAndInputLinesFollowTheDescriptors) {
 // make_model names the setting and its documented range; the cross-field rules hold.
 TEST(GovernorSettings, MakeModelReportsTheDescriptorsRange) {
   world::World w;
-  const model::CrazyflieParams prm{};
+  const model::VehicleParams prm{};
   const control::LeeGains gains{};
   Error err;
   governor::GovernorConfig g;

@@ -130,7 +130,7 @@ outputs: {log_rate: 25, settle_tolerance: 0.1, log_csv: false}
   EXPECT_EQ(sc.sim.channel.delay, 0.004);
   EXPECT_EQ(sc.sim.channel.loss, 0.1);
   EXPECT_EQ(sc.sim.channel.timeout, 0.2);
-  const model::CrazyflieParams& p = sc.sim.agents[0].params;
+  const model::VehicleParams& p = sc.sim.agents[0].params;
   EXPECT_EQ(p.mass, 0.031);
   EXPECT_EQ(p.arm_length, 0.047);
   EXPECT_EQ(p.inertia, Vec3(1.7e-5, 1.8e-5, 3.0e-5));

@@ -32,13 +32,13 @@ struct Pair {
 }  // namespace
 
 TEST(Broadcasts, FallMessageCoversTheFallToTheFloor) {
-  model::CrazyflieParams prm;
+  model::VehicleParams prm;
   prm.motor_tau = 0.02;
   governor::GovernorConfig g;
   model::QuadState x;
   x.p = Vec3(0.3, -0.2, 2.0);
   x.v = Vec3(0.5, 0.0, 0.4);
-  x.f = Vec4::Constant(prm.hover_thrust_per_motor());
+  x.f = prm.hover_motors();
   governor::Message m;
   sim::fall_message(x, prm, 0.0, g, m);
   EXPECT_NEAR(m.p0.z(), 2.0, 1e-12);
@@ -48,7 +48,7 @@ TEST(Broadcasts, FallMessageCoversTheFallToTheFloor) {
   y.f.setZero();
   prm.motor_tau = 0.0;
   for (int k = 0; k < 2000 && !y.landed; ++k) {
-    model::rk4_step(prm, Vec4::Zero(), 1e-3, 0.0, y);
+    model::rk4_step(prm, Motors::Zero(), 1e-3, 0.0, y);
     const Vec3 ab = m.p1 - m.p0;
     const double s = std::clamp((y.p - m.p0).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
     EXPECT_LE((y.p - (m.p0 + s * ab)).norm(), m.radius) << "t = " << k * 1e-3;

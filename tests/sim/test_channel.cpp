@@ -29,7 +29,7 @@ struct Swarm {
     w.room.min = Vec3(-50, -50, 0);
     w.room.max = Vec3(50, 50, 3);
     Error err;
-    model = governor::make_model(g, w, model::CrazyflieParams{}, control::LeeGains{}, 0.1, err);
+    model = governor::make_model(g, w, model::VehicleParams{}, control::LeeGains{}, 0.1, err);
     EXPECT_TRUE(model) << err.message;
     gov.resize(p.size());
     states.resize(p.size());

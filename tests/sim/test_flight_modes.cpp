@@ -40,7 +40,7 @@ TEST(FlightModes, EmergencyStopCutsTheMotorsAndTheDroneFallsToTheFloor) {
   for (int k = 0; k < 1000; ++k) {  // 2 s
     sim.step();
     const sim::AgentRecord& a = sim.record().agents[0];
-    ASSERT_EQ(a.f_cmd, Vec4::Zero()) << "motor commands not zero at step " << k << " after the stop";
+    ASSERT_EQ(a.f_cmd, Motors::Zero()) << "motor commands not zero at step " << k << " after the stop";
     ASSERT_LE(a.p.z(), z_prev + 1e-12) << "rising after the stop at step " << k;
     if (a.p.z() < z_prev - 1e-6) fell = true;
     z_prev = a.p.z();
@@ -59,7 +59,7 @@ TEST(FlightModes, EmergencyStopCutsTheMotorsAndTheDroneFallsToTheFloor) {
   sim.run_until(sim.time() + 2.0);
   EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
   EXPECT_TRUE(sim.states()[0].landed);
-  EXPECT_EQ(sim.record().agents[0].f_cmd, Vec4::Zero());
+  EXPECT_EQ(sim.record().agents[0].f_cmd, Motors::Zero());
   EXPECT_DOUBLE_EQ(sim.states()[0].p.z(), 0.0);
 
   // Take-off: arm, then a target 0.5 m up; it flies again.
@@ -117,7 +117,7 @@ TEST(FlightModes, LandGoesDownToTheFloorAndStopsTheMotors) {
     // Motors off on the floor, and they stay off.
     sim.run_until(sim.time() + 0.5);
     EXPECT_EQ(sim.mode(0), sim::FlightMode::Disarmed);
-    EXPECT_EQ(sim.record().agents[0].f_cmd, Vec4::Zero());
+    EXPECT_EQ(sim.record().agents[0].f_cmd, Motors::Zero());
     EXPECT_TRUE(sim.states()[0].landed);
     EXPECT_NEAR(sim.states()[0].p.x(), 0.0, 0.02);
     EXPECT_NEAR(sim.states()[0].p.y(), 0.0, 0.02);
@@ -155,7 +155,7 @@ TEST(FlightModes, LandingNextToOtherDronesAndAWallIsSafe) {
   sim.run_until(sim.time() + 0.5);
   for (int i = 0; i < 3; ++i) {
     EXPECT_TRUE(sim.states()[static_cast<std::size_t>(i)].landed) << i;
-    EXPECT_EQ(sim.record().agents[static_cast<std::size_t>(i)].f_cmd, Vec4::Zero()) << i;
+    EXPECT_EQ(sim.record().agents[static_cast<std::size_t>(i)].f_cmd, Motors::Zero()) << i;
   }
   EXPECT_EQ(sim.violation_count(), 0u);
 }
