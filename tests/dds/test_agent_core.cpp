@@ -152,5 +152,21 @@ TEST(SwarmRun, ScriptWithAGovernorChangeIsRefusedByName) {
   EXPECT_EQ(run_swarm(sc, agents, SwarmRunOptions{}, out).message, e);
 }
 
+// The hexrotor's six motors do not fit derg's wire (docs/dds.md "Limits"): refused by name, before
+// anything flies; an F450 scenario passes the check.
+TEST(SwarmRun, HexrotorScenarioIsRefusedByName) {
+  Error err;
+  scenario::Scenario sc = scenario::load_scenario(test::asset("hexrotor.yaml"), err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  const std::string e = check_script(sc, false);
+  EXPECT_NE(e.find("hexrotor"), std::string::npos) << e;
+  LocalAgents agents(sc.sim);
+  scenario::RunSummary out;
+  EXPECT_EQ(run_swarm(sc, agents, SwarmRunOptions{}, out).message, e);
+  const scenario::Scenario f450 = scenario::load_scenario(test::asset("f450_outdoor.yaml"), err);
+  ASSERT_TRUE(err.ok()) << err.str();
+  EXPECT_EQ(check_script(f450, true), "");
+}
+
 }  // namespace
 }  // namespace derg::dds

@@ -17,3 +17,5 @@ target_compile_definitions(test_scenario_shipped PRIVATE
   DERG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DERG_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(test_scenario_shipped DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300 LABELS scenario ENVIRONMENT OMP_WAIT_POLICY=passive)
+# Vehicle types (docs/theory.md §16): the F450 and hexrotor scenarios, per DSM.
+derg_add_test(test_vehicles test_vehicles.cpp LIBS derg::scenario TIMEOUT 300)

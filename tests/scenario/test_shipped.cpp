@@ -29,7 +29,8 @@ TEST_P(Shipped, RunsWithZeroViolations) {
 
 INSTANTIATE_TEST_SUITE_P(Assets, Shipped,
                          ::testing::Values("default.yaml", "letters9.yaml", "swap16.yaml", "swap32.yaml",
-                                           "cylinders.yaml", "crazyswarm_lab.yaml", "swarm100.yaml", "swarm512.yaml"),
+                                           "cylinders.yaml", "crazyswarm_lab.yaml", "swarm100.yaml", "swarm512.yaml",
+                                           "f450_outdoor.yaml", "hexrotor.yaml"),
                          [](const ::testing::TestParamInfo<const char*>& i) {
                            std::string n = i.param;
                            n = n.substr(0, n.find('.'));

@@ -33,9 +33,10 @@ struct Worst {
   std::string name;  // manoeuvre of the largest gap
 };
 
-Worst worst_over_envelope(const sim::SimConfig& c, const sim::ModelGapOptions& o = {}) {
+Worst worst_over_envelope(const sim::SimConfig& c, const sim::ModelGapOptions& o = {},
+                          const std::vector<sim::ModelGapManoeuvre>& ms = sim::envelope_manoeuvres()) {
   Worst w;
-  for (const sim::ModelGapManoeuvre& m : sim::envelope_manoeuvres()) {
+  for (const sim::ModelGapManoeuvre& m : ms) {
     const sim::ModelGapResult r = sim::measure_model_gap(c, m, o);
     EXPECT_EQ(r.violations, 0u) << m.name;
     sim::ModelGapResult acc = w.r;
@@ -263,4 +264,51 @@ TEST(ModelMargin, OutsideTheMeasuredEnvelopeTheCoverRefuses) {
   EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
   EXPECT_NE(e.message.find("agent 1"), std::string::npos) << e.message;
   EXPECT_NE(e.message.find("outside the measured model-gap envelope"), std::string::npos) << e.message;
+}
+
+// docs/theory.md §16.5: the F450 and the hexrotor, through the same envelope manoeuvres at the
+// reference speed of their shipped scenarios (κ·ρ_max = 3 and 3.75 m/s), in a room twice the
+// size. The F450's gap is what f450_outdoor.yaml's governor.model_margin (0.16 m) covers, with
+// its torque reserve (1.5 N) never exceeded; the hexrotor's feedback-linearised loop is the
+// linear model up to the control hold, with no rotor clamped.
+TEST(ModelGap, TheF450AndHexrotorGapsAreMeasuredAndCovered) {
+  for (model::VehicleType t : {model::VehicleType::F450, model::VehicleType::Hexrotor}) {
+    const bool hex = t == model::VehicleType::Hexrotor;
+    sim::SimConfig c;
+    c.agent_radius = hex ? 0.4 : 0.35;
+    c.gains = control::default_gains(t);
+    c.governor.kappa = 2.5;
+    c.governor.rho_max = hex ? 1.5 : 1.2;
+    c.governor.motor_torque_reserve = hex ? 0.3 : 1.5;
+    c.governor.dsm = hex ? governor::DsmType::Trajectory : governor::DsmType::OptimalLyapunov;
+    c.governor.model_margin_auto = false;
+    c.governor.zeta_w = 0.5;
+    c.governor.delta_w = 0.1;
+    c.world.room.min = Vec3(-5, -5, 0);
+    c.world.room.max = Vec3(5, 5, 6);
+    sim::AgentSetup a;
+    a.params = model::vehicle_preset(t);
+    c.agents.push_back(a);
+    // The Crazyflie's manoeuvres doubled in size (and lifted 0.5 m): the larger airframes' room.
+    std::vector<sim::ModelGapManoeuvre> ms = sim::envelope_manoeuvres();
+    auto big = [](const Vec3& p) { return Vec3(2.0 * p.x(), 2.0 * p.y(), 2.0 * p.z() + 0.5); };
+    for (sim::ModelGapManoeuvre& m : ms) {
+      m.start = big(m.start);
+      for (auto& [time, r] : m.targets) r = big(r);
+      m.duration *= 1.5;
+    }
+    const Worst w = worst_over_envelope(c, {}, ms);
+    print(model::kVehicleTypeNames[static_cast<int>(t)], w);
+    EXPECT_EQ(w.r.torque_flags, 0);
+    EXPECT_EQ(w.r.saturated_steps, 0);
+    if (hex) {
+      EXPECT_LT(w.r.frozen, 0.005);
+      EXPECT_LT(w.r.moving, 0.005);
+      EXPECT_EQ(w.r.axis_flags, 0) << "a rotor left its limits";
+    } else {
+      EXPECT_GT(w.r.frozen, 0.005) << "a zero gap means nothing was compared";
+      EXPECT_LE(1.5 * w.r.frozen, 0.16);
+      EXPECT_LE(w.r.moving, 0.16);
+    }
+  }
 }
