@@ -70,6 +70,11 @@ struct Drone {
   double rotor_radius;
   Color color;
   int id;
+  // The airframe drawn (docs/theory.md §16): the four-rotor X with no legs (the Crazyflie), with
+  // landing legs (the F450), or six rotors tilted by ±tilt about their arms (the hexrotor).
+  int rotors = 4;
+  double tilt = 0.0;  // rad
+  bool legs = false;
 };
 // Screen-space 2-D overlay (HUD): rectangles and text in pixels from the top-left corner.
 struct Rect2D {

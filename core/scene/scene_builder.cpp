@@ -208,15 +208,16 @@ void add_agents(const sim::SimConfig& cfg, const sim::StepRecord& rec, const Tra
                                   : nullptr;
     const Color col = lost ? kLostGrey : agent_color(i);
     const bool sel = (i == o.selected);
-    const model::CrazyflieParams prm = i < static_cast<int>(cfg.agents.size())
-                                           ? cfg.agents[static_cast<std::size_t>(i)].params
-                                           : model::CrazyflieParams{};
+    const model::VehicleParams prm = i < static_cast<int>(cfg.agents.size())
+                                         ? cfg.agents[static_cast<std::size_t>(i)].params
+                                         : model::VehicleParams{};
     const double s = std::clamp(o.drone_scale, 0.5, 10.0);
     const double arm = prm.arm_length * s;
     const double rotor = std::max(prm.body_radius - prm.arm_length, 0.4 * prm.arm_length) * s;
 
     if (L.drones) {
-      out.drones.push_back({a.p, a.q, arm, rotor, col, i});
+      out.drones.push_back(
+          {a.p, a.q, arm, rotor, col, i, prm.motors(), prm.tilt, prm.type == model::VehicleType::F450});
       // Floor shadow: a dark disc that shrinks with height (depth cue).
       const double h = std::max(0.0, a.p.z() - floor_z);
       const double rs = (arm + rotor) * (1.0 + 0.15 * h);

@@ -379,3 +379,25 @@ TEST(SceneBuilder, FieldSliceSamplesTheGovernor) {
   EXPECT_LT((near->to - near->from).x(), 0.0);
   EXPECT_GT((near->to - near->from).norm(), 1.1 * b.options.field_arrow) << "no wall repulsion in the field";
 }
+
+// docs/theory.md §16 "Drawing": each vehicle type is drawn with its own airframe.
+TEST(SceneBuilder, EachVehicleTypeIsDrawnWithItsAirframe) {
+  for (int t = 0; t < 3; ++t) {
+    const auto type = static_cast<model::VehicleType>(t);
+    sim::SimConfig cfg = config(2);
+    for (sim::AgentSetup& a : cfg.agents) a.params = model::vehicle_preset(type);
+    const sim::StepRecord rec = record(cfg);
+    SceneBuilder b;
+    b.options.layers = none();
+    b.options.layers.drones = true;
+    DrawList l;
+    b.build(cfg, rec, 640, 360, l);
+    ASSERT_EQ(l.drones.size(), 2u);
+    const scene::Drone& d = l.drones[1];
+    EXPECT_EQ(d.rotors, type == model::VehicleType::Hexrotor ? 6 : 4) << model::kVehicleTypeNames[t];
+    EXPECT_EQ(d.tilt, cfg.agents[1].params.tilt);
+    EXPECT_EQ(d.legs, type == model::VehicleType::F450);
+    EXPECT_NEAR(d.arm, b.options.drone_scale * cfg.agents[1].params.arm_length, 1e-12)
+        << "drawn at the airframe's size";
+  }
+}

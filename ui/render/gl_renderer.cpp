@@ -689,27 +689,47 @@ struct GlRenderer::Impl {
     // Body: flattened ellipsoid in the agent's colour.
     solid(kSmallSphere, T * affine(Eigen::Vector3f(0.62f * a, 0.48f * a, 0.24f * a).asDiagonal(), Vec3f::Zero()),
           d.color);
-    // Two arms along the X diagonals, a darker shade of the agent's colour.
     const Color arm_c{0.35f * d.color.r + 0.1f, 0.35f * d.color.g + 0.1f, 0.35f * d.color.b + 0.1f, d.color.a};
-    for (int k = 0; k < 2; ++k) {
-      const float ang = std::numbers::pi_v<float> * (0.25f + 0.5f * k);
+    // Arms through the centre: two along the X diagonals (quadrotors), three at 60° (the
+    // hexrotor), a darker shade of the agent's colour.
+    const bool hex = d.rotors == 6;
+    for (int k = 0; k < (hex ? 3 : 2); ++k) {
+      const float ang = std::numbers::pi_v<float> * (hex ? k / 3.0f : 0.25f + 0.5f * k);
       Eigen::Matrix3f L = Eigen::AngleAxisf(ang, Vec3f::UnitZ()).toRotationMatrix() *
                           Eigen::Vector3f(2.0f * a, 0.14f * a, 0.10f * a).asDiagonal();
       solid(kBox, T * affine(L, Eigen::AngleAxisf(ang, Vec3f::UnitZ()) * Vec3f(-a, -0.07f * a, -0.05f * a)), arm_c);
     }
-    // Rotors (motor 1 front-right, 2 back-right, 3 back-left, 4 front-left): grey discs tinted
-    // by the agent's colour, the front pair lighter so the heading reads at a glance.
-    for (int k = 0; k < 4; ++k) {
-      const float ang = std::numbers::pi_v<float> * (-0.25f - 0.5f * k);
+    // Landing legs (the F450): two skids under the body, each on two struts.
+    if (d.legs) {
+      for (int side = -1; side <= 1; side += 2) {
+        solid(kBox,
+              T * affine(Eigen::Vector3f(1.1f * a, 0.05f * a, 0.05f * a).asDiagonal(),
+                         Vec3f(-0.55f * a, side * 0.45f * a - 0.025f * a, -0.62f * a)),
+              arm_c);
+        for (int end = -1; end <= 1; end += 2)
+          solid(kBox,
+                T * affine(Eigen::Vector3f(0.05f * a, 0.05f * a, 0.55f * a).asDiagonal(),
+                           Vec3f(end * 0.35f * a - 0.025f * a, side * 0.45f * a - 0.025f * a, -0.62f * a)),
+                arm_c);
+      }
+    }
+    // Rotors: grey discs tinted by the agent's colour, the front ones lighter so the heading reads
+    // at a glance. Quadrotor motor 1 front-right, 2 back-right, 3 back-left, 4 front-left; the
+    // hexrotor's rotor i at i·60° from the nose, its disc tilted by ±tilt about the arm.
+    for (int k = 0; k < d.rotors; ++k) {
+      const float ang = hex ? std::numbers::pi_v<float> * k / 3.0f : std::numbers::pi_v<float> * (-0.25f - 0.5f * k);
       const Vec3f c(a * std::cos(ang), a * std::sin(ang), 0.12f * a);
-      const bool front = c.x() > 0;
+      const bool front = c.x() > 1e-3f * a;
       const float g = front ? 0.80f : 0.50f, t = 0.45f;
       const Color rc{g * (1 - t) + t * d.color.r, g * (1 - t) + t * d.color.g, g * (1 - t) + t * d.color.b, d.color.a};
-      solid(kDisc, T * affine(Eigen::Vector3f(rr, rr, 0.05f * a).asDiagonal(), c), rc);
+      const float tilt = hex ? float((k % 2 == 0 ? 1.0 : -1.0) * d.tilt) : 0.0f;
+      const Eigen::Matrix3f Rt = Eigen::AngleAxisf(tilt, Vec3f(std::cos(ang), std::sin(ang), 0.0f)).toRotationMatrix();
+      solid(kDisc, T * affine(Rt * Eigen::Vector3f(rr, rr, 0.05f * a).asDiagonal(), c), rc);
       if (motors)
-        solid(kCylinder,
-              T * affine(Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)),
-              arm_c);
+        solid(
+            kCylinder,
+            T * affine(Rt * Eigen::Vector3f(0.12f * a, 0.12f * a, 0.22f * a).asDiagonal(), c - Vec3f(0, 0, 0.16f * a)),
+            arm_c);
     }
   }
 
