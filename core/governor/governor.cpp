@@ -374,7 +374,8 @@ namespace {
 Vec3 clamp_target(const Model& m, const Vec3& r_in) {
   Vec3 r = r_in.cwiseMax(m.r_lo).cwiseMin(m.r_hi);
   for (const world::Cylinder& cyl : m.world.cylinders) {
-    const double need = cyl.radius + m.Ra + m.cfg.delta_o;
+    // The cylinder's δ_o layer lies μ_p farther out (docs/robustness.md §5.1), and so does the clamp.
+    const double need = cyl.radius + m.Ra + m.err_p + m.cfg.delta_o;
     const Vec3 d(r.x() - cyl.x, r.y() - cyl.y, 0.0);
     const double n = d.norm();
     if (n >= need) continue;
@@ -638,9 +639,12 @@ void room_field(const Model& m, const Vec3& r, const Vec3& v, Field& f) {
   // Circulation is scaled by the attraction's magnitude so that it vanishes at the target
   // (no steady offset of v from r) [I]; away from r the magnitude is the constant α (§2.3).
   f.circ_scale = f.nf[kNfAttraction].norm();
-  // Walls, floor, ceiling (§2.2), slack measured from the agent's surface.
+  // Walls, floor, ceiling (§2.2), slack measured from the agent's surface. With a position margin
+  // μ_p the slack is measured from the surface tightened by μ_p, as in the DSM terms: the field's δ
+  // layer then lies where those terms are still positive instead of inside their zero set, where v
+  // would crawl towards a layer it never reaches (docs/robustness.md §5.1).
   for (int w = 0; w < 6; ++w) {
-    const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
+    const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra - m.err_p;
     f.nf[kNfWalls] += nf_ramp(slack, c.zeta_w, c.delta_w) * m.planes[w].n;
     if (slack <= c.delta_w) f.add_normal(m.planes[w].n);
   }
@@ -649,7 +653,7 @@ void room_field(const Model& m, const Vec3& r, const Vec3& v, Field& f) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    const double slack = dist - cyl.radius - m.Ra;
+    const double slack = dist - cyl.radius - m.Ra - m.err_p;  // tightened by μ_p as the walls
     const double ramp_o = nf_ramp(slack, c.zeta_o, c.delta_o);
     f.nf[kNfObstacles] += ramp_o * u;
     // Circulation faded as for agents.

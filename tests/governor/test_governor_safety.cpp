@@ -231,29 +231,30 @@ TEST(Safety, NearlyDeadChannelStaysSafe) {
 }
 
 // A vertical cylinder between the agent and its target, and a target inside the cylinder:
-// circulation takes the reference around it, the body never touches it.
+// circulation takes the reference around it, the body never touches it. Without and with the
+// model-gap cover (its position margin moves the field's δ_o layer out, docs/robustness.md §5.1).
 TEST(Safety, CylinderObstacleIsAvoided) {
   for (DsmType d : kDsms)
-    for (Protocol p : kProtos) {
-      sim::SimConfig c = base_config(d, p, {Vec3(-1.5, 0.02, 1.0)});
-      c.world.cylinders.push_back(world::Cylinder{0.0, 0.0, 0.3});
-      // Trajectory DSM with spheres without the model-gap margin: with it the reference does not
-      // get round within 20 s (docs/robustness.md §5 "Cost").
-      if (d == DsmType::Trajectory && p == Protocol::Spheres) c.governor.model_margin_auto = false;
-      sim::Simulation s(c);
-      const Vec3 goal(1.5, 0.0, 1.0);
-      s.set_target(0, goal);
-      Metrics m;
-      const double t = run_until_arrived(s, {goal}, 0.05, 20.0, m);
-      // Then a target inside the cylinder: the reference stops outside it.
-      s.set_target(0, Vec3(0.1, 0.0, 1.0));
-      run(s, s.time() + 4.0, m);
-      std::printf("cylinder %s: around in %.2f s, min clearance %.3f m, violations %llu\n", name(d, p).c_str(), t,
-                  m.min_clear, static_cast<unsigned long long>(m.violations));
-      EXPECT_GT(t, 0.0) << name(d, p);
-      EXPECT_EQ(m.violations, 0u) << name(d, p);
-      EXPECT_GT(m.min_clear, 0.0) << name(d, p);
-    }
+    for (Protocol p : kProtos)
+      for (bool cover : {false, true}) {
+        sim::SimConfig c = base_config(d, p, {Vec3(-1.5, 0.02, 1.0)});
+        c.world.cylinders.push_back(world::Cylinder{0.0, 0.0, 0.3});
+        c.governor.model_margin_auto = cover;
+        sim::Simulation s(c);
+        const Vec3 goal(1.5, 0.0, 1.0);
+        s.set_target(0, goal);
+        Metrics m;
+        const double t = run_until_arrived(s, {goal}, 0.05, 20.0, m);
+        // Then a target inside the cylinder: the reference stops outside it.
+        s.set_target(0, Vec3(0.1, 0.0, 1.0));
+        run(s, s.time() + 4.0, m);
+        std::printf("cylinder %s, cover %s: around in %.2f s, min clearance %.3f m, violations %llu\n",
+                    name(d, p).c_str(), cover ? "on" : "off", t, m.min_clear,
+                    static_cast<unsigned long long>(m.violations));
+        EXPECT_GT(t, 0.0) << name(d, p) << " cover " << cover;
+        EXPECT_EQ(m.violations, 0u) << name(d, p) << " cover " << cover;
+        EXPECT_GT(m.min_clear, 0.0) << name(d, p) << " cover " << cover;
+      }
 }
 
 // Agents starting landed on the floor take off to targets above (the floor DSM is ignored

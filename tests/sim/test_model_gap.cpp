@@ -219,19 +219,23 @@ TEST(ModelMargin, CoverKeepsWallsAndNeighboursUnderTheFullDynamics) {
       const Flight f = fly(c, k.a, k.target, b, bt);
       const Flight g = fly(off, k.a, k.target, b, bt);
       std::printf(
-          "[model-margin] motor_tau %.2f s, %s: clearance %.4f m, separation %.4f m (without the margin %.4f m, "
-          "%.4f m)\n",
-          tau, k.name, f.clearance, k.pair ? f.separation : 0.0, g.clearance, k.pair ? g.separation : 0.0);
+          "[model-margin] motor_tau %.2f s, %s: clearance %.4f m, separation %.4f m, from the clamped target %.4f m "
+          "(without the margin %.4f m, %.4f m, %.4f m)\n",
+          tau, k.name, f.clearance, k.pair ? f.separation : 0.0, f.final_error, g.clearance,
+          k.pair ? g.separation : 0.0, g.final_error);
       EXPECT_EQ(f.violations, 0u) << k.name << ", motor_tau " << tau;
       EXPECT_GE(f.clearance, 0.0) << k.name << ", motor_tau " << tau;
       if (k.pair) {
         EXPECT_GE(f.separation, 2.0 * R) << k.name << ", motor_tau " << tau;
       } else {
-        // The margin is applied: never nearer than without it; where the wall term decides, the
-        // drone stops about μ_model farther out; and it reaches its clamped target.
-        EXPECT_GE(f.clearance, g.clearance - 1e-3) << k.name << ", motor_tau " << tau;
-        if (k.binds) EXPECT_GT(f.clearance, g.clearance + 0.03) << k.name << ", motor_tau " << tau;
-        EXPECT_LT(f.final_error, 0.1) << k.name << ": stopped short of the clamped target";
+        // The margin is applied: the drone stops about μ_model farther out than without it (the
+        // field's static layers move out with the margin, docs/robustness.md §5.1, so also in the
+        // corner); against a wall it reaches its clamped target. In the corner the three walls'
+        // ramps sum to more than the unit attraction at the clamped target, with the margin as
+        // without it, so there it stops as far short as without the margin.
+        EXPECT_GT(f.clearance, g.clearance + 0.03) << k.name << ", motor_tau " << tau;
+        if (k.binds) EXPECT_LT(f.final_error, 0.1) << k.name << ": stopped short of the clamped target";
+        else EXPECT_LT(f.final_error, g.final_error + 0.01) << k.name << ": farther from the clamped target";
       }
     }
   }

@@ -92,9 +92,9 @@ const std::vector<Lesson>& lessons() {
        "contact). The violation counter climbs, the spheres turn red.\n\n"
        "MARGIN ON: error_position = 0.06 m, error_velocity = 0.1 m/s (also the governor panel's "
        "sliders). Walls, own spheres and pair radii are tightened by the margin mu_p (about "
-       "0.19 m here), the thrust budget by mu_a. The wall drone's reference stops 17 cm farther "
-       "back and its body keeps 12.1 cm clear; the pair stays 0.48 m apart; no violation. The "
-       "cost: everyone stands farther off, and the traveller takes 9.3 s instead of 5.4 s to "
+       "0.19 m here), the thrust budget by mu_a. The wall drone's reference stops 19 cm farther "
+       "back and its body keeps 14.7 cm clear; the pair stays 0.48 m apart; no violation. The "
+       "cost: everyone stands farther off, and the traveller takes 9.2 s instead of 5.4 s to "
        "come within 0.2 m of its target.",
        false,
        false,
