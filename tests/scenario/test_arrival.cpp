@@ -220,9 +220,8 @@ TEST(SwapArrival, EightAgentsArriveWithBothProtocols) {
     spec.protocol = Protocol::Tubes;
     const SwapResult tubes = fly_swap(spec, 30.0);
     spec.protocol = Protocol::Spheres;
-    // Spheres with the default settings (no model-gap margin): with the margin on the room layout
-    // does not arrive within 30 s (SwapArrival.DISABLED_RoomSpheresWithTheModelGapMarginDoNotArriveWithin30s,
-    // docs/robustness.md §5 "Cost").
+    // Spheres with the default settings (no model-gap cover; with it see
+    // SwapArrival.RoomSpheresWithTheModelGapCoverArriveWithin30s, docs/robustness.md §5 "Cost").
     const SwapResult spheres = fly_swap(spec, 30.0);
     const char* name = kSwapLayoutNames[static_cast<int>(layout)];
     std::printf("%s: tubes %.2f s (min separation %.3f m), spheres %.2f s (%.3f m)\n", name, tubes.makespan,
@@ -238,16 +237,25 @@ TEST(SwapArrival, EightAgentsArriveWithBothProtocols) {
   }
 }
 
-// Open (docs/robustness.md §5 "Cost"): with the model-gap margin on the eight-agent room swap
-// with spheres does not arrive within 30 s (no violation); tubes do.
-TEST(SwapArrival, DISABLED_RoomSpheresWithTheModelGapMarginDoNotArriveWithin30s) {
+// The model-gap cover on (docs/robustness.md §5): the eight-agent room swap with spheres arrives
+// within 30 s with zero violations, and within twice the makespan of tubes under the same cover.
+// (Against tubes without the cover, 7.3 s, it is slower than 2×: the cover's cost, §5 "Cost".)
+TEST(SwapArrival, RoomSpheresWithTheModelGapCoverArriveWithin30s) {
   SwapSpec spec;
   spec.layout = SwapLayout::Room;
   spec.agents = 8;
   spec.protocol = Protocol::Spheres;
   const SwapResult r = fly_swap(spec, 30.0, true);
+  spec.protocol = Protocol::Tubes;
+  const SwapResult tubes = fly_swap(spec, 30.0, true);
+  std::printf("room, cover on: spheres %.2f s (min separation %.3f m, %.1f agent-s stalled), tubes %.2f s\n",
+              r.makespan, r.min_separation, r.stalled_time, tubes.makespan);
   EXPECT_EQ(r.violations, 0u);
+  EXPECT_EQ(tubes.violations, 0u);
+  EXPECT_GE(r.min_separation, 0.3);
   EXPECT_GT(r.makespan, 0.0) << "not every agent arrived with spheres within 30 s";
+  EXPECT_GT(tubes.makespan, 0.0) << "not every agent arrived with tubes within 30 s";
+  EXPECT_LE(r.makespan, 2.0 * tubes.makespan);
 }
 
 // Sixty-four agents on the sphere with tubes: everyone arrives, nobody touches.

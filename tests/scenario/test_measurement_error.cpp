@@ -40,16 +40,19 @@ std::string wall_scenario(const char* dsm, const char* mode, double eps_p, doubl
   return buf;
 }
 
-// Four drones swapping across the centre (pairs head-on), both protocols. Spheres without the
-// model-gap margin: with it on top of the error margin they do not arrive within the 14 s (worst
-// 0.68 m, 1.12 m off; docs/robustness.md §5 "Cost").
+// Four drones swapping across the centre (pairs head-on), both protocols, with the model-gap
+// cover on top of the error margin: μ_p = 0.228 m. Spheres fly with sphere_radius 0.6 m: the
+// default 0.4 m leaves 0.17 m of own set, where the own-set term caps the speed near 0.2 m/s and
+// they end 0.50 m and 0.90 m from their targets after the 14 s (no stall; docs/robustness.md §5
+// "Cost").
 std::string swap_scenario(const char* dsm, const char* protocol, const char* mode, double eps_p, double eps_v) {
   char buf[1600];
   std::snprintf(buf, sizeof buf,
                 "version: 1\nname: swap4\nduration: 14\nagent_radius: 0.1\n"
                 "room: {min: [-3, -3, 0], max: [3, 3, 2.5]}\n"
                 "noise: {mode: %s, position_bound: %g, velocity_bound: %g}\n"
-                "governor: {dsm: %s, protocol: %s, error_position: %g, error_velocity: %g, model_margin_auto: %s}\n"
+                "governor: {dsm: %s, protocol: %s, error_position: %g, error_velocity: %g, model_margin_auto: true, "
+                "sphere_radius: %s}\n"
                 "agents:\n"
                 "  - {name: a, position: [-1.5, 0, 1.2]}\n  - {name: b, position: [1.5, 0, 1.2]}\n"
                 "  - {name: c, position: [0, -1.5, 1.2]}\n  - {name: d, position: [0, 1.5, 1.2]}\n"
@@ -58,7 +61,7 @@ std::string swap_scenario(const char* dsm, const char* protocol, const char* mod
                 "  - {agent: b, waypoints: [{t: 0.1, p: [-1.5, 0, 1.2]}]}\n"
                 "  - {agent: c, waypoints: [{t: 0.1, p: [0, 1.5, 1.2]}]}\n"
                 "  - {agent: d, waypoints: [{t: 0.1, p: [0, -1.5, 1.2]}]}\n",
-                mode, eps_p, eps_v, dsm, protocol, eps_p, eps_v, std::string(protocol) == "tubes" ? "true" : "false");
+                mode, eps_p, eps_v, dsm, protocol, eps_p, eps_v, std::string(protocol) == "tubes" ? "0.4" : "0.6");
   return buf;
 }
 
