@@ -1,5 +1,7 @@
 // (v) Random infeasible target sequences on 8 agents: targets anywhere, inside walls and inside
-// each other, changed every 0.8 s. Zero violations for every DSM type and both protocols.
+// each other, changed every 0.8 s. Zero violations for every DSM type and both protocols, without
+// and with the model-gap cover (whose position margin also moves the field's wall layers,
+// docs/robustness.md §5.1).
 #include "tests/governor/sim_helpers.h"
 
 #include <gtest/gtest.h>
@@ -39,13 +41,14 @@ std::vector<Vec3> random_targets(std::uint64_t seed, std::uint64_t& k) {
   return t;
 }
 
-void run_sequences(DsmType d, Protocol p) {
+void run_sequences(DsmType d, Protocol p, bool cover = false) {
   std::uint64_t total = 0;
   double min_sep = 1e9, min_clear = 1e9;
   for (int seq = 0; seq < kSequences; ++seq) {
     const std::uint64_t seed = 1000 + seq;
     sim::SimConfig c = base_config(d, p, random_starts(seed));
     c.seed = seed;
+    c.governor.model_margin_auto = cover;
     sim::Simulation s(c);
     Metrics m;
     std::uint64_t k = 100;
@@ -63,9 +66,9 @@ void run_sequences(DsmType d, Protocol p) {
     min_sep = std::min(min_sep, m.min_sep);
     min_clear = std::min(min_clear, m.min_clear);
   }
-  std::printf("(v) %s/%s: %d sequences, violations %llu, min separation %s, min clearance %.3f m\n",
-              kDsmTypeNames[static_cast<int>(d)], kProtocolNames[static_cast<int>(p)], kSequences,
-              static_cast<unsigned long long>(total), sep_text(min_sep).c_str(), min_clear);
+  std::printf("(v) %s/%s%s: %d sequences, violations %llu, min separation %s, min clearance %.3f m\n",
+              kDsmTypeNames[static_cast<int>(d)], kProtocolNames[static_cast<int>(p)], cover ? ", cover on" : "",
+              kSequences, static_cast<unsigned long long>(total), sep_text(min_sep).c_str(), min_clear);
   EXPECT_EQ(total, 0u);
   EXPECT_GE(min_sep, 0.2);
   EXPECT_GE(min_clear, 0.0);
@@ -81,3 +84,12 @@ TEST(RandomInfeasible, TrajectorySpheres) { run_sequences(DsmType::Trajectory, P
 TEST(RandomInfeasible, TrajectoryTubes) { run_sequences(DsmType::Trajectory, Protocol::Tubes); }
 TEST(RandomInfeasible, InvarianceSpheres) { run_sequences(DsmType::Invariance, Protocol::Spheres); }
 TEST(RandomInfeasible, InvarianceTubes) { run_sequences(DsmType::Invariance, Protocol::Tubes); }
+
+TEST(RandomInfeasibleWithTheCover, LyapunovSpheres) { run_sequences(DsmType::Lyapunov, Protocol::Spheres, true); }
+TEST(RandomInfeasibleWithTheCover, LyapunovTubes) { run_sequences(DsmType::Lyapunov, Protocol::Tubes, true); }
+TEST(RandomInfeasibleWithTheCover, OptimalSpheres) { run_sequences(DsmType::OptimalLyapunov, Protocol::Spheres, true); }
+TEST(RandomInfeasibleWithTheCover, OptimalTubes) { run_sequences(DsmType::OptimalLyapunov, Protocol::Tubes, true); }
+TEST(RandomInfeasibleWithTheCover, TrajectorySpheres) { run_sequences(DsmType::Trajectory, Protocol::Spheres, true); }
+TEST(RandomInfeasibleWithTheCover, TrajectoryTubes) { run_sequences(DsmType::Trajectory, Protocol::Tubes, true); }
+TEST(RandomInfeasibleWithTheCover, InvarianceSpheres) { run_sequences(DsmType::Invariance, Protocol::Spheres, true); }
+TEST(RandomInfeasibleWithTheCover, InvarianceTubes) { run_sequences(DsmType::Invariance, Protocol::Tubes, true); }
