@@ -1,7 +1,7 @@
 // One governor update (docs/theory.md §11) per DSM type and protocol with 0, 8 and 32 neighbours.
 // Neighbours sit on a ring around the agent, half of them inside the influence region.
 // DSM index 3 is the trajectory DSM with the early stop disabled: always the full horizon
-// (2 s at 10 ms, 200 RK4 + controller steps), the worst case.
+// (2 s at 10 ms, 200 RK4 + controller steps), the worst case; index 4 the invariance DSM (§3.4).
 #include "core/governor/governor.h"
 #include "core/governor/governor_model.h"
 
@@ -15,7 +15,9 @@ using namespace derg::governor;
 
 static void BM_GovernorUpdate(benchmark::State& state) {
   const bool full = state.range(0) == 3;
-  const auto dsm = full ? DsmType::Trajectory : static_cast<DsmType>(state.range(0));
+  const auto dsm = full                  ? DsmType::Trajectory
+                   : state.range(0) == 4 ? DsmType::Invariance
+                                         : static_cast<DsmType>(state.range(0));
   const auto proto = static_cast<Protocol>(state.range(1));
   const int n_nb = static_cast<int>(state.range(2));
   GovernorConfig cfg;
@@ -61,10 +63,10 @@ static void BM_GovernorUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(st.v);
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::string(full ? "trajectory(full horizon)" : kDsmTypeNames[state.range(0)]) + "/" +
+  state.SetLabel(std::string(full ? "trajectory(full horizon)" : kDsmTypeNames[static_cast<int>(dsm)]) + "/" +
                  kProtocolNames[state.range(1)] + "/nb=" + std::to_string(n_nb));
 }
 
-BENCHMARK(BM_GovernorUpdate)->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 8, 32}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GovernorUpdate)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}, {0, 8, 32}})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

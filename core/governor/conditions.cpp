@@ -29,8 +29,10 @@ double sampled_data_step_bound(const Model& m) {
     c = r_P;
     double h = m.cfg.dsm_length / (1.0 + c);
     h = std::min(h, 0.5 * (m.a_max - m.err_a) / r_T);
-    if (m.cfg.protocol == Protocol::Spheres) h = std::min(h, 0.5 * (m.cfg.sphere_radius - m.err_p) / r_P);
-    else h = std::min(h, 0.5 * std::sqrt(m.gamma_tube / max_p11(m.pos_fam)));
+    // The own sphere's reach and the tube's capsule radius (§7 "Polygon capsule", a smallest
+    // gauge over directions) move by ≤ r_P·δ as well.
+    const double own = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : m.cfg.tube_radius_max;
+    h = std::min(h, 0.5 * (own - m.err_p) / r_P);
     return h;
   }
   // Distance terms κ·(slack − reach)/ℓ: a step δ lowers the slack by ≤ δ and raises the reach

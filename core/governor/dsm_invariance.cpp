@@ -58,6 +58,64 @@ double InvariantPolygon::support(const Eigen::Vector2d& c) const {
   return h;
 }
 
+InvariantPolygon::Capsule InvariantPolygon::capsule(const Vec3& e, const Vec3& ed) const {
+  // docs/theory.md §7 "Polygon capsule": for every unit n the future n·e stays below
+  // support_e·γ(nᵀe, nᵀė), the support function of K = conv{±q_j}, q_j = support_e·(f_j,0 e + f_j,1 ė)
+  // (γ is the support function of conv{±f_j}, mapped by [e ė]). K's boundary runs
+  // q_0, …, q_{N−1}, −q_0, … (the facets' order), so edge j joins q_j and q_{j+1} (q_N = −q_0).
+  Capsule out;
+  std::array<Vec3, kPolygonMaxVertices> q;
+  double scale = 0.0;
+  for (int j = 0; j < n; ++j) {
+    q[j] = support_e * (facet[j].x() * e + facet[j].y() * ed);
+    scale = std::max(scale, q[j].squaredNorm());
+  }
+  if (!(scale > 1e-30)) return out;  // K is the point 0 (or the state is not finite)
+  // The width of a convex polygon is smallest across one of its edges, and half the width of a
+  // centrally symmetric one across edge j is the distance of that edge's line from the centre.
+  // The axis is parallel to the edge of the smallest distance.
+  int best = -1;
+  double best_d2 = 0.0;
+  Vec3 axis = Vec3::Zero();
+  for (int j = 0; j < n; ++j) {
+    const Vec3 d = (j + 1 < n ? Vec3(q[j + 1]) : Vec3(-q[0])) - q[j];
+    const double L2 = d.squaredNorm();
+    if (!(L2 > 1e-24 * scale)) continue;  // a repeated vertex: no edge
+    const double d2 = q[j].cross(d).squaredNorm() / L2;
+    if (best < 0 || d2 < best_d2) {
+      best = j;
+      best_d2 = d2;
+      axis = d;
+    }
+  }
+  if (best < 0) {
+    // Every edge degenerate: K is the segment through its farthest vertex.
+    int far = 0;
+    for (int j = 1; j < n; ++j)
+      if (q[j].squaredNorm() > q[far].squaredNorm()) far = j;
+    axis = q[far];
+    best = far;
+  }
+  out.u = axis.normalized();
+  // Radius: the largest distance of a vertex from the axis line (for a convex K the edge distance
+  // above; taken over the vertices so that the containment does not rest on convexity). The
+  // capsule is convex, so it holds K when it holds the vertices.
+  std::array<double, kPolygonMaxVertices> s, p2;
+  double rp2 = 0.0;
+  for (int j = 0; j < n; ++j) {
+    s[j] = out.u.dot(q[j]);
+    p2[j] = (q[j] - s[j] * out.u).squaredNorm();  // not ‖q‖² − s², which cancels for a segment
+    rp2 = std::max(rp2, p2[j]);
+  }
+  out.r_perp = std::sqrt(rp2);
+  // Half-length: the shortest axis whose capsule of that radius holds every vertex, |s_j| beyond
+  // the end by at most √(r_perp² − p_j²) (the rounded cap).
+  for (int j = 0; j < n; ++j) out.r_par = std::max(out.r_par, std::abs(s[j]) - std::sqrt(std::max(0.0, rp2 - p2[j])));
+  const Vec3 across = q[best] - out.u.dot(q[best]) * out.u;
+  if (across.squaredNorm() > 1e-24 * scale) out.w = across.normalized();
+  return out;
+}
+
 double InvariantPolygon::nagumo_residual(double kp, double kd, double lambda) const {
   Eigen::Matrix2d A;
   A << lambda, 1.0, -kp, -kd + lambda;

@@ -54,6 +54,17 @@ struct InvariantPolygon {
   double gauge_dir(const Vec3& e, const Vec3& ed) const;
   // max |cᵀx| over the vertices (the support function of the symmetric polygon).
   double support(const Eigen::Vector2d& c) const;
+  // Capsule of the future positions of a 3-D state with equal gains on the axes it spans, for the
+  // position polygon (docs/theory.md §7 "Polygon capsule"): the positions with v frozen stay in
+  // K = conv{±support_e·(f_j,0·e + f_j,1·ė)}, a centrally symmetric polygon in span(e, ė) with
+  // support function support_e·γ(nᵀe, nᵀė); the capsule holds K.
+  struct Capsule {
+    Vec3 u = Vec3::Zero();  // unit axis (zero: K is the point 0)
+    Vec3 w = Vec3::Zero();  // unit direction across the axis in span(e, ė) (zero: K is a segment or a point)
+    double r_par = 0.0;     // K ⊂ capsule on [−r_par·u, r_par·u] of radius r_perp, m
+    double r_perp = 0.0;    // half the smallest width of K, m
+  };
+  Capsule capsule(const Vec3& e, const Vec3& ed) const;
   // Largest residual of the λ-contractivity (Nagumo) conditions, scaled by the vertex size;
   // ≤ 0 proves invariance.
   double nagumo_residual(double kp, double kd, double lambda) const;

@@ -540,6 +540,23 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
     // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
     if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
+  } else if (m.invariance) {
+    // Tubes with the invariance DSM (docs/theory.md §7 "Polygon capsule", §3.4): equal gains, the
+    // capsule holding the polygon K of the future positions, its radius half of K's smallest
+    // width (non-increasing while v is frozen, K being nested); other gains, the ball of
+    // radius inv_reach_ball. Δ_own = κ(1 − (r_⊥/(S⊥_max − μ_p))²), the form of the level-set term.
+    double r_perp = 0.0;
+    if (m.isotropic) {
+      const InvariantPolygon::Capsule cap = m.inv_pos[0]->poly.capsule(e, ed);
+      r_perp = cap.r_perp;
+      t.own.p0 = v - cap.r_par * cap.u;
+      t.own.p1 = v + cap.r_par * cap.u;
+    } else {
+      r_perp = inv_reach_ball(m, e, ed);
+    }
+    t.own.radius = r_perp + m.err_p;
+    const double q = r_perp / (c.tube_radius_max - m.err_p);
+    t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
   } else if (!m.isotropic) {
     // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
     t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
@@ -942,6 +959,13 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
     ph.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
   } else {
     dir = e.norm() > 1e-9 ? Vec3(e.normalized()) : Vec3::UnitX();
+    // Tubes with the invariance DSM and equal gains (§7 "Polygon capsule"): the radius is the
+    // reach across the capsule's axis, so the slice across it is the one the term uses.
+    if (m.invariance && m.isotropic && m.cfg.protocol == Protocol::Tubes) {
+      const InvariantPolygon::Capsule cap = m.inv_pos[0]->poly.capsule(e, ed);
+      if (cap.w.squaredNorm() > 0.0) dir = cap.w;
+      else if (cap.u.squaredNorm() > 0.0) dir = cap.u.unitOrthogonal();  // a segment: nothing across it
+    }
     ph.term = kDsmOwnSet;
     ph.V = m.pos_fam.value(e, ed);
     ph.Gamma = m.cfg.protocol == Protocol::Tubes ? m.gamma_tube : m.gamma_S;
@@ -952,10 +976,9 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
   const Eigen::Matrix2d Pd = fam->along(dir);
   ph.P = {Pd(0, 0), Pd(0, 1), Pd(1, 0), Pd(1, 1)};
   // Invariance DSM with equal gains (§3.4): the slice of the term's set along dir is the 2-D
-  // polygon scaled to the budget (the directional gauge reduces to γ on the slice). The tube's
-  // own set keeps the quadratic capsule (§3.4 table), so its inset stays the ellipse.
-  const bool own_poly = ph.term != kDsmOwnSet || m.cfg.protocol == Protocol::Spheres;
-  if (m.invariance && m.isotropic && own_poly) {
+  // polygon scaled to the budget (the directional gauge reduces to γ on the slice; the tube's
+  // capsule radius is the gauge of the slice across its axis).
+  if (m.invariance && m.isotropic) {
     // The ratio of the row's bound to its budget is the one the DSM term uses (lyapunov_terms).
     const InvariantPolygon* poly = &m.inv_pos[0]->poly;
     double budget = 0.0, ratio = 0.0;
@@ -968,6 +991,10 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
       const world::Plane& pl = m.planes[d.active_plane];
       budget = pl.n.dot(v) + pl.d - m.Ra - m.err_p;
       ratio = inv_reach_along(m, e, ed, pl.n) / budget;
+      budget /= poly->support_e;
+    } else if (m.cfg.protocol == Protocol::Tubes) {
+      budget = m.cfg.tube_radius_max - m.err_p;
+      ratio = poly->gauge(dir.dot(e), dir.dot(ed)) * poly->support_e / budget;
       budget /= poly->support_e;
     } else {
       budget = m.cfg.sphere_radius - m.err_p;

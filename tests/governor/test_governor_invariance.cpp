@@ -2,15 +2,18 @@
 // contained in their constraints and larger than the level sets they start from; trajectories
 // from their boundary stay inside; the support functions match brute force; the cache, the
 // model's terms and the settings' checks.
+#include "core/control/lee_controller.h"
 #include "core/governor/dsm_invariance.h"
 #include "core/governor/governor.h"
 #include "core/governor/governor_model.h"
 #include "core/governor/governor_settings.h"
 #include "core/governor/optimal_p.h"
+#include "core/model/quadrotor.h"
 #include "core/world/room.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -350,4 +353,157 @@ TEST(Invariance, PhasePlaneShowsTheActiveTermsPolygon) {
     update(*mq, sq, in, &dq);
     EXPECT_TRUE(phase_plane(*mq, dq).polygon.empty());
   }
+}
+
+namespace {
+
+// Distance of x from the capsule's segment [p0, p1] minus its radius (> 0: outside).
+double capsule_excess(const Vec3& p0, const Vec3& p1, double radius, const Vec3& x) {
+  const Vec3 d = p1 - p0;
+  const double t = d.squaredNorm() > 0.0 ? std::clamp((x - p0).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - (p0 + t * d)).norm() - radius;
+}
+
+// The object one update broadcasts for a state p = v0 + e, ṗ = ė (around v0, the reference the
+// update starts from).
+Message capsule_of(const Model& m, const Vec3& v0, const Vec3& e, const Vec3& ed) {
+  State st;
+  reset(m, st, v0);
+  model::QuadState x;
+  x.p = v0 + e;
+  x.v = ed;
+  x.f = Vec4::Constant(m.prm.mass * 9.81 / 4.0);
+  Input in;
+  in.x = &x;
+  in.r = v0;
+  update(m, st, in, nullptr);
+  return st.last_msg;
+}
+
+}  // namespace
+
+// Tubes with the invariance DSM (docs/theory.md §7 "Polygon capsule"): from 2000 random states
+// (curved, straight, at rest) the linear loop with v frozen keeps every position inside the
+// broadcast capsule, the capsule radius never increases along the way (K is nested), and the
+// radius is never above the level-set capsule's on the same state (K lies in the level set's
+// ellipse, the polygon containing the seed ellipse); the ratio of the two is reported.
+TEST(Invariance, PolygonCapsuleHoldsTheLinearLoopsPositionsAndIsThinner) {
+  GovernorConfig c;
+  c.protocol = Protocol::Tubes;
+  c.dsm = DsmType::Invariance;
+  Error err;
+  ModelPtr mi = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+  ASSERT_TRUE(mi) << err.str();
+  c.dsm = DsmType::OptimalLyapunov;
+  ModelPtr mq = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
+  ASSERT_TRUE(mq) << err.str();
+  // Both capsules are built on the same position family (§3.3 table).
+  ASSERT_TRUE(mi->pos_fam.P[0].isApprox(mq->pos_fam.P[0]));
+  const Vec3 v0(0.0, 0.0, 1.2);
+  Rng rng(11);
+  double worst = -1e9, worst_grow = 0.0, ratio_max = 0.0, ratio_sum = 0.0, len_sum = 0.0;
+  double ratio_min = 1e9;
+  int n_ratio = 0, n_thinner = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Vec3 e(rng.normal(), rng.normal(), rng.normal()), ed(rng.normal(), rng.normal(), rng.normal());
+    e *= 0.05 * rng.uniform(0.0, 1.0);
+    ed *= 0.4 * rng.uniform(0.0, 1.0);
+    if (k % 10 == 1) ed = -2.0 * e;  // straight: e ∥ ė, a segment
+    if (k % 10 == 2) ed.setZero();   // at rest behind a jump
+    if (k % 10 == 3) e.setZero();    // moving through the reference
+    const Message mp = capsule_of(*mi, v0, e, ed);
+    const Message mqq = capsule_of(*mq, v0, e, ed);
+    // The message carries exactly the polygon capsule (of the error the update sees, p − v0).
+    const InvariantPolygon::Capsule cap = mi->inv_pos[0]->poly.capsule(Vec3((v0 + e) - v0), ed);
+    ASSERT_EQ(mp.radius, cap.r_perp + mi->err_p);
+    ASSERT_LE((mp.p1 - (v0 + cap.r_par * cap.u)).norm(), 1e-12);
+    // Linear loop per axis, RK4, 6 s (the gauge has decayed by e^{-6λ}, the positions by ≈ e^{-6}).
+    Vec3 ee = e, eed = ed;
+    for (int i = 0; i < 6000; ++i) {
+      worst = std::max(worst, capsule_excess(mp.p0, mp.p1, mp.radius, v0 + ee));
+      if (i % 50 == 0) worst_grow = std::max(worst_grow, mi->inv_pos[0]->poly.capsule(ee, eed).r_perp - cap.r_perp);
+      for (int ax = 0; ax < 3; ++ax) {
+        const Eigen::Vector2d x = rk4({ee[ax], eed[ax]}, kKp, kKd, 1e-3);
+        ee[ax] = x.x();
+        eed[ax] = x.y();
+      }
+    }
+    const double rq = mqq.radius - mq->err_p;
+    EXPECT_LE(cap.r_perp, rq * (1.0 + 1e-5) + 1e-12) << e.transpose() << " / " << ed.transpose();
+    if (rq > 1e-4) {
+      const double ratio = cap.r_perp / rq;
+      ratio_max = std::max(ratio_max, ratio);
+      ratio_min = std::min(ratio_min, ratio);
+      ratio_sum += ratio;
+      len_sum += 2.0 * cap.r_par / (mqq.p1 - mqq.p0).norm();
+      n_thinner += ratio < 0.999;
+      ++n_ratio;
+    }
+  }
+  std::printf(
+      "polygon capsule: largest excess %.2e m, largest radius growth %.2e m; radius / level-set radius over %d "
+      "curved states: mean %.3f, min %.3f, max %.3f (%d thinner by > 0.1 %%); axis length ratio mean %.3f\n",
+      worst, worst_grow, n_ratio, ratio_sum / n_ratio, ratio_min, ratio_max, n_thinner, len_sum / n_ratio);
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(worst_grow, 1e-12);
+  EXPECT_LE(ratio_max, 1.0 + 1e-5);
+  ASSERT_GT(n_ratio, 1000);
+  EXPECT_LT(ratio_sum / n_ratio, 0.99);  // measured 0.980
+  EXPECT_GT(n_thinner, n_ratio / 2);
+}
+
+// The full loop (Lee controller, motors, rigid body; the simulation's rates): a drone flown by the
+// governor through curved moves, and at every 20th update the full loop with v frozen from that
+// state for 4 s stays inside the capsule the update broadcast. The capsule covers the linear
+// loop; the model-gap margin μ_model (model_margin_auto, docs/robustness.md §5) the rest.
+TEST(Invariance, PolygonCapsuleHoldsTheFullLoopsPositions) {
+  GovernorConfig c;
+  c.protocol = Protocol::Tubes;
+  c.dsm = DsmType::Invariance;
+  c.model_margin_auto = true;
+  Error err;
+  const model::CrazyflieParams prm = params();
+  const control::LeeGains gains{};
+  ModelPtr mp = make_model(c, room(), prm, gains, 0.1, err, 0.002);
+  ASSERT_TRUE(mp) << err.str();
+  const Model& m = *mp;
+  model::QuadState x;
+  x.p = Vec3(-1.2, -1.2, 1.0);
+  x.f = Vec4::Constant(prm.mass * 9.81 / 4.0);
+  State st;
+  reset(m, st, x.p);
+  const std::array<Vec3, 4> targets{Vec3(1.2, -1.0, 1.0), Vec3(1.0, 1.2, 1.8), Vec3(-1.2, 0.8, 0.6),
+                                    Vec3(0.0, -1.2, 1.4)};
+  double worst = -1e9, worst_linear_cover = -1e9;
+  int checks = 0;
+  for (int k = 0; k < 4 * 1500; ++k) {  // 3 s per target at 500 Hz
+    const Vec3 v_before = st.v;
+    Input in;
+    in.x = &x;
+    in.r = targets[static_cast<std::size_t>(k / 1500)];
+    in.t = k * 0.002;
+    update(m, st, in, nullptr);
+    if (k % 20 == 0) {
+      const Message msg = st.last_msg;
+      model::QuadState y = x;
+      for (int i = 0; i < 2000; ++i) {  // 4 s: controller at 500 Hz, physics at 1 kHz
+        const control::ControlOutput u = control::lee_control(prm, gains, y, v_before);
+        for (int sub = 0; sub < 2; ++sub) {
+          model::rk4_step(prm, u.f_cmd, 0.001, 0.0, y);
+          const double ex = capsule_excess(msg.p0, msg.p1, msg.radius, y.p);
+          worst = std::max(worst, ex);
+          worst_linear_cover = std::max(worst_linear_cover, ex + m.err_p);
+        }
+      }
+      ++checks;
+    }
+    const control::ControlOutput u = control::lee_control(prm, gains, x, st.v);
+    for (int sub = 0; sub < 2; ++sub) model::rk4_step(prm, u.f_cmd, 0.001, 0.0, x);
+  }
+  std::printf(
+      "full loop from %d states: largest excess over the capsule %.2e m (μ_model = %.4f m; without it %.2e m)\n",
+      checks, worst, m.err_p, worst_linear_cover);
+  EXPECT_EQ(checks, 300);
+  EXPECT_LE(worst, 0.0);
+  EXPECT_LT((x.p - targets[3]).norm(), 0.1);  // the flight went somewhere: it reached the last target
 }

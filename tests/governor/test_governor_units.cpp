@@ -848,73 +848,82 @@ TEST(Update, ANeighbourThatCannotActLeavesTheUpdateUnchanged) {
 // Tubes under a Lyapunov DSM (equal gains): the own-set term is a Lipschitz function of the state,
 // also where ‖e‖ → 0 with ė ≠ 0 (docs/theory.md §7, the capsule axis that maximises V_∥). An axis
 // along e/‖e‖ turned by 90° there and made the term jump by κ·P₂₂‖ė‖²/Γ_tube within 1e-6 m.
+// The invariance DSM's polygon capsule (§7 "Polygon capsule": half the smallest width of a
+// polygon that moves Lipschitz with the state) likewise.
 TEST(Update, CapsuleOwnSetIsLipschitzAcrossTheAxisSwitch) {
-  Fixture f;
-  GovernorConfig c;
-  c.dsm = DsmType::Lyapunov;
-  c.protocol = Protocol::Tubes;
-  ModelPtr m = f.make(c);
-  const Vec3 v0(0, 0, 1), a = Vec3::UnitX(), b(0.0, 0.3, 0.1);  // e along x through 0, ė across it
-  const int n = 2001;
-  const double span = 2e-4, ds = span / (n - 1);
-  double prev = 0.0, max_jump = 0.0, lo = 1e9, hi = -1e9;
-  for (int k = 0; k < n; ++k) {
-    const double s = -0.5 * span + k * ds;
-    State st;
-    reset(*m, st, v0);
-    model::QuadState x = hover(v0 + s * a);
-    x.v = b;
-    Input in;
-    in.x = &x;
-    in.r = v0;
-    Diagnostics d;
-    update(*m, st, in, &d);
-    const double own = d.dsm[kDsmOwnSet];
-    ASSERT_TRUE(std::isfinite(own));
-    if (k > 0) max_jump = std::max(max_jump, std::abs(own - prev));
-    prev = own;
-    lo = std::min(lo, own);
-    hi = std::max(hi, own);
+  for (const DsmType dsm : {DsmType::Lyapunov, DsmType::Invariance}) {
+    SCOPED_TRACE(dsm == DsmType::Lyapunov ? "lyapunov" : "invariance");
+    Fixture f;
+    GovernorConfig c;
+    c.dsm = dsm;
+    c.protocol = Protocol::Tubes;
+    ModelPtr m = f.make(c);
+    const Vec3 v0(0, 0, 1), a = Vec3::UnitX(), b(0.0, 0.3, 0.1);  // e along x through 0, ė across it
+    const int n = 2001;
+    const double span = 2e-4, ds = span / (n - 1);
+    double prev = 0.0, max_jump = 0.0, lo = 1e9, hi = -1e9;
+    for (int k = 0; k < n; ++k) {
+      const double s = -0.5 * span + k * ds;
+      State st;
+      reset(*m, st, v0);
+      model::QuadState x = hover(v0 + s * a);
+      x.v = b;
+      Input in;
+      in.x = &x;
+      in.r = v0;
+      Diagnostics d;
+      update(*m, st, in, &d);
+      const double own = d.dsm[kDsmOwnSet];
+      ASSERT_TRUE(std::isfinite(own));
+      if (k > 0) max_jump = std::max(max_jump, std::abs(own - prev));
+      prev = own;
+      lo = std::min(lo, own);
+      hi = std::max(hi, own);
+    }
+    EXPECT_LT(max_jump, 1e-6);  // changes of order ds, not a jump
+    EXPECT_LT(hi - lo, 1e-5);
   }
-  EXPECT_LT(max_jump, 1e-6);  // changes of order ds, not a jump
-  EXPECT_LT(hi - lo, 1e-5);
 }
 
-// The capsule of a curved motion holds the positions of the linear loop with v frozen.
+// The capsule of a curved motion holds the positions of the linear loop with v frozen (the
+// level-set capsule and the invariance DSM's polygon capsule, §7).
 TEST(Update, CapsuleOfACurvedMotionHoldsTheFuturePositions) {
-  Fixture f;
-  GovernorConfig c;
-  c.dsm = DsmType::Lyapunov;
-  c.protocol = Protocol::Tubes;
-  ModelPtr m = f.make(c);
-  const double kp = f.gains.kp_xy, kd = f.gains.kd_xy;
-  for (const auto& [e0, ed0] :
-       {std::pair{Vec3(0.05, 0.0, 0.0), Vec3(0.0, 0.3, 0.0)}, std::pair{Vec3(0.02, 0.03, -0.01), Vec3(-0.2, 0.1, 0.25)},
-        std::pair{Vec3(0.0, 0.0, 0.0), Vec3(0.1, 0.1, 0.0)}}) {
-    const Vec3 v0(0, 0, 1);
-    State st;
-    reset(*m, st, v0);
-    model::QuadState x = hover(v0 + e0);
-    x.v = ed0;
-    Input in;
-    in.x = &x;
-    in.r = v0;
-    update(*m, st, in, nullptr);
-    // The capsule of that update is the object of this step's message (around the previous v).
-    const Vec3 p0 = st.last_msg.p0, p1 = st.last_msg.p1;
-    const double rad = st.last_msg.radius;
-    Vec3 e = e0, ed = ed0;
-    const double dt = 1e-4;
-    double worst = -1e9;
-    for (int k = 0; k < 60000; ++k) {
-      const Vec3 p = v0 + e;
-      const Vec3 d = p1 - p0;
-      const double t = d.squaredNorm() > 0 ? std::clamp((p - p0).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-      worst = std::max(worst, (p - (p0 + t * d)).norm() - rad);
-      const Vec3 acc = -kp * e - kd * ed;
-      ed += dt * acc;
-      e += dt * ed;
+  for (const DsmType dsm : {DsmType::Lyapunov, DsmType::Invariance}) {
+    SCOPED_TRACE(dsm == DsmType::Lyapunov ? "lyapunov" : "invariance");
+    Fixture f;
+    GovernorConfig c;
+    c.dsm = dsm;
+    c.protocol = Protocol::Tubes;
+    ModelPtr m = f.make(c);
+    const double kp = f.gains.kp_xy, kd = f.gains.kd_xy;
+    for (const auto& [e0, ed0] : {std::pair{Vec3(0.05, 0.0, 0.0), Vec3(0.0, 0.3, 0.0)},
+                                  std::pair{Vec3(0.02, 0.03, -0.01), Vec3(-0.2, 0.1, 0.25)},
+                                  std::pair{Vec3(0.0, 0.0, 0.0), Vec3(0.1, 0.1, 0.0)}}) {
+      const Vec3 v0(0, 0, 1);
+      State st;
+      reset(*m, st, v0);
+      model::QuadState x = hover(v0 + e0);
+      x.v = ed0;
+      Input in;
+      in.x = &x;
+      in.r = v0;
+      update(*m, st, in, nullptr);
+      // The capsule of that update is the object of this step's message (around the previous v).
+      const Vec3 p0 = st.last_msg.p0, p1 = st.last_msg.p1;
+      const double rad = st.last_msg.radius;
+      Vec3 e = e0, ed = ed0;
+      const double dt = 1e-4;
+      double worst = -1e9;
+      for (int k = 0; k < 60000; ++k) {
+        const Vec3 p = v0 + e;
+        const Vec3 d = p1 - p0;
+        const double t = d.squaredNorm() > 0 ? std::clamp((p - p0).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+        worst = std::max(worst, (p - (p0 + t * d)).norm() - rad);
+        const Vec3 acc = -kp * e - kd * ed;
+        ed += dt * acc;
+        e += dt * ed;
+      }
+      EXPECT_LE(worst, 1e-4) << e0.transpose() << " / " << ed0.transpose();
     }
-    EXPECT_LE(worst, 1e-4) << e0.transpose() << " / " << ed0.transpose();
   }
 }
