@@ -421,9 +421,10 @@ TEST(GuiHeadless, ScriptSwitchedOffAndOnReplaysThroughTheRunPath) {
   EXPECT_TRUE(compared);
 }
 
-// Lesson 4: three copies side by side, one per DSM type, stepped together; the same drag
-// reaches all three; the optimally aligned and trajectory copies arrive sooner.
-TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
+// Lesson 4: four copies in a 2 × 2 grid, one per DSM type (the invariance DSM's the fourth),
+// stepped together; the same drag reaches all four; the optimally aligned, trajectory and
+// invariance copies arrive sooner than the traditional one.
+TEST(GuiHeadless, DsmLessonRunsFourCopiesSideBySide) {
   std::unique_ptr<ui::EglContext> ctx;
   ui::OffscreenTarget fb;
   gui::GuiApp app;
@@ -437,7 +438,11 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
   ASSERT_EQ(app.init(opt).message, "");
   ASSERT_NE(app.dsm_compare(), nullptr);
   const gui::DsmCompare& c = *app.dsm_compare();
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(static_cast<int>(c.dsm(k)), k);
+  constexpr int kViews = gui::DsmCompare::kViews;
+  ASSERT_EQ(kViews, 4);
+  for (int k = 0; k < kViews; ++k) EXPECT_EQ(static_cast<int>(c.dsm(k)), k);
+  EXPECT_EQ(c.dsm(3), governor::DsmType::Invariance);
+  for (int k = 0; k < kViews; ++k) EXPECT_EQ(c.sim(k).config().governor.dsm, c.dsm(k)) << "view " << k;
   EXPECT_EQ(&c.sim(0), &app.simulation());
   app.settings().speed = 4.0;
   auto frame = [&](teleop::InputEvents ev) {
@@ -445,7 +450,7 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
     fb.bind();
     app.frame(ev, kW, kH);
   };
-  // The scripted 2 m jump at t = 1 s; ~6 s is enough for all three.
+  // The scripted 2 m jump at t = 1 s; ~6 s is enough for all four.
   int frames = 0;
   bool mid_shot = false;
   std::vector<unsigned char> rgb(static_cast<std::size_t>(kW) * kH * 3);
@@ -453,61 +458,73 @@ TEST(GuiHeadless, DsmLessonRunsThreeCopiesSideBySide) {
     frame({});
     ++frames;
     if (!mid_shot && app.simulation().time() >= 2.3) {
-      // Mid-jump: the traditional copy lags behind the other two.
+      // Mid-jump: the traditional copy lags behind the other three.
       mid_shot = true;
       const double x0 = c.sim(0).states()[0].p.x();
-      EXPECT_LT(x0, c.sim(1).states()[0].p.x());
-      EXPECT_LT(x0, c.sim(2).states()[0].p.x());
+      for (int k = 1; k < kViews; ++k) EXPECT_LT(x0, c.sim(k).states()[0].p.x()) << "view " << k;
       fb.read_rgb(rgb.data());
       const std::string mid = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson_mid.png").string();
       EXPECT_EQ(ui::write_png(mid, kW, kH, rgb.data()).message, "");
       std::printf("screenshot: %s (t = %.2f s)\n", mid.c_str(), app.simulation().time());
     }
   }
-  for (int k = 1; k < 3; ++k) EXPECT_EQ(c.sim(k).step_count(), c.sim(0).step_count()) << "view " << k;
+  for (int k = 1; k < kViews; ++k) EXPECT_EQ(c.sim(k).step_count(), c.sim(0).step_count()) << "view " << k;
   ASSERT_TRUE(c.arrival(0)) << "traditional Lyapunov copy did not arrive";
   ASSERT_TRUE(c.arrival(1)) << "optimally aligned copy did not arrive";
   ASSERT_TRUE(c.arrival(2)) << "trajectory copy did not arrive";
-  std::printf("2 m jump, arrival within 5 cm: lyapunov %.3f s, optimal %.3f s, trajectory %.3f s\n", *c.arrival(0),
-              *c.arrival(1), *c.arrival(2));
+  ASSERT_TRUE(c.arrival(3)) << "invariance copy did not arrive";
+  std::printf("2 m jump, arrival within 5 cm: lyapunov %.3f s, optimal %.3f s, trajectory %.3f s, invariance %.3f s\n",
+              *c.arrival(0), *c.arrival(1), *c.arrival(2), *c.arrival(3));
   EXPECT_LT(*c.arrival(1), 0.9 * *c.arrival(0));
   EXPECT_LT(*c.arrival(2), 0.9 * *c.arrival(0));
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(c.sim(k).violation_count(), 0u) << "view " << k;
+  EXPECT_LT(*c.arrival(3), 0.9 * *c.arrival(0));
+  for (int k = 0; k < kViews; ++k) EXPECT_EQ(c.sim(k).violation_count(), 0u) << "view " << k;
 
-  // Drag the target in the right-hand view: all three copies get it.
+  // Drag the target in the bottom-right (invariance) view: all four copies get it.
+  const int vw = gui::DsmCompare::view_w(kW), vh = gui::DsmCompare::view_h(kH);
   const Vec3 r0 = app.simulation().targets()[0];
   scene::Vec2 p0;
-  ASSERT_TRUE(app.camera().project(r0, kW / 3, kH, p0));
-  const double x_off = 2.0 * (kW / 3);
+  ASSERT_TRUE(app.camera().project(r0, vw, vh, p0));
+  const double x_off = gui::DsmCompare::view_x(3, kW), y_off = gui::DsmCompare::view_y(3, kH);
+  ASSERT_GT(x_off, 0.0);
+  ASSERT_GT(y_off, 0.0);
   const Vec3 goal = r0 + Vec3(-0.6, 0.5, 0.0);
   scene::Vec2 p1;
-  ASSERT_TRUE(app.camera().project(goal, kW / 3, kH, p1));
-  frame(mouse(scene::Vec2(p0.x() + x_off, p0.y()), false));
-  frame(mouse(scene::Vec2(p0.x() + x_off, p0.y()), true));
+  ASSERT_TRUE(app.camera().project(goal, vw, vh, p1));
+  const scene::Vec2 off(x_off, y_off);
+  frame(mouse(p0 + off, false));
+  frame(mouse(p0 + off, true));
   for (int k = 1; k <= 8; ++k) {
     const scene::Vec2 q = p0 + (p1 - p0) * (k / 8.0);
-    frame(mouse(scene::Vec2(q.x() + x_off, q.y()), true));
+    frame(mouse(q + off, true));
   }
-  frame(mouse(scene::Vec2(p1.x() + x_off, p1.y()), false));
+  frame(mouse(p1 + off, false));
   const Vec3 r1 = app.simulation().targets()[0];
-  EXPECT_GT((r1 - r0).norm(), 0.4) << "the drag in the third view did not move the target";
-  for (int k = 1; k < 3; ++k) EXPECT_EQ(c.sim(k).targets()[0], r1) << "view " << k;
+  EXPECT_GT((r1 - r0).norm(), 0.4) << "the drag in the fourth view did not move the target";
+  for (int k = 1; k < kViews; ++k) EXPECT_EQ(c.sim(k).targets()[0], r1) << "view " << k;
   for (int i = 0; i < 45; ++i) frame({});
 
-  // The picture: three views, each with its label (PNG for a look).
+  // The picture: four views, each with its label (PNG for a look).
   fb.read_rgb(rgb.data());
   const std::string shot = (std::filesystem::temp_directory_path() / "derg_gui_dsm_lesson.png").string();
   EXPECT_EQ(ui::write_png(shot, kW, kH, rgb.data()).message, "");
   std::printf("screenshot: %s\n", shot.c_str());
-  // Each third has drawn content (not the clear colour) and a light separator at its left edge.
-  for (int k = 0; k < 3; ++k) {
+  // Each cell has drawn content (not the clear colour), and the separators are light.
+  // (Rows of the read-back are top-down, as the PNG.)
+  for (int k = 0; k < kViews; ++k) {
+    const int x0 = gui::DsmCompare::view_x(k, kW), y0 = gui::DsmCompare::view_y(k, kH);
     long n = 0;
-    for (int y = 150; y < 550; ++y)
-      for (int x = k * kW / 3 + 20; x < (k + 1) * kW / 3 - 20; ++x) {
+    for (int y = y0 + vh / 5; y < y0 + vh * 4 / 5; ++y)
+      for (int x = x0 + 20; x < x0 + vw - 20; ++x) {
         const unsigned char* px = &rgb[(static_cast<std::size_t>(y) * kW + x) * 3];
         if (std::abs(px[0] - 20) + std::abs(px[1] - 23) + std::abs(px[2] - 28) > 40) ++n;
       }
-    EXPECT_GT(n, 3000) << "view " << k << " looks empty";
+    EXPECT_GT(n, 1500) << "view " << k << " looks empty";
+  }
+  {
+    // Left of the lesson window, which sits on the seam in the middle.
+    const unsigned char* px = &rgb[(static_cast<std::size_t>(kH / 2) * kW + 40) * 3];
+    EXPECT_GT(px[0] + px[1] + px[2], 3 * 150) << "no separator between the rows";
   }
   // Another lesson ends the comparison and gives the side panels back.
   ASSERT_EQ(app.open_lesson(0).message, "");

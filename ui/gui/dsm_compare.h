@@ -1,9 +1,10 @@
-// The "DSM types compared" lesson: three copies of one scenario run side by side, each with
-// its own DSM type (traditional Lyapunov §3.2, optimally aligned Lyapunov §3.3, trajectory
-// prediction §3.5 of docs/theory.md), stepped together and sent the same operator commands, so
-// the same target drag reaches all three at once. Each copy is a scenario::Session (script, gate
-// and commands applied as GuiApp's own session applies them); GuiApp's session is the first copy,
-// this class owns the other two and measures each copy's arrival time after a target change.
+// The "DSM types compared" lesson: four copies of one scenario run side by side in a 2 × 2 grid,
+// each with its own DSM type (traditional Lyapunov §3.2, optimally aligned Lyapunov §3.3,
+// trajectory prediction §3.5, invariant polygons §3.4 of docs/theory.md), stepped together and
+// sent the same operator commands, so the same target drag reaches all four at once. Each copy is
+// a scenario::Session (script, gate and commands applied as GuiApp's own session applies them);
+// GuiApp's session is one copy, this class owns the other three and measures each copy's arrival
+// time after a target change.
 #pragma once
 
 #include "core/governor/governor_config.h"
@@ -13,6 +14,7 @@
 #include "core/scene/scene_builder.h"
 #include "core/sim/simulation.h"
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
@@ -22,7 +24,14 @@ namespace derg::gui {
 
 class DsmCompare {
  public:
-  static constexpr int kViews = 3;  // one view per DSM type, in DsmType order
+  static constexpr int kViews = 4;  // one view per DSM type, in DsmType order
+  static constexpr int kCols = 2;   // views in a kCols × (kViews / kCols) grid, row by row
+  static constexpr int kRows = kViews / kCols;
+  // Size and top-left corner (px, y down) of view k in a w × h window.
+  static int view_w(int w) { return std::max(1, w / kCols); }
+  static int view_h(int h) { return std::max(1, h / kRows); }
+  static int view_x(int k, int w) { return (k % kCols) * view_w(w); }
+  static int view_y(int k, int h) { return (k / kCols) * view_h(h); }
 
   // Copies of `sc` (with main's present configuration and script gate) with the DSM types
   // other than main's (main is owned by the caller). Null and `err` if a copy cannot be built.

@@ -212,7 +212,7 @@ Error GuiApp::open_lesson(int index) {
     Error e;
     dsm_compare_ = DsmCompare::create(scenario_, *session_, e);
     if (!dsm_compare_) return Error{"DSM comparison: " + e.message};
-    // The three views need the window: the side panels are hidden while the lesson is open.
+    // The four views need the window: the side panels are hidden while the lesson is open.
     panels_before_compare_ = {ui_.settings.show_controls, ui_.settings.show_safety, ui_.settings.show_plots,
                               ui_.settings.show_phase};
     ui_.settings.show_controls = ui_.settings.show_safety = ui_.settings.show_plots = ui_.settings.show_phase = false;
@@ -483,8 +483,9 @@ void GuiApp::set_camera_preset(int which, int w, int h) {
   const auto& room = simulation().config().world.room;
   const Vec3 c = room.centre();
   const double extent = room.size().maxCoeff();
-  const int vw = dsm_compare_ ? w / DsmCompare::kViews : w;  // one view of the comparison
-  const double aspect = h > 0 ? static_cast<double>(vw) / h : 1.6;
+  const int vw = dsm_compare_ ? DsmCompare::view_w(w) : w;  // one view of the comparison
+  const int vh = dsm_compare_ ? DsmCompare::view_h(h) : h;
+  const double aspect = h > 0 ? static_cast<double>(vw) / vh : 1.6;
   switch (which) {
     case 1:
       camera_ = scene::Camera::top(c, extent);
@@ -568,13 +569,15 @@ void GuiApp::emergency_stop() {
 
 void GuiApp::teleop_frame(const InputEvents& ev_in, int w, int h) {
   // The DSM comparison: the views share one camera, so the view under the cursor picks and
-  // drags as the first view would (the command then reaches all three copies).
+  // drags as the first view would (the command then reaches all four copies).
   InputEvents ev_view;
   if (dsm_compare_) {
-    const int vw = std::max(1, w / DsmCompare::kViews);
+    const int vw = DsmCompare::view_w(w), vh = DsmCompare::view_h(h);
     ev_view = ev_in;
     if (ev_view.mouse_x >= 0) ev_view.mouse_x = std::fmod(ev_view.mouse_x, static_cast<double>(vw));
+    if (ev_view.mouse_y >= 0) ev_view.mouse_y = std::fmod(ev_view.mouse_y, static_cast<double>(vh));
     w = vw;
+    h = vh;
   }
   const InputEvents& ev = dsm_compare_ ? ev_view : ev_in;
   const int n = simulation().num_agents();
@@ -755,7 +758,10 @@ void GuiApp::sample_history() {
 // [SECTION] drawing
 
 void GuiApp::build_scene(int w, int h) {
-  if (dsm_compare_) w /= DsmCompare::kViews;
+  if (dsm_compare_) {
+    w = DsmCompare::view_w(w);
+    h = DsmCompare::view_h(h);
+  }
   scene::SceneOptions& o = builder_.options;
   o.layers = ui_.settings.layers;
   o.selected = ui_.selection.empty() ? -1 : ui_.selection.front();
@@ -764,7 +770,7 @@ void GuiApp::build_scene(int w, int h) {
     const Vec3 size = simulation().config().world.room.size();
     o.field_spacing = std::max(size.x(), size.y()) / std::clamp(ui_.settings.field_resolution, 3, 25);
   }
-  // The field arrows are left out of the DSM comparison (three views: clutter and cost).
+  // The field arrows are left out of the DSM comparison (four views: clutter and cost).
   o.layers.nav_field = ui_.settings.layers.nav_field && o.selected >= 0 && !dsm_compare_;
   o.title = dsm_compare_ ? std::string(governor::kDsmTypeNames[static_cast<int>(simulation().config().governor.dsm)])
                          : scenario_.name;
@@ -822,10 +828,10 @@ void GuiApp::build_scene(int w, int h) {
 Error GuiApp::ensure_view_targets(int w, int h) {
   if (view_fbo_[0] && view_w_ == w && view_h_ == h) return {};
   release_view_targets();
-  glGenFramebuffers(3, view_fbo_.data());
-  glGenTextures(3, view_tex_.data());
-  glGenRenderbuffers(3, view_depth_.data());
-  for (int k = 0; k < 3; ++k) {
+  glGenFramebuffers(DsmCompare::kViews, view_fbo_.data());
+  glGenTextures(DsmCompare::kViews, view_tex_.data());
+  glGenRenderbuffers(DsmCompare::kViews, view_depth_.data());
+  for (int k = 0; k < DsmCompare::kViews; ++k) {
     glBindTexture(GL_TEXTURE_2D, view_tex_[static_cast<std::size_t>(k)]);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
@@ -853,9 +859,9 @@ Error GuiApp::ensure_view_targets(int w, int h) {
 
 void GuiApp::release_view_targets() {
   if (!view_fbo_[0]) return;
-  glDeleteFramebuffers(3, view_fbo_.data());
-  glDeleteTextures(3, view_tex_.data());
-  glDeleteRenderbuffers(3, view_depth_.data());
+  glDeleteFramebuffers(DsmCompare::kViews, view_fbo_.data());
+  glDeleteTextures(DsmCompare::kViews, view_tex_.data());
+  glDeleteRenderbuffers(DsmCompare::kViews, view_depth_.data());
   view_fbo_ = view_tex_ = view_depth_ = {};
   view_w_ = view_h_ = 0;
 }
@@ -866,11 +872,11 @@ void GuiApp::render_scene(int w, int h) {
     return;
   }
   // The DSM comparison: each copy drawn with the same camera into its own view texture; the
-  // overlay (panels::overlays) shows the three side by side under the panels.
-  const int vw = std::max(1, w / DsmCompare::kViews);
+  // overlay (panels::overlays) shows the four in a 2 × 2 grid under the panels.
+  const int vw = DsmCompare::view_w(w), vh = DsmCompare::view_h(h);
   GLint dst = 0;
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &dst);
-  if (const Error e = ensure_view_targets(vw, h)) {
+  if (const Error e = ensure_view_targets(vw, vh)) {
     notify("DSM comparison views: " + e.message + " (one view shown)", 6.0);
     glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(dst));
     renderer_->render(list_, camera_, w, h);
@@ -883,11 +889,11 @@ void GuiApp::render_scene(int w, int h) {
       scene::SceneBuilder& b = dsm_compare_->builder(k);
       b.options = builder_.options;
       b.options.title = governor::kDsmTypeNames[static_cast<std::size_t>(s.config().governor.dsm)];
-      b.build(s, vw, h, compare_list_);
+      b.build(s, vw, vh, compare_list_);
       list = &compare_list_;
     }
     glBindFramebuffer(GL_FRAMEBUFFER, view_fbo_[static_cast<std::size_t>(k)]);
-    renderer_->render(*list, camera_, vw, h);
+    renderer_->render(*list, camera_, vw, vh);
     // Opaque image: translucent solids may have left alpha below 1.
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
     glClearColor(0.0f, 0.0f, 0.0f, 1.0f);

@@ -239,8 +239,8 @@ class GuiApp {
   std::array<bool, 4> panels_before_compare_{};  // Controls, Safety, Plots, Phase shown before it
   scene::DrawList compare_list_;                 // scratch list of a copy's view
   // The comparison's views: each drawn into its own texture (GL names), shown by ImGui's
-  // background draw list in its third of the window (works with any window framebuffer, MSAA too).
-  std::array<unsigned, 3> view_fbo_{}, view_tex_{}, view_depth_{};
+  // background draw list in its cell of the window (works with any window framebuffer, MSAA too).
+  std::array<unsigned, DsmCompare::kViews> view_fbo_{}, view_tex_{}, view_depth_{};
   int view_w_ = 0, view_h_ = 0;  // size of each view texture, px
 
   std::unique_ptr<Timeline> timeline_;  // history ring and the instant shown (timeline.h)

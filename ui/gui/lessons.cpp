@@ -33,11 +33,13 @@ const std::vector<Lesson>& lessons() {
        "face. Watch the 'agents' / 'own set' DSM bars and the minimum-separation plot.",
        false},
       {"4. The DSM types compared", "dsm_compare.yaml",
-       "Three copies of the same flight, one per DSM type, side by side with the same camera. "
-       "The same 2 m jump repeats every 6 s; drag the target in any view and all three get it.\n"
-       "  Lyapunov (left): the traditional level set, conservative: slowest.\n"
-       "  Optimal Lyapunov (middle): a level set aligned with the thrust limit: faster.\n"
-       "  Trajectory (right): predicts the closed loop over a horizon: fastest, more computing.\n"
+       "Four copies of the same flight, one per DSM type, in a 2 x 2 grid with the same camera. "
+       "The same 2 m jump repeats every 6 s; drag the target in any view and all four get it.\n"
+       "  Lyapunov (top left): the traditional level set, conservative: slowest.\n"
+       "  Optimal Lyapunov (top right): a level set aligned with the thrust limit: faster.\n"
+       "  Trajectory (bottom left): predicts the closed loop over a horizon: fast, more computing.\n"
+       "  Invariance (bottom right): invariant polygons found offline, larger than the level sets "
+       "and as cheap to evaluate; its tube is the polygon's capsule.\n"
        "The reference moves at most at Delta = kappa x the smallest DSM term; each view shows "
        "its Delta and the arrival time (all drones within 5 cm of the target).",
        false, true},

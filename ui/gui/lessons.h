@@ -24,7 +24,7 @@ struct Lesson {
   const char* file;                    // file in assets/scenarios/lessons/
   const char* text;                    // explanation shown in the lesson window
   bool governor_off;                   // the lesson starts in direct mode (governor off)
-  bool compare_dsm = false;            // three copies side by side, one per DSM type (dsm_compare.h)
+  bool compare_dsm = false;            // four copies in a 2 × 2 grid, one per DSM type (dsm_compare.h)
   std::vector<LessonStep> steps = {};  // settings to compare (buttons); empty: none
 };
 

@@ -82,9 +82,10 @@ void lesson(GuiApp& a, UiState& ui, FrameState& f) {
   if (a.lesson() < 0 || !ui.settings.show_lesson) return;
   const Lesson& l = lessons()[static_cast<std::size_t>(a.lesson())];
   if (a.dsm_compare()) {
-    // Below the three views, centred.
+    // Centred on the seam between the two rows of views, where each view shows the room's floor
+    // and ceiling rather than the drones.
     const float w = static_cast<float>(f.fb_w), h = static_cast<float>(f.fb_h);
-    ImGui::SetNextWindowPos(ImVec2(0.5f * w, h - 34.0f), ImGuiCond_Appearing, ImVec2(0.5f, 1.0f));
+    ImGui::SetNextWindowPos(ImVec2(0.5f * w, 0.5f * h), ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
     ImGui::SetNextWindowSize(ImVec2(std::min(760.0f, w - 20.0f), 190.0f), ImGuiCond_Appearing);
   } else {
     place(318, 28, 430, 250);

@@ -1,9 +1,9 @@
 # Lesson 4: the DSM types compared. One drone repeats the same 2 m jump every 6 s; the GUI runs
-# three copies side by side (traditional, optimally aligned Lyapunov, trajectory) to compare how fast the applied
-# reference is allowed to move and how long the drone takes to settle.
+# four copies in a 2 x 2 grid (traditional, optimally aligned Lyapunov, trajectory, invariance) to
+# compare how fast the applied reference is allowed to move and how long the drone takes to settle.
 version: 1
 name: lesson-dsm-compare
-description: The same jump with the Lyapunov, optimally aligned and trajectory DSMs
+description: The same jump with the Lyapunov, optimally aligned, trajectory and invariance DSMs
 duration: 60.0
 room:
   min: [-2.0, -2.0, 0.0]
