@@ -63,28 +63,47 @@ InvariantPolygon::Capsule InvariantPolygon::capsule(const Vec3& e, const Vec3& e
   // support_e·γ(nᵀe, nᵀė), the support function of K = conv{±q_j}, q_j = support_e·(f_j,0 e + f_j,1 ė)
   // (γ is the support function of conv{±f_j}, mapped by [e ė]). K's boundary runs
   // q_0, …, q_{N−1}, −q_0, … (the facets' order), so edge j joins q_j and q_{j+1} (q_N = −q_0).
+  // K lies in span(e, ė): the work is done in an orthonormal basis (b1, b2) of that plane,
+  // [e ė] = [b1 b2]·R, so that q_j has the coordinates support_e·R f_j (the geometry does not
+  // depend on the basis chosen).
   Capsule out;
-  std::array<Vec3, kPolygonMaxVertices> q;
+  const double ne = e.squaredNorm(), ned = ed.squaredNorm();
+  if (!(std::max(ne, ned) > 1e-30)) return out;  // K is the point 0 (or the state is not finite)
+  // b1 along the longer of e and ė; b2 across it, in the plane when the other is not parallel.
+  const bool e_first = ne >= ned;
+  const Vec3& c1 = e_first ? e : ed;
+  const Vec3& c2 = e_first ? ed : e;
+  const double n1 = std::sqrt(std::max(ne, ned));
+  const Vec3 b1 = c1 / n1;
+  const double t = b1.dot(c2);
+  const Vec3 res = c2 - t * b1;
+  const double n2 = res.norm();
+  const Vec3 b2 = n2 > 1e-12 * n1 ? Vec3(res / n2) : b1.unitOrthogonal();
+  // Coordinates of e and ė in (b1, b2).
+  const Eigen::Vector2d E = e_first ? Eigen::Vector2d(n1, 0.0) : Eigen::Vector2d(t, n2);
+  const Eigen::Vector2d Ed = e_first ? Eigen::Vector2d(t, n2) : Eigen::Vector2d(n1, 0.0);
+  std::array<Eigen::Vector2d, kPolygonMaxVertices> q;
   double scale = 0.0;
   for (int j = 0; j < n; ++j) {
-    q[j] = support_e * (facet[j].x() * e + facet[j].y() * ed);
+    q[j] = support_e * (facet[j].x() * E + facet[j].y() * Ed);
     scale = std::max(scale, q[j].squaredNorm());
   }
-  if (!(scale > 1e-30)) return out;  // K is the point 0 (or the state is not finite)
   // The width of a convex polygon is smallest across one of its edges, and half the width of a
   // centrally symmetric one across edge j is the distance of that edge's line from the centre.
   // The axis is parallel to the edge of the smallest distance.
   int best = -1;
-  double best_d2 = 0.0;
-  Vec3 axis = Vec3::Zero();
+  double best_cr2 = 0.0, best_L2 = 1.0;
+  Eigen::Vector2d axis = Eigen::Vector2d::Zero();
   for (int j = 0; j < n; ++j) {
-    const Vec3 d = (j + 1 < n ? Vec3(q[j + 1]) : Vec3(-q[0])) - q[j];
+    const Eigen::Vector2d d = (j + 1 < n ? Eigen::Vector2d(q[j + 1]) : Eigen::Vector2d(-q[0])) - q[j];
     const double L2 = d.squaredNorm();
     if (!(L2 > 1e-24 * scale)) continue;  // a repeated vertex: no edge
-    const double d2 = q[j].cross(d).squaredNorm() / L2;
-    if (best < 0 || d2 < best_d2) {
+    const double cr = cross2(q[j], d);
+    // Squared distance cr²/L2, compared without dividing.
+    if (best < 0 || cr * cr * best_L2 < best_cr2 * L2) {
       best = j;
-      best_d2 = d2;
+      best_cr2 = cr * cr;
+      best_L2 = L2;
       axis = d;
     }
   }
@@ -94,25 +113,27 @@ InvariantPolygon::Capsule InvariantPolygon::capsule(const Vec3& e, const Vec3& e
     for (int j = 1; j < n; ++j)
       if (q[j].squaredNorm() > q[far].squaredNorm()) far = j;
     axis = q[far];
-    best = far;
   }
-  out.u = axis.normalized();
+  const Eigen::Vector2d u = axis.normalized(), w(-u.y(), u.x());
   // Radius: the largest distance of a vertex from the axis line (for a convex K the edge distance
   // above; taken over the vertices so that the containment does not rest on convexity). The
   // capsule is convex, so it holds K when it holds the vertices.
-  std::array<double, kPolygonMaxVertices> s, p2;
-  double rp2 = 0.0;
+  std::array<double, kPolygonMaxVertices> sv, pv;
+  double rp = 0.0;
   for (int j = 0; j < n; ++j) {
-    s[j] = out.u.dot(q[j]);
-    p2[j] = (q[j] - s[j] * out.u).squaredNorm();  // not ‖q‖² − s², which cancels for a segment
-    rp2 = std::max(rp2, p2[j]);
+    sv[j] = std::abs(u.dot(q[j]));
+    pv[j] = std::abs(w.dot(q[j]));
+    rp = std::max(rp, pv[j]);
   }
-  out.r_perp = std::sqrt(rp2);
+  out.r_perp = rp;
   // Half-length: the shortest axis whose capsule of that radius holds every vertex, |s_j| beyond
   // the end by at most √(r_perp² − p_j²) (the rounded cap).
-  for (int j = 0; j < n; ++j) out.r_par = std::max(out.r_par, std::abs(s[j]) - std::sqrt(std::max(0.0, rp2 - p2[j])));
-  const Vec3 across = q[best] - out.u.dot(q[best]) * out.u;
-  if (across.squaredNorm() > 1e-24 * scale) out.w = across.normalized();
+  for (int j = 0; j < n; ++j)
+    if (sv[j] > out.r_par)  // the cap's allowance is ≥ 0: only a vertex beyond the present end can lengthen it
+      out.r_par = std::max(out.r_par, sv[j] - std::sqrt(std::max(0.0, (rp - pv[j]) * (rp + pv[j]))));
+  out.u = u.x() * b1 + u.y() * b2;
+  // Across the axis in the plane; none when K is a segment (its vertices all on the axis).
+  if (rp > 1e-12 * std::sqrt(scale)) out.w = w.x() * b1 + w.y() * b2;
   return out;
 }
 
