@@ -84,13 +84,7 @@ void hex_rk4_step(const VehicleParams& prm, const Motors& f_cmd, double dt, doub
   if (s.landed) {
     Vec3 F, tau;
     hex_mix(prm, lag ? s.f : f_cmd, F, tau);
-    if ((s.q * F).z() <= prm.mass * prm.gravity) {
-      if (lag) s.f += (f_cmd - s.f) * (1.0 - std::exp(-dt / prm.motor_tau));
-      else s.f = f_cmd;
-      s.v.setZero();
-      s.w.setZero();
-      return;
-    }
+    if ((s.q * F).z() <= prm.mass * prm.gravity) return hold_landed(prm, f_cmd, dt, s);
     s.landed = false;
   }
   const Y y0{s.p, s.v, Vec4(s.q.w(), s.q.x(), s.q.y(), s.q.z()), s.w, s.f};
@@ -105,15 +99,7 @@ void hex_rk4_step(const VehicleParams& prm, const Motors& f_cmd, double dt, doub
   s.q = Quat(q[0], q[1], q[2], q[3]).normalized();
   s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
   s.f = lag ? Motors(y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df)) : f_cmd;
-  if (s.p.z() < floor_z) {
-    s.p.z() = floor_z;
-    s.v.setZero();
-    s.w.setZero();
-    const double yaw =
-        std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()), 1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
-    s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
-    s.landed = true;
-  }
+  touch_down(floor_z, s);
 }
 
 }  // namespace derg::model

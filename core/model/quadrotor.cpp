@@ -119,13 +119,7 @@ void rk4_step(const VehicleParams& prm, const Motors& f_cmd6, double dt, double 
   // Landed: stay put until the thrust exceeds the weight (no contact dynamics beyond that).
   if (s.landed) {
     const double thrust = (prm.motor_tau > 0.0 ? Vec4(s.f.head<4>()) : f_cmd).sum();
-    if (thrust <= prm.mass * prm.gravity) {
-      if (prm.motor_tau > 0.0) s.f.head<4>() += (f_cmd - s.f.head<4>()) * (1.0 - std::exp(-dt / prm.motor_tau));
-      else s.f = f_cmd6;
-      s.v.setZero();
-      s.w.setZero();
-      return;
-    }
+    if (thrust <= prm.mass * prm.gravity) return hold_landed(prm, f_cmd6, dt, s);
     s.landed = false;
   }
   const Inverses inv(prm);
@@ -144,17 +138,26 @@ void rk4_step(const VehicleParams& prm, const Motors& f_cmd6, double dt, double 
   s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
   if (prm.motor_tau > 0.0) s.f.head<4>() = y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df);
   else s.f = f_cmd6;
-  // Touch-down: the centre of mass cannot go below the floor surface.
-  if (s.p.z() < floor_z) {
-    s.p.z() = floor_z;
-    s.v.setZero();
-    s.w.setZero();
-    // Level the drone, keeping its yaw.
-    const double yaw =
-        std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()), 1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
-    s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
-    s.landed = true;
-  }
+  touch_down(floor_z, s);
+}
+
+void hold_landed(const VehicleParams& prm, const Motors& f_cmd, double dt, QuadState& s) {
+  if (prm.motor_tau > 0.0) s.f += (f_cmd - s.f) * (1.0 - std::exp(-dt / prm.motor_tau));
+  else s.f = f_cmd;
+  s.v.setZero();
+  s.w.setZero();
+}
+
+void touch_down(double floor_z, QuadState& s) {
+  if (!(s.p.z() < floor_z)) return;
+  s.p.z() = floor_z;
+  s.v.setZero();
+  s.w.setZero();
+  // Level the drone, keeping its yaw.
+  const double yaw =
+      std::atan2(2.0 * (s.q.w() * s.q.z() + s.q.x() * s.q.y()), 1.0 - 2.0 * (s.q.y() * s.q.y() + s.q.z() * s.q.z()));
+  s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+  s.landed = true;
 }
 
 }  // namespace derg::model

@@ -43,4 +43,11 @@ bool unmix(const VehicleParams& prm, const Wrench& wr, Motors& f);
 // net downward force is held landed. A hexrotor is integrated by hex_rk4_step.
 void rk4_step(const VehicleParams& prm, const Motors& f_cmd, double dt, double floor_z, QuadState& s);
 
+// The floor rules both integrators share. hold_landed: a landed vehicle whose thrust does not
+// exceed its weight stays put, at rest, its motors following the command (with the lag).
+// touch_down: a centre of mass below floor_z is put on the floor, at rest and level with its yaw
+// kept, and counts as landed (no contact dynamics beyond that).
+void hold_landed(const VehicleParams& prm, const Motors& f_cmd, double dt, QuadState& s);
+void touch_down(double floor_z, QuadState& s);
+
 }  // namespace derg::model

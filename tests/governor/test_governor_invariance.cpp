@@ -372,7 +372,7 @@ Message capsule_of(const Model& m, const Vec3& v0, const Vec3& e, const Vec3& ed
   model::QuadState x;
   x.p = v0 + e;
   x.v = ed;
-  x.f = Vec4::Constant(m.prm.mass * 9.81 / 4.0);
+  x.f = m.prm.hover_motors();
   Input in;
   in.x = &x;
   in.r = v0;
@@ -462,14 +462,14 @@ TEST(Invariance, PolygonCapsuleHoldsTheFullLoopsPositions) {
   c.dsm = DsmType::Invariance;
   c.model_margin_auto = true;
   Error err;
-  const model::CrazyflieParams prm = params();
+  const model::VehicleParams prm = params();
   const control::LeeGains gains{};
   ModelPtr mp = make_model(c, room(), prm, gains, 0.1, err, 0.002);
   ASSERT_TRUE(mp) << err.str();
   const Model& m = *mp;
   model::QuadState x;
   x.p = Vec3(-1.2, -1.2, 1.0);
-  x.f = Vec4::Constant(prm.mass * 9.81 / 4.0);
+  x.f = prm.hover_motors();
   State st;
   reset(m, st, x.p);
   const std::array<Vec3, 4> targets{Vec3(1.2, -1.0, 1.0), Vec3(1.0, 1.2, 1.8), Vec3(-1.2, 0.8, 0.6),
