@@ -1,5 +1,7 @@
 # Four F450-class quadrotors cross the centre of a large outdoor box, head-on in pairs, and
-# come back (the trajectory-tube D-ERG of docs/theory.md §7 on heavier vehicles, §16).
+# come back (the trajectory-tube D-ERG of docs/theory.md §7 on heavier vehicles, §16). f1 and f2
+# alone are the head-on pair of two F450s; tests/scenario/test_vehicles.cpp flies both the pair
+# and all four.
 # Written by hand; format: docs/scenario-format.md. The vehicle preset and its controller
 # gains are docs/theory.md §16.3-§16.4; the governor's lengths are scaled to the airframe
 # (R_a = 0.35 m, prop tip to prop tip 0.7 m).
