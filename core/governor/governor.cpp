@@ -120,6 +120,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   const double weight = prm.mass * prm.gravity;
   m.T_min = 4.0 * (prm.f_min + c.motor_torque_reserve);
   m.T_max = 4.0 * (prm.f_max - c.motor_torque_reserve);
+  double rotor_b_max = 0.0;  // hexrotor: max_i ‖b_i‖ (§16.2), also the prediction's error share below
   if (prm.type == model::VehicleType::Hexrotor) {
     // §16.2 rotor rows: rotor i's force part is h_i + m b_iᵀ a (b_i: row i of A⁻¹'s force block,
     // h the hover thrusts); ‖a‖ ≤ a_max keeps it in [f_min + Δf, f_max − Δf] for every rotor.
@@ -129,8 +130,9 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     const double lo = prm.f_min + c.motor_torque_reserve, hi = prm.f_max - c.motor_torque_reserve;
     m.a_max = 1e300;
     for (int i = 0; i < 6; ++i) {
-      const double b = prm.mass * al.Ainv.block<1, 3>(i, 0).norm();
-      m.a_max = std::min(m.a_max, std::min(hi - h[i], h[i] - lo) / b);
+      const double bi = al.Ainv.block<1, 3>(i, 0).norm();
+      rotor_b_max = std::max(rotor_b_max, bi);
+      m.a_max = std::min(m.a_max, std::min(hi - h[i], h[i] - lo) / (prm.mass * bi));
     }
     m.T_min = 6.0 * lo;
     m.T_max = 6.0 * hi;
@@ -312,11 +314,8 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
   if (prm.type == model::VehicleType::Hexrotor) {
     // §16.2: the prediction checks each rotor's command itself (torques included, so no reserve),
     // kept the measurement error's share m‖b_i‖μ_a away from the limits.
-    double b_max = 0.0;
-    const model::HexAllocation& al = model::hex_allocation(prm);
-    for (int i = 0; i < 6; ++i) b_max = std::max(b_max, al.Ainv.block<1, 3>(i, 0).norm());
     m.pred.rotors = true;
-    m.pred.rotor_margin = prm.mass * b_max * m.err_a;
+    m.pred.rotor_margin = prm.mass * rotor_b_max * m.err_a;
     m.pred.rotor_half_span = 0.5 * (prm.f_max - prm.f_min);
   }
   m.pred.terminal = &terminal_hook;
