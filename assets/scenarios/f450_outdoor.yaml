@@ -27,6 +27,9 @@ governor:
   sphere_radius: 1.5
   tube_radius_max: 1.0
   pred_horizon: 3.0
+  # The Crazyflie's measured model-gap cover does not apply (docs/robustness.md §5): this
+  # margin covers the F450's own gap, measured by tests/sim/test_model_gap.cpp (theory §16.5).
+  model_margin_auto: false
   model_margin: 0.16
 agents:
   - {name: f1, position: [-8, 0, 4]}

@@ -23,6 +23,10 @@ governor:
   delta_a: 0.05
   sphere_radius: 1.0
   tube_radius_max: 0.8
+  # The Crazyflie's measured model-gap cover does not apply (docs/robustness.md §5); the
+  # hexrotor's gap is below 5 mm while no rotor saturates (theory §16.5), 1.5 x that here.
+  model_margin_auto: false
+  model_margin: 0.008
 agents:
   - {name: h1, position: [-4, 0.3, 1.5]}
   - {name: h2, position: [4, -0.3, 1.5]}

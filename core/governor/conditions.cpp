@@ -26,24 +26,34 @@ double sampled_data_step_bound(const Model& m) {
       r_T = std::max(r_T, m.inv_thrust[l]->rest);
       r_P = std::max(r_P, m.inv_pos[l]->rest);
     }
-    c = r_P;
+    // The state's model-gap margin min(cap, γ·s) moves by ≤ γ·δ too (s moves by ≤ δ).
+    c = r_P + m.gap_gamma;
     double h = m.cfg.dsm_length / (1.0 + c);
     h = std::min(h, 0.5 * (m.a_max - m.err_a) / r_T);
     // The own sphere's reach and the tube's capsule radius (§7 "Polygon capsule", a smallest
     // gauge over directions) move by ≤ r_P·δ as well.
     const double own = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : m.cfg.tube_radius_max;
-    h = std::min(h, 0.5 * (own - m.err_p) / r_P);
+    h = std::min(h, 0.5 * (own - m.err_p) / (r_P + m.gap_gamma));
     return h;
   }
   // Distance terms κ·(slack − reach)/ℓ: a step δ lowers the slack by ≤ δ and raises the reach
   // by ≤ c·δ; with δ ≤ h·(slack − reach)/ℓ the margin stays ≥ 0 while h ≤ ℓ/(1 + c).
-  const double c = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);
+  // With the state's model-gap margin the reach grows by ≤ (c + γ)·δ (robustness §5 "Cover").
+  const double c = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max) + m.gap_gamma;
   double h = m.cfg.dsm_length / (1.0 + c);
   // Level-set terms κ·(Γ − V)/Γ: √V grows by ≤ √(max P₁₁)·δ with δ ≤ h·(Γ − V)/Γ; since
   // √(1 − μ) ≤ 1 − μ/2, V stays ≤ Γ while h ≤ ½·√(Γ / max P₁₁).
   h = std::min(h, 0.5 * std::sqrt(m.gamma_T / max_p11(m.thrust_fam)));
   const double gamma_own = m.cfg.protocol == Protocol::Spheres ? m.gamma_S : m.gamma_tube;
-  h = std::min(h, 0.5 * std::sqrt(gamma_own / max_p11(m.pos_fam)));
+  if (m.gap_gamma == 0.0) {
+    h = std::min(h, 0.5 * std::sqrt(gamma_own / max_p11(m.pos_fam)));
+  } else {
+    // Own term 1 − (R/S')² with R = reach + min(cap, γ·s): R grows by ≤ (c_own + γ)·δ and δ ≤
+    // 2h(1 − R/S'), so R stays ≤ S' while h ≤ S'/(2(c_own + γ)); with γ = 0 this is the line above.
+    const double own = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : m.cfg.tube_radius_max;
+    const double c_own = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);
+    h = std::min(h, 0.5 * (own - m.err_p) / (c_own + m.gap_gamma));
+  }
   return h;
 }
 

@@ -12,6 +12,10 @@
 // budget by μ_a.
 #pragma once
 
+#include "core/common/types.h"
+
+#include <cmath>
+
 namespace derg::governor {
 
 struct ErrorMargins {
@@ -33,18 +37,31 @@ inline double prediction_error_bound(double pred_dt) { return kPredErrorRate * p
 // The model gap's cover (docs/robustness.md §5): the envelopes over which the full closed loop
 // (Lee controller, rigid body, motor lag) was measured against the linear model with
 // sim::measure_model_gap, for the Crazyflie parameters and gains of docs/theory.md §4.2, §9, and
-// the margin μ_model each needs (1.5 × the worst frozen-reference gap, at least the worst
-// moving-reference gap, rounded up to 5 mm). Ordered by growing margin.
+// the margin each needs. What a DSM term needs is not the whole gap but how far the full loop's
+// positions, with v frozen, leave the set the term certifies for the linear loop (the reach along
+// a wall's normal, the own ball, the broadcast capsule): the certified sets are conservative and
+// absorb most of the gap. That excess grows with the error state x = (e, ė) at the certificate's
+// start through the scale s(x) = √(Σᵢ eᵢ² + ėᵢ²/k_p,ᵢ) (gap_scale, non-increasing along the linear
+// loop with v frozen):
+//   μ_model(x) = floor + min(margin − floor, gamma · s(x)),
+// which covers 1.5 × every frozen-reference window's excess measured, for every DSM and protocol.
 struct ModelGapCover {
   double ref_speed_max;  // κ·ρ_max, the largest reference speed, m/s
   double motor_tau_max;  // first-order motor lag, s
-  double margin;         // μ_model, m
+  double margin;         // the largest μ_model, m
+  double floor;          // μ_model at rest (s = 0), m
+  double gamma;          // growth of μ_model with s(x), dimensionless
 };
 extern const ModelGapCover kModelGapCovers[];
 extern const int kModelGapCoverCount;
 
-// The margin of the first cover holding the reference speed u = κ·ρ_max (m/s) and motor lag
-// motor_tau (s); negative when none does (outside every measured envelope).
-double model_gap_margin(double ref_speed, double motor_tau);
+// The first cover holding the reference speed u = κ·ρ_max (m/s) and motor lag motor_tau (s);
+// nullptr when none does (outside every measured envelope).
+const ModelGapCover* model_gap_cover(double ref_speed, double motor_tau);
+
+// s(x) of the cover above for the error e = p − v, velocity ė and per-axis gains k_p.
+inline double gap_scale(const Vec3& e, const Vec3& ed, const Vec3& kp) {
+  return std::sqrt(e.squaredNorm() + ed.cwiseProduct(ed).cwiseQuotient(kp).sum());
+}
 
 }  // namespace derg::governor

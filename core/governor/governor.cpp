@@ -222,8 +222,10 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     const ErrorMargins ez = error_margins(gains.kp_z, gains.kd_z, c.error_position, c.error_velocity);
     // The model gap (docs/robustness.md §5) is one more deviation of the true positions from the
     // linear prediction: its margin adds to μ_p. With model_margin_auto it is at least the
-    // measured cover of the envelope holding κ·ρ_max and the motor lag; outside every measured
-    // envelope the configuration is refused.
+    // measured cover of the envelope holding κ·ρ_max and the motor lag, which depends on the
+    // error state: its floor goes into μ_p, the rest (up to the cover's largest margin) is
+    // gap_margin() of each evaluated state. Outside every measured envelope the configuration is
+    // refused.
     double mu_model = c.model_margin;
     std::ostringstream os;
     if (c.model_margin_auto && prm.type != model::VehicleType::Crazyflie) {
@@ -237,8 +239,8 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
       return nullptr;
     }
     if (c.model_margin_auto) {
-      const double need = model_gap_margin(c.kappa * c.rho_max, prm.motor_tau);
-      if (need < 0.0) {
+      const ModelGapCover* cover = model_gap_cover(c.kappa * c.rho_max, prm.motor_tau);
+      if (!cover) {
         const ModelGapCover& wide = kModelGapCovers[kModelGapCoverCount - 1];
         os << "governor.kappa · governor.rho_max = " << c.kappa * c.rho_max << " m/s with motor_tau = " << prm.motor_tau
            << " s is outside the measured model-gap envelope (κ·ρ_max ≤ " << wide.ref_speed_max << " m/s, motor_tau ≤ "
@@ -249,9 +251,18 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
         err.field = "governor.model_margin_auto";
         return nullptr;
       }
-      mu_model = std::max(mu_model, need);
+      // max(model_margin, floor + min(margin − floor, γ·s(x))) ≤ floor' + min(margin − floor', γ·s(x))
+      // with floor' = max(model_margin, floor).
+      const double floor = std::max(mu_model, cover->floor);
+      m.gap_cap = std::max(0.0, cover->margin - floor);
+      m.gap_gamma = m.gap_cap > 0.0 ? cover->gamma : 0.0;
+      m.gap_kp = m.kp;
+      mu_model = floor;
     }
     m.err_p = std::max(exy.position, ez.position) + mu_model;
+    // Beyond here μ_model is its largest value, for the checks and messages that need the worst case.
+    mu_model += m.gap_cap;
+    const double worst = m.err_p + m.gap_cap;
     m.err_a = std::max(exy.acceleration, ez.acceleration);
     const double own = c.protocol == Protocol::Tubes ? c.tube_radius_max : c.sphere_radius;
     const char* own_name = c.protocol == Protocol::Tubes ? "tube_radius_max" : "sphere_radius";
@@ -260,11 +271,11 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
       os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
          << " m/s needs an acceleration margin of " << m.err_a << " m/s², the whole thrust budget " << m.a_max
          << " m/s² (docs/robustness.md §4)";
-    else if (m.err_p >= own && measured)
+    else if (worst >= own && measured)
       os << "governor.error_position = " << c.error_position << " m with governor.error_velocity = " << c.error_velocity
-         << " m/s needs a position margin of " << m.err_p - mu_model << " m, with the model-gap margin " << mu_model
+         << " m/s needs a position margin of " << worst - mu_model << " m, with the model-gap margin " << mu_model
          << " m (governor.model_margin = " << c.model_margin
-         << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") " << m.err_p
+         << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") " << worst
          << " m, not below governor." << own_name << " = " << own << " m (docs/robustness.md §4, §5)";
     else if (m.err_p >= own)
       os << "the model-gap margin " << mu_model << " m (governor.model_margin = " << c.model_margin
@@ -459,6 +470,14 @@ double reach_n(const Model& m, const Vec3& e, const Vec3& ed, double V_P, const 
 
 }  // namespace
 
+double certified_reach(const Model& m, const Vec3& e, const Vec3& ed, const Vec3& n) {
+  return reach_n(m, e, ed, m.pos_fam.value(e, ed), n);
+}
+
+double certified_ball(const Model& m, const Vec3& e, const Vec3& ed) {
+  return m.invariance ? inv_reach_ball(m, e, ed) : m.pos_fam.reach_ball(m.pos_fam.value(e, ed));
+}
+
 // §3.4 bounds. With equal gains on all axes (n·e, n·ė) obeys the 2-D loop for every fixed unit n,
 // so the directional gauge max_n γ(n·e, n·ė) is non-increasing and bounds every linear row at
 // once. With other gains the xy loop and the z loop are bounded separately and combined (the
@@ -498,20 +517,29 @@ double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v,
   const Vec3 eT = x.p - v, edT = x.v;
   const double VT_T = m.thrust_fam.value(eT, edT), VT_P = m.pos_fam.value(eT, edT);
   const double ell = m.cfg.dsm_length;
+  const double gm = gap_margin(m, eT, edT);  // the model gap from x̂ (docs/robustness.md §5)
   // Thrust level set, then every wall / cylinder half-space, then the own sphere (§3.2 rows).
   double term = (m.gamma_T - VT_T) / m.gamma_T;
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    term = std::min(term, (slack - m.err_p - reach_along(m, eT, edT, VT_P, m.planes[w].n)) / ell);
+    term = std::min(term, (slack - m.err_p - gm - reach_along(m, eT, edT, VT_P, m.planes[w].n)) / ell);
   }
   for (const world::Cylinder& cyl : m.world.cylinders) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    term = std::min(term, (dist - cyl.radius - m.Ra - m.err_p - reach_along(m, eT, edT, VT_P, u)) / ell);
+    term = std::min(term, (dist - cyl.radius - m.Ra - m.err_p - gm - reach_along(m, eT, edT, VT_P, u)) / ell);
   }
-  if (m.cfg.protocol == Protocol::Spheres) term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
+  if (m.cfg.protocol == Protocol::Spheres) {
+    if (m.gap_gamma == 0.0) {
+      term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
+    } else {
+      // The level ball grown by the state's gap margin, in the form 1 − (r/S')² of (Γ_S − V)/Γ_S.
+      const double q = (m.pos_fam.reach_ball(VT_P) + gm) / (m.cfg.sphere_radius - m.err_p);
+      term = std::min(term, 1.0 - q * q);
+    }
+  }
   return term;
 }
 
@@ -559,32 +587,42 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
   } else {
     t.dsm[kDsmThrust] = kappa * (m.gamma_T - V_T) / m.gamma_T;
   }
+  // The state's model-gap margin (docs/robustness.md §5 "Cover"): with v frozen s(x) does not grow,
+  // so every term below stays non-decreasing along the linear loop.
+  const double gm = gap_margin(m, e, ed);
   // Walls (§3.2 wall row) as distance margins: κ (slack − max_{V≤V_P} (−n·e))/ℓ; it has the
   // same sign as Γ_w − V_P (a monotone reparametrisation) and is in m/s like the others.
   for (int w = 0; w < 6; ++w) {
     if (w == 4 && t.floor_ignored) continue;
     const double slack = m.planes[w].n.dot(v) + m.planes[w].d - m.Ra;
-    t.planes[w] = kappa * (slack - m.err_p - reach_n(m, e, ed, V_P, m.planes[w].n)) / ell;
+    t.planes[w] = kappa * (slack - m.err_p - gm - reach_n(m, e, ed, V_P, m.planes[w].n)) / ell;
   }
   // Cylinders (§3.2 [I]): the tangent half-space at the point of the obstacle nearest to v.
   for (const world::Cylinder& cyl : m.world.cylinders) {
     Vec3 u(v.x() - cyl.x, v.y() - cyl.y, 0.0);
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
-    const double slack = dist - cyl.radius - m.Ra - m.err_p;
+    const double slack = dist - cyl.radius - m.Ra - m.err_p - gm;
     t.dsm[kDsmObstacles] = std::min(t.dsm[kDsmObstacles], kappa * (slack - reach_n(m, e, ed, V_P, u)) / ell);
   }
   // Own set (§6.1): V ≤ Γ(S) ⇒ ‖p − v‖ ≤ S; tubes: the level ball radius stays ≤ S⊥_max.
   if (c.protocol != Protocol::Tubes && m.invariance) {
     // §3.4: the polygon's ball, κ (1 − (R/S')²) with S' = S − μ_p (the form of (Γ_S − V)/Γ_S).
-    const double R = inv_reach_ball(m, e, ed);
+    const double R = inv_reach_ball(m, e, ed) + gm;
     const double q = R / (c.sphere_radius - m.err_p);
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
     if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, R + m.err_p);
   } else if (c.protocol != Protocol::Tubes) {
-    t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
     // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
-    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
+    if (gm == 0.0) {
+      t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
+      if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
+    } else {
+      const double R = m.pos_fam.reach_ball(V_P) + gm;  // (Γ_S − V)/Γ_S as 1 − (R/S')², R grown by gm
+      const double q = R / (c.sphere_radius - m.err_p);
+      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+      if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, R + m.err_p);
+    }
   } else if (m.invariance) {
     // Tubes with the invariance DSM (docs/theory.md §7 "Polygon capsule", §3.4): equal gains, the
     // capsule holding the polygon K of the future positions, its radius half of K's smallest
@@ -599,13 +637,21 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     } else {
       r_perp = inv_reach_ball(m, e, ed);
     }
+    r_perp += gm;
     t.own.radius = r_perp + m.err_p;
     const double q = r_perp / (c.tube_radius_max - m.err_p);
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
   } else if (!m.isotropic) {
     // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
-    t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
-    t.own.radius = m.pos_fam.reach_ball(V_P) + m.err_p;
+    if (gm == 0.0) {
+      t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
+      t.own.radius = m.pos_fam.reach_ball(V_P) + m.err_p;
+    } else {
+      const double R = m.pos_fam.reach_ball(V_P) + gm;
+      const double q = R / (c.tube_radius_max - m.err_p);
+      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+      t.own.radius = R + m.err_p;
+    }
   } else {
     // Level-set capsule [I] (docs/theory.md §7): with equal gains on all axes the loop decouples
     // along any fixed direction u, so V = V_∥(u) + V_⊥(u) and each part is non-increasing on its
@@ -635,10 +681,18 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     else if (en > 1e-9) u = e / en;
     else if (edn > 1e-9) u = ed / edn;
     const double r_par = std::sqrt(V_par * m.pos_fam.pinv11_max);
-    t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max) + m.err_p;
     t.own.p0 = v - r_par * u;
     t.own.p1 = v + r_par * u;
-    t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
+    if (gm == 0.0) {
+      t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max) + m.err_p;
+      t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
+    } else {
+      // The capsule grown by gm all round: its radius, in the form 1 − (r_⊥/S⊥')² of (Γ − V_⊥)/Γ.
+      const double r_perp = std::sqrt(V_perp * m.pos_fam.pinv11_max) + gm;
+      const double q = r_perp / (c.tube_radius_max - m.err_p);
+      t.own.radius = r_perp + m.err_p;
+      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
+    }
   }
 }
 
@@ -658,7 +712,9 @@ void trajectory_terms(const Model& m, const model::QuadState& x, const Vec3& v, 
   // Terminal check (§3.5 last paragraph): x̂(T) inside the optimally aligned invariant sets.
   const double VT_P = m.pos_fam.value(pr.terminal.p - v, pr.terminal.v);
   const double term = terminal_margin(m, pr.terminal, v, pr.floor_ignored);
-  const double reachT = m.pos_fam.reach_ball(VT_P);
+  // The predicted part is the full loop (its error μ_pred is in err_pred); beyond T the linear
+  // model's level ball holds the positions, grown by the model gap from x̂(T) (robustness §5).
+  const double reachT = m.pos_fam.reach_ball(VT_P) + gap_margin(m, pr.terminal.p - v, pr.terminal.v);
   if (c.protocol != Protocol::Tubes) {
     // §3.5 agent ball: κ min_τ (S − ‖v − p̂(τ)‖)/S,
     // Written as κ (S² − d²)/S² (same zero set, same scale as the Lyapunov form (Γ − V)/Γ).
@@ -852,7 +908,7 @@ void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, 
     Vec3 u = v - q;
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX() * (in.id % 2 == 0 ? 1.0 : -1.0);
-    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - reach_n(m, e, ed, V_P, u);
+    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - gap_margin(m, e, ed) - reach_n(m, e, ed, V_P, u);
     const double ramp = nf_ramp(g, c.zeta_o, c.delta_o);
     if (ramp > 0.0) {
       const double w = std::min(1.0, ramp);
@@ -1004,7 +1060,9 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
     const double V_P = m.pos_fam.value(e, ed);
     const double r_n = reach_along(m, e, ed, V_P, pl.n);
     ph.V = m.isotropic ? r_n * r_n / m.pos_fam.pinv11[0] : V_P;
-    ph.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra);
+    // The level the term reaches zero at: the slack less the position margin μ_p and the
+    // model gap's state part (docs/robustness.md §4, §5).
+    ph.Gamma = gamma_plane(m.pos_fam, pl.n, pl.n.dot(v) + pl.d - m.Ra - m.err_p - gap_margin(m, e, ed));
   } else {
     dir = e.norm() > 1e-9 ? Vec3(e.normalized()) : Vec3::UnitX();
     // Tubes with the invariance DSM and equal gains (§7 "Polygon capsule"): the radius is the
@@ -1017,6 +1075,11 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
     ph.term = kDsmOwnSet;
     ph.V = m.pos_fam.value(e, ed);
     ph.Gamma = m.cfg.protocol == Protocol::Tubes ? m.gamma_tube : m.gamma_S;
+    // With the model gap's state part the term's zero set is the ball shrunk by it.
+    if (const double gm = gap_margin(m, e, ed); gm > 0.0) {
+      const double own = m.cfg.protocol == Protocol::Tubes ? m.cfg.tube_radius_max : m.cfg.sphere_radius;
+      ph.Gamma = gamma_ball(m.pos_fam, std::max(0.0, own - m.err_p - gm));
+    }
   }
   ph.dir = dir;
   ph.e = e.dot(dir);
@@ -1030,6 +1093,7 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
     // The ratio of the row's bound to its budget is the one the DSM term uses (lyapunov_terms).
     const InvariantPolygon* poly = &m.inv_pos[0]->poly;
     double budget = 0.0, ratio = 0.0;
+    const double gm = gap_margin(m, e, ed);  // the model gap's state part shrinks the budgets
     if (ph.term == kDsmThrust) {
       poly = &m.inv_thrust[0]->poly;
       budget = m.a_max - m.err_a;
@@ -1037,15 +1101,15 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
       budget /= poly->support_c;
     } else if (ph.term == kDsmWalls) {
       const world::Plane& pl = m.planes[d.active_plane];
-      budget = pl.n.dot(v) + pl.d - m.Ra - m.err_p;
+      budget = pl.n.dot(v) + pl.d - m.Ra - m.err_p - gm;
       ratio = inv_reach_along(m, e, ed, pl.n) / budget;
       budget /= poly->support_e;
     } else if (m.cfg.protocol == Protocol::Tubes) {
-      budget = m.cfg.tube_radius_max - m.err_p;
+      budget = m.cfg.tube_radius_max - m.err_p - gm;
       ratio = poly->gauge(dir.dot(e), dir.dot(ed)) * poly->support_e / budget;
       budget /= poly->support_e;
     } else {
-      budget = m.cfg.sphere_radius - m.err_p;
+      budget = m.cfg.sphere_radius - m.err_p - gm;
       ratio = inv_reach_ball(m, e, ed) / budget;
       budget /= poly->support_e;
     }

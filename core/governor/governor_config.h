@@ -84,9 +84,9 @@ struct GovernorConfig {
       0.0;  // bound on ‖ṽ − ṗ‖ the margins cover (measured vs true velocity), m/s; default 0, valid [0, 1]
   // --- model gap (docs/robustness.md §5) ---
   bool model_margin_auto =
-      false;  // cover the measured model gap: μ_model ≥ governor::model_gap_margin() inside its envelope, refused outside it; default false (robustness §5 "Cost")
+      true;  // cover the measured model gap of the Crazyflie: μ_model(x) of governor::model_gap_cover() inside its envelope, refused outside it and for other vehicle types; default true (robustness §5 "Cover")
   double model_margin =
-      0.0;  // μ_model: deviation of the full quadrotor loop from the linear model the margins cover (with model_margin_auto: at least the measured one), m; default 0, valid [0, 0.3]
+      0.0;  // μ_model: deviation of the full quadrotor loop from the linear model the margins cover (with model_margin_auto: the least the cover's margin may be), m; default 0, valid [0, 0.3]
   // --- non-cooperative movers (§15) ---
   double alpha_m =
       0.5;  // mover circulation gain α_m: how strongly v goes round a mover rather than ahead of it (§15 "Retreat"), 1; default 0.5, valid [0, 1]

@@ -5,8 +5,10 @@
 #include "core/governor/dsm_invariance.h"
 #include "core/governor/dsm_lyapunov.h"
 #include "core/governor/dsm_trajectory.h"
+#include "core/governor/error_margin.h"
 #include "core/governor/governor.h"
 
+#include <algorithm>
 #include <array>
 #include <memory>
 
@@ -38,6 +40,11 @@ class Model {
   double interaction_base = 3.0;                  // interaction_radius() without the objects' extents, m
   double err_p = 0.0;  // μ_p: position margin of the measurement-error bound, m (robustness §4)
   double err_a = 0.0;  // μ_a: acceleration margin of that bound, m/s² (robustness §4)
+  // The state-dependent part of the model-gap margin (robustness §5 "Cover"): min(gap_cap,
+  // gap_gamma · s(x)) with s = governor::gap_scale(e, ė, gap_kp), added to μ_p wherever a term
+  // certifies the linear loop from the state x; gap_gamma = 0: none.
+  double gap_gamma = 0.0, gap_cap = 0.0;
+  Vec3 gap_kp = Vec3::Ones();
   // Position margin of the trajectory DSM's predicted minima: the error margin μ_p (above, which
   // includes μ_model) plus μ_pred, the bound on the prediction's own error (robustness §6), m.
   double err_pred = 0.0;
@@ -47,6 +54,17 @@ class Model {
   bool invariance = false;
   std::array<std::shared_ptr<const PolygonResult>, 2> inv_thrust, inv_pos;
 };
+
+// The state-dependent model-gap margin above for the error e = p − v and velocity ė, m.
+inline double gap_margin(const Model& m, const Vec3& e, const Vec3& ed) {
+  if (m.gap_gamma == 0.0) return 0.0;
+  return std::min(m.gap_cap, m.gap_gamma * gap_scale(e, ed, m.gap_kp));
+}
+
+// What the DSM in use certifies of the linear loop from e = p − v, ė with v frozen: the bound on
+// the future n·e along a unit n (the wall rows), and on the future ‖e‖ (the own ball).
+double certified_reach(const Model& m, const Vec3& e, const Vec3& ed, const Vec3& n);
+double certified_ball(const Model& m, const Vec3& e, const Vec3& ed);
 
 // Invariance DSM (§3.4), with v frozen: bounds on the future ‖K_p e + K_d ė‖ (thrust), on the
 // future n·e (a wall or tangent half-space along the unit n) and on the future ‖e‖ (own ball).

@@ -209,7 +209,7 @@ inline constexpr std::array kTable{
   number(DERG_GOVERNOR_FIELD(error_position), "m", closed(0, 0.1), "bound on the position measurement error the margins cover (robustness §4)").ui(0.0, 0.1, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(error_velocity), "m/s", closed(0, 1), "bound on the velocity measurement error the margins cover (robustness §4)").ui(0.0, 0.5, "%.3f m/s"),
   choice(DERG_GOVERNOR_FIELD(agent_field), kAgentFieldNames, "agent field: slide along neighbours, or the classic repulsion (§2.6)"),
-  flag(DERG_GOVERNOR_FIELD(model_margin_auto), "cover the measured model gap of the full quadrotor loop; refuse configurations outside its envelope (robustness §5)"),
+  flag(DERG_GOVERNOR_FIELD(model_margin_auto), "cover the measured model gap of the Crazyflie's full loop; refuse configurations outside its envelope and other vehicle types (robustness §5)"),
   number(DERG_GOVERNOR_FIELD(model_margin), "m", closed(0, 0.3), "μ_model, deviation of the full quadrotor loop from the linear model the margins cover (robustness §5)").ui(0.0, 0.3, "%.3f m"),
   number(DERG_GOVERNOR_FIELD(invariance_vertices), "1", closed(8, 128), "vertex pairs N of the invariant polygons of the invariance DSM (§3.4)").bounded(SettingBound::Integer, "integers in [8, 128]"),
   number(DERG_GOVERNOR_FIELD(alpha_m), "1", closed(0, 1), "α_m, mover circulation gain: round a person or hand-flown drone, not ahead of it (§15)").ui(0.0, 1.0, "%.2f"),

@@ -2,9 +2,11 @@
 #include "core/sim/model_gap.h"
 
 #include "core/control/lee_controller.h"
+#include "core/governor/governor_model.h"
 #include "core/model/quadrotor.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace derg::sim {
@@ -30,6 +32,8 @@ void flag_inner_loop(const control::ControlOutput& u, const model::VehicleParams
 }
 
 namespace {
+
+constexpr int kDirs = 262;  // directions of the wall-row excess: ±x, ±y, ±z and a 256-point Fibonacci sphere
 
 // One axis-wise state of the linear model p̈ = −k_p (p − v) − k_d ṗ.
 struct Linear {
@@ -94,24 +98,60 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
   double worst = -1.0;
   for (std::size_t k0 = 0; k0 < steps; k0 += every) {
     const std::size_t k1 = std::min(steps, k0 + window);
+    ModelGapResult::Window win;
+    win.t0 = static_cast<double>(k0) * dt;
+    win.scale = std::sqrt((x[k0].p - ref[k0]).squaredNorm() + x[k0].v.cwiseProduct(x[k0].v).cwiseQuotient(kp).sum());
     // Moving reference: the governor's references, the flown positions.
     Linear lin{x[k0].p, x[k0].v};
     for (std::size_t k = k0; k < k1; ++k) {
       for (int s = 0; s < sub; ++s) linear_step(kp, kd, ref[k], dtp, lin);
       const double d = (lin.p - x[k + 1].p).norm();
       out.moving = std::max(out.moving, d);
+      win.moving = std::max(win.moving, d);
       if (d > worst) {
         worst = d;
         out.worst_at = static_cast<double>(k0) * dt;
       }
     }
-    if (!o.frozen) continue;
+    if (!o.frozen) {
+      out.windows.push_back(win);
+      continue;
+    }
     // Frozen reference: the full loop from a copy of the true state, no floor (free space).
     model::QuadState q = x[k0];
     q.landed = false;
     Linear fl{x[k0].p, x[k0].v};
     const Vec3 v = ref[k0];
     const model::VehicleParams& prm = cfg.agents.front().params;
+    // The certified sets from the window's start: the broadcast object (an update from that state
+    // with the reference held at v builds it) and the reaches along directions.
+    const governor::Model& gm = sim.governor_model();
+    governor::State gst;
+    governor::reset(gm, gst, v);
+    {
+      governor::Input in;
+      in.x = &x[k0];
+      in.r = v;
+      in.Ts = dt;
+      governor::update(gm, gst, in, nullptr);
+    }
+    const governor::Message own = gst.last_msg;
+    const Vec3 e0 = x[k0].p - v, ed0 = x[k0].v;
+    const double ball0 = governor::certified_ball(gm, e0, ed0);
+    std::array<Vec3, kDirs> dirs;
+    std::array<double, kDirs> reach0, along;
+    for (int j = 0; j < kDirs; ++j) {
+      if (j < 6) {
+        dirs[j] = Vec3::Zero();
+        dirs[j][j / 2] = j % 2 ? -1.0 : 1.0;
+      } else {
+        const int i = j - 6, n = kDirs - 6;
+        const double z = 1.0 - 2.0 * (i + 0.5) / n, rr = std::sqrt(1.0 - z * z), a = i * 2.399963229728653;
+        dirs[j] = Vec3(rr * std::cos(a), rr * std::sin(a), z);
+      }
+      reach0[j] = governor::certified_reach(gm, e0, ed0, dirs[j]);
+      along[j] = -1e9;
+    }
     // The coarse prediction: one controller evaluation and one RK4 step per pred_dt.
     model::QuadState pq = q;
     const bool pred_every = o.pred_dt > 0.0;
@@ -132,13 +172,25 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
         }
         if (std::abs(pred_t - t_real) < 1e-9) out.prediction = std::max(out.prediction, (pq.p - q.p).norm());
       }
+      const Vec3 ef = q.p - v;
+      for (int j = 0; j < kDirs; ++j) along[j] = std::max(along[j], dirs[j].dot(ef));
+      win.ball_excess = std::max(win.ball_excess, ef.norm() - ball0);
+      {
+        const Vec3 ab = own.p1 - own.p0;
+        const double l2 = ab.squaredNorm();
+        const double s = l2 > 0.0 ? std::clamp((q.p - own.p0).dot(ab) / l2, 0.0, 1.0) : 0.0;
+        win.own_excess = std::max(win.own_excess, (q.p - (own.p0 + s * ab)).norm() - own.radius);
+      }
       const double d = (fl.p - q.p).norm();
       out.frozen = std::max(out.frozen, d);
+      win.frozen = std::max(win.frozen, d);
       if (d > worst) {
         worst = d;
         out.worst_at = static_cast<double>(k0) * dt;
       }
     }
+    for (int j = 0; j < kDirs; ++j) win.dir_excess = std::max(win.dir_excess, along[j] - reach0[j]);
+    out.windows.push_back(win);
   }
   return out;
 }

@@ -69,6 +69,17 @@ struct ModelGapResult {
   int axis_flags = 0;             // steps with AgentRecord::thrust_axis_exceeded
   int saturated_steps = 0;        // steps with a motor command clamped
   std::uint64_t violations = 0;   // violations of the run (should be none)
+  // Per window: its start, the scale s(x₀) of the error state at the start (governor::gap_scale),
+  // and the window's worst frozen and moving gaps, m.
+  struct Window {
+    double t0 = 0.0, scale = 0.0, frozen = 0.0, moving = 0.0;
+    // How far the full loop's frozen-reference positions leave the sets the DSM certifies for the
+    // linear loop from the window's start (≤ frozen): along the worst of a set of directions n
+    // beyond the wall rows' reach, beyond the own ball, and beyond the broadcast object (the
+    // tube's capsule, or the sphere), m; ≤ 0 inside.
+    double dir_excess = -1e9, ball_excess = -1e9, own_excess = -1e9;
+  };
+  std::vector<Window> windows;
   double gap() const { return frozen > moving ? frozen : moving; }
 };
 

@@ -307,6 +307,7 @@ TEST(Invariance, PhasePlaneShowsTheActiveTermsPolygon) {
     GovernorConfig c;
     c.dsm = DsmType::Invariance;
     c.protocol = proto;
+    c.model_margin_auto = false;  // the polygon alone: the cover's state part is no polygon (robustness §5)
     Error err;
     ModelPtr mp = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
     ASSERT_TRUE(mp) << err.str();
@@ -391,6 +392,7 @@ TEST(Invariance, PolygonCapsuleHoldsTheLinearLoopsPositionsAndIsThinner) {
   GovernorConfig c;
   c.protocol = Protocol::Tubes;
   c.dsm = DsmType::Invariance;
+  c.model_margin_auto = false;  // the linear loop's capsules, compared exactly (no model-gap margin)
   Error err;
   ModelPtr mi = make_model(c, room(), params(), control::LeeGains{}, 0.1, err, 0.002);
   ASSERT_TRUE(mi) << err.str();

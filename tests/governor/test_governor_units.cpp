@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -461,7 +462,8 @@ TEST(Update, NegativeMarginFreezesReferenceNeverReverses) {
 TEST(Update, TargetClampedIntoRoomMinusMargin) {
   Fixture f;
   GovernorConfig c;
-  c.model_margin_auto = true;  // a position margin μ_p: the model-gap cover, docs/robustness.md §5
+  c.model_margin_auto = false;
+  c.model_margin = 0.055;  // a position margin μ_p (docs/robustness.md §5)
   ModelPtr m = f.make(c);
   State st;
   const model::QuadState x = hover(Vec3(0, 0, 1));
@@ -476,6 +478,72 @@ TEST(Update, TargetClampedIntoRoomMinusMargin) {
   EXPECT_NEAR(d.r_clamped.x(), 2.0 - marg, 1e-12);
   EXPECT_NEAR(d.r_clamped.y(), -2.0 + marg, 1e-12);
   EXPECT_NEAR(d.r_clamped.z(), 2.5 - marg, 1e-12);
+  // The default model-gap cover: the box shrinks by its margin at rest, the cover's floor.
+  ModelPtr md = f.make(GovernorConfig{});
+  State sd;
+  Diagnostics dd;
+  update(*md, sd, in, &dd);
+  EXPECT_EQ(md->err_p, governor::kModelGapCovers[0].floor);
+  EXPECT_NEAR(dd.r_clamped.x(), 2.0 - (0.1 + GovernorConfig{}.delta_w + md->err_p), 1e-12);
+}
+
+// The model-gap cover (docs/robustness.md §5 "Cover"), on by default: μ_model(x) = floor +
+// min(margin − floor, γ·s(x)). At rest the broadcast radius and every wall margin carry the floor
+// only; a moving state carries more, never above the largest margin; and along the linear loop
+// with v frozen the state part never grows (s is the loop's energy norm), so no term it enters
+// can fall on that account.
+TEST(ModelMargin, TheCoverIsItsFloorAtRestAndDoesNotGrowAlongTheLinearLoop) {
+  Fixture f;
+  const ModelGapCover& cv = kModelGapCovers[0];
+  for (const Protocol proto : {Protocol::Spheres, Protocol::Tubes}) {
+    GovernorConfig c;
+    c.protocol = proto;
+    ModelPtr m = f.make(c);
+    ASSERT_TRUE(c.model_margin_auto);
+    EXPECT_EQ(m->err_p, cv.floor);
+    EXPECT_NEAR(m->gap_cap, cv.margin - cv.floor, 1e-15);
+    EXPECT_EQ(m->gap_gamma, cv.gamma);
+    // At rest: the broadcast radius is the floor (tubes: a point of radius μ_p; adaptive spheres
+    // the same).
+    State st;
+    const model::QuadState x0 = hover(Vec3(0, 0, 1));
+    reset(*m, st, x0.p);
+    Input in;
+    in.x = &x0;
+    in.r = x0.p;
+    update(*m, st, in, nullptr);
+    EXPECT_NEAR(st.last_msg.radius, cv.floor, 1e-12);
+    // Moving at 1 m/s through the reference: the cover's largest margin (γ·s ≥ γ/√k_p > cap).
+    model::QuadState x1 = hover(Vec3(0, 0, 1));
+    x1.v = Vec3(1.0, 0.0, 0.0);
+    EXPECT_NEAR(gap_margin(*m, x1.p - x0.p, x1.v), m->gap_cap, 1e-15);
+  }
+  // Along the linear loop from random states, v frozen: the state part never grows.
+  GovernorConfig c;
+  ModelPtr m = f.make(c);
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  double worst_growth = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    Vec3 e(n01(gen), n01(gen), n01(gen)), ed(n01(gen), n01(gen), n01(gen));
+    e *= 0.1;
+    ed *= 0.3;
+    double prev = gap_margin(*m, e, ed);
+    EXPECT_LE(prev, m->gap_cap);
+    for (int i = 0; i < 3000; ++i) {  // 3 s, RK4 at 1 ms
+      auto acc = [&](const Vec3& p, const Vec3& v) -> Vec3 { return -m->kp.cwiseProduct(p) - m->kd.cwiseProduct(v); };
+      const double h = 0.001;
+      const Vec3 a1 = acc(e, ed), p2 = e + 0.5 * h * ed, v2 = ed + 0.5 * h * a1, a2 = acc(p2, v2);
+      const Vec3 p3 = e + 0.5 * h * v2, v3 = ed + 0.5 * h * a2, a3 = acc(p3, v3);
+      const Vec3 p4 = e + h * v3, v4 = ed + h * a3, a4 = acc(p4, v4);
+      e += h / 6.0 * (ed + 2.0 * v2 + 2.0 * v3 + v4);
+      ed += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+      const double now = gap_margin(*m, e, ed);
+      worst_growth = std::max(worst_growth, now - prev);
+      prev = now;
+    }
+  }
+  EXPECT_LE(worst_growth, 1e-12);
 }
 
 TEST(Update, CoincidentNeighboursSeparateDeterministically) {
@@ -854,34 +922,42 @@ TEST(Update, CapsuleOwnSetIsLipschitzAcrossTheAxisSwitch) {
   for (const DsmType dsm : {DsmType::Lyapunov, DsmType::Invariance}) {
     SCOPED_TRACE(dsm == DsmType::Lyapunov ? "lyapunov" : "invariance");
     Fixture f;
-    GovernorConfig c;
-    c.dsm = dsm;
-    c.protocol = Protocol::Tubes;
-    ModelPtr m = f.make(c);
-    const Vec3 v0(0, 0, 1), a = Vec3::UnitX(), b(0.0, 0.3, 0.1);  // e along x through 0, ė across it
-    const int n = 2001;
-    const double span = 2e-4, ds = span / (n - 1);
-    double prev = 0.0, max_jump = 0.0, lo = 1e9, hi = -1e9;
-    for (int k = 0; k < n; ++k) {
-      const double s = -0.5 * span + k * ds;
-      State st;
-      reset(*m, st, v0);
-      model::QuadState x = hover(v0 + s * a);
-      x.v = b;
-      Input in;
-      in.x = &x;
-      in.r = v0;
-      Diagnostics d;
-      update(*m, st, in, &d);
-      const double own = d.dsm[kDsmOwnSet];
-      ASSERT_TRUE(std::isfinite(own));
-      if (k > 0) max_jump = std::max(max_jump, std::abs(own - prev));
-      prev = own;
-      lo = std::min(lo, own);
-      hi = std::max(hi, own);
+    for (const bool cover : {false, true}) {
+      SCOPED_TRACE(cover ? "model-gap cover on" : "model-gap cover off");
+      GovernorConfig c;
+      c.dsm = dsm;
+      c.protocol = Protocol::Tubes;
+      c.model_margin_auto = cover;
+      ModelPtr m = f.make(c);
+      const Vec3 v0(0, 0, 1), a = Vec3::UnitX(), b(0.0, 0.3, 0.1);  // e along x through 0, ė across it
+      const int n = 2001;
+      const double span = 2e-4, ds = span / (n - 1);
+      double prev = 0.0, max_jump = 0.0, lo = 1e9, hi = -1e9;
+      for (int k = 0; k < n; ++k) {
+        const double s = -0.5 * span + k * ds;
+        State st;
+        reset(*m, st, v0);
+        model::QuadState x = hover(v0 + s * a);
+        x.v = b;
+        Input in;
+        in.x = &x;
+        in.r = v0;
+        Diagnostics d;
+        update(*m, st, in, &d);
+        const double own = d.dsm[kDsmOwnSet];
+        ASSERT_TRUE(std::isfinite(own));
+        if (k > 0) max_jump = std::max(max_jump, std::abs(own - prev));
+        prev = own;
+        lo = std::min(lo, own);
+        hi = std::max(hi, own);
+      }
+      EXPECT_LT(max_jump, 1e-6);  // changes of order ds, not a jump
+      // Without the cover the term is flat to 1e-5 across the span. The cover's state part
+      // min(cap, γ·s) adds a Lipschitz change: the radius moves by ≤ γ·span, the term κ(1 − q²) by
+      // ≤ 2κγ·span/(S⊥_max − μ_p).
+      const double lip = cover ? 2.0 * c.kappa * m->gap_gamma * span / (c.tube_radius_max - m->err_p) : 0.0;
+      EXPECT_LT(hi - lo, 1e-5 + lip);
     }
-    EXPECT_LT(max_jump, 1e-6);  // changes of order ds, not a jump
-    EXPECT_LT(hi - lo, 1e-5);
   }
 }
 

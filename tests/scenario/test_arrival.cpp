@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -188,9 +189,10 @@ struct SwapResult {
   double stalled_time = 0;  // agent-seconds stalled
 };
 
-SwapResult fly_swap(const SwapSpec& spec, double t_max, bool model_margin = false) {
+// `cover`: the model-gap cover (docs/robustness.md §5) switched on or off; unset, the default.
+SwapResult fly_swap(const SwapSpec& spec, double t_max, std::optional<bool> cover = std::nullopt) {
   SwapWorkload w = make_swap(spec);
-  w.sim.governor.model_margin_auto = model_margin;
+  if (cover) w.sim.governor.model_margin_auto = *cover;
   sim::Simulation s(w.sim);
   for (int i = 0; i < s.num_agents(); ++i) s.set_target(i, w.goals[static_cast<std::size_t>(i)]);
   SwapResult r;

@@ -180,13 +180,17 @@ TEST(Vehicles, BadVehicleFieldsAreRefusedByName) {
   refuses(scenario_with("vehicle: {type: hexrotor, mass: 9}\n"), "cannot hover");
   refuses(scenario_with("vehicle: {type: f450}\n", "", "governor: {model_margin_auto: true, motor_torque_reserve: 1}"),
           "governor.model_margin_auto");
-  refuses(scenario_with("vehicle: {type: f450}\n", "", "governor: {motor_torque_reserve: 6}"), "motor_torque_reserve");
+  // The cover is on by default, so an F450 that does not switch it off is refused too.
+  refuses(scenario_with("vehicle: {type: f450}\n", "", "governor: {motor_torque_reserve: 1}"),
+          "governor.model_margin_auto");
+  refuses(scenario_with("vehicle: {type: f450}\n", "", "governor: {motor_torque_reserve: 6, model_margin_auto: false}"),
+          "motor_torque_reserve");
   // A type's preset and gains, and fields over them.
   Error err;
-  const Scenario sc =
-      load_scenario(dir.write("ok.yaml", scenario_with("vehicle: {type: f450, mass: 1.9}\ncontroller: {kp_xy: 3}\n", "",
-                                                       "governor: {motor_torque_reserve: 1}")),
-                    err);
+  const Scenario sc = load_scenario(
+      dir.write("ok.yaml", scenario_with("vehicle: {type: f450, mass: 1.9}\ncontroller: {kp_xy: 3}\n", "",
+                                         "governor: {motor_torque_reserve: 1, model_margin_auto: false}")),
+      err);
   ASSERT_TRUE(err.ok()) << err.str();
   const model::VehicleParams p = sc.sim.agents[1].params;
   EXPECT_EQ(p.type, model::VehicleType::F450);

@@ -33,11 +33,16 @@ struct Worst {
   std::string name;  // manoeuvre of the largest gap
 };
 
+// `windows`: when given, every window of every manoeuvre is appended, with the manoeuvre's name.
+using NamedWindow = std::pair<std::string, sim::ModelGapResult::Window>;
 Worst worst_over_envelope(const sim::SimConfig& c, const sim::ModelGapOptions& o = {},
-                          const std::vector<sim::ModelGapManoeuvre>& ms = sim::envelope_manoeuvres()) {
+                          const std::vector<sim::ModelGapManoeuvre>& ms = sim::envelope_manoeuvres(),
+                          std::vector<NamedWindow>* windows = nullptr) {
   Worst w;
   for (const sim::ModelGapManoeuvre& m : ms) {
     const sim::ModelGapResult r = sim::measure_model_gap(c, m, o);
+    if (windows)
+      for (const sim::ModelGapResult::Window& win : r.windows) windows->emplace_back(m.name, win);
     EXPECT_EQ(r.violations, 0u) << m.name;
     sim::ModelGapResult acc = w.r;
     if (r.gap() > w.r.gap()) {
@@ -70,30 +75,54 @@ void print(const char* what, const Worst& w) {
 }  // namespace
 
 // The envelopes of docs/robustness.md §5 (governor::kModelGapCovers, ρ_max = 1.5): at each
-// envelope's largest reference speed and motor lags up to its largest, the gap stays within the
-// cover's margin (1.5 × the frozen-reference gap, the certificate's case, and the whole
-// moving-reference gap), and no flag is raised.
+// envelope's largest reference speed and motor lags up to its largest, with every DSM and both
+// protocols, the full loop's frozen-reference positions leave the sets the DSM certifies for the
+// linear loop (the wall rows' reach along every direction, the own ball, the broadcast sphere or
+// capsule) by at most the cover's μ_model(x) / 1.5 of the window's start state; and no flag is
+// raised. The whole gap (‖p_full − p_linear‖, much larger: the certified sets absorb most of it) is
+// printed for the table of §5.
 TEST(ModelGap, WithinTheEnvelopeTheGapIsBoundedAndNothingIsFlagged) {
+  using governor::DsmType;
+  using governor::Protocol;
   for (int row = 0; row < governor::kModelGapCoverCount; ++row) {
     const governor::ModelGapCover& cv = governor::kModelGapCovers[row];
-    for (double tau : {0.0, 0.015, 0.03, 0.05}) {
-      if (tau > cv.motor_tau_max + 1e-12) continue;
-      sim::SimConfig c = one_agent(cv.ref_speed_max / 1.5, tau);
-      c.governor.model_margin_auto = false;  // the gap itself, measured without any margin
-      const Worst w = worst_over_envelope(c);
-      char what[96];
-      std::snprintf(what, sizeof what, "kappa %.2f (u %.2f m/s), motor_tau %.3f s", cv.ref_speed_max / 1.5,
-                    cv.ref_speed_max, tau);
-      print(what, w);
-      EXPECT_LE(1.5 * w.r.frozen, cv.margin) << what;
-      EXPECT_LE(w.r.moving, cv.margin) << what;
-      EXPECT_GT(w.r.frozen, 0.005) << what
-                                   << ": the loop is not the linear model; a zero gap means nothing was compared";
-      EXPECT_EQ(w.r.torque_flags, 0) << what;
-      EXPECT_EQ(w.r.axis_flags, 0) << what;
-      EXPECT_LT(w.r.torque_share_max, 0.02) << what;
-      EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
-    }
+    for (DsmType dsm : {DsmType::Lyapunov, DsmType::OptimalLyapunov, DsmType::Trajectory, DsmType::Invariance})
+      for (Protocol proto : {Protocol::Spheres, Protocol::Tubes})
+        for (double tau : {0.0, 0.015, 0.03, 0.05}) {
+          if (tau > cv.motor_tau_max + 1e-12) continue;
+          sim::SimConfig c = one_agent(cv.ref_speed_max / 1.5, tau, dsm);
+          c.governor.protocol = proto;
+          c.governor.model_margin_auto = false;  // the gap itself, measured without any margin
+          std::vector<NamedWindow> windows;
+          const Worst w = worst_over_envelope(c, {}, sim::envelope_manoeuvres(), &windows);
+          char what[160];
+          std::snprintf(what, sizeof what, "%s/%s, kappa %.2f (u %.2f m/s), motor_tau %.3f s",
+                        governor::kDsmTypeNames[static_cast<int>(dsm)],
+                        governor::kProtocolNames[static_cast<int>(proto)], cv.ref_speed_max / 1.5, cv.ref_speed_max,
+                        tau);
+          // The excess beyond each certified set, and the cover's margin at the window's start.
+          double dir = -1.0, ball = -1.0, own = -1.0, worst_ratio = 0.0;
+          for (const auto& [name, win] : windows) {
+            dir = std::max(dir, win.dir_excess);
+            ball = std::max(ball, win.ball_excess);
+            own = std::max(own, win.own_excess);
+            const double mu = cv.floor + std::min(cv.margin - cv.floor, cv.gamma * win.scale);
+            const double need = 1.5 * std::max({win.dir_excess, win.ball_excess, win.own_excess});
+            worst_ratio = std::max(worst_ratio, need / mu);
+            EXPECT_LE(need, mu) << what << ", " << name << ", window at " << win.t0 << " s (s = " << win.scale << " m)";
+          }
+          print(what, w);
+          std::printf(
+              "[model-gap] %s: beyond the certified sets: wall rows %.4f m, own ball %.4f m, broadcast %.4f "
+              "m; 1.5 x excess / margin at most %.3f\n",
+              what, dir, ball, own, worst_ratio);
+          EXPECT_GT(w.r.frozen, 0.005) << what
+                                       << ": the loop is not the linear model; a zero gap means nothing was compared";
+          EXPECT_EQ(w.r.torque_flags, 0) << what;
+          EXPECT_EQ(w.r.axis_flags, 0) << what;
+          EXPECT_LT(w.r.torque_share_max, 0.02) << what;
+          EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
+        }
   }
 }
 
@@ -210,8 +239,7 @@ TEST(ModelMargin, CoverKeepsWallsAndNeighboursUnderTheFullDynamics) {
   };
   for (double tau : {0.0, 0.05}) {
     sim::SimConfig c = one_agent(1.5, tau);
-    ASSERT_FALSE(c.governor.model_margin_auto) << "the cover is opt-in (docs/robustness.md §5)";
-    c.governor.model_margin_auto = true;
+    ASSERT_TRUE(c.governor.model_margin_auto) << "the cover is on by default (docs/robustness.md §5)";
     sim::SimConfig off = c;
     off.governor.model_margin_auto = false;
     for (const Case& k : cases) {
@@ -229,12 +257,14 @@ TEST(ModelMargin, CoverKeepsWallsAndNeighboursUnderTheFullDynamics) {
       if (k.pair) {
         EXPECT_GE(f.separation, 2.0 * R) << k.name << ", motor_tau " << tau;
       } else {
-        // The margin is applied: the drone stops about μ_model farther out than without it (the
+        // The margin is applied: the drone stops about μ_model farther out than without it, at
+        // rest the cover's floor (docs/robustness.md §5 "Cover") (the
         // field's static layers move out with the margin, docs/robustness.md §5.1, so also in the
         // corner); against a wall it reaches its clamped target. In the corner the three walls'
         // ramps sum to more than the unit attraction at the clamped target, with the margin as
         // without it, so there it stops as far short as without the margin.
-        EXPECT_GT(f.clearance, g.clearance + 0.03) << k.name << ", motor_tau " << tau;
+        EXPECT_GT(f.clearance, g.clearance + 0.9 * governor::kModelGapCovers[0].floor)
+            << k.name << ", motor_tau " << tau;
         if (k.binds) EXPECT_LT(f.final_error, 0.1) << k.name << ": stopped short of the clamped target";
         else EXPECT_LT(f.final_error, g.final_error + 0.01) << k.name << ": farther from the clamped target";
       }

@@ -71,12 +71,12 @@ const std::vector<Lesson>& lessons() {
        "'stalled'. Click one: the Safety panel "
        "names the term that cancels (View > Navigation field draws the arrows).\n\n"
        "TUBES: each drone sends the capsule its predicted path stays in, thin across its motion, "
-       "so pairs pass closer (0.37 m between centres, 0.40 m with spheres) and fewer wait.\n\n"
+       "so pairs pass closer (0.39 m between centres, 0.44 m with spheres) and fewer wait.\n\n"
        "The sliding agent field (default) turns a blocked drone's attraction along the neighbour "
        "in its way instead of letting the repulsion cancel it, so it goes round.\n\n"
-       "Press Spheres or Tubes (each restarts the run) and compare the arrival: measured 26.2 s "
-       "with spheres (up to 20 drones stalled at once) and 14.0 s with tubes (12), no violation. "
-       "With the plain repulsive field (agent_field: repulsive): 28.9 s and 23.5 s.",
+       "Press Spheres or Tubes (each restarts the run) and compare the arrival: measured 22.2 s "
+       "with spheres (up to 20 drones stalled at once) and 12.6 s with tubes (14), no violation. "
+       "With the plain repulsive field (agent_field: repulsive): 28.9 s and 16.4 s.",
        false,
        false,
        {{"Spheres", [](governor::GovernorConfig& g) { g.protocol = governor::Protocol::Spheres; }},
@@ -87,6 +87,8 @@ const std::vector<Lesson>& lessons() {
        "in the worst direction at every step (noise mode adversarial): pushed away from the "
        "nearest wall or drone, so the controller carries the body towards it. 'wall' is dragged "
        "into the +x wall, 'mover' onto 'holder', 'traveller' flies 3 m.\n\n"
+       "The model-gap cover is off in this lesson (model_margin_auto: false), so that the "
+       "measurement error's margin is all that differs.\n\n"
        "MARGIN OFF (the start): the governor trusts the measurement. The wall drone's reference "
        "stops where it does without error (a body there would keep 7.5 cm clear), but the body "
        "sits 12 cm beyond it: it "

@@ -8,7 +8,8 @@
 # touch. With the margin on (the lesson's button, or the governor panel's sliders) every body
 # keeps clear, the references stand farther off and the traveller arrives later. Measured
 # numbers: docs/robustness.md §4. Settling counts within 0.2 m: the error alone holds a body up
-# to ε_p + (k_d/k_p)·ε_v ≈ 0.12 m off its reference.
+# to ε_p + (k_d/k_p)·ε_v ≈ 0.12 m off its reference. The model-gap cover (on by default,
+# docs/robustness.md §5) is off here, so that the measurement error's margin is all that differs.
 version: 1
 name: lesson-error-margin
 description: Adversarial measurement error at the bound, without and with the margin
@@ -18,7 +19,7 @@ room:
   max: [2.0, 2.0, 2.5]
 agent_radius: 0.1
 noise: {mode: adversarial, position_bound: 0.06, velocity_bound: 0.1}
-governor: {enabled: true, dsm: lyapunov, protocol: spheres, kappa: 1.5, alpha_a: 0, error_position: 0, error_velocity: 0}
+governor: {enabled: true, dsm: lyapunov, protocol: spheres, kappa: 1.5, alpha_a: 0, error_position: 0, error_velocity: 0, model_margin_auto: false}
 outputs: {settle_tolerance: 0.2}
 agents:
   - {name: wall, position: [0.5, -1.2, 1.2]}
