@@ -156,8 +156,16 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
                              static_cast<float>(hi), st.slider.format, ImGuiSliderFlags_AlwaysClamp))
         st.set(g, f);
       if (ImGui::IsItemDeactivatedAfterEdit()) apply = true;
-      if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("%s: %s, %s %s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str());
+      if (ImGui::IsItemHovered()) {
+        // A span narrower than the slider's says which rules set it (the conditions make_model
+        // checks, docs/robustness.md §2, §3, §5: with the model-gap cover, κ·ρ_max ≤ 2.25 m/s).
+        const bool limited = span[0] > st.slider.lo || span[1] < st.slider.hi;
+        ImGui::SetTooltip("%s: %s, %s %s%s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str(),
+                          limited ? "\nlimited here by the other settings: the sampled-data and inflation conditions"
+                                    " and, with model_margin_auto, the model gap's measured envelope"
+                                    " (docs/robustness.md)"
+                                  : "");
+      }
     }
     if (apply) {
       // Applied and recorded one setting at a time (replayed the same way by derg run --inputs).
