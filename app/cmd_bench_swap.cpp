@@ -150,7 +150,7 @@ void usage(std::FILE* f) {
       f,
       "usage: derg bench --workload swap [--layout sphere|room|all] [--agents N[,N...]]\n"
       "                  [--dsm lyapunov|optimal_lyapunov|trajectory|invariance|all] [--protocol spheres|tubes|all]\n"
-      "                  [--threads T] [--duration S] [--json] [--write-scenario FILE]\n"
+      "                  [--threads T] [--duration S] [--set NAME=VALUE]... [--json] [--write-scenario FILE]\n"
       "Antipodal swap with full Crazyflie dynamics: agents on a Fibonacci sphere of radius\n"
       "max(1, sqrt(N*0.36/(4*pi))) m (goal: the antipodal point) or on a cubic lattice of 0.6 m\n"
       "(goal: the point reflection through its centre), 1.5 m from every wall; R = 0.15 m,\n"
@@ -158,7 +158,8 @@ void usage(std::FILE* f) {
       "0.1 m of its goal (the makespan) or --duration (default 60 s) ends, and reports arrival at\n"
       "30 s and 60 s, violations, minimum separation, stalls, governor time per agent update and\n"
       "the real-time factor. --write-scenario writes the first configuration as a scenario file\n"
-      "(derg run / derg gui open it) and runs nothing.\n"
+      "(derg run / derg gui open it) and runs nothing. --set overrides one governor setting\n"
+      "(docs/scenario-format.md), e.g. --set model_margin_auto=false.\n"
       "Defaults: --layout all --agents 8,64,512 --dsm all --protocol all --threads 2.\n");
 }
 
