@@ -1,11 +1,13 @@
 // The GUI without a window system: GuiApp draws into an EGL offscreen framebuffer, input is
 // injected as teleop::InputEvents (the same path the GLFW adapter feeds). A drag pushes a
 // target into a wall; the drone must stay out of it and the panels must be drawn.
+#include "core/governor/governor_settings.h"
 #include "core/scenario/inputs.h"
 #include "core/scenario/loader.h"
 #include "core/scenario/runner.h"
 #include "tests/gui/offscreen.h"
 #include "ui/gui/gui_app.h"
+#include "ui/gui/panel_util.h"
 #include "ui/render/egl_context.h"
 #include "ui/render/png_writer.h"
 
@@ -685,4 +687,25 @@ TEST(GuiHeadless, InvarianceDsmPhasePlaneDrawsThePolygon) {
   EXPECT_FALSE(ph.polygon.empty()) << "term " << ph.term;
   ASSERT_EQ(o.app.screenshot((std::filesystem::temp_directory_path() / "derg_gui_invariance.png").string()).message,
             "");
+}
+
+// The GUI's font has ASCII and Latin-1 only: Greek letters and the other symbols of the settings'
+// descriptors and refusal messages are spelled out, Latin-1 is kept, anything else is '?'.
+TEST(PanelText, SymbolsBeyondTheFontAreSpelledOut) {
+  using gui::panels::font_safe;
+  EXPECT_EQ(font_safe("κ·ρ_max ≤ 2.25 m/s, μ_p ≈ 0.2 m (§5)"), "kappa·rho_max <= 2.25 m/s, mu_p ~ 0.2 m (§5)");
+  EXPECT_EQ(font_safe("Δ − Γ, S⊥, m/s², ‖e‖"), "Delta - Gamma, Sperp, m/s², |e|");
+  EXPECT_EQ(font_safe("plain ASCII"), "plain ASCII");
+  EXPECT_EQ(font_safe("\xE2\x98\x83"), "?");     // a snowman: not in the font, not named
+  EXPECT_EQ(font_safe("cut \xCE"), "cut \xCE");  // a truncated sequence passes as one byte
+  // Every setting's tooltip text comes out in the font's range.
+  for (const governor::Setting& st : governor::kSettings) {
+    const std::string t = font_safe(std::string(st.meaning) + st.unit + governor::valid_text(st));
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const auto b = static_cast<unsigned char>(t[i]);
+      if (b < 0x80) continue;
+      ASSERT_TRUE(b == 0xC2 || b == 0xC3) << st.name << ": " << t;  // a Latin-1 code point's lead byte
+      ++i;
+    }
+  }
 }

@@ -160,11 +160,13 @@ void controls(GuiApp& a, UiState& ui, FrameState& f) {
         // A span narrower than the slider's says which rules set it (the conditions make_model
         // checks, docs/robustness.md §2, §3, §5: with the model-gap cover, κ·ρ_max ≤ 2.25 m/s).
         const bool limited = span[0] > st.slider.lo || span[1] < st.slider.hi;
-        ImGui::SetTooltip("%s: %s, %s %s%s", st.name, st.meaning, st.unit, governor::valid_text(st).c_str(),
-                          limited ? "\nlimited here by the other settings: the sampled-data and inflation conditions"
-                                    " and, with model_margin_auto, the model gap's measured envelope"
-                                    " (docs/robustness.md)"
-                                  : "");
+        const std::string tip =
+            font_safe(std::string(st.name) + ": " + st.meaning + ", " + st.unit + " " + governor::valid_text(st) +
+                      (limited ? "\nlimited here by the other settings: the sampled-data and inflation conditions"
+                                 " and, with model_margin_auto, the model gap's measured envelope"
+                                 " (docs/robustness.md)"
+                               : ""));
+        ImGui::SetTooltip("%s", tip.c_str());
       }
     }
     if (apply) {

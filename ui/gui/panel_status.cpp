@@ -78,7 +78,7 @@ void status(GuiApp& a, UiState& ui, FrameState& f, int w, int h) {
   }
   if (ui.notice_time > 0.0 && !ui.notice.empty()) {
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(1.0f, 0.85f, 0.4f, 1.0f), "| %s", ui.notice.c_str());
+    ImGui::TextColored(ImVec4(1.0f, 0.85f, 0.4f, 1.0f), "| %s", font_safe(ui.notice).c_str());
   }
   ImGui::End();
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace derg::gui::panels {
 
@@ -122,6 +123,38 @@ void multi_plot(const char* id, const std::vector<Series>& series, float ymin, f
 void place(float x, float y, float w, float h) {
   ImGui::SetNextWindowPos(ImVec2(x, y), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(w, h), ImGuiCond_FirstUseEver);
+}
+
+std::string font_safe(std::string_view in) {
+  // Code points beyond U+00FF that the descriptors and messages use, and their spelling.
+  static constexpr std::pair<char32_t, const char*> kNames[] = {
+      {U'α', "alpha"}, {U'β', "beta"},  {U'γ', "gamma"}, {U'δ', "delta"},  {U'ε', "eps"},   {U'ζ', "zeta"},
+      {U'η', "eta"},   {U'θ', "theta"}, {U'κ', "kappa"}, {U'λ', "lambda"}, {U'μ', "mu"},    {U'ν', "nu"},
+      {U'ξ', "xi"},    {U'π', "pi"},    {U'ρ', "rho"},   {U'σ', "sigma"},  {U'τ', "tau"},   {U'φ', "phi"},
+      {U'χ', "chi"},   {U'ψ', "psi"},   {U'ω', "omega"}, {U'Γ', "Gamma"},  {U'Δ', "Delta"}, {U'Σ', "Sigma"},
+      {U'Φ', "Phi"},   {U'Ω', "Omega"}, {U'≤', "<="},    {U'≥', ">="},     {U'≈', "~"},     {U'−', "-"},
+      {U'–', "-"},     {U'—', "-"},     {U'‖', "|"},     {U'⊥', "perp"},   {U'→', "->"},    {U'∞', "inf"},
+      {U'√', "sqrt"},  {U'⁻', "^-"},    {U'∈', " in "},  {U'…', "..."},
+  };
+  std::string out;
+  out.reserve(in.size());
+  for (std::size_t i = 0; i < in.size();) {
+    const auto b = static_cast<unsigned char>(in[i]);
+    int len = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xE ? 3 : (b >> 3) == 0x1E ? 4 : 1;
+    if (i + static_cast<std::size_t>(len) > in.size()) len = 1;
+    char32_t cp = len == 1 ? b : len == 2 ? (b & 0x1Fu) : len == 3 ? (b & 0x0Fu) : (b & 0x07u);
+    for (int k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(in[i + k]) & 0x3Fu);
+    if (cp <= 0xFF) {
+      out.append(in.substr(i, static_cast<std::size_t>(len)));  // ASCII and Latin-1 are in the font
+    } else {
+      const char* name = "?";
+      for (const auto& [c, n] : kNames)
+        if (c == cp) name = n;
+      out += name;
+    }
+    i += static_cast<std::size_t>(len);
+  }
+  return out;
 }
 
 }  // namespace derg::gui::panels

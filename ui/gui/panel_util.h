@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace derg::gui::panels {
@@ -31,5 +32,8 @@ void multi_plot(const char* id, const std::vector<Series>& series, float ymin, f
                 const char* unit, double t0, double t1);
 // Position and size of the next window on its first use.
 void place(float x, float y, float w, float h);
+// `utf8` with every character beyond Latin-1 (which the GUI's font lacks and draws as '?')
+// spelled out: Greek letters by name (κ → kappa), ≤ ≥ ≈ − – ‖ ⊥ → <= >= ~ - - | perp; others '?'.
+std::string font_safe(std::string_view utf8);
 
 }  // namespace derg::gui::panels
