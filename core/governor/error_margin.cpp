@@ -58,13 +58,16 @@ ErrorMargins error_margins(double kp, double kd, double eps_p, double eps_v) {
 // Measured by tests/sim/test_model_gap.cpp (`ModelGap.WithinTheEnvelopeTheGapIsBoundedAndNothingIsFlagged`,
 // lines `[model-gap]`), table in docs/robustness.md §5.
 const ModelGapCover kModelGapCovers[] = {
-    {2.25, 0.05, 0.02, 0.002, 0.065},
+    {2.25, 0.05, Protocol::Spheres, 0.0075, 0.002, 0.03},
+    {2.25, 0.05, Protocol::Tubes, 0.02, 0.002, 0.065},
 };
 const int kModelGapCoverCount = static_cast<int>(std::size(kModelGapCovers));
 
-const ModelGapCover* model_gap_cover(double ref_speed, double motor_tau) {
+const ModelGapCover* model_gap_cover(double ref_speed, double motor_tau, Protocol protocol) {
   for (const ModelGapCover& c : kModelGapCovers)
-    if (ref_speed <= c.ref_speed_max * (1.0 + 1e-12) && motor_tau <= c.motor_tau_max * (1.0 + 1e-12)) return &c;
+    if (c.protocol == protocol && ref_speed <= c.ref_speed_max * (1.0 + 1e-12) &&
+        motor_tau <= c.motor_tau_max * (1.0 + 1e-12))
+      return &c;
   return nullptr;
 }
 

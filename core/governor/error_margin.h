@@ -13,6 +13,7 @@
 #pragma once
 
 #include "core/common/types.h"
+#include "core/governor/governor_config.h"
 
 #include <cmath>
 
@@ -44,10 +45,12 @@ inline double prediction_error_bound(double pred_dt) { return kPredErrorRate * p
 // start through the scale s(x) = √(Σᵢ eᵢ² + ėᵢ²/k_p,ᵢ) (gap_scale, non-increasing along the linear
 // loop with v frozen):
 //   μ_model(x) = floor + min(margin − floor, gamma · s(x)),
-// which covers 1.5 × every frozen-reference window's excess measured, for every DSM and protocol.
+// which covers 1.5 × every frozen-reference window's excess measured, for every DSM. One cover per
+// protocol: the sphere protocol's flights leave their sets by less (no thin capsule to leave).
 struct ModelGapCover {
   double ref_speed_max;  // κ·ρ_max, the largest reference speed, m/s
   double motor_tau_max;  // first-order motor lag, s
+  Protocol protocol;     // the exchange protocol the cover was measured with
   double margin;         // the largest μ_model, m
   double floor;          // μ_model at rest (s = 0), m
   double gamma;          // growth of μ_model with s(x), dimensionless
@@ -55,9 +58,9 @@ struct ModelGapCover {
 extern const ModelGapCover kModelGapCovers[];
 extern const int kModelGapCoverCount;
 
-// The first cover holding the reference speed u = κ·ρ_max (m/s) and motor lag motor_tau (s);
-// nullptr when none does (outside every measured envelope).
-const ModelGapCover* model_gap_cover(double ref_speed, double motor_tau);
+// The first cover of `protocol` holding the reference speed u = κ·ρ_max (m/s) and motor lag
+// motor_tau (s); nullptr when none does (outside every measured envelope).
+const ModelGapCover* model_gap_cover(double ref_speed, double motor_tau, Protocol protocol);
 
 // s(x) of the cover above for the error e = p − v, velocity ė and per-axis gains k_p.
 inline double gap_scale(const Vec3& e, const Vec3& ed, const Vec3& kp) {

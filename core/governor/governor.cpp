@@ -239,7 +239,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
       return nullptr;
     }
     if (c.model_margin_auto) {
-      const ModelGapCover* cover = model_gap_cover(c.kappa * c.rho_max, prm.motor_tau);
+      const ModelGapCover* cover = model_gap_cover(c.kappa * c.rho_max, prm.motor_tau, c.protocol);
       if (!cover) {
         const ModelGapCover& wide = kModelGapCovers[kModelGapCoverCount - 1];
         os << "governor.kappa · governor.rho_max = " << c.kappa * c.rho_max << " m/s with motor_tau = " << prm.motor_tau

@@ -75,8 +75,8 @@ Error SimConfig::validate() const {
     // vehicle; every other agent's motor lag must lie in the same measured envelope
     // (docs/robustness.md §5).
     const double u = governor.kappa * governor.rho_max;
-    if (i > 0 && governor.model_margin_auto && !governor::model_gap_cover(u, a.params.motor_tau) &&
-        governor::model_gap_cover(u, agents.front().params.motor_tau)) {
+    if (i > 0 && governor.model_margin_auto && !governor::model_gap_cover(u, a.params.motor_tau, governor.protocol) &&
+        governor::model_gap_cover(u, agents.front().params.motor_tau, governor.protocol)) {
       std::ostringstream m;
       m << who << ": motor_tau = " << a.params.motor_tau
         << " s is outside the measured model-gap envelope of governor.model_margin_auto (docs/robustness.md §5)";

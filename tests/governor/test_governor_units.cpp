@@ -483,7 +483,9 @@ TEST(Update, TargetClampedIntoRoomMinusMargin) {
   State sd;
   Diagnostics dd;
   update(*md, sd, in, &dd);
-  EXPECT_EQ(md->err_p, governor::kModelGapCovers[0].floor);
+  EXPECT_EQ(md->err_p, model_gap_cover(GovernorConfig{}.kappa * GovernorConfig{}.rho_max, f.prm.motor_tau,
+                                       GovernorConfig{}.protocol)
+                           ->floor);
   EXPECT_NEAR(dd.r_clamped.x(), 2.0 - (0.1 + GovernorConfig{}.delta_w + md->err_p), 1e-12);
 }
 
@@ -494,10 +496,12 @@ TEST(Update, TargetClampedIntoRoomMinusMargin) {
 // can fall on that account.
 TEST(ModelMargin, TheCoverIsItsFloorAtRestAndDoesNotGrowAlongTheLinearLoop) {
   Fixture f;
-  const ModelGapCover& cv = kModelGapCovers[0];
   for (const Protocol proto : {Protocol::Spheres, Protocol::Tubes}) {
     GovernorConfig c;
     c.protocol = proto;
+    const ModelGapCover* cover = model_gap_cover(c.kappa * c.rho_max, f.prm.motor_tau, proto);
+    ASSERT_NE(cover, nullptr);
+    const ModelGapCover& cv = *cover;
     ModelPtr m = f.make(c);
     ASSERT_TRUE(c.model_margin_auto);
     EXPECT_EQ(m->err_p, cv.floor);

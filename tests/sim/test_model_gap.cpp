@@ -86,43 +86,42 @@ TEST(ModelGap, WithinTheEnvelopeTheGapIsBoundedAndNothingIsFlagged) {
   using governor::Protocol;
   for (int row = 0; row < governor::kModelGapCoverCount; ++row) {
     const governor::ModelGapCover& cv = governor::kModelGapCovers[row];
+    const Protocol proto = cv.protocol;  // each cover is its protocol's
     for (DsmType dsm : {DsmType::Lyapunov, DsmType::OptimalLyapunov, DsmType::Trajectory, DsmType::Invariance})
-      for (Protocol proto : {Protocol::Spheres, Protocol::Tubes})
-        for (double tau : {0.0, 0.015, 0.03, 0.05}) {
-          if (tau > cv.motor_tau_max + 1e-12) continue;
-          sim::SimConfig c = one_agent(cv.ref_speed_max / 1.5, tau, dsm);
-          c.governor.protocol = proto;
-          c.governor.model_margin_auto = false;  // the gap itself, measured without any margin
-          std::vector<NamedWindow> windows;
-          const Worst w = worst_over_envelope(c, {}, sim::envelope_manoeuvres(), &windows);
-          char what[160];
-          std::snprintf(what, sizeof what, "%s/%s, kappa %.2f (u %.2f m/s), motor_tau %.3f s",
-                        governor::kDsmTypeNames[static_cast<int>(dsm)],
-                        governor::kProtocolNames[static_cast<int>(proto)], cv.ref_speed_max / 1.5, cv.ref_speed_max,
-                        tau);
-          // The excess beyond each certified set, and the cover's margin at the window's start.
-          double dir = -1.0, ball = -1.0, own = -1.0, worst_ratio = 0.0;
-          for (const auto& [name, win] : windows) {
-            dir = std::max(dir, win.dir_excess);
-            ball = std::max(ball, win.ball_excess);
-            own = std::max(own, win.own_excess);
-            const double mu = cv.floor + std::min(cv.margin - cv.floor, cv.gamma * win.scale);
-            const double need = 1.5 * std::max({win.dir_excess, win.ball_excess, win.own_excess});
-            worst_ratio = std::max(worst_ratio, need / mu);
-            EXPECT_LE(need, mu) << what << ", " << name << ", window at " << win.t0 << " s (s = " << win.scale << " m)";
-          }
-          print(what, w);
-          std::printf(
-              "[model-gap] %s: beyond the certified sets: wall rows %.4f m, own ball %.4f m, broadcast %.4f "
-              "m; 1.5 x excess / margin at most %.3f\n",
-              what, dir, ball, own, worst_ratio);
-          EXPECT_GT(w.r.frozen, 0.005) << what
-                                       << ": the loop is not the linear model; a zero gap means nothing was compared";
-          EXPECT_EQ(w.r.torque_flags, 0) << what;
-          EXPECT_EQ(w.r.axis_flags, 0) << what;
-          EXPECT_LT(w.r.torque_share_max, 0.02) << what;
-          EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
+      for (double tau : {0.0, 0.015, 0.03, 0.05}) {
+        if (tau > cv.motor_tau_max + 1e-12) continue;
+        sim::SimConfig c = one_agent(cv.ref_speed_max / 1.5, tau, dsm);
+        c.governor.protocol = proto;
+        c.governor.model_margin_auto = false;  // the gap itself, measured without any margin
+        std::vector<NamedWindow> windows;
+        const Worst w = worst_over_envelope(c, {}, sim::envelope_manoeuvres(), &windows);
+        char what[160];
+        std::snprintf(what, sizeof what, "%s/%s, kappa %.2f (u %.2f m/s), motor_tau %.3f s",
+                      governor::kDsmTypeNames[static_cast<int>(dsm)], governor::kProtocolNames[static_cast<int>(proto)],
+                      cv.ref_speed_max / 1.5, cv.ref_speed_max, tau);
+        // The excess beyond each certified set, and the cover's margin at the window's start.
+        double dir = -1.0, ball = -1.0, own = -1.0, worst_ratio = 0.0;
+        for (const auto& [name, win] : windows) {
+          dir = std::max(dir, win.dir_excess);
+          ball = std::max(ball, win.ball_excess);
+          own = std::max(own, win.own_excess);
+          const double mu = cv.floor + std::min(cv.margin - cv.floor, cv.gamma * win.scale);
+          const double need = 1.5 * std::max({win.dir_excess, win.ball_excess, win.own_excess});
+          worst_ratio = std::max(worst_ratio, need / mu);
+          EXPECT_LE(need, mu) << what << ", " << name << ", window at " << win.t0 << " s (s = " << win.scale << " m)";
         }
+        print(what, w);
+        std::printf(
+            "[model-gap] %s: beyond the certified sets: wall rows %.4f m, own ball %.4f m, broadcast %.4f "
+            "m; 1.5 x excess / margin at most %.3f\n",
+            what, dir, ball, own, worst_ratio);
+        EXPECT_GT(w.r.frozen, 0.005) << what
+                                     << ": the loop is not the linear model; a zero gap means nothing was compared";
+        EXPECT_EQ(w.r.torque_flags, 0) << what;
+        EXPECT_EQ(w.r.axis_flags, 0) << what;
+        EXPECT_LT(w.r.torque_share_max, 0.02) << what;
+        EXPECT_LT(w.r.axis_angle_max, sim::kThrustAxisAllowance) << what;
+      }
   }
 }
 
@@ -263,7 +262,7 @@ TEST(ModelMargin, CoverKeepsWallsAndNeighboursUnderTheFullDynamics) {
         // corner); against a wall it reaches its clamped target. In the corner the three walls'
         // ramps sum to more than the unit attraction at the clamped target, with the margin as
         // without it, so there it stops as far short as without the margin.
-        EXPECT_GT(f.clearance, g.clearance + 0.9 * governor::kModelGapCovers[0].floor)
+        EXPECT_GT(f.clearance, g.clearance + 0.9 * governor::model_gap_cover(2.25, tau, c.governor.protocol)->floor)
             << k.name << ", motor_tau " << tau;
         if (k.binds) EXPECT_LT(f.final_error, 0.1) << k.name << ": stopped short of the clamped target";
         else EXPECT_LT(f.final_error, g.final_error + 0.01) << k.name << ": farther from the clamped target";

@@ -71,12 +71,12 @@ const std::vector<Lesson>& lessons() {
        "'stalled'. Click one: the Safety panel "
        "names the term that cancels (View > Navigation field draws the arrows).\n\n"
        "TUBES: each drone sends the capsule its predicted path stays in, thin across its motion, "
-       "so pairs pass closer (0.39 m between centres, 0.44 m with spheres) and fewer wait.\n\n"
+       "so pairs pass closer (0.39 m between centres, 0.40 m with spheres) and fewer wait.\n\n"
        "The sliding agent field (default) turns a blocked drone's attraction along the neighbour "
        "in its way instead of letting the repulsion cancel it, so it goes round.\n\n"
-       "Press Spheres or Tubes (each restarts the run) and compare the arrival: measured 22.2 s "
-       "with spheres (up to 20 drones stalled at once) and 12.6 s with tubes (14), no violation. "
-       "With the plain repulsive field (agent_field: repulsive): 28.9 s and 16.4 s.",
+       "Press Spheres or Tubes (each restarts the run) and compare the arrival: measured 22.1 s "
+       "with spheres (up to 21 drones stalled at once) and 12.6 s with tubes (14), no violation. "
+       "With the plain repulsive field (agent_field: repulsive): 24.8 s and 16.4 s.",
        false,
        false,
        {{"Spheres", [](governor::GovernorConfig& g) { g.protocol = governor::Protocol::Spheres; }},
