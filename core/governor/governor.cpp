@@ -277,7 +277,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
          << " m (governor.model_margin = " << c.model_margin
          << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") " << worst
          << " m, not below governor." << own_name << " = " << own << " m (docs/robustness.md §4, §5)";
-    else if (m.err_p >= own)
+    else if (worst >= own)
       os << "the model-gap margin " << mu_model << " m (governor.model_margin = " << c.model_margin
          << " m, model_margin_auto = " << (c.model_margin_auto ? "true" : "false") << ") is not below governor."
          << own_name << " = " << own << " m (docs/robustness.md §5)";

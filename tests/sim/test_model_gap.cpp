@@ -151,7 +151,7 @@ TEST(ModelGap, OutsideTheEnvelopeTheFlagsAreRaised) {
   EXPECT_GT(w.r.torque_flags, 0);
   EXPECT_GT(w.r.axis_flags, 0);
   EXPECT_GT(w.r.torque_share_max, 0.02);
-  EXPECT_GT(w.r.gap(), 0.055 / 1.5) << "outside the envelope the gap exceeds what the recommended margin covers";
+  EXPECT_GT(w.r.gap(), 0.041) << "outside the envelope the gap exceeds the envelope's largest (docs/robustness.md §5)";
 }
 
 // docs/robustness.md §6: the trajectory DSM's coarse-hold prediction stays within
@@ -297,6 +297,17 @@ TEST(ModelMargin, OutsideTheMeasuredEnvelopeTheCoverRefuses) {
   EXPECT_EQ(sim::Simulation::create(c, e), nullptr);
   EXPECT_NE(e.message.find("agent 1"), std::string::npos) << e.message;
   EXPECT_NE(e.message.find("outside the measured model-gap envelope"), std::string::npos) << e.message;
+  // A cover whose largest margin (floor and state part) leaves nothing of the own set is refused,
+  // naming the field.
+  sim::SimConfig t = one_agent(1.5, 0.0);
+  t.governor.protocol = governor::Protocol::Spheres;
+  const governor::ModelGapCover* cv = governor::model_gap_cover(2.25, 0.0, governor::Protocol::Spheres);
+  ASSERT_NE(cv, nullptr);
+  t.governor.sphere_radius = 0.99 * cv->margin;
+  e.clear();
+  EXPECT_EQ(sim::Simulation::create(t, e), nullptr);
+  EXPECT_NE(e.message.find("governor.sphere_radius"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("model-gap margin"), std::string::npos) << e.message;
 }
 
 // docs/theory.md §16.5: the F450 and the hexrotor, through the same envelope manoeuvres at the

@@ -221,9 +221,9 @@ TEST(Simulation, TakeOffIsNoFloorNearMissButALaterDescentIs) {
   }
   // Walls 1 m away minus R, floor 0.8 m minus R: nothing near the take-off's 0.
   EXPECT_GT(min_clear, 0.6);
-  // Down to 0.15 m: the floor counts again (the target is clamped to R + δ_w + μ_p = 0.195 m
-  // with the default model-gap margin μ_p = 0.055 m, docs/robustness.md §5: a body clearance of
-  // about 0.1 m, against more than 0.6 m during the take-off).
+  // Down to 0.15 m: the floor counts again (the target is clamped to R + δ_w + μ_p, μ_p the
+  // model-gap cover's floor of docs/robustness.md §5: a body clearance of a few cm, against more
+  // than 0.6 m during the take-off).
   for (int i = 0; i < 4; ++i) s.set_target(i, Vec3(s.states()[i].p.x(), s.states()[i].p.y(), 0.15));
   while (s.time() < 12.0) {
     s.step();

@@ -1,7 +1,6 @@
 # Four hovering drones 0.44 m apart swap diagonally through the centre, adaptive tubes, lossless
-# channel (docs/dds.md, lock-step tests). 0.44 m, not 0.5 m: with the default model-gap margin
-# (docs/robustness.md §5) the pairs keep more than 0.5 m from a 0.5 m start, and the tests ask for
-# a pair within 0.5 m (the nearest-neighbour column).
+# channel (docs/dds.md, lock-step tests). 0.44 m apart, so that a pair comes within 0.5 m (the
+# nearest-neighbour column the tests ask for) with the margins of docs/robustness.md §5.
 version: 1
 name: dds_tubes4
 duration: 2.0
