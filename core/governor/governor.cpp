@@ -795,6 +795,8 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const Vec3& r,
   const Vec3 W = m.metric;
   const double inv_width_a = 1.0 / (c.zeta_a - c.delta_a);
   const Vec3 a0 = W.cwiseProduct(own.p0), a1 = W.cwiseProduct(own.p1);
+  const Vec3 mid_a = 0.5 * (a0 + a1);
+  const double half_a = 0.5 * (a1 - a0).norm();
   NeighbourSummary s;
   // Sliding field (§2.6): the attraction loses its part into each neighbour in reach, weighted by
   // min(1, ramp), and is rescaled afterwards; a head-on neighbour gets full circulation.
@@ -830,7 +832,14 @@ NeighbourSummary neighbour_terms(const Model& m, const Input& in, const Vec3& r,
     } else {
       s_ij = own.radius + std::max(0.0, msg.radius);
       infl = c.neighbour_growth * m.u_max * (age + in.Ts);
-      const SegmentPair sp = closest_segments(a0, a1, W.cwiseProduct(msg.p0), W.cwiseProduct(msg.p1));
+      const Vec3 b0 = W.cwiseProduct(msg.p0), b1 = W.cwiseProduct(msg.p1);
+      // The axes are at least ‖m_a − m_b‖ − h_a − h_b apart (midpoints m, half lengths h): a
+      // neighbour whose slack that bound keeps above ζ_a and above the smallest slack so far
+      // changes nothing below, so the exact distance is skipped (1e-9 m absorbs rounding).
+      const double g_lb =
+          (0.5 * (b0 + b1) - mid_a).norm() - half_a - 0.5 * (b1 - b0).norm() - 2.0 * m.Ra - s_ij - infl - 1e-9;
+      if (g_lb > c.zeta_a && g_lb >= s.min_slack) continue;
+      const SegmentPair sp = closest_segments(a0, a1, b0, b1);
       q = sp.qb;
       wd = sp.qb - sp.qa;
       dist = sp.dist;
