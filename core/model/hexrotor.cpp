@@ -2,6 +2,7 @@
 #include "core/model/hexrotor.h"
 
 #include "core/model/quadrotor.h"
+#include "core/model/rk4_state.h"
 
 #include <Eigen/LU>
 #include <cmath>
@@ -42,22 +43,8 @@ void hex_mix(const VehicleParams& prm, const Motors& f, Vec3& force, Vec3& torqu
 
 namespace {
 
-struct Y {
-  Vec3 p, v;
-  Vec4 q;  // (w, x, y, z), not necessarily unit inside a step
-  Vec3 w;
-  Motors f;
-};
-struct D {
-  Vec3 dp, dv;
-  Vec4 dq;
-  Vec3 dw;
-  Motors df;
-};
-
-Y axpy(const Y& y, double h, const D& d) {
-  return Y{y.p + h * d.dp, y.v + h * d.dv, y.q + h * d.dq, y.w + h * d.dw, y.f + h * d.df};
-}
+using Y = RigidBodyVec<Motors>;  // the integrated state and its time derivative
+using D = RigidBodyVec<Motors>;
 
 D derivative(const VehicleParams& prm, const Motors& f_cmd, const Y& y) {
   const bool lag = prm.motor_tau > 0.0;
@@ -65,15 +52,15 @@ D derivative(const VehicleParams& prm, const Motors& f_cmd, const Y& y) {
   hex_mix(prm, lag ? y.f : f_cmd, F, tau);
   const Quat q = Quat(y.q[0], y.q[1], y.q[2], y.q[3]).normalized();
   D d;
-  d.dp = y.v;
-  d.dv = (q * F) / prm.mass - Vec3(0.0, 0.0, prm.gravity);
+  d.p = y.v;
+  d.v = (q * F) / prm.mass - Vec3(0.0, 0.0, prm.gravity);
   const double qw = y.q[0], qx = y.q[1], qy = y.q[2], qz = y.q[3];
   const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
-  d.dq = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz, qw * wx + qy * wz - qz * wy, qw * wy - qx * wz + qz * wx,
-                    qw * wz + qx * wy - qy * wx);
+  d.q = 0.5 * Vec4(-qx * wx - qy * wy - qz * wz, qw * wx + qy * wz - qz * wy, qw * wy - qx * wz + qz * wx,
+                   qw * wz + qx * wy - qy * wx);
   const Vec3 Jw = prm.inertia.cwiseProduct(y.w);
-  d.dw = (tau - y.w.cross(Jw)).cwiseQuotient(prm.inertia);
-  d.df = lag ? Motors((f_cmd - y.f) / prm.motor_tau) : Motors(Motors::Zero());
+  d.w = (tau - y.w.cross(Jw)).cwiseQuotient(prm.inertia);
+  d.f = lag ? Motors((f_cmd - y.f) / prm.motor_tau) : Motors(Motors::Zero());
   return d;
 }
 
@@ -92,13 +79,12 @@ void hex_rk4_step(const VehicleParams& prm, const Motors& f_cmd, double dt, doub
   const D k2 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k1));
   const D k3 = derivative(prm, f_cmd, axpy(y0, 0.5 * dt, k2));
   const D k4 = derivative(prm, f_cmd, axpy(y0, dt, k3));
-  const double h6 = dt / 6.0;
-  s.p = y0.p + h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
-  s.v = y0.v + h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
-  const Vec4 q = y0.q + h6 * (k1.dq + 2.0 * k2.dq + 2.0 * k3.dq + k4.dq);
-  s.q = Quat(q[0], q[1], q[2], q[3]).normalized();
-  s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
-  s.f = lag ? Motors(y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df)) : f_cmd;
+  const Y y1 = rk4_combine(y0, dt, k1, k2, k3, k4);
+  s.p = y1.p;
+  s.v = y1.v;
+  s.q = Quat(y1.q[0], y1.q[1], y1.q[2], y1.q[3]).normalized();
+  s.w = y1.w;
+  s.f = lag ? y1.f : f_cmd;
   touch_down(floor_z, s);
 }
 

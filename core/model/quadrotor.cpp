@@ -2,6 +2,7 @@
 #include "core/model/quadrotor.h"
 
 #include "core/model/hexrotor.h"
+#include "core/model/rk4_state.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,25 +13,9 @@ namespace {
 
 Wrench mix4(const VehicleParams& prm, const Vec4& f);
 
-// Time derivative of the integrated state (p, v, q, ω, f).
-struct Deriv {
-  Vec3 dp, dv;
-  Vec4 dq;  // (w, x, y, z)
-  Vec3 dw;
-  Vec4 df;
-};
-
-// Integrated part of the state as plain vectors (q as (w, x, y, z), not necessarily unit).
-struct Y {
-  Vec3 p, v;
-  Vec4 q;
-  Vec3 w;
-  Vec4 f;
-};
-
-Y axpy(const Y& y, double h, const Deriv& d) {
-  return Y{y.p + h * d.dp, y.v + h * d.dv, y.q + h * d.dq, y.w + h * d.dw, y.f + h * d.df};
-}
+// The integrated state (p, v, q, ω, f) and its time derivative.
+using Y = RigidBodyVec<Vec4>;
+using Deriv = RigidBodyVec<Vec4>;
 
 // Reciprocals of the parameters the derivative divides by, computed once per RK4 step.
 struct Inverses {
@@ -60,25 +45,25 @@ Deriv derivative(const VehicleParams& prm, const Inverses& inv, const Vec4& f_cm
   // Written out in scalars: Eigen's small vectors built from scalars and then used as packets
   // cost store-forwarding stalls here (this runs 8 times per agent per control step).
   const double a_t = wr.thrust * inv.mass;
-  d.dp = y.v;
-  d.dv.x() = a_t * (s2 * (qx * qz + qw * qy));
-  d.dv.y() = a_t * (s2 * (qy * qz - qw * qx));
-  d.dv.z() = a_t * (1.0 - s2 * (qx * qx + qy * qy)) - prm.gravity;
+  d.p = y.v;
+  d.v.x() = a_t * (s2 * (qx * qz + qw * qy));
+  d.v.y() = a_t * (s2 * (qy * qz - qw * qx));
+  d.v.z() = a_t * (1.0 - s2 * (qx * qx + qy * qy)) - prm.gravity;
   // q̇ = ½ q ⊗ (0, ω)
   const double wx = y.w.x(), wy = y.w.y(), wz = y.w.z();
-  d.dq[0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
-  d.dq[1] = 0.5 * (qw * wx + qy * wz - qz * wy);
-  d.dq[2] = 0.5 * (qw * wy - qx * wz + qz * wx);
-  d.dq[3] = 0.5 * (qw * wz + qx * wy - qy * wx);
+  d.q[0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  d.q[1] = 0.5 * (qw * wx + qy * wz - qz * wy);
+  d.q[2] = 0.5 * (qw * wy - qx * wz + qz * wx);
+  d.q[3] = 0.5 * (qw * wz + qx * wy - qy * wx);
   // J ω̇ = −ω × Jω + τ (principal axes)
   const double jx = prm.inertia.x() * wx, jy = prm.inertia.y() * wy, jz = prm.inertia.z() * wz;
-  d.dw.x() = (wr.torque.x() - (wy * jz - wz * jy)) * inv.inertia.x();
-  d.dw.y() = (wr.torque.y() - (wz * jx - wx * jz)) * inv.inertia.y();
-  d.dw.z() = (wr.torque.z() - (wx * jy - wy * jx)) * inv.inertia.z();
+  d.w.x() = (wr.torque.x() - (wy * jz - wz * jy)) * inv.inertia.x();
+  d.w.y() = (wr.torque.y() - (wz * jx - wx * jz)) * inv.inertia.y();
+  d.w.z() = (wr.torque.z() - (wx * jy - wy * jx)) * inv.inertia.z();
   if (lag) {
-    for (int k = 0; k < 4; ++k) d.df[k] = (f_cmd[k] - y.f[k]) * inv.tau;
+    for (int k = 0; k < 4; ++k) d.f[k] = (f_cmd[k] - y.f[k]) * inv.tau;
   } else {
-    d.df.setZero();
+    d.f.setZero();
   }
   return d;
 }
@@ -130,13 +115,12 @@ void rk4_step(const VehicleParams& prm, const Motors& f_cmd6, double dt, double 
   const Deriv k2 = derivative(prm, inv, f_cmd, fixed, axpy(y0, 0.5 * dt, k1));
   const Deriv k3 = derivative(prm, inv, f_cmd, fixed, axpy(y0, 0.5 * dt, k2));
   const Deriv k4 = derivative(prm, inv, f_cmd, fixed, axpy(y0, dt, k3));
-  const double h6 = dt / 6.0;
-  s.p = y0.p + h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
-  s.v = y0.v + h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
-  const Vec4 q = y0.q + h6 * (k1.dq + 2.0 * k2.dq + 2.0 * k3.dq + k4.dq);
-  s.q = Quat(q[0], q[1], q[2], q[3]).normalized();
-  s.w = y0.w + h6 * (k1.dw + 2.0 * k2.dw + 2.0 * k3.dw + k4.dw);
-  if (prm.motor_tau > 0.0) s.f.head<4>() = y0.f + h6 * (k1.df + 2.0 * k2.df + 2.0 * k3.df + k4.df);
+  const Y y1 = rk4_combine(y0, dt, k1, k2, k3, k4);
+  s.p = y1.p;
+  s.v = y1.v;
+  s.q = Quat(y1.q[0], y1.q[1], y1.q[2], y1.q[3]).normalized();
+  s.w = y1.w;
+  if (prm.motor_tau > 0.0) s.f.head<4>() = y1.f;
   else s.f = f_cmd6;
   touch_down(floor_z, s);
 }
