@@ -462,6 +462,17 @@ double reach_along(const Model& m, const Vec3& e, const Vec3& ed, double V_full,
   return std::sqrt(std::max(Vn, 0.0) * m.pos_fam.pinv11[0]);
 }
 
+// An own-set term, scaled by `scale` (κ, or 1 for the terminal margin), for the level ball of
+// radius reach_ball(V) (§3.2 sphere row, §7 [I]) grown by the model gap's state part gm, inside
+// the budget `own` − μ_p whose level is `gamma` (gamma_ball of that budget): scale·(Γ − V)/Γ, and
+// with gm > 0 the same form scale·(1 − ((r + gm)/S')²), zero where r + gm = S'
+// (docs/robustness.md §5 "Cover").
+double ball_term(const Model& m, double scale, double V, double gamma, double own, double gm) {
+  if (gm == 0.0) return scale * (gamma - V) / gamma;
+  const double q = (m.pos_fam.reach_ball(V) + gm) / (own - m.err_p);
+  return scale * (1.0 - q * q);
+}
+
 // Distance reach of the DSM in use along a unit n: the invariant polygon of §3.4, or the level
 // set of §3.2.
 double reach_n(const Model& m, const Vec3& e, const Vec3& ed, double V_P, const Vec3& n) {
@@ -531,15 +542,8 @@ double terminal_margin(const Model& m, const model::QuadState& x, const Vec3& v,
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX();
     term = std::min(term, (dist - cyl.radius - m.Ra - m.err_p - gm - reach_along(m, eT, edT, VT_P, u)) / ell);
   }
-  if (m.cfg.protocol == Protocol::Spheres) {
-    if (m.gap_gamma == 0.0) {
-      term = std::min(term, (m.gamma_S - VT_P) / m.gamma_S);
-    } else {
-      // The level ball grown by the state's gap margin, in the form 1 − (r/S')² of (Γ_S − V)/Γ_S.
-      const double q = (m.pos_fam.reach_ball(VT_P) + gm) / (m.cfg.sphere_radius - m.err_p);
-      term = std::min(term, 1.0 - q * q);
-    }
-  }
+  if (m.cfg.protocol == Protocol::Spheres)
+    term = std::min(term, ball_term(m, 1.0, VT_P, m.gamma_S, m.cfg.sphere_radius, gm));
   return term;
 }
 
@@ -613,16 +617,9 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
     if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, R + m.err_p);
   } else if (c.protocol != Protocol::Tubes) {
+    t.dsm[kDsmOwnSet] = ball_term(m, kappa, V_P, m.gamma_S, c.sphere_radius, gm);
     // Adaptive spheres (§6.4): broadcast the level ball the positions stay in, ≤ S.
-    if (gm == 0.0) {
-      t.dsm[kDsmOwnSet] = kappa * (m.gamma_S - V_P) / m.gamma_S;
-      if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + m.err_p);
-    } else {
-      const double R = m.pos_fam.reach_ball(V_P) + gm;  // (Γ_S − V)/Γ_S as 1 − (R/S')², R grown by gm
-      const double q = R / (c.sphere_radius - m.err_p);
-      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-      if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, R + m.err_p);
-    }
+    if (c.sphere_adaptive) t.own.radius = std::min(c.sphere_radius, m.pos_fam.reach_ball(V_P) + gm + m.err_p);
   } else if (m.invariance) {
     // Tubes with the invariance DSM (docs/theory.md §7 "Polygon capsule", §3.4): equal gains, the
     // capsule holding the polygon K of the future positions, its radius half of K's smallest
@@ -643,15 +640,8 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
   } else if (!m.isotropic) {
     // Anisotropic gains: the future positions stay in the level ball of radius reach(V_P).
-    if (gm == 0.0) {
-      t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_P) / m.gamma_tube;
-      t.own.radius = m.pos_fam.reach_ball(V_P) + m.err_p;
-    } else {
-      const double R = m.pos_fam.reach_ball(V_P) + gm;
-      const double q = R / (c.tube_radius_max - m.err_p);
-      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-      t.own.radius = R + m.err_p;
-    }
+    t.dsm[kDsmOwnSet] = ball_term(m, kappa, V_P, m.gamma_tube, c.tube_radius_max, gm);
+    t.own.radius = m.pos_fam.reach_ball(V_P) + gm + m.err_p;
   } else {
     // Level-set capsule [I] (docs/theory.md §7): with equal gains on all axes the loop decouples
     // along any fixed direction u, so V = V_∥(u) + V_⊥(u) and each part is non-increasing on its
@@ -683,16 +673,9 @@ void lyapunov_terms(const Model& m, const Vec3& v, const Vec3& e, const Vec3& ed
     const double r_par = std::sqrt(V_par * m.pos_fam.pinv11_max);
     t.own.p0 = v - r_par * u;
     t.own.p1 = v + r_par * u;
-    if (gm == 0.0) {
-      t.own.radius = std::sqrt(V_perp * m.pos_fam.pinv11_max) + m.err_p;
-      t.dsm[kDsmOwnSet] = kappa * (m.gamma_tube - V_perp) / m.gamma_tube;
-    } else {
-      // The capsule grown by gm all round: its radius, in the form 1 − (r_⊥/S⊥')² of (Γ − V_⊥)/Γ.
-      const double r_perp = std::sqrt(V_perp * m.pos_fam.pinv11_max) + gm;
-      const double q = r_perp / (c.tube_radius_max - m.err_p);
-      t.own.radius = r_perp + m.err_p;
-      t.dsm[kDsmOwnSet] = kappa * (1.0 - q * q);
-    }
+    // The capsule grown by gm all round (V_⊥ ≥ 0, so reach_ball(V_⊥) = √(V_⊥·[P⁻¹]₁₁,max)).
+    t.own.radius = m.pos_fam.reach_ball(V_perp) + gm + m.err_p;
+    t.dsm[kDsmOwnSet] = ball_term(m, kappa, V_perp, m.gamma_tube, c.tube_radius_max, gm);
   }
 }
 
