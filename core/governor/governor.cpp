@@ -894,13 +894,14 @@ void mover_terms(const Model& m, const Input& in, const Vec3& v, const Vec3& e, 
                  std::array<double, kDsmCount>& dsm) {
   const GovernorConfig& c = m.cfg;
   const Vec3 a_in = f.nf[kNfAttraction];
+  const double gm = gap_margin(m, e, ed);  // the model gap's state part (robustness §5), once
   for (const Mover& mv : in.movers) {
     if (mv.agent == in.id) continue;
     const Vec3 q(mv.x, mv.y, std::clamp(v.z(), mv.z0, mv.z1));  // nearest axis point
     Vec3 u = v - q;
     const double dist = u.norm();
     u = dist > 1e-9 ? Vec3(u / dist) : Vec3::UnitX() * (in.id % 2 == 0 ? 1.0 : -1.0);
-    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - gap_margin(m, e, ed) - reach_n(m, e, ed, V_P, u);
+    const double g = dist - mv.radius - mv.reach - m.Ra - m.err_p - gm - reach_n(m, e, ed, V_P, u);
     const double ramp = nf_ramp(g, c.zeta_o, c.delta_o);
     if (ramp > 0.0) {
       const double w = std::min(1.0, ramp);
