@@ -105,7 +105,7 @@ SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o, Error& err
   const double n = s.num_agents();
   double gov_sum = 0;
   std::uint64_t steps = 0;
-  bool done30 = false;
+  bool done30 = false, done60 = false;
   const auto t0 = clock::now();
   while (s.time() < o.duration - 1e-9) {
     s.step();
@@ -123,6 +123,10 @@ SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o, Error& err
       row.arrived30 = arrived(s, w.goals) / n;
       done30 = true;
     }
+    if (!done60 && s.time() >= 60.0 - 1e-9) {
+      row.arrived60 = arrived(s, w.goals) / n;
+      done60 = true;
+    }
     if (steps % 10 == 0 && arrived(s, w.goals) == s.num_agents()) {
       row.makespan = s.time();
       break;
@@ -131,14 +135,10 @@ SwapRow run_one(const scenario::SwapSpec& spec, const SwapOptions& o, Error& err
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   row.sim_time = s.time();
   const double frac = arrived(s, w.goals) / n;
-  if (row.makespan >= 0) {
-    // The run stops once every agent is there: it has arrived by 30 s and by 60 s too.
-    if (!done30) row.arrived30 = 1.0;
-    row.arrived60 = 1.0;
-  } else {
-    if (!done30) row.arrived30 = frac;
-    row.arrived60 = frac;
-  }
+  // A run stops once every agent is there: from its makespan on, everyone has arrived. A run
+  // that ends (--duration) before 30 s or 60 s reports the fraction at its end.
+  if (!done30) row.arrived30 = row.makespan >= 0 ? 1.0 : frac;
+  if (!done60) row.arrived60 = row.makespan >= 0 ? 1.0 : frac;
   row.violations = s.violation_count();
   row.gov_us = steps > 0 ? 1e6 * gov_sum / (static_cast<double>(steps) * n) : 0.0;
   row.rtf = wall > 0 ? row.sim_time / wall : 0.0;

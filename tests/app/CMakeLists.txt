@@ -49,3 +49,16 @@ set_tests_properties(cli_bench_compare_dmpc PROPERTIES TIMEOUT 120 ENVIRONMENT O
 add_test(NAME cli_bench_compare_rejects_bad COMMAND derg bench --compare dmpc --scenarios nowhere)
 set_tests_properties(cli_bench_compare_rejects_bad PROPERTIES
   PASS_REGULAR_EXPRESSION "--scenarios expects swap-sphere, swap-room, crossing or all")
+# derg bench --workload swap: a run cut short by --duration reports the arrival at its end, not
+# 1.000 at 30 s and 60 s.
+add_test(NAME cli_bench_swap_short_run
+         COMMAND derg bench --workload swap --agents 8 --layout sphere --dsm lyapunov --protocol tubes
+                 --duration 2 --threads 1)
+set_tests_properties(cli_bench_swap_short_run PROPERTIES TIMEOUT 60 ENVIRONMENT OMP_WAIT_POLICY=passive
+  PASS_REGULAR_EXPRESSION "8 sphere lyapunov +tubes +- +0\\.000 +0\\.000 +0 ")
+# ... and a run that arrives after 60 s (κ = 0.025 m/s) reports the fraction at 60 s, not 1.000.
+add_test(NAME cli_bench_swap_late_arrival
+         COMMAND derg bench --workload swap --agents 8 --layout sphere --dsm lyapunov --protocol tubes
+                 --duration 120 --threads 1 --set kappa=0.025)
+set_tests_properties(cli_bench_swap_late_arrival PROPERTIES TIMEOUT 60 ENVIRONMENT OMP_WAIT_POLICY=passive
+  PASS_REGULAR_EXPRESSION "8 sphere lyapunov +tubes +[6-9][0-9]\\.[0-9]+ s +0\\.000 +0\\.000 +0 |8 sphere lyapunov +tubes +1[01][0-9]\\.[0-9]+ s +0\\.000 +0\\.000 +0 ")
