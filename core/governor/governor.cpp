@@ -375,6 +375,18 @@ SphereReach sphere_reach(const Model& m, double Ts, bool lossy) {
   return r;
 }
 
+TubeReach tube_reach(const Model& m, double Ts, bool lossy) {
+  TubeReach r;
+  r.exact = m.cfg.protocol == Protocol::Tubes;
+  r.metric = m.metric;
+  r.rate = m.cfg.neighbour_growth * m.u_max;
+  // g = dist − 2R − s_ij − rate·(age + Ts) ≤ ζ_a + margin, with the own tube's change over two
+  // steps since its broadcast (rate·2Ts); 1e-9 m covers rounding.
+  const double margin = 1e-9 + (lossy ? 2.0 * m.u_max * kDiscoverTime : 0.0);
+  r.base = 2.0 * m.Ra + m.cfg.zeta_a + r.rate * 3.0 * Ts + margin;
+  return r;
+}
+
 bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read, double Ts,
                        bool lossy) {
   const SphereReach r = sphere_reach(m, Ts, lossy);

@@ -114,8 +114,8 @@ inline constexpr double kDiscoverTime = 0.02;
 // any agent's position to any point of the object (sphere or tube, radius included) it last
 // broadcast, and `max_age`, the age of a message when it is delivered (channel delay plus the
 // steps of the exchange), s. For one pair, `max_extent` may be the mean of the two agents'
-// extents. The simulation delivers messages only from agents within min(channel range, this)
-// and sizes its neighbour grid by it.
+// extents. With deliver_all_in_radius the channel delivers every message within min(channel range,
+// this); otherwise it filters with SphereReach or TubeReach, which leave out only what cannot act.
 double interaction_radius(const Model& m, double max_extent, double max_age);
 // Whether a neighbour's message can act in the update of an agent whose reference is `v_own`,
 // read at time `t_read` with period `Ts`: false only when its pair slack g (§2.4 with §6.3's
@@ -123,7 +123,7 @@ double interaction_radius(const Model& m, double max_extent, double max_age);
 // of the time allowed to hear a neighbour, as in interaction_radius()). The update skips such a
 // neighbour; leaving it out of the inbox changes only the diagnostics n_neighbours, n_stale,
 // min_agent_slack and active_neighbour. Exact for the sphere protocol, where an agent's own object
-// is its reference; with tubes the own tube of that update is not known in advance: always true.
+// is its reference; with tubes always true here (the channel filters tubes with TubeReach).
 // `v_nb` and `stamp` are the message's reference and stamp.
 bool neighbour_can_act(const Model& m, const Vec3& v_own, const Vec3& v_nb, double stamp, double t_read, double Ts,
                        bool lossy);
@@ -169,6 +169,35 @@ struct SphereReach {
   }
 };
 SphereReach sphere_reach(const Model& m, double Ts, bool lossy);
+// The delivery filter of the tube protocol (docs/theory.md §6.3 "Which messages can act"). A
+// capsule (axis p0–p1, radius r) seen in the agent metric W: its axis midpoint W·(p0 + p1)/2 and
+// how far it reaches from there, ½‖W(p1 − p0)‖ + max(0, r). The update's pair slack is at least
+// ‖c_own − c_nb‖ − reach_own − reach_nb − 2R_a − inflation(age), so a message can act only if
+// that distance is at most base + reach_own + reach_nb + rate·age. The own object is the
+// receiver's newest broadcast; its next update's tube is taken to lie within
+// neighbour_growth·u_max·2Ts of it, the bound the update assumes of a neighbour's tube (§6.3).
+struct TubeObject {
+  Vec3 c = Vec3::Zero();  // W·(p0 + p1)/2
+  double reach = 0.0;     // ½‖W(p1 − p0)‖ + max(0, radius), m
+};
+struct TubeReach {
+  bool exact = false;          // tube protocol (otherwise not used)
+  Vec3 metric = Vec3::Ones();  // W
+  double base = 0.0;           // reach of a message of age 0 between point objects, m
+  double rate = 0.0;           // growth of the reach with age (neighbour_growth·u_max), m/s
+  TubeObject object(const Message& msg) const {
+    const Vec3 a = metric.cwiseProduct(msg.p0), b = metric.cwiseProduct(msg.p1);
+    return {0.5 * (a + b), 0.5 * (b - a).norm() + std::max(0.0, msg.radius)};
+  }
+  double reach(const TubeObject& own, const TubeObject& nb, double age) const {
+    return base + own.reach + nb.reach + rate * std::max(0.0, age);
+  }
+  bool can_act(const TubeObject& own, const TubeObject& nb, double age) const {
+    const double r = reach(own, nb, age);
+    return !((nb.c - own.c).squaredNorm() > r * r);  // NaN: can act
+  }
+};
+TubeReach tube_reach(const Model& m, double Ts, bool lossy);
 // The object an agent broadcast reaches this far from its position p (radius included), m.
 double message_extent(const Message& msg);
 // A bound on message_extent() while the agent's DSM terms hold (docs/robustness.md, "First

@@ -49,7 +49,8 @@ void RadioChannel::reset(int n) {
   box_ = 0;
   ++deliveries_;  // the inboxes changed
   positions_.resize(un);
-  pos_list_.radius = ref_list_.radius = -1.0;  // agents moved: the lists are rebuilt at their first use
+  pos_list_.radius = ref_list_.radius = tube_list_.radius =
+      -1.0;  // agents moved: the lists are rebuilt at their first use
 }
 
 void RadioChannel::clear_inboxes() {
@@ -105,6 +106,10 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
   const bool brute = opt_.brute_force_neighbours;
   governor::SphereReach reach = governor::sphere_reach(*in.model, Ts_, lossy);
   reach.exact = reach.exact && !opt_.deliver_all_in_radius;
+  // Tubes: the filter of governor::TubeReach; with deliver_all_in_radius (either protocol) every
+  // message within the interaction radius of the pair's mean extent is delivered.
+  governor::TubeReach treach = governor::tube_reach(*in.model, Ts_, lossy);
+  const bool tube_exact = treach.exact && !opt_.deliver_all_in_radius;
   // Age of a delivered tube message: the channel delay plus the steps of the exchange.
   const double tube_age = cfg_.delay + 2.0 * Ts_;
   // First contact: a neighbour in range is heard within discovery_time() with probability
@@ -113,6 +118,7 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
   const double disc =
       lossy ? 2.0 * reach.u_max * std::max(0.0, discovery_time(loss, Ts_) - governor::kDiscoverTime) : 0.0;
   reach.base += disc;
+  treach.base += disc;
   double radius = 0.0, r_base = 0.0, r_slope = 0.0;
   if (reach.exact) {
     // Spheres: j's message can act in i's next update iff ‖W(v_j,sent − v_i)‖ ≤ reach(age), with
@@ -135,6 +141,27 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     }
     radius = reach.reach(age_max) + shift_max;
     if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
+  } else if (tube_exact) {
+    // Tubes: j's message can act in i's next update only if its capsule's midpoint lies within
+    // TubeReach::reach of the midpoint of i's newest capsule (W-space). Candidates come from a
+    // list over the newest midpoints; a sender's delivered one is at most shift_max from its newest.
+    double shift_max = 0.0, age_max = 0.0, reach_max = 0.0;
+    tube_own_.resize(n);
+    tube_sent_.resize(n);
+    tube_pts_.resize(n);
+#pragma omp parallel for schedule(static) reduction(max : shift_max, age_max, reach_max) if (n > kParallelMin)
+    for (int j = 0; j < n; ++j) {
+      tube_own_[j] = treach.object(in.gov[j].last_msg);
+      tube_sent_[j] = initial ? tube_own_[j] : treach.object(msgs[j]);
+      tube_pts_[j] = tube_own_[j].c;
+      shift_max = std::max(shift_max, (tube_sent_[j].c - tube_own_[j].c).norm());
+      reach_max = std::max({reach_max, tube_own_[j].reach, tube_sent_[j].reach});
+      const InboxKey kj = key_of(j);
+      if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
+      positions_[j] = in.states[j].p;
+    }
+    radius = treach.base + 2.0 * reach_max + treach.rate * std::max(0.0, age_max) + shift_max;
+    if (!brute) tube_list_.ensure(tube_pts_, radius, grid_);
   } else {
     // Tubes: each agent's object extent (its own newest and the one being delivered), plus how
     // far it may have moved since it broadcast (delay + a step). A pair is delivered when within
@@ -200,6 +227,14 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
         if (!initial && lost(j, i)) return;
         hear(j);
       });
+    } else if (tube_exact) {
+      for_each_neighbour(brute, tube_list_.start, tube_list_.idx, tube_pts_, i, radius, [&](int j) {
+        const InboxKey kj = key_of(j);
+        if (kj.sender < 0 || !treach.can_act(tube_own_[i], tube_sent_[j], t_read - kj.stamp)) return;
+        if ((positions_[j] - positions_[i]).squaredNorm() > range2) return;
+        if (!initial && lost(j, i)) return;
+        hear(j);
+      });
     } else {
       for_each_neighbour(brute, pos_list_.start, pos_list_.idx, positions_, i, radius, [&](int j) {
         // Distance first (positions and extents are compact; the message is read only if near).
@@ -239,6 +274,7 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
       const double age = t_read - m.stamp;
       if (reach.exact)
         return reach.can_act(ref_pts_[i], reach.metric.cwiseProduct(m.v), age, in.gov[i].last_msg.radius, m.radius);
+      if (tube_exact) return treach.can_act(tube_own_[i], treach.object(m), age);
       const double ext_j = governor::message_extent(m) + in.states[j].v.norm() * std::max(0.0, age);
       const double r =
           governor::interaction_radius(*in.model, 0.5 * (extent_[i] + ext_j), std::max(tube_age, age)) + disc;

@@ -79,8 +79,8 @@ class Channel {
 struct RadioOptions {
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
-  // Benchmarks and tests only: with spheres, deliver every message within the interaction radius
-  // (as with tubes) instead of only those that can act in the receiver's next update.
+  // Benchmarks and tests only: deliver every message within the interaction radius of the pair's
+  // mean object extent instead of only those that can act in the receiver's next update.
   bool deliver_all_in_radius = false;
 };
 
@@ -89,8 +89,9 @@ struct RadioOptions {
 // receiver and step, so the same seed gives the same losses whatever the thread count). Each
 // receiver keeps the newest message of each neighbour it has heard; the delivery filter leaves
 // out of the inbox messages that cannot act in the receiver's next update:
-//   spheres: governor::SphereReach (exact), tubes: governor::interaction_radius for the pair's
-//   mean object extent.
+//   spheres: governor::SphereReach (exact), tubes: governor::TubeReach (the capsules' midpoints
+//   and reaches); with RadioOptions::deliver_all_in_radius, governor::interaction_radius for the
+//   pair's mean object extent.
 // On a lossy or range-limited channel a neighbour once heard is remembered: its last message
 // ages (and, in the governor, inflates) until a newer one arrives, and enters the inbox when it
 // can act at its age; it is forgotten only once out of range and older than max(1 s, 10 timeouts).
@@ -105,7 +106,9 @@ class RadioChannel final : public Channel {
   void redeliver(const ChannelInput& in, std::uint64_t step) override;
   std::span<const governor::Message* const> inbox(int agent) const override { return inbox_[box_][agent]; }
   std::uint64_t deliveries() const override { return deliveries_; }
-  std::uint64_t neighbour_list_builds() const override { return pos_list_.builds + ref_list_.builds; }
+  std::uint64_t neighbour_list_builds() const override {
+    return pos_list_.builds + ref_list_.builds + tube_list_.builds;
+  }
   const ChannelConfig& config() const { return cfg_; }
   int delay_steps() const { return delay_steps_; }
   // Messages in flight, inboxes and memory, for Simulation::save() / restore() (snapshot.h). A
@@ -149,9 +152,13 @@ class RadioChannel final : public Channel {
   // With tubes the candidates come from a list over positions (at the interaction radius); with
   // spheres from a list over the references in the agent metric (W·v), where whether a message
   // can act is a distance (governor::SphereReach).
-  NeighbourList pos_list_, ref_list_;
+  NeighbourList pos_list_, ref_list_, tube_list_;
   std::vector<Vec3> ref_pts_;  // W·v of each agent (sphere delivery)
-  std::vector<Vec3> sent_w_;   // W·v of the message being delivered from each agent
+  // Tube delivery: each agent's newest capsule and the one being delivered (governor::TubeReach),
+  // and the newest capsules' midpoints, over which tube_list_ is built.
+  std::vector<governor::TubeObject> tube_own_, tube_sent_;
+  std::vector<Vec3> tube_pts_;
+  std::vector<Vec3> sent_w_;  // W·v of the message being delivered from each agent
 };
 
 }  // namespace derg::sim

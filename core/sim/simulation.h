@@ -85,8 +85,8 @@ struct SimConfig {
   double mover_horizon = 0.5;  // s; valid [0, 10]
   // Benchmarks only: find neighbours with the naive O(N²) loop instead of the grid (same results).
   bool brute_force_neighbours = false;
-  // Benchmarks and tests only: with spheres, deliver every message within the interaction radius
-  // (as with tubes) instead of only those that can act in the receiver's next update (same
+  // Benchmarks and tests only: deliver every message within the interaction radius of the pair's
+  // mean object extent instead of only those that can act in the receiver's next update (same
   // states; larger inboxes, and the diagnostics count the neighbours that cannot act too).
   bool deliver_all_in_radius = false;
   // No error when valid, else a message naming the fields and their values.

@@ -325,7 +325,7 @@ TEST(SceneBuilder, FieldSliceKeepsToItsPointBudget) {
 
 TEST(SceneBuilder, LiveSimulationBeforeTheFirstStep) {
   auto cfg = config(2);
-  cfg.governor.zeta_a = 0.3;  // the two agents, 0.7 m apart, within each other's reach
+  cfg.governor.zeta_a = 0.5;  // the two agents, 0.7 m apart, within each other's reach
   sim::Simulation s(cfg);
   const sim::StepRecord rec = scene::current_record(s);
   ASSERT_EQ(rec.agents.size(), 2u);

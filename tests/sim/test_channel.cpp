@@ -89,7 +89,7 @@ TEST(RadioChannel, DelaysMessagesByWholeGovernorSteps) {
 TEST(RadioChannel, LosesEachMessageWithTheConfiguredProbability) {
   for (const double loss : {0.0, 0.3, 0.9}) {
     SCOPED_TRACE(loss);
-    Swarm s({Vec3(0, 0, 1), Vec3(0.5, 0, 1), Vec3(0, 0.5, 1)});
+    Swarm s({Vec3(0, 0, 1), Vec3(0.5, 0, 1), Vec3(0.25, 0.433, 1)});  // 0.5 m apart: all can act
     sim::ChannelConfig c;
     c.loss = loss;
     sim::RadioChannel ch(c, kTs, 7);
@@ -151,18 +151,32 @@ TEST(RadioChannel, SpheresFilterOutWhatCannotAct) {
   EXPECT_EQ(stamp_from(ch, 0, 2), 6 * kTs);
 }
 
-TEST(RadioChannel, TubesFilterByTheInteractionRadius) {
-  // Tubes: delivered within the governor's interaction radius of the pair (point objects here).
-  const double r = 0.0;
+TEST(RadioChannel, TubesFilterByTheCapsules) {
+  // Tubes (governor::TubeReach): delivered iff the midpoints of the receiver's newest capsule and
+  // the sender's lie within the reach of the two capsules at the message's age. A point object
+  // just inside the reach is heard, one just outside is not; a far sender whose long capsule
+  // comes close is heard, and so is everyone once the filter delivers all within the radius.
   Swarm probe({Vec3(0, 0, 1)});
-  const double radius = governor::interaction_radius(*probe.model, r, 2 * kTs);
-  Swarm s({Vec3(0, 0, 1), Vec3(radius - 0.01, 0, 1), Vec3(0, radius + 0.01, 1)});
-  sim::RadioChannel ch(sim::ChannelConfig{}, kTs, 1);
-  ch.reset(3);
-  ch.seed(s.input(), 0);
-  s.exchange(ch, 1);
-  EXPECT_EQ(stamp_from(ch, 0, 1), kTs);
-  EXPECT_EQ(stamp_from(ch, 0, 2), -1.0);
+  const governor::TubeReach tr = governor::tube_reach(*probe.model, kTs, false);
+  ASSERT_TRUE(tr.exact);
+  const governor::TubeObject point = tr.object(probe.gov[0].last_msg);
+  const double r = tr.reach(point, point, kTs);  // stamped at step 1, read by the update of step 2
+  EXPECT_GT(r, 2 * 0.1 + 0.3);                   // 2R + ζ_a and the inflation
+  EXPECT_LT(r, 0.6);
+  for (const bool all : {false, true}) {
+    SCOPED_TRACE(all);
+    Swarm s({Vec3(0, 0, 1), Vec3(r - 0.01, 0, 1), Vec3(0, r + 0.01, 1), Vec3(0, -3.0, 1)});
+    sim::RadioChannel ch(sim::ChannelConfig{}, kTs, 1, sim::RadioOptions{false, all});
+    ch.reset(4);
+    ch.seed(s.input(), 0);
+    for (int i = 0; i < 4; ++i) s.stamp(i, 1);
+    // Agent 3's capsule reaches from its position to 0.2 m of agent 0.
+    s.gov[3].last_msg.p1 = Vec3(0, -0.2, 1);
+    ch.exchange(s.input(), 1);
+    EXPECT_EQ(stamp_from(ch, 0, 1), kTs);
+    EXPECT_EQ(stamp_from(ch, 0, 2), all ? kTs : -1.0);
+    EXPECT_EQ(stamp_from(ch, 0, 3), kTs);
+  }
 }
 
 TEST(RadioChannel, SameSeedSameDeliveriesOtherSeedOthers) {

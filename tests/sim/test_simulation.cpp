@@ -278,7 +278,7 @@ TEST(Simulation, InvalidConfigurationIsRefusedNamingTheField) {
 
 TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
   sim::SimConfig c = four_in_a_room(true);
-  for (auto& a : c.agents) a.p0 *= 0.2;  // a 0.4 m square, inside the interaction radius
+  for (auto& a : c.agents) a.p0 *= 0.15;  // a 0.3 m square: every neighbour's message can act
   for (auto& a : c.agents) a.p0.z() = 1.0;
   c.channel.delay = 0.01;  // 5 governor steps
   {
@@ -289,7 +289,7 @@ TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
     for (const auto& m : s.inbox(0)) EXPECT_NEAR(m.stamp, 44 * 0.002, 1e-12);
   }
   c.channel.delay = 0.0;
-  c.channel.range = 0.48;  // neighbours along the sides (0.4 m) but not across the diagonal (0.57 m)
+  c.channel.range = 0.36;  // neighbours along the sides (0.3 m) but not across the diagonal (0.42 m)
   {
     sim::Simulation s(c);
     s.run_until(0.1);
@@ -319,12 +319,12 @@ TEST(Channel, DelayRangeAndLossShapeWhatNeighboursHear) {
 // (what was heard before contact was lost), as §6.3's conservative handling needs.
 TEST(Channel, ANeighbourBeyondTheInteractionRadiusLeavesNoStaleMessage) {
   sim::SimConfig c;
-  for (const Vec3& p : {Vec3(-1.6, 0.0, 1.0), Vec3(-1.0, 0.0, 1.0)}) {
+  for (const Vec3& p : {Vec3(-1.35, 0.0, 1.0), Vec3(-1.0, 0.0, 1.0)}) {  // 0.35 m: their messages act
     sim::AgentSetup a;
     a.p0 = p;
     c.agents.push_back(a);
   }
-  for (const double range : {1e9, 0.8}) {  // 0.8 m: inside the interaction radius (about 1.3 m)
+  for (const double range : {1e9, 0.8}) {  // 0.8 m: wider than where their messages can act
     SCOPED_TRACE(range);
     c.channel.range = range;
     sim::Simulation s(c);
@@ -525,17 +525,86 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
   }
 }
 
+// Tubes (governor::TubeReach, docs/theory.md §6.3): the filter by the capsules' midpoints and
+// reaches leaves out what the interaction radius of the mean extent would deliver, and the flight
+// is the same bit for bit, every DSM, on a complete and a lossy, delayed channel, through an
+// antipodal crossing of 144 agents, a run-time change of ζ_a, a landing and a re-arm.
+TEST(Channel, TubesDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
+  for (const governor::DsmType dsm :
+       {governor::DsmType::Lyapunov, governor::DsmType::Trajectory, governor::DsmType::Invariance}) {
+    for (const double loss : {0.0, 0.1}) {
+      SCOPED_TRACE(loss);
+      SCOPED_TRACE(governor::kDsmTypeNames[static_cast<int>(dsm)]);
+      sim::SimConfig c;
+      c.governor.protocol = governor::Protocol::Tubes;
+      c.governor.dsm = dsm;
+      c.channel.delay = 0.004;
+      c.channel.loss = loss;
+      c.world.room.min = Vec3(-3.5, -3.5, 0.0);
+      c.world.room.max = Vec3(3.5, 3.5, 2.5);
+      for (int i = 0; i < 144; ++i) {
+        sim::AgentSetup a;
+        a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
+        c.agents.push_back(a);
+      }
+      sim::SimConfig all_cfg = c;
+      all_cfg.deliver_all_in_radius = true;
+      sim::Simulation a(c), b(all_cfg);
+      for (int i = 0; i < a.num_agents(); ++i) {
+        const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
+        a.set_target(i, r);
+        b.set_target(i, r);
+      }
+      const bool events = loss == 0.0;
+      const int steps = dsm == governor::DsmType::Trajectory ? 300 : 600;
+      std::size_t in_a = 0, in_b = 0;
+      for (int k = 0; k < steps; ++k) {
+        if (events && k == steps / 3) {  // a run-time change that widens the influence margin
+          governor::GovernorConfig g = c.governor;
+          g.zeta_a = 0.4;
+          ASSERT_EQ(a.set_governor_config(g).message, "");
+          ASSERT_EQ(b.set_governor_config(g).message, "");
+        }
+        if (events && k == steps / 2) {  // land one agent, then re-arm it where it is
+          a.land(5);
+          b.land(5);
+        }
+        if (events && k == 2 * steps / 3) {
+          a.arm(5);
+          b.arm(5);
+          a.set_target(5, Vec3(0.0, 0.0, 1.5));
+          b.set_target(5, Vec3(0.0, 0.0, 1.5));
+        }
+        a.step();
+        b.step();
+        ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+        ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
+        for (int i = 0; i < a.num_agents(); ++i) {
+          in_a += a.inbox(i).size();
+          in_b += b.inbox(i).size();
+        }
+      }
+      EXPECT_GT(in_a, 0u);
+      EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
+      std::printf("%s, loss %.1f: %zu of %zu messages delivered\n", governor::kDsmTypeNames[static_cast<int>(dsm)],
+                  loss, in_a, in_b);
+    }
+  }
+}
+
 // On a complete channel (no loss, unlimited range) the delivery skips merging with the old inbox.
 // The same flight with a finite range that every pair is within (which takes the merge) gives the
-// same states and inboxes, step by step.
+// same states, step by step, and the same messages: a finite range widens the filter by the time
+// allowed to hear a newcomer (governor::TubeReach), so its inboxes hold those of the complete
+// channel, with the same stamps, and a few more that cannot act.
 TEST(Channel, ACompleteChannelNeedsNoMerge) {
-  sim::SimConfig c;  // tubes: the range does not change what can act
+  sim::SimConfig c;  // tubes
   c.channel.delay = 0.004;
   c.world.room.min = Vec3(-2.5, -2.5, 0.0);
   c.world.room.max = Vec3(2.5, 2.5, 2.5);
   for (int i = 0; i < 64; ++i) {
     sim::AgentSetup a;
-    a.p0 = Vec3(-2.0 + 0.55 * (i % 8), -2.0 + 0.55 * (i / 8), 1.0 + 0.3 * (i % 2));
+    a.p0 = Vec3(-2.0 + 0.35 * (i % 8), -2.0 + 0.35 * (i / 8), 1.0 + 0.3 * (i % 2));
     c.agents.push_back(a);
   }
   sim::SimConfig merged = c;
@@ -548,8 +617,16 @@ TEST(Channel, ACompleteChannelNeedsNoMerge) {
     b.step();
     ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
     for (int i = 0; i < a.num_agents(); ++i) {
-      ASSERT_TRUE(same_inbox(a, b, i)) << "step " << k;
-      total += a.inbox(i).size();
+      const auto& ia = a.inbox(i);
+      const auto& ib = b.inbox(i);
+      std::size_t m = 0;
+      for (const auto& msg : ia) {
+        while (m < ib.size() && ib[m].sender < msg.sender) ++m;
+        ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
+        ASSERT_EQ(ib[m].sender, msg.sender) << "agent " << i << " step " << k;
+        ASSERT_EQ(ib[m].stamp, msg.stamp) << "agent " << i << " step " << k;
+      }
+      total += ia.size();
     }
   }
   EXPECT_GT(total, 400u * 64u);  // neighbours were heard
