@@ -125,7 +125,8 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
     // v_i the reference i has now (its next update starts from it). Candidates come from a list
     // over the current references W·v; a sender's delivered reference is at most shift_max from
     // its current one.
-    // Adaptive spheres: the largest broadcast radius bounds every pair's reach.
+    // Adaptive spheres: the largest broadcast radius (grown as SphereReach grows it) bounds every
+    // pair's reach, which grows with the radii and the age.
     double shift_max = 0.0, age_max = 0.0, r_max = 0.0;
     ref_pts_.resize(n);
     sent_w_.resize(n);
@@ -139,7 +140,7 @@ void RadioChannel::deliver(const ChannelInput& in, std::uint64_t sent_step, bool
       if (kj.sender >= 0) age_max = std::max(age_max, t_read - kj.stamp);
       positions_[j] = in.states[j].p;
     }
-    radius = reach.reach(age_max) + shift_max;
+    radius = (reach.adaptive && r_max >= 0.0 ? reach.reach(age_max, r_max, r_max) : reach.reach(age_max)) + shift_max;
     if (!brute) ref_list_.ensure(ref_pts_, radius, grid_);
   } else if (tube_exact) {
     // Tubes: j's message can act in i's next update only if its capsule's midpoint lies within

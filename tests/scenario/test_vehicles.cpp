@@ -122,8 +122,9 @@ TEST(Vehicles, HexrotorRotorsStayInsideTheirLimitsUnderEveryDsm) {
     EXPECT_GE(f.s.min_clearance, 0.0) << dn;
     EXPECT_EQ(f.saturated, 0u) << dn << ": a rotor was clamped under the governor";
     EXPECT_EQ(f.rotor_out, 0u) << dn;
-    if (d == DsmType::Trajectory || d == DsmType::Invariance)
+    if (d == DsmType::Trajectory || d == DsmType::Invariance) {
       EXPECT_LT(f.worst_final, 0.05) << dn << ": not every hexrotor arrived";
+    }
   }
   // The level sets bound the rotors through the inscribed acceleration ball (§16.2): slower than
   // the trajectory DSM, which checks each predicted rotor command (the seed's Fig. 3c point).
