@@ -445,6 +445,61 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
 // the two may part when a message that could not act is followed by more than ten lost ones in a
 // row: the full inbox keeps the old message, inflated, and the filtered one has nothing; here, as
 // in most flights, that does not happen.)
+// Flies an antipodal crossing of 144 agents twice, with the channel's filter and with everything
+// in the interaction radius delivered (c: protocol, DSM, loss), and asserts the same states and no
+// violation at every step. With `events`: ζ_a widened to `zeta` at steps/3, a landing at steps/2
+// and a re-arm at 2·steps/3. each(a, b, k) sees both flights after every step; in_a and in_b count
+// their inbox entries.
+template <class Fn>
+void fly_crossing_filtered_and_all(sim::SimConfig c, int steps, bool events, double zeta, std::size_t& in_a,
+                                   std::size_t& in_b, Fn&& each) {
+  c.channel.delay = 0.004;
+  c.world.room.min = Vec3(-3.5, -3.5, 0.0);
+  c.world.room.max = Vec3(3.5, 3.5, 2.5);
+  for (int i = 0; i < 144; ++i) {
+    sim::AgentSetup a;
+    a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
+    c.agents.push_back(a);
+  }
+  sim::SimConfig all_cfg = c;
+  all_cfg.deliver_all_in_radius = true;
+  sim::Simulation a(c), b(all_cfg);
+  for (int i = 0; i < a.num_agents(); ++i) {
+    const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
+    a.set_target(i, r);
+    b.set_target(i, r);
+  }
+  in_a = in_b = 0;
+  for (int k = 0; k < steps; ++k) {
+    if (events && k == steps / 3) {  // a run-time change that widens the influence margin
+      governor::GovernorConfig g = c.governor;
+      g.zeta_a = zeta;
+      ASSERT_EQ(a.set_governor_config(g).message, "");
+      ASSERT_EQ(b.set_governor_config(g).message, "");
+    }
+    if (events && k == steps / 2) {  // land one agent, then re-arm it where it is
+      a.land(5);
+      b.land(5);
+    }
+    if (events && k == 2 * steps / 3) {
+      a.arm(5);
+      b.arm(5);
+      a.set_target(5, Vec3(0.0, 0.0, 1.5));
+      b.set_target(5, Vec3(0.0, 0.0, 1.5));
+    }
+    a.step();
+    b.step();
+    ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
+    ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
+    for (int i = 0; i < a.num_agents(); ++i) {
+      in_a += a.inbox(i).size();
+      in_b += b.inbox(i).size();
+    }
+    each(a, b, k);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
 // Fixed spheres (docs/theory.md §6.1): what is delivered is a subset of everything within the
 // interaction radius. Adaptive spheres (§6.4) bound the reach by the broadcast radii instead, which
 // is not a subset of the interaction radius (nor the reverse); the flight is the same either way.
@@ -457,62 +512,24 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
       c.governor.protocol = governor::Protocol::Spheres;
       c.governor.sphere_adaptive = adaptive;
       c.governor.sphere_radius = adaptive ? 0.4 : 0.2;
-      c.channel.delay = 0.004;
       c.channel.loss = loss;
-      c.world.room.min = Vec3(-3.5, -3.5, 0.0);
-      c.world.room.max = Vec3(3.5, 3.5, 2.5);
-      for (int i = 0; i < 144; ++i) {
-        sim::AgentSetup a;
-        a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
-        c.agents.push_back(a);
-      }
-      sim::SimConfig all_cfg = c;
-      all_cfg.deliver_all_in_radius = true;
-      sim::Simulation a(c), b(all_cfg);
-      for (int i = 0; i < a.num_agents(); ++i) {
-        const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
-        a.set_target(i, r);
-        b.set_target(i, r);
-      }
-      const bool events = loss == 0.0;
       std::size_t in_a = 0, in_b = 0;
-      for (int k = 0; k < 600; ++k) {
-        if (events && k == 200) {  // a run-time change that widens the influence margin
-          governor::GovernorConfig g = c.governor;
-          g.zeta_a = 0.5;
-          ASSERT_EQ(a.set_governor_config(g).message, "");
-          ASSERT_EQ(b.set_governor_config(g).message, "");
-        }
-        if (events && k == 300) {  // land one agent, then re-arm it where it is
-          a.land(5);
-          b.land(5);
-        }
-        if (events && k == 400) {
-          a.arm(5);
-          b.arm(5);
-          a.set_target(5, Vec3(0.0, 0.0, 1.5));
-          b.set_target(5, Vec3(0.0, 0.0, 1.5));
-        }
-        a.step();
-        b.step();
-        ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
-        ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
-        for (int i = 0; i < a.num_agents(); ++i) {
-          const auto& ia = a.inbox(i);
-          const auto& ib = b.inbox(i);
-          in_a += ia.size();
-          in_b += ib.size();
-          // What was delivered is a subset of everything in radius.
-          std::size_t m = 0;
-          for (const auto& msg : ia) {
-            if (adaptive) break;
-            while (m < ib.size() && ib[m].sender < msg.sender) ++m;
-            ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
-            ASSERT_EQ(ib[m].sender, msg.sender);
-            ASSERT_EQ(ib[m].stamp, msg.stamp);
-          }
-        }
-      }
+      fly_crossing_filtered_and_all(c, 600, loss == 0.0, 0.5, in_a, in_b,
+                                    [&](const sim::Simulation& a, const sim::Simulation& b, int k) {
+                                      if (adaptive) return;
+                                      // What was delivered is a subset of everything in radius.
+                                      for (int i = 0; i < a.num_agents(); ++i) {
+                                        const auto& ia = a.inbox(i);
+                                        const auto& ib = b.inbox(i);
+                                        std::size_t m = 0;
+                                        for (const auto& msg : ia) {
+                                          while (m < ib.size() && ib[m].sender < msg.sender) ++m;
+                                          ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
+                                          ASSERT_EQ(ib[m].sender, msg.sender);
+                                          ASSERT_EQ(ib[m].stamp, msg.stamp);
+                                        }
+                                      }
+                                    });
       // Fixed spheres: the filter leaves out most of the interaction radius, but not everything.
       // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
       // interaction radius: no saving is claimed for them.
@@ -526,9 +543,9 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
 }
 
 // Tubes (governor::TubeReach, docs/theory.md §6.3): the filter by the capsules' midpoints and
-// reaches leaves out what the interaction radius of the mean extent would deliver, and the flight
-// is the same bit for bit, every DSM, on a complete and a lossy, delayed channel, through an
-// antipodal crossing of 144 agents, a run-time change of ζ_a, a landing and a re-arm.
+// reaches leaves out most of what the interaction radius of the mean extent delivers, and the
+// flight is the same bit for bit, every DSM, on a complete and a lossy, delayed channel, through
+// the crossing, a run-time change of ζ_a, a landing and a re-arm.
 TEST(Channel, TubesDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) {
   for (const governor::DsmType dsm :
        {governor::DsmType::Lyapunov, governor::DsmType::Trajectory, governor::DsmType::Invariance}) {
@@ -538,52 +555,11 @@ TEST(Channel, TubesDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered) 
       sim::SimConfig c;
       c.governor.protocol = governor::Protocol::Tubes;
       c.governor.dsm = dsm;
-      c.channel.delay = 0.004;
       c.channel.loss = loss;
-      c.world.room.min = Vec3(-3.5, -3.5, 0.0);
-      c.world.room.max = Vec3(3.5, 3.5, 2.5);
-      for (int i = 0; i < 144; ++i) {
-        sim::AgentSetup a;
-        a.p0 = Vec3(-3.0 + 0.5 * (i % 12), -3.0 + 0.5 * ((i / 12) % 12), 0.8 + 0.4 * (i % 3));
-        c.agents.push_back(a);
-      }
-      sim::SimConfig all_cfg = c;
-      all_cfg.deliver_all_in_radius = true;
-      sim::Simulation a(c), b(all_cfg);
-      for (int i = 0; i < a.num_agents(); ++i) {
-        const Vec3 r(-a.states()[i].p.x(), -a.states()[i].p.y(), 2.0 - a.states()[i].p.z() + 0.4);
-        a.set_target(i, r);
-        b.set_target(i, r);
-      }
-      const bool events = loss == 0.0;
       const int steps = dsm == governor::DsmType::Trajectory ? 300 : 600;
       std::size_t in_a = 0, in_b = 0;
-      for (int k = 0; k < steps; ++k) {
-        if (events && k == steps / 3) {  // a run-time change that widens the influence margin
-          governor::GovernorConfig g = c.governor;
-          g.zeta_a = 0.4;
-          ASSERT_EQ(a.set_governor_config(g).message, "");
-          ASSERT_EQ(b.set_governor_config(g).message, "");
-        }
-        if (events && k == steps / 2) {  // land one agent, then re-arm it where it is
-          a.land(5);
-          b.land(5);
-        }
-        if (events && k == 2 * steps / 3) {
-          a.arm(5);
-          b.arm(5);
-          a.set_target(5, Vec3(0.0, 0.0, 1.5));
-          b.set_target(5, Vec3(0.0, 0.0, 1.5));
-        }
-        a.step();
-        b.step();
-        ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
-        ASSERT_EQ(a.record().violations.size(), 0u) << "step " << k;
-        for (int i = 0; i < a.num_agents(); ++i) {
-          in_a += a.inbox(i).size();
-          in_b += b.inbox(i).size();
-        }
-      }
+      fly_crossing_filtered_and_all(c, steps, loss == 0.0, 0.4, in_a, in_b,
+                                    [](const sim::Simulation&, const sim::Simulation&, int) {});
       EXPECT_GT(in_a, 0u);
       EXPECT_LT(2 * in_a, in_b) << in_a << " of " << in_b;
       std::printf("%s, loss %.1f: %zu of %zu messages delivered\n", governor::kDsmTypeNames[static_cast<int>(dsm)],
