@@ -445,6 +445,21 @@ TEST(NeighbourList, MatchesTheNaiveLoopStepByStepWhileAgentsCrossTheSwarm) {
 // the two may part when a message that could not act is followed by more than ten lost ones in a
 // row: the full inbox keeps the old message, inflated, and the filtered one has nothing; here, as
 // in most flights, that does not happen.)
+// Asserts that every message in a's inboxes is in b's, from the same sender with the same stamp.
+void assert_inboxes_within(const sim::Simulation& a, const sim::Simulation& b, int k) {
+  for (int i = 0; i < a.num_agents(); ++i) {
+    const auto& ia = a.inbox(i);
+    const auto& ib = b.inbox(i);
+    std::size_t m = 0;
+    for (const auto& msg : ia) {
+      while (m < ib.size() && ib[m].sender < msg.sender) ++m;
+      ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
+      ASSERT_EQ(ib[m].sender, msg.sender) << "agent " << i << " step " << k;
+      ASSERT_EQ(ib[m].stamp, msg.stamp) << "agent " << i << " step " << k;
+    }
+  }
+}
+
 // Flies an antipodal crossing of 144 agents twice, with the channel's filter and with everything
 // in the interaction radius delivered (c: protocol, DSM, loss), and asserts the same states and no
 // violation at every step. With `events`: ζ_a widened to `zeta` at steps/3, a landing at steps/2
@@ -516,19 +531,8 @@ TEST(Channel, SpheresDeliverOnlyWhatCanActAndFlyTheSameAsWithEverythingDelivered
       std::size_t in_a = 0, in_b = 0;
       fly_crossing_filtered_and_all(c, 600, loss == 0.0, 0.5, in_a, in_b,
                                     [&](const sim::Simulation& a, const sim::Simulation& b, int k) {
-                                      if (adaptive) return;
                                       // What was delivered is a subset of everything in radius.
-                                      for (int i = 0; i < a.num_agents(); ++i) {
-                                        const auto& ia = a.inbox(i);
-                                        const auto& ib = b.inbox(i);
-                                        std::size_t m = 0;
-                                        for (const auto& msg : ia) {
-                                          while (m < ib.size() && ib[m].sender < msg.sender) ++m;
-                                          ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
-                                          ASSERT_EQ(ib[m].sender, msg.sender);
-                                          ASSERT_EQ(ib[m].stamp, msg.stamp);
-                                        }
-                                      }
+                                      if (!adaptive) assert_inboxes_within(a, b, k);
                                     });
       // Fixed spheres: the filter leaves out most of the interaction radius, but not everything.
       // Adaptive spheres of up to 0.4 m around moving references reach about as far as the
@@ -592,18 +596,9 @@ TEST(Channel, ACompleteChannelNeedsNoMerge) {
     a.step();
     b.step();
     ASSERT_EQ(snapshot(a), snapshot(b)) << "step " << k;
-    for (int i = 0; i < a.num_agents(); ++i) {
-      const auto& ia = a.inbox(i);
-      const auto& ib = b.inbox(i);
-      std::size_t m = 0;
-      for (const auto& msg : ia) {
-        while (m < ib.size() && ib[m].sender < msg.sender) ++m;
-        ASSERT_LT(m, ib.size()) << "agent " << i << " step " << k;
-        ASSERT_EQ(ib[m].sender, msg.sender) << "agent " << i << " step " << k;
-        ASSERT_EQ(ib[m].stamp, msg.stamp) << "agent " << i << " step " << k;
-      }
-      total += ia.size();
-    }
+    assert_inboxes_within(a, b, k);
+    if (HasFatalFailure()) return;
+    for (int i = 0; i < a.num_agents(); ++i) total += a.inbox(i).size();
   }
   EXPECT_GT(total, 400u * 64u);  // neighbours were heard
 }
