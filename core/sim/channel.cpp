@@ -49,8 +49,8 @@ void RadioChannel::reset(int n) {
   box_ = 0;
   ++deliveries_;  // the inboxes changed
   positions_.resize(un);
-  pos_list_.radius = ref_list_.radius = tube_list_.radius =
-      -1.0;  // agents moved: the lists are rebuilt at their first use
+  // Agents moved: the lists are rebuilt at their first use.
+  pos_list_.radius = ref_list_.radius = tube_list_.radius = -1.0;
 }
 
 void RadioChannel::clear_inboxes() {

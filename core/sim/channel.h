@@ -149,9 +149,10 @@ class RadioChannel final : public Channel {
   std::vector<Vec3> positions_;                                  // true positions of the agents at the delivery
   std::vector<double> extent_;  // how far each agent's broadcast object reaches from it, m
   world::NeighbourGrid grid_;   // builds the neighbour lists
-  // With tubes the candidates come from a list over positions (at the interaction radius); with
-  // spheres from a list over the references in the agent metric (W·v), where whether a message
-  // can act is a distance (governor::SphereReach).
+  // Candidates come from lists: with spheres over the references in the agent metric (W·v), where
+  // whether a message can act is a distance (governor::SphereReach); with tubes over the newest
+  // capsules' midpoints (governor::TubeReach); with deliver_all_in_radius over the positions, at
+  // the interaction radius.
   NeighbourList pos_list_, ref_list_, tube_list_;
   std::vector<Vec3> ref_pts_;  // W·v of each agent (sphere delivery)
   // Tube delivery: each agent's newest capsule and the one being delivered (governor::TubeReach),
