@@ -16,6 +16,7 @@ double max_p11(const LyapFamily& f) { return std::max({f.P[0](0, 0), f.P[1](0, 0
 }  // namespace
 
 double sampled_data_step_bound(const Model& m) {
+  const double own = own_set_max(m.cfg);
   if (m.invariance) {
     // §3.4, the same arguments with the polygons: a step δ of v changes e by δ, hence every gauge
     // by at most δ·γ((1, 0)) (a gauge is a norm), i.e. a reach by ≤ c·δ with c the position
@@ -32,14 +33,14 @@ double sampled_data_step_bound(const Model& m) {
     h = std::min(h, 0.5 * (m.a_max - m.err_a) / r_T);
     // The own sphere's reach and the tube's capsule radius (§7 "Polygon capsule", a smallest
     // gauge over directions) move by ≤ r_P·δ as well.
-    const double own = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : m.cfg.tube_radius_max;
     h = std::min(h, 0.5 * (own - m.err_p) / (r_P + m.gap_gamma));
     return h;
   }
   // Distance terms κ·(slack − reach)/ℓ: a step δ lowers the slack by ≤ δ and raises the reach
   // by ≤ c·δ; with δ ≤ h·(slack − reach)/ℓ the margin stays ≥ 0 while h ≤ ℓ/(1 + c).
   // With the state's model-gap margin the reach grows by ≤ (c + γ)·δ (robustness §5 "Cover").
-  const double c = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max) + m.gap_gamma;
+  const double c_reach = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);
+  const double c = c_reach + m.gap_gamma;
   double h = m.cfg.dsm_length / (1.0 + c);
   // Level-set terms κ·(Γ − V)/Γ: √V grows by ≤ √(max P₁₁)·δ with δ ≤ h·(Γ − V)/Γ; since
   // √(1 − μ) ≤ 1 − μ/2, V stays ≤ Γ while h ≤ ½·√(Γ / max P₁₁).
@@ -49,10 +50,9 @@ double sampled_data_step_bound(const Model& m) {
     h = std::min(h, 0.5 * std::sqrt(gamma_own / max_p11(m.pos_fam)));
   } else {
     // Own term 1 − (R/S')² with R = reach + min(cap, γ·s): R grows by ≤ (c_own + γ)·δ and δ ≤
-    // 2h(1 − R/S'), so R stays ≤ S' while h ≤ S'/(2(c_own + γ)); with γ = 0 this is the line above.
-    const double own = m.cfg.protocol == Protocol::Spheres ? m.cfg.sphere_radius : m.cfg.tube_radius_max;
-    const double c_own = std::sqrt(max_p11(m.pos_fam) * m.pos_fam.pinv11_max);
-    h = std::min(h, 0.5 * (own - m.err_p) / (c_own + m.gap_gamma));
+    // 2h(1 − R/S'), so R stays ≤ S' while h ≤ S'/(2(c_own + γ)), c_own the reach's c above; with
+    // γ = 0 this is the line above.
+    h = std::min(h, 0.5 * (own - m.err_p) / c);
   }
   return h;
 }

@@ -264,7 +264,7 @@ ModelPtr make_model(const GovernorConfig& cfg, const world::World& world, const 
     mu_model += m.gap_cap;
     const double worst = m.err_p + m.gap_cap;
     m.err_a = std::max(exy.acceleration, ez.acceleration);
-    const double own = c.protocol == Protocol::Tubes ? c.tube_radius_max : c.sphere_radius;
+    const double own = own_set_max(c);
     const char* own_name = c.protocol == Protocol::Tubes ? "tube_radius_max" : "sphere_radius";
     const bool measured = c.error_position > 0.0 || c.error_velocity > 0.0;
     if (m.err_a >= m.a_max)
@@ -1082,8 +1082,7 @@ PhasePlane phase_plane(const Model& m, const Diagnostics& d) {
     ph.Gamma = m.cfg.protocol == Protocol::Tubes ? m.gamma_tube : m.gamma_S;
     // With the model gap's state part the term's zero set is the ball shrunk by it.
     if (const double gm = gap_margin(m, e, ed); gm > 0.0) {
-      const double own = m.cfg.protocol == Protocol::Tubes ? m.cfg.tube_radius_max : m.cfg.sphere_radius;
-      ph.Gamma = gamma_ball(m.pos_fam, std::max(0.0, own - m.err_p - gm));
+      ph.Gamma = gamma_ball(m.pos_fam, std::max(0.0, own_set_max(m.cfg) - m.err_p - gm));
     }
   }
   ph.dir = dir;

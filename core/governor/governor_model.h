@@ -55,6 +55,11 @@ class Model {
   std::array<std::shared_ptr<const PolygonResult>, 2> inv_thrust, inv_pos;
 };
 
+// The largest own set of the protocol: the tube radius S⊥_max or the sphere S, m.
+inline double own_set_max(const GovernorConfig& c) {
+  return c.protocol == Protocol::Tubes ? c.tube_radius_max : c.sphere_radius;
+}
+
 // The state-dependent model-gap margin above for the error e = p − v and velocity ė, m.
 inline double gap_margin(const Model& m, const Vec3& e, const Vec3& ed) {
   if (m.gap_gamma == 0.0) return 0.0;

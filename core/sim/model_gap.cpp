@@ -3,6 +3,7 @@
 
 #include "core/control/lee_controller.h"
 #include "core/governor/governor_model.h"
+#include "core/governor/tube_geometry.h"
 #include "core/model/quadrotor.h"
 
 #include <algorithm>
@@ -100,7 +101,7 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
     const std::size_t k1 = std::min(steps, k0 + window);
     ModelGapResult::Window win;
     win.t0 = static_cast<double>(k0) * dt;
-    win.scale = std::sqrt((x[k0].p - ref[k0]).squaredNorm() + x[k0].v.cwiseProduct(x[k0].v).cwiseQuotient(kp).sum());
+    win.scale = governor::gap_scale(x[k0].p - ref[k0], x[k0].v, kp);
     // Moving reference: the governor's references, the flown positions.
     Linear lin{x[k0].p, x[k0].v};
     for (std::size_t k = k0; k < k1; ++k) {
@@ -175,12 +176,9 @@ ModelGapResult measure_model_gap(const SimConfig& base, const ModelGapManoeuvre&
       const Vec3 ef = q.p - v;
       for (int j = 0; j < kDirs; ++j) along[j] = std::max(along[j], dirs[j].dot(ef));
       win.ball_excess = std::max(win.ball_excess, ef.norm() - ball0);
-      {
-        const Vec3 ab = own.p1 - own.p0;
-        const double l2 = ab.squaredNorm();
-        const double s = l2 > 0.0 ? std::clamp((q.p - own.p0).dot(ab) / l2, 0.0, 1.0) : 0.0;
-        win.own_excess = std::max(win.own_excess, (q.p - (own.p0 + s * ab)).norm() - own.radius);
-      }
+      Vec3 on_axis;
+      governor::closest_on_segment(own.p0, own.p1, q.p, &on_axis);
+      win.own_excess = std::max(win.own_excess, (q.p - on_axis).norm() - own.radius);
       const double d = (fl.p - q.p).norm();
       out.frozen = std::max(out.frozen, d);
       win.frozen = std::max(win.frozen, d);
